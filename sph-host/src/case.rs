@@ -1,0 +1,567 @@
+//! Case files: TOML to a validated scene, with `--set` overrides.
+//!
+//! Every error names the file and the key (or the line) and what was expected. Keys are dotted
+//! paths (`tank.length`, `viscosity.nu`); `cases/README.md` lists them all. Unknown keys are
+//! errors, so a typo never silently falls back to a default.
+
+use serde::Deserialize;
+use sph_kernel::{Integrator, PlateConfig, SceneConfig, Viscosity, WallMethod};
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// A bad input: file, key or line, and what was expected. Exit status 2.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InputError {
+    /// The file (or `--set`, or the option name).
+    pub file: String,
+    /// The key or line.
+    pub key: String,
+    /// What was wrong and what was expected.
+    pub message: String,
+}
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.key.is_empty() {
+            write!(f, "{}: {}", self.file, self.message)
+        } else {
+            write!(f, "{}: {}: {}", self.file, self.key, self.message)
+        }
+    }
+}
+
+impl std::error::Error for InputError {}
+
+fn input_err(file: &str, key: &str, message: impl Into<String>) -> InputError {
+    InputError { file: file.to_string(), key: key.to_string(), message: message.into() }
+}
+
+/// The numeric backend a case asks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Precision {
+    /// IEEE double (default).
+    F64,
+    /// IEEE single.
+    F32,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TankToml {
+    length: f64,
+    height: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FluidToml {
+    #[serde(default)]
+    x0: Option<f64>,
+    #[serde(default)]
+    x1: Option<f64>,
+    depth: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ViscosityToml {
+    model: String,
+    #[serde(default)]
+    nu: Option<f64>,
+    #[serde(default)]
+    alpha: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct IntegratorToml {
+    scheme: String,
+    #[serde(default)]
+    euler_every: Option<u32>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct XsphToml {
+    eps: f64,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ShepardToml {
+    period: u32,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct WallsToml {
+    #[serde(default = "default_wall_method")]
+    method: String,
+    #[serde(default = "default_true")]
+    hydrostatic_correction: bool,
+}
+
+fn default_wall_method() -> String {
+    "ghost".into()
+}
+fn default_true() -> bool {
+    true
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PlateToml {
+    #[serde(default = "default_true")]
+    enabled: bool,
+    x0: f64,
+    x1: f64,
+    /// CSV file with columns t,displacement (relative to the case file), or absent for rest.
+    #[serde(default)]
+    motion: Option<String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GaugesToml {
+    x: Vec<f64>,
+    #[serde(default = "default_gauge_interval")]
+    interval: f64,
+}
+
+fn default_gauge_interval() -> f64 {
+    0.01
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RunToml {
+    t_end: f64,
+    #[serde(default)]
+    snapshots: Vec<f64>,
+    #[serde(default)]
+    max_steps: Option<u64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CaseToml {
+    name: String,
+    #[serde(default)]
+    kind: Option<String>,
+    dx: f64,
+    #[serde(default = "default_h_over_dx")]
+    h_over_dx: f64,
+    #[serde(default = "default_cfl")]
+    cfl: f64,
+    #[serde(default = "default_precision")]
+    precision: Precision,
+    #[serde(default)]
+    integrator: Option<IntegratorToml>,
+    #[serde(default = "default_rho0")]
+    rho0: f64,
+    #[serde(default = "default_gravity")]
+    gravity: f64,
+    #[serde(default)]
+    c_s: Option<f64>,
+    #[serde(default = "default_density_bounds")]
+    density_bounds: [f64; 2],
+    tank: TankToml,
+    fluid: FluidToml,
+    #[serde(default)]
+    viscosity: Option<ViscosityToml>,
+    #[serde(default)]
+    xsph: Option<XsphToml>,
+    #[serde(default)]
+    shepard: Option<ShepardToml>,
+    #[serde(default)]
+    walls: Option<WallsToml>,
+    #[serde(default)]
+    plate: Option<PlateToml>,
+    #[serde(default)]
+    gauges: Option<GaugesToml>,
+    run: RunToml,
+}
+
+fn default_h_over_dx() -> f64 {
+    1.3
+}
+fn default_cfl() -> f64 {
+    0.2
+}
+fn default_precision() -> Precision {
+    Precision::F64
+}
+fn default_rho0() -> f64 {
+    1000.0
+}
+fn default_gravity() -> f64 {
+    9.81
+}
+fn default_density_bounds() -> [f64; 2] {
+    [0.8, 1.25]
+}
+
+/// What kind of scene a case is, for its metrics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CaseKind {
+    /// The still-water tank (hydrostatic metrics).
+    StillWater,
+    /// The fault-rupture scene (gauge metrics).
+    FaultRupture,
+    /// Anything else.
+    Generic,
+}
+
+/// A case read from a file, overrides applied, not yet validated by the kernel.
+#[derive(Debug, Clone)]
+pub struct Case {
+    /// Where it came from (for messages).
+    pub source: String,
+    /// `name` key.
+    pub name: String,
+    /// Scene kind.
+    pub kind: CaseKind,
+    /// Numeric backend.
+    pub precision: Precision,
+    /// End time [s].
+    pub t_end: f64,
+    /// Snapshot times [s].
+    pub snapshots: Vec<f64>,
+    /// Step limit, if any.
+    pub max_steps: Option<u64>,
+    /// The plate's displacement series.
+    pub motion: Vec<(f64, f64)>,
+    /// Gauge positions.
+    pub gauges: Vec<f64>,
+    cfg: CaseToml,
+}
+
+/// Built-in default case: the paper's scene at a coarse resolution (see `cases/`).
+pub const DEFAULT_CASE: &str = include_str!("../../cases/fault_rupture.toml");
+/// The default scene's displacement record.
+pub const DEFAULT_MOTION: &str = include_str!("../../cases/plate_displacement.csv");
+
+/// Parses a `--set KEY=VALUE` value as TOML (number, boolean, array, string) or, failing
+/// that, as a bare string.
+fn parse_value(v: &str) -> toml::Value {
+    let doc = format!("v = {v}");
+    match doc.parse::<toml::Table>() {
+        Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(v.into())),
+        Err(_) => toml::Value::String(v.to_string()),
+    }
+}
+
+fn apply_override(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), InputError> {
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(input_err("--set", key, "expected a dotted key such as tank.length"));
+    }
+    let mut t = table;
+    for p in &parts[..parts.len() - 1] {
+        let entry = t.entry(p.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        t = match entry {
+            toml::Value::Table(tt) => tt,
+            _ => return Err(input_err("--set", key, format!("`{p}` is not a table"))),
+        };
+    }
+    t.insert(parts[parts.len() - 1].to_string(), value);
+    Ok(())
+}
+
+/// Reads a case file's text, applies overrides (`KEY=VALUE`), reads the motion CSV.
+/// `base` is the folder relative to which the CSV is found.
+pub fn parse_case(
+    source: &str,
+    text: &str,
+    base: Option<&Path>,
+    overrides: &[String],
+) -> Result<Case, InputError> {
+    let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+        let line = e
+            .span()
+            .map(|s| format!("line {}", text[..s.start.min(text.len())].lines().count().max(1)))
+            .unwrap_or_default();
+        input_err(source, &line, format!("TOML syntax error: {}", e.message()))
+    })?;
+    for o in overrides {
+        let (k, v) = o
+            .split_once('=')
+            .ok_or_else(|| input_err("--set", o, "expected KEY=VALUE"))?;
+        apply_override(&mut table, k.trim(), parse_value(v.trim()))?;
+    }
+    let src = if overrides.is_empty() { source.to_string() } else { format!("{source} (with --set)") };
+    let cfg: CaseToml = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+        let path = e.path().to_string();
+        input_err(&src, if path == "." { "" } else { &path }, e.inner().to_string())
+    })?;
+    let kind = match cfg.kind.as_deref() {
+        Some("still_water") => CaseKind::StillWater,
+        Some("fault_rupture") => CaseKind::FaultRupture,
+        None | Some("generic") => CaseKind::Generic,
+        Some(_) => {
+            return Err(input_err(&src, "kind", "expected still_water, fault_rupture or generic"))
+        }
+    };
+    let t_end = cfg.run.t_end;
+    if !(t_end.is_finite() && t_end > 0.0) {
+        return Err(input_err(&src, "run.t_end", "expected a finite end time > 0 s"));
+    }
+    for &t in &cfg.run.snapshots {
+        if !(t.is_finite() && t >= 0.0) {
+            return Err(input_err(&src, "run.snapshots", "expected finite times >= 0 s"));
+        }
+    }
+    let motion = match &cfg.plate {
+        Some(PlateToml { enabled: true, motion: Some(file), .. }) => {
+            let path = match base {
+                Some(b) => b.join(file),
+                None => PathBuf::from(file),
+            };
+            if base.is_none() && file == "plate_displacement.csv" && !path.exists() {
+                read_motion_csv("cases/plate_displacement.csv (built in)", DEFAULT_MOTION)?
+            } else {
+                let name = path.display().to_string();
+                let text = read_text(&path).map_err(|m| input_err(&src, "plate.motion", m))?;
+                read_motion_csv(&name, &text)?
+            }
+        }
+        _ => Vec::new(),
+    };
+    let gauges = cfg.gauges.as_ref().map(|g| g.x.clone()).unwrap_or_default();
+    Ok(Case {
+        source: src,
+        name: cfg.name.clone(),
+        kind,
+        precision: cfg.precision,
+        t_end,
+        snapshots: cfg.run.snapshots.clone(),
+        max_steps: cfg.run.max_steps,
+        motion,
+        gauges,
+        cfg,
+    })
+}
+
+/// Reads a file as UTF-8 text with a message fit for an [`InputError`].
+pub fn read_text(path: &Path) -> Result<String, String> {
+    if path.is_dir() {
+        return Err(format!("{} is a directory, expected a file", path.display()));
+    }
+    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    String::from_utf8(bytes).map_err(|_| format!("{} is not UTF-8 text", path.display()))
+}
+
+/// Reads a case file from disk.
+pub fn load_case(path: &Path, overrides: &[String]) -> Result<Case, InputError> {
+    let name = path.display().to_string();
+    let text = read_text(path).map_err(|m| input_err(&name, "", m))?;
+    parse_case(&name, &text, path.parent(), overrides)
+}
+
+/// Reads a plate-displacement CSV: header `t,displacement`, then rows of two numbers in
+/// seconds and metres, times strictly increasing, at least two rows. `#` lines are comments.
+pub fn read_motion_csv(name: &str, text: &str) -> Result<Vec<(f64, f64)>, InputError> {
+    let mut rows = Vec::new();
+    let mut header_seen = false;
+    for (k, line) in text.lines().enumerate() {
+        let lineno = format!("line {}", k + 1);
+        let l = line.trim();
+        if l.is_empty() || l.starts_with('#') {
+            continue;
+        }
+        let cells: Vec<&str> = l.split(',').map(str::trim).collect();
+        if !header_seen {
+            if cells != ["t", "displacement"] {
+                return Err(input_err(name, &lineno, "expected the header `t,displacement`"));
+            }
+            header_seen = true;
+            continue;
+        }
+        if cells.len() != 2 {
+            return Err(input_err(name, &lineno, format!("expected 2 columns, found {}", cells.len())));
+        }
+        let num = |c: &str, col: &str| -> Result<f64, InputError> {
+            let v: f64 = c
+                .parse()
+                .map_err(|_| input_err(name, &lineno, format!("{col}: `{c}` is not a number")))?;
+            if !v.is_finite() {
+                return Err(input_err(name, &lineno, format!("{col}: expected a finite number")));
+            }
+            Ok(v)
+        };
+        let (t, d) = (num(cells[0], "t")?, num(cells[1], "displacement")?);
+        if let Some(&(t0, _)) = rows.last() {
+            if t <= t0 {
+                return Err(input_err(name, &lineno, format!("time {t} s does not increase (previous {t0} s)")));
+            }
+        }
+        rows.push((t, d));
+    }
+    if !header_seen {
+        return Err(input_err(name, "line 1", "empty file: expected the header `t,displacement`"));
+    }
+    if rows.len() < 2 {
+        return Err(input_err(name, "", format!("expected at least two rows, found {}", rows.len())));
+    }
+    Ok(rows)
+}
+
+impl Case {
+    /// Overrides the spacing (`--dx`).
+    pub fn set_dx(&mut self, dx: f64) {
+        self.cfg.dx = dx;
+    }
+    /// Overrides the end time (`--t-end`).
+    pub fn set_t_end(&mut self, t: f64) {
+        self.t_end = t;
+    }
+    /// Particle spacing [m].
+    pub fn dx(&self) -> f64 {
+        self.cfg.dx
+    }
+    /// Still-water depth [m].
+    pub fn depth(&self) -> f64 {
+        self.cfg.fluid.depth
+    }
+    /// Gravity [m/s^2].
+    pub fn gravity(&self) -> f64 {
+        self.cfg.gravity
+    }
+    /// Reference density [kg/m^3].
+    pub fn rho0(&self) -> f64 {
+        self.cfg.rho0
+    }
+
+    /// The effects this case runs, for output headers (`name=value` pairs joined by `;`).
+    pub fn effects(&self) -> String {
+        let c = &self.cfg;
+        let visc = match &c.viscosity {
+            None => "none".to_string(),
+            Some(v) => match v.model.as_str() {
+                "laminar" => format!("laminar(nu={})", v.nu.unwrap_or(1e-6)),
+                "artificial" => format!("artificial(alpha={})", v.alpha.unwrap_or(0.0)),
+                m => m.to_string(),
+            },
+        };
+        let walls = c.walls.clone().unwrap_or(WallsToml {
+            method: default_wall_method(),
+            hydrostatic_correction: true,
+        });
+        let plate = match &c.plate {
+            Some(p) if p.enabled => if self.motion.is_empty() { "at_rest" } else { "moving" },
+            _ => "off",
+        };
+        let integ = match &c.integrator {
+            None => "verlet(40)".to_string(),
+            Some(i) if i.scheme == "verlet" => format!("verlet({})", i.euler_every.unwrap_or(40)),
+            Some(i) => i.scheme.clone(),
+        };
+        format!(
+            "precision={:?};integrator={integ};viscosity={visc};xsph={};shepard={};gravity={};walls={};hydrostatic_ghosts={};plate={plate};gauges={}",
+            self.precision,
+            c.xsph.as_ref().map(|x| x.eps.to_string()).unwrap_or("off".into()),
+            c.shepard.as_ref().map(|s| s.period.to_string()).unwrap_or("off".into()),
+            if c.gravity > 0.0 { c.gravity.to_string() } else { "off".into() },
+            walls.method,
+            walls.hydrostatic_correction,
+            self.gauges.len(),
+        )
+        .to_lowercase()
+    }
+
+    /// The kernel's scene configuration. Host-side choices (strings) are checked here.
+    pub fn scene_config(&self) -> Result<SceneConfig<'_>, InputError> {
+        let c = &self.cfg;
+        let src = &self.source;
+        let viscosity = match &c.viscosity {
+            None => Viscosity::None,
+            Some(v) => match v.model.as_str() {
+                "none" => Viscosity::None,
+                "laminar" => Viscosity::Laminar { nu: v.nu.unwrap_or(1.0e-6) },
+                "artificial" => Viscosity::Artificial {
+                    alpha: v.alpha.ok_or_else(|| {
+                        input_err(src, "viscosity.alpha", "required with model = \"artificial\"")
+                    })?,
+                },
+                _ => {
+                    return Err(input_err(src, "viscosity.model", "expected none, laminar or artificial"))
+                }
+            },
+        };
+        let (walls, hydrostatic_ghosts) = match &c.walls {
+            None => (WallMethod::Ghost, true),
+            Some(w) => match w.method.as_str() {
+                "ghost" => (WallMethod::Ghost, w.hydrostatic_correction),
+                _ => return Err(input_err(src, "walls.method", "expected ghost")),
+            },
+        };
+        let plate = match &c.plate {
+            Some(p) if p.enabled => {
+                Some(PlateConfig { x0: p.x0, x1: p.x1, motion: &self.motion })
+            }
+            _ => None,
+        };
+        let integrator = match &c.integrator {
+            None => Integrator::Verlet { euler_every: 40 },
+            Some(i) => match i.scheme.as_str() {
+                "euler" => Integrator::Euler,
+                "verlet" => Integrator::Verlet { euler_every: i.euler_every.unwrap_or(40) },
+                _ => return Err(input_err(src, "integrator.scheme", "expected euler or verlet")),
+            },
+        };
+        Ok(SceneConfig {
+            integrator,
+            tank_length: c.tank.length,
+            tank_height: c.tank.height,
+            fluid_x0: c.fluid.x0.unwrap_or(0.0),
+            fluid_x1: c.fluid.x1.unwrap_or(c.tank.length),
+            depth: c.fluid.depth,
+            dx: c.dx,
+            h_over_dx: c.h_over_dx,
+            rho0: c.rho0,
+            g: c.gravity,
+            c_s: c.c_s,
+            viscosity,
+            xsph_eps: c.xsph.as_ref().map(|x| x.eps),
+            shepard_period: match &c.shepard {
+                Some(s) if s.period > 0 => Some(s.period),
+                _ => None,
+            },
+            cfl: c.cfl,
+            hydrostatic_ghosts,
+            walls,
+            plate,
+            gauges: &self.gauges,
+            gauge_interval: c.gauges.as_ref().map(|g| g.interval).unwrap_or(0.01),
+            density_bounds: (c.density_bounds[0], c.density_bounds[1]),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn motion_csv_errors_name_the_line() {
+        let e = read_motion_csv("m.csv", "t,displacement\n0,0\n1,x\n").unwrap_err();
+        assert_eq!(e.key, "line 3");
+        let e = read_motion_csv("m.csv", "t,displacement\n0,0\n0,1\n").unwrap_err();
+        assert_eq!(e.key, "line 3");
+        let e = read_motion_csv("m.csv", "t,displacement\n0,0\n").unwrap_err();
+        assert!(e.message.contains("at least two"));
+        assert!(read_motion_csv("m.csv", "").is_err());
+        assert_eq!(read_motion_csv("m.csv", "# c\nt,displacement\n0,0\n1,0.5\n").unwrap().len(), 2);
+    }
+
+    #[test]
+    fn overrides_and_unknown_keys() {
+        let c = parse_case("x.toml", DEFAULT_CASE, None, &["tank.length=3.0".into()]).unwrap();
+        assert_eq!(c.scene_config().unwrap().tank_length, 3.0);
+        let e = parse_case("x.toml", DEFAULT_CASE, None, &["tank.lenght=3.0".into()]).unwrap_err();
+        assert!(e.key.contains("tank") && e.message.contains("lenght"), "{e}");
+        let e = parse_case("x.toml", DEFAULT_CASE, None, &["dx=\"a\"".into()]).unwrap_err();
+        assert_eq!(e.key, "dx");
+    }
+}

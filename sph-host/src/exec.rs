@@ -1,0 +1,49 @@
+//! The parallel driver: the kernel's [`Executor`] over a rayon thread pool.
+//!
+//! Determinism: the kernel hands over an output slice whose elements are each computed by one
+//! call in a fixed neighbour order; rayon only decides which thread computes which chunk.
+//! Partitions are [`sph_kernel::CHUNK`]-sized, fixed by the data, so the result is the same
+//! bits for any thread count (tested in `tests/`).
+
+use rayon::prelude::*;
+use sph_kernel::{Error, Executor, Real, Sequential, Simulation, StepInfo, CHUNK};
+
+/// Runs chunks on the current rayon pool.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Rayon;
+
+impl Executor for Rayon {
+    fn for_each_chunk<T: Send>(&self, data: &mut [T], f: &(dyn Fn(usize, &mut [T]) + Sync)) {
+        data.par_chunks_mut(CHUNK).enumerate().for_each(|(k, c)| f(k * CHUNK, c));
+    }
+}
+
+/// Sequential, or a rayon pool of N threads.
+pub enum Threads {
+    /// The calling thread only.
+    One,
+    /// A pool.
+    Pool(rayon::ThreadPool),
+}
+
+impl Threads {
+    /// `n` threads (0 or 1 = sequential).
+    pub fn new(n: usize) -> Result<Self, String> {
+        if n <= 1 {
+            return Ok(Threads::One);
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map(Threads::Pool)
+            .map_err(|e| format!("cannot start {n} threads: {e}"))
+    }
+
+    /// One kernel step.
+    pub fn step<R: Real>(&self, sim: &mut Simulation<'_, R>) -> Result<StepInfo<R>, Error> {
+        match self {
+            Threads::One => sim.step(&Sequential),
+            Threads::Pool(p) => p.install(|| sim.step(&Rayon)),
+        }
+    }
+}

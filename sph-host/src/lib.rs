@@ -1,0 +1,13 @@
+//! # sph-host
+//!
+//! The `sph` command's library: case files ([`case`]), the run driver ([`run`]), the parallel
+//! executor ([`exec`]), figures of merit ([`metrics`]) and output ([`io`]).
+
+#![deny(missing_docs)]
+
+pub mod case;
+pub mod exec;
+pub mod io;
+pub mod metrics;
+pub mod progress;
+pub mod run;

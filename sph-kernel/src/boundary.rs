@@ -1,0 +1,269 @@
+//! Walls by ghost (mirror) particles, slip condition; the moving plate and its edge regions.
+//!
+//! SPEC 2.1: a fluid particle `a` within 2h of a wall gets a ghost, its mirror image across the
+//! wall, with a's density and pressure; the ghost keeps a's tangential velocity and reflects the
+//! normal one about the wall's own velocity, `u_n,ghost = 2 u_n,wall - u_n,a`. Ghosts below the
+//! bed and below the plate carry the hydrostatic correction `P_g = P_a + rho_a g (y_a - y_g)`
+//! with a density consistent with it under the Tait equation.
+//!
+//! SPEC 2.2: at a concave tank corner a particle near both walls gets a ghost across each wall
+//! and one across the corner point. At the plate's convex edge `(x1, top)` the fluid is split
+//! into regions: TOP (above the plate, `x < x1`), RIGHT_FACE (`x >= x1`, `y < top`) and
+//! RIGHT_DIAG (`x >= x1`, `y >= top`), the paper's 3, 5 and 4. TOP particles are mirrored
+//! across the top, face particles across the face, diagonal particles through the edge point,
+//! and a ghost made from a region-k particle is seen only by region-k particles. A plate that
+//! is not against the left wall has a left edge with the mirrored regions. Region borders
+//! belong to the outer side: `x == x1` is outside the plate, `y == top` is diagonal.
+//!
+//! While the plate's top is at the bed (`top == 0`) there is no edge: the bed is flat, no
+//! region is assigned, and the plate only lends its velocity to the ghosts above it. So a plate
+//! at rest gives exactly the run of a flat bed.
+
+use crate::motion::{PlateMotion, PlateState};
+use crate::real::Real;
+
+/// Region codes (visibility tags of ghosts) near the plate's edges.
+pub mod region {
+    /// No region: sees only untagged ghosts.
+    pub const NONE: u8 = 0;
+    /// Above the plate (the paper's region 3).
+    pub const TOP: u8 = 1;
+    /// Beyond the right edge, above the top (region 4).
+    pub const RIGHT_DIAG: u8 = 2;
+    /// Right of the right face, below the top (region 5).
+    pub const RIGHT_FACE: u8 = 3;
+    /// Beyond the left edge, above the top.
+    pub const LEFT_DIAG: u8 = 4;
+    /// Left of the left face, below the top.
+    pub const LEFT_FACE: u8 = 5;
+}
+
+/// The moving plate on the bed (SPEC 3.2).
+#[derive(Clone, Debug)]
+pub struct Plate<R> {
+    /// Left end [m].
+    pub x0: R,
+    /// Right end [m].
+    pub x1: R,
+    /// Prescribed displacement.
+    pub motion: PlateMotion<R>,
+}
+
+/// The reflection of `v` about `level`: `level + (level - v)`. Written this way so that a wall
+/// at level 0 gives exactly `0 - v` whatever wall it is (the plate at rest then equals the bed).
+#[inline]
+pub fn mirror<R: Real>(level: R, v: R) -> R {
+    level + (level - v)
+}
+
+/// The walls seen at one instant: tank walls, bed, and the plate in its current state.
+#[derive(Clone, Copy, Debug)]
+pub struct Walls<R> {
+    /// Tank length [m] (right wall).
+    pub length: R,
+    /// Support radius 2h [m].
+    pub reach: R,
+    /// Plate extent and state, if any.
+    pub plate: Option<(R, R, PlateState<R>)>,
+}
+
+/// One ghost: position, velocity, visibility tag.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ghost<R> {
+    /// Position [m].
+    pub x: R,
+    /// Position [m].
+    pub y: R,
+    /// Velocity [m/s].
+    pub vx: R,
+    /// Velocity [m/s].
+    pub vy: R,
+    /// Visibility tag (a [`region`] code, 0 = all).
+    pub tag: u8,
+}
+
+impl<R: Real> Walls<R> {
+    /// Whether the plate currently forms an edge (its top is above the bed).
+    #[inline]
+    fn edge_active(&self) -> bool {
+        matches!(self.plate, Some((_, _, s)) if s.top > R::ZERO)
+    }
+
+    /// The region of a fluid particle at (x, y) (SPEC 2.2).
+    #[inline]
+    pub fn region(&self, x: R, y: R) -> u8 {
+        let Some((x0, x1, s)) = self.plate else { return region::NONE };
+        if !(s.top > R::ZERO) {
+            return region::NONE;
+        }
+        let left_edge = x0 > R::ZERO;
+        let right_edge = x1 < self.length;
+        if right_edge && x >= x1 {
+            if y < s.top {
+                region::RIGHT_FACE
+            } else {
+                region::RIGHT_DIAG
+            }
+        } else if left_edge && x <= x0 {
+            if y < s.top {
+                region::LEFT_FACE
+            } else {
+                region::LEFT_DIAG
+            }
+        } else {
+            region::TOP
+        }
+    }
+
+    /// The bottom under a particle of region `reg` at x: (level [m], wall velocity [m/s], tag).
+    #[inline]
+    fn bottom(&self, x: R, reg: u8) -> (R, R, u8) {
+        match self.plate {
+            Some((_, _, s)) if reg == region::TOP => (s.top, s.v, region::TOP),
+            // A plate flush with the bed moves the bed above it (no edge yet).
+            Some((x0, x1, s)) if !self.edge_active() && x >= x0 && x < x1 => {
+                (R::ZERO, s.v, region::NONE)
+            }
+            _ => (R::ZERO, R::ZERO, region::NONE),
+        }
+    }
+
+    /// The height of the solid under x [m] (bed or plate top): fluid must stay above it.
+    #[inline]
+    pub fn floor(&self, x: R) -> R {
+        match self.plate {
+            Some((x0, x1, s)) if x >= x0 && x < x1 => s.top,
+            _ => R::ZERO,
+        }
+    }
+
+    /// Calls `emit` for each ghost of a fluid particle of region `reg`, in a fixed order:
+    /// left wall, right wall, bottom, the two bottom corners, then plate-edge ghosts.
+    #[inline]
+    pub fn ghosts(&self, x: R, y: R, vx: R, vy: R, reg: u8, mut emit: impl FnMut(Ghost<R>)) {
+        let zero = R::ZERO;
+        let r = self.reach;
+        let near_l = x < r;
+        let near_r = self.length - x < r;
+        let (lvl, vb, tb) = self.bottom(x, reg);
+        let near_b = y - lvl < r;
+        let (xl, xr) = (mirror(zero, x), mirror(self.length, x));
+        let vxm = mirror(zero, vx);
+        if near_l {
+            emit(Ghost { x: xl, y, vx: vxm, vy, tag: region::NONE });
+        }
+        if near_r {
+            emit(Ghost { x: xr, y, vx: vxm, vy, tag: region::NONE });
+        }
+        if near_b {
+            let (yb, vyb) = (mirror(lvl, y), mirror(vb, vy));
+            emit(Ghost { x, y: yb, vx, vy: vyb, tag: tb });
+            if near_l {
+                emit(Ghost { x: xl, y: yb, vx: vxm, vy: vyb, tag: tb });
+            }
+            if near_r {
+                emit(Ghost { x: xr, y: yb, vx: vxm, vy: vyb, tag: tb });
+            }
+        }
+        let Some((x0, x1, s)) = self.plate else { return };
+        let (edge, face, diag) = match reg {
+            region::RIGHT_FACE | region::RIGHT_DIAG => (x1, region::RIGHT_FACE, region::RIGHT_DIAG),
+            region::LEFT_FACE | region::LEFT_DIAG => (x0, region::LEFT_FACE, region::LEFT_DIAG),
+            _ => return,
+        };
+        let d = x - edge;
+        let xe = mirror(edge, x);
+        if reg == face {
+            // Across the vertical face, and through the concave corner (edge, 0).
+            if d.abs() < r {
+                emit(Ghost { x: xe, y, vx: vxm, vy, tag: face });
+                if y < r {
+                    emit(Ghost { x: xe, y: mirror(zero, y), vx: vxm, vy: mirror(zero, vy), tag: face });
+                }
+            }
+        } else if reg == diag {
+            // Through the edge point (edge, top).
+            let e = y - s.top;
+            if d * d + e * e < r * r {
+                emit(Ghost { x: xe, y: mirror(s.top, y), vx: vxm, vy: mirror(s.v, vy), tag: diag });
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn walls(top: f64, v: f64) -> Walls<f64> {
+        Walls { length: 2.0, reach: 0.026, plate: Some((0.0, 0.6, PlateState { top, v })) }
+    }
+
+    fn collect(w: &Walls<f64>, x: f64, y: f64) -> heapless::Vec<Ghost<f64>, 8> {
+        let mut g = heapless::Vec::new();
+        let reg = w.region(x, y);
+        w.ghosts(x, y, 0.1, -0.2, reg, |gh| g.push(gh).unwrap());
+        g
+    }
+
+    #[test]
+    fn a_mirror_of_a_mirror_is_the_particle() {
+        for &(lvl, v) in &[(0.0_f64, 0.3_f64), (0.6, 0.59), (2.0, 1.987), (0.04, 0.05), (0.0, -0.0)] {
+            // Exact here; in general to within rounding of 2 level - v.
+            let back = mirror(lvl, mirror(lvl, v));
+            assert!((back - v).abs() <= 4.0 * f64::EPSILON * lvl.abs().max(v.abs()), "{lvl} {v}");
+        }
+    }
+
+    #[test]
+    fn corner_particle_gets_three_ghosts() {
+        let w = Walls::<f64> { length: 2.0, reach: 0.026, plate: None };
+        let g = collect(&w, 0.005, 0.005);
+        assert_eq!(g.len(), 3);
+        assert_eq!((g[2].x, g[2].y), (-0.005, -0.005));
+        assert_eq!((g[2].vx, g[2].vy), (-0.1, 0.2));
+    }
+
+    #[test]
+    fn plate_at_bed_is_a_flat_bed() {
+        let flat = Walls::<f64> { length: 2.0, reach: 0.026, plate: None };
+        let plate = walls(0.0, 0.0);
+        for &(x, y) in &[(0.3, 0.01), (0.599, 0.005), (0.6, 0.02), (0.61, 0.001)] {
+            assert_eq!(plate.region(x, y), region::NONE);
+            assert_eq!(collect(&flat, x, y), collect(&plate, x, y));
+        }
+    }
+
+    #[test]
+    fn edge_regions_and_their_ghosts() {
+        let w = walls(0.05, 0.3);
+        // Above the plate near the edge: one ghost across the top, seen by TOP only.
+        let g = collect(&w, 0.595, 0.06);
+        assert_eq!(w.region(0.595, 0.06), region::TOP);
+        assert_eq!(g.len(), 1);
+        assert_eq!(g[0].tag, region::TOP);
+        assert!((g[0].y - 0.04).abs() < 1e-15);
+        assert!((g[0].vy - (0.6 + 0.2)).abs() < 1e-15, "2 v_wall - v");
+        // Right of the face: face ghost (and bed ghosts when near the bed).
+        let g = collect(&w, 0.61, 0.03);
+        assert_eq!(w.region(0.61, 0.03), region::RIGHT_FACE);
+        assert_eq!(g.len(), 1);
+        assert_eq!((g[0].tag, g[0].vx), (region::RIGHT_FACE, -0.1));
+        assert!((g[0].x - 0.59).abs() < 1e-15);
+        // Exactly on the edge point: diagonal region, its ghost coincides with it.
+        let g = collect(&w, 0.6, 0.05);
+        assert_eq!(w.region(0.6, 0.05), region::RIGHT_DIAG);
+        assert_eq!(g.len(), 1);
+        assert_eq!((g[0].x, g[0].y, g[0].tag), (0.6, 0.05, region::RIGHT_DIAG));
+        // Exactly on the face: face region, ghost on the face.
+        assert_eq!(w.region(0.6, 0.049), region::RIGHT_FACE);
+        // Every ghost lies outside the fluid domain (inside a solid or beyond a wall).
+        for &(x, y) in &[(0.595, 0.06), (0.61, 0.03), (0.62, 0.06), (0.61, 0.004)] {
+            for gh in collect(&w, x, y) {
+                let in_plate = gh.x <= 0.6 && gh.y <= 0.05;
+                let below_bed = gh.y <= 0.0;
+                assert!(in_plate || below_bed || gh.x <= 0.0, "{gh:?} from ({x}, {y})");
+            }
+        }
+    }
+}

@@ -1,0 +1,207 @@
+//! The neighbour loops: rates (continuity, momentum, XSPH), the Shepard filter, interpolation.
+//!
+//! Gather formulation: the loop runs over particles `a` in sorted order and sums over the
+//! neighbours `b` found in the 3x3 cell stencil, in sorted order; each `a` writes only its own
+//! output slot. The sums therefore have one fixed order whatever the executor does.
+//!
+//! A boundary point `b` with tag `k != 0` is seen only by fluid particles of region `k`
+//! (SPEC 2.2). Fluid particles and untagged boundary points are seen by all.
+//!
+//! Dispatch: [`rates`] matches the scene's viscosity and XSPH choice once and calls a loop
+//! monomorphised for that combination, so an effect that is off is absent from the loop.
+
+use crate::grid::GridGeometry;
+use crate::particles::Deriv;
+use crate::real::Real;
+use crate::scene::ViscosityModel;
+use crate::terms::{
+    continuity, pressure, ArtificialViscosity, MorrisViscosity, NoViscosity, NoXsph, Own, Pair,
+    ViscosityTerm, Xsph, XsphTerm,
+};
+use crate::wendland::WendlandC2;
+
+/// Read-only view of the sorted points and the grid, shared by all threads.
+#[derive(Clone, Copy)]
+pub struct Neighbourhood<'s, R> {
+    /// Sorted positions [m].
+    pub x: &'s [R],
+    /// Sorted positions [m].
+    pub y: &'s [R],
+    /// Sorted velocities [m/s].
+    pub vx: &'s [R],
+    /// Sorted velocities [m/s].
+    pub vy: &'s [R],
+    /// Sorted densities [kg/m^3].
+    pub rho: &'s [R],
+    /// Sorted pressures [Pa].
+    pub p: &'s [R],
+    /// Sorted masses [kg/m].
+    pub m: &'s [R],
+    /// Sorted tags.
+    pub tag: &'s [u8],
+    /// Sorted index -> point index.
+    pub perm: &'s [u32],
+    /// Cell of each point (point order).
+    pub cell_of: &'s [u32],
+    /// Cell starts.
+    pub cell_start: &'s [u32],
+    /// Region of each fluid particle.
+    pub region: &'s [u8],
+    /// Number of fluid particles (points below this index are fluid).
+    pub n_fluid: usize,
+    /// Grid geometry.
+    pub geo: GridGeometry<R>,
+    /// Kernel.
+    pub kernel: WendlandC2<R>,
+}
+
+impl<R: Real> Neighbourhood<'_, R> {
+    /// Calls `visit(b, rx, ry, r2)` for every point b within 2h of sorted point `s` that `s`
+    /// may see, in the fixed order.
+    #[inline(always)]
+    fn for_neighbours(&self, s: usize, reg: u8, mut visit: impl FnMut(usize, R, R, R)) {
+        let p = self.perm[s] as usize;
+        let (xa, ya) = (self.x[s], self.y[s]);
+        let support2 = self.kernel.support2;
+        for (lo, hi) in self.geo.stencil(self.cell_of[p], self.cell_start) {
+            for b in lo..hi {
+                let rx = xa - self.x[b];
+                let ry = ya - self.y[b];
+                let r2 = rx * rx + ry * ry;
+                if r2 < support2 {
+                    let t = self.tag[b];
+                    if t == 0 || t == reg {
+                        visit(b, rx, ry, r2);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Whether sorted point `s` is a fluid particle; its region if so.
+    #[inline(always)]
+    fn fluid_region(&self, s: usize) -> Option<u8> {
+        let p = self.perm[s] as usize;
+        if p < self.n_fluid {
+            Some(self.region[p])
+        } else {
+            None
+        }
+    }
+
+    /// Rates of the fluid particles of `out` (sorted indices `start..start + out.len()`).
+    fn rates_chunk<V: ViscosityTerm<R>, X: XsphTerm<R>>(
+        &self,
+        visc: V,
+        xsph: X,
+        start: usize,
+        out: &mut [Deriv<R>],
+    ) {
+        let k = &self.kernel;
+        for (i, d) in out.iter_mut().enumerate() {
+            let s = start + i;
+            let Some(reg) = self.fluid_region(s) else {
+                *d = Deriv::ZERO;
+                continue;
+            };
+            let a = Own { rho: self.rho[s], p: self.p[s], vx: self.vx[s], vy: self.vy[s] };
+            let mut drho = R::ZERO;
+            let mut acc = (R::ZERO, R::ZERO);
+            let mut xs = (R::ZERO, R::ZERO);
+            self.for_neighbours(s, reg, |b, rx, ry, r2| {
+                let q = k.q(r2.sqrt());
+                let (t, f) = k.t_and_f(q);
+                let pr = Pair {
+                    rx,
+                    ry,
+                    r2,
+                    q,
+                    t,
+                    f,
+                    m_b: self.m[b],
+                    rho_b: self.rho[b],
+                    p_b: self.p[b],
+                    ux: a.vx - self.vx[b],
+                    uy: a.vy - self.vy[b],
+                };
+                drho += continuity(&pr);
+                pressure(&a, &pr, &mut acc);
+                visc.add(&a, &pr, &mut acc);
+                xsph.add(k, &a, &pr, &mut xs);
+            });
+            *d = Deriv { drho, ax: acc.0, ay: acc.1, ux: xs.0, uy: xs.1 };
+        }
+    }
+
+    /// Shepard-filtered density of the fluid particles of `out` (SPEC 1.5), stored in `drho`:
+    /// `rho_a = sum_b m_b W_ab / sum_b (m_b/rho_b) W_ab`, b including a itself.
+    pub fn shepard_chunk(&self, start: usize, out: &mut [Deriv<R>]) {
+        let k = &self.kernel;
+        for (i, d) in out.iter_mut().enumerate() {
+            let s = start + i;
+            let Some(reg) = self.fluid_region(s) else {
+                *d = Deriv::ZERO;
+                continue;
+            };
+            let (mut num, mut den) = (R::ZERO, R::ZERO);
+            self.for_neighbours(s, reg, |b, _, _, r2| {
+                let q = k.q(r2.sqrt());
+                let (t, _) = k.t_and_f(q);
+                let mw = self.m[b] * k.w_qt(q, t);
+                num += mw;
+                den += mw / self.rho[b];
+            });
+            *d = Deriv { drho: num / den, ..Deriv::ZERO };
+        }
+    }
+
+    /// SPH-interpolated density of the fluid alone at an arbitrary point (SPEC 3.4):
+    /// `rho(x) = sum_b m_b W(x - x_b)` over fluid particles. `None` outside the grid.
+    pub fn fluid_density_at(&self, x: R, y: R) -> Option<R> {
+        let cell = self.geo.cell(x, y)?;
+        let k = &self.kernel;
+        let mut rho = R::ZERO;
+        for (lo, hi) in self.geo.stencil(cell, self.cell_start) {
+            for b in lo..hi {
+                if (self.perm[b] as usize) >= self.n_fluid {
+                    continue;
+                }
+                let rx = x - self.x[b];
+                let ry = y - self.y[b];
+                let r2 = rx * rx + ry * ry;
+                if r2 < k.support2 {
+                    let q = k.q(r2.sqrt());
+                    let (t, _) = k.t_and_f(q);
+                    rho += self.m[b] * k.w_qt(q, t);
+                }
+            }
+        }
+        Some(rho)
+    }
+}
+
+/// The rates for one chunk under the scene's viscosity and XSPH choice (the one dispatch point).
+pub fn rates<R: Real>(
+    nb: &Neighbourhood<'_, R>,
+    visc: ViscosityModel<R>,
+    xsph: bool,
+    start: usize,
+    out: &mut [Deriv<R>],
+) {
+    match (visc, xsph) {
+        (ViscosityModel::None, false) => nb.rates_chunk(NoViscosity, NoXsph, start, out),
+        (ViscosityModel::None, true) => nb.rates_chunk(NoViscosity, Xsph, start, out),
+        (ViscosityModel::Laminar { nu, eta2 }, false) => {
+            nb.rates_chunk(MorrisViscosity { nu, eta2 }, NoXsph, start, out)
+        }
+        (ViscosityModel::Laminar { nu, eta2 }, true) => {
+            nb.rates_chunk(MorrisViscosity { nu, eta2 }, Xsph, start, out)
+        }
+        (ViscosityModel::Artificial { alpha_c_h, eta2 }, false) => {
+            nb.rates_chunk(ArtificialViscosity { alpha_c_h, eta2 }, NoXsph, start, out)
+        }
+        (ViscosityModel::Artificial { alpha_c_h, eta2 }, true) => {
+            nb.rates_chunk(ArtificialViscosity { alpha_c_h, eta2 }, Xsph, start, out)
+        }
+    }
+}

@@ -1,0 +1,202 @@
+//! Cell-linked-list neighbour grid, rebuilt every step by a stable counting sort.
+//!
+//! Square cells of side `cs` slightly larger than the support radius 2h cover the tank plus a
+//! margin for boundary points, with one extra empty cell on every side so that the 3x3 stencil
+//! of any occupied cell stays inside the grid. Cells are numbered row by row
+//! (`c = cy * nx + cx`); points are sorted by (cell, point index), so the neighbours of a point
+//! are three contiguous runs in sorted order (cells `cx-1..=cx+1` of rows `cy-1`, `cy`, `cy+1`)
+//! visited in that fixed order. The order depends only on the data, never on the thread count.
+//!
+//! Why `cs = 2h (1 + 1e-6)`: the computed cell of a point is rounded; a margin above 2h
+//! guarantees that two points closer than 2h never land two cells apart.
+
+use crate::real::Real;
+
+/// Geometry of the grid: origin, cell size, counts.
+#[derive(Clone, Copy, Debug)]
+pub struct GridGeometry<R> {
+    /// Lower-left corner of cell (0, 0) [m].
+    pub x_min: R,
+    /// Lower-left corner of cell (0, 0) [m].
+    pub y_min: R,
+    /// Cell side [m].
+    pub cs: R,
+    inv_cs: R,
+    /// Cells along x.
+    pub nx: u32,
+    /// Cells along y.
+    pub ny: u32,
+}
+
+impl<R: Real> GridGeometry<R> {
+    /// A grid over the tank `[0, length] x [0, height]` with room for boundary points within
+    /// `max(2h, 2 dx)` outside it.
+    pub fn new(length: f64, height: f64, h: f64, dx: f64) -> Self {
+        let cs = 2.0 * h * (1.0 + 1e-6);
+        let margin = (2.0 * h).max(2.0 * dx);
+        // One padding cell, then the cells that hold the margin.
+        let pad = (margin / cs + 1.0) as u32 + 1;
+        let x_min = -(pad as f64) * cs;
+        let y_min = -(pad as f64) * cs;
+        let nx = (((length + margin) - x_min) / cs) as u32 + 2;
+        let ny = (((height + margin) - y_min) / cs) as u32 + 2;
+        GridGeometry {
+            x_min: R::from_f64(x_min),
+            y_min: R::from_f64(y_min),
+            cs: R::from_f64(cs),
+            inv_cs: R::from_f64(1.0 / cs),
+            nx,
+            ny,
+        }
+    }
+
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.nx as usize * self.ny as usize
+    }
+
+    /// The cell of a point, `None` if it lies outside the usable interior (or is not finite).
+    #[inline]
+    pub fn cell(&self, x: R, y: R) -> Option<u32> {
+        let cx = ((x - self.x_min) * self.inv_cs).to_index()?;
+        let cy = ((y - self.y_min) * self.inv_cs).to_index()?;
+        if cx < 1 || cy < 1 || cx + 1 >= self.nx || cy + 1 >= self.ny {
+            return None;
+        }
+        Some(cy * self.nx + cx)
+    }
+
+    /// The three sorted-index ranges holding the 3x3 stencil of `cell`.
+    #[inline]
+    pub fn stencil(&self, cell: u32, cell_start: &[u32]) -> [(usize, usize); 3] {
+        let nx = self.nx as usize;
+        let c = cell as usize;
+        let row = |c0: usize| (cell_start[c0 - 1] as usize, cell_start[c0 + 2] as usize);
+        [row(c - nx), row(c), row(c + nx)]
+    }
+}
+
+/// Sorts `n` points by cell with a stable counting sort.
+///
+/// `pos(p)` gives the position of point `p`. Fills `cell_of[..n]`, `cell_start[..=cells]` and
+/// `perm[..n]` (sorted index -> point). Returns the first point outside the grid as an error.
+pub fn build<R: Real>(
+    geo: &GridGeometry<R>,
+    n: usize,
+    pos: impl Fn(usize) -> (R, R),
+    cell_of: &mut [u32],
+    cell_start: &mut [u32],
+    perm: &mut [u32],
+) -> Result<(), usize> {
+    let cells = geo.cells();
+    let start = &mut cell_start[..=cells];
+    start.fill(0);
+    for (p, c_out) in cell_of[..n].iter_mut().enumerate() {
+        let (x, y) = pos(p);
+        let c = geo.cell(x, y).ok_or(p)?;
+        *c_out = c;
+        start[c as usize + 1] += 1;
+    }
+    // Exclusive prefix sum: start[c] = first sorted index of cell c.
+    for c in 0..cells {
+        start[c + 1] += start[c];
+    }
+    // Place points in index order; start[c] advances to the end of cell c.
+    for (p, &c) in cell_of[..n].iter().enumerate() {
+        let s = &mut start[c as usize];
+        perm[*s as usize] = p as u32;
+        *s += 1;
+    }
+    // Shift back: start[c] = end of cell c - 1 = start of cell c.
+    for c in (1..=cells).rev() {
+        start[c] = start[c - 1];
+    }
+    start[0] = 0;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    fn compare_with_brute_force(pts: &[(f64, f64)], h: f64) {
+        let geo = GridGeometry::<f64>::new(1.0, 0.5, h, h / 1.3);
+        let n = pts.len();
+        let mut cell_of = [0u32; 2048];
+        let mut start = [0u32; 8192];
+        let mut perm = [0u32; 2048];
+        assert!(geo.cells() < 8192);
+        build(&geo, n, |p| pts[p], &mut cell_of, &mut start, &mut perm).unwrap();
+        // perm is a permutation sorted by (cell, index).
+        for s in 1..n {
+            let (a, b) = (perm[s - 1] as usize, perm[s] as usize);
+            assert!((cell_of[a], a) < (cell_of[b], b));
+        }
+        let support2 = 4.0 * h * h;
+        for a in 0..n {
+            let mut grid_nb = heapless::Vec::<usize, 2048>::new();
+            for (lo, hi) in geo.stencil(cell_of[a], &start) {
+                for s in lo..hi {
+                    let b = perm[s] as usize;
+                    let (dx, dy) = (pts[a].0 - pts[b].0, pts[a].1 - pts[b].1);
+                    if dx * dx + dy * dy < support2 {
+                        grid_nb.push(b).unwrap();
+                    }
+                }
+            }
+            let mut brute = heapless::Vec::<usize, 2048>::new();
+            for b in 0..n {
+                let (dx, dy) = (pts[a].0 - pts[b].0, pts[a].1 - pts[b].1);
+                if dx * dx + dy * dy < support2 {
+                    brute.push(b).unwrap();
+                }
+            }
+            grid_nb.sort_unstable();
+            assert_eq!(grid_nb, brute, "point {a} at {:?}", pts[a]);
+        }
+    }
+
+    #[test]
+    fn grid_equals_brute_force_on_random_points() {
+        let mut rng = Lcg(42);
+        let pts: heapless::Vec<(f64, f64), 2048> =
+            (0..1500).map(|_| (rng.next() * 1.0, rng.next() * 0.5)).collect();
+        compare_with_brute_force(&pts, 0.013);
+    }
+
+    #[test]
+    fn grid_equals_brute_force_on_cell_borders() {
+        let h = 0.013;
+        let geo = GridGeometry::<f64>::new(1.0, 0.5, h, h / 1.3);
+        let mut pts = heapless::Vec::<(f64, f64), 2048>::new();
+        // Points exactly on cell borders and at distances of exactly 2h.
+        for i in 2..20 {
+            for j in 2..20 {
+                let x = geo.x_min + i as f64 * geo.cs;
+                let y = geo.y_min + j as f64 * geo.cs;
+                pts.push((x, y)).unwrap();
+                pts.push((x + 2.0 * h, y)).unwrap();
+                pts.push((x, y + 2.0 * h * 0.999_999_9)).unwrap();
+            }
+        }
+        compare_with_brute_force(&pts, h);
+    }
+
+    #[test]
+    fn outside_points_are_an_error() {
+        let geo = GridGeometry::<f64>::new(1.0, 0.5, 0.013, 0.01);
+        let pts = [(0.5, 0.2), (f64::NAN, 0.1), (5.0, 0.1)];
+        let (mut c, mut s, mut p) = ([0u32; 3], [0u32; 8192], [0u32; 3]);
+        assert_eq!(build(&geo, 3, |i| pts[i], &mut c, &mut s, &mut p), Err(1));
+        assert!(geo.cell(5.0, 0.1).is_none());
+        assert!(geo.cell(-1.0, 0.1).is_none());
+    }
+}

@@ -1,0 +1,124 @@
+//! Prescribed motion of the bed plate, SPEC 3.2.
+//!
+//! The plate's vertical displacement d(t) [m] is a time series `(t_k, d_k)` with strictly
+//! increasing times, interpolated linearly. The plate's velocity [m/s] is the slope of the
+//! segment that contains t (`t_k <= t < t_{k+1}`), so position and velocity come from the same
+//! series. Before the first point and after the last the plate is at rest at the end value.
+
+use crate::error::SceneError;
+use crate::real::Real;
+use heapless::Vec;
+
+/// Most points a displacement series can hold (fixed capacity: no allocation).
+pub const MAX_MOTION_POINTS: usize = 4096;
+
+/// The plate's state at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlateState<R> {
+    /// Height of the plate's top above the bed [m].
+    pub top: R,
+    /// Vertical velocity of the plate [m/s].
+    pub v: R,
+}
+
+/// A piecewise-linear displacement series.
+#[derive(Clone, Debug)]
+pub struct PlateMotion<R> {
+    t: Vec<R, MAX_MOTION_POINTS>,
+    d: Vec<R, MAX_MOTION_POINTS>,
+    /// Segment slopes, `(d_{k+1} - d_k) / (t_{k+1} - t_k)`, computed once.
+    slope: Vec<R, MAX_MOTION_POINTS>,
+}
+
+impl<R: Real> PlateMotion<R> {
+    /// Builds the series from `(t [s], displacement [m])` points: at least two, times strictly
+    /// increasing, every value finite.
+    pub fn new(points: &[(f64, f64)]) -> Result<Self, SceneError> {
+        let err = |expected| SceneError { key: "plate.motion", expected };
+        if points.len() < 2 {
+            return Err(err("at least two (t, displacement) points"));
+        }
+        if points.len() > MAX_MOTION_POINTS {
+            return Err(err("at most 4096 points"));
+        }
+        let mut m = PlateMotion { t: Vec::new(), d: Vec::new(), slope: Vec::new() };
+        for (k, &(t, d)) in points.iter().enumerate() {
+            if !t.is_finite() || !d.is_finite() {
+                return Err(err("finite times and displacements"));
+            }
+            if k > 0 {
+                let (t0, d0) = points[k - 1];
+                if t <= t0 {
+                    return Err(err("strictly increasing times"));
+                }
+                let _ = m.slope.push(R::from_f64((d - d0) / (t - t0)));
+            }
+            let _ = m.t.push(R::from_f64(t));
+            let _ = m.d.push(R::from_f64(d));
+        }
+        Ok(m)
+    }
+
+    /// A plate that never moves, at displacement zero.
+    pub fn at_rest() -> Self {
+        let mut m = PlateMotion { t: Vec::new(), d: Vec::new(), slope: Vec::new() };
+        let _ = m.t.push(R::ZERO);
+        let _ = m.d.push(R::ZERO);
+        m
+    }
+
+    /// Largest displacement in the series [m].
+    pub fn max_displacement(&self) -> R {
+        self.d.iter().fold(R::ZERO, |a, &b| a.max(b))
+    }
+
+    /// Smallest displacement in the series [m].
+    pub fn min_displacement(&self) -> R {
+        self.d.iter().fold(self.d[0], |a, &b| a.min(b))
+    }
+
+    /// Top and velocity at time `t` [s].
+    pub fn state(&self, t: R) -> PlateState<R> {
+        let n = self.t.len();
+        if n < 2 || t < self.t[0] {
+            return PlateState { top: self.d[0], v: R::ZERO };
+        }
+        if t >= self.t[n - 1] {
+            return PlateState { top: self.d[n - 1], v: R::ZERO };
+        }
+        // Binary search for the segment k with t_k <= t < t_{k+1}.
+        let (mut lo, mut hi) = (0usize, n - 1);
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            if self.t[mid] <= t {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let s = self.slope[lo];
+        PlateState { top: self.d[lo] + s * (t - self.t[lo]), v: s }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interpolates_and_rests_outside() {
+        let m = PlateMotion::<f64>::new(&[(1.0, 0.0), (2.0, 0.1), (3.0, 0.1)]).unwrap();
+        assert_eq!(m.state(0.5), PlateState { top: 0.0, v: 0.0 });
+        let s = m.state(1.5);
+        assert!((s.top - 0.05).abs() < 1e-15 && (s.v - 0.1).abs() < 1e-15);
+        assert_eq!(m.state(2.5).v, 0.0);
+        assert_eq!(m.state(9.0), PlateState { top: 0.1, v: 0.0 });
+    }
+
+    #[test]
+    fn rejects_bad_series() {
+        assert!(PlateMotion::<f64>::new(&[(0.0, 0.0)]).is_err());
+        assert!(PlateMotion::<f64>::new(&[(0.0, 0.0), (0.0, 1.0)]).is_err());
+        assert!(PlateMotion::<f64>::new(&[(0.0, 0.0), (1.0, f64::NAN)]).is_err());
+    }
+}

@@ -1,0 +1,30 @@
+//! The interface through which a host runs the per-particle phases on many cores.
+//!
+//! The kernel is sequential and `no_std`. Its per-particle phases (the pair loop, the Shepard
+//! filter) write each particle's result to its own slot of one output slice and read only
+//! shared, immutable data, so any split of the output into chunks gives the same bits: each
+//! particle's sums are still computed by one thread in the fixed neighbour order. A host
+//! implements [`Executor`] with a thread pool (the `sph` command uses rayon); [`Sequential`]
+//! runs everything on the calling thread.
+
+/// Number of sorted points per chunk handed to an executor (a data-derived partition).
+pub const CHUNK: usize = 512;
+
+/// Runs `f(start, chunk)` over consecutive chunks of `data` (`start` = index of the chunk's
+/// first element). Chunks may run in any order and concurrently.
+pub trait Executor {
+    /// Calls `f` for every chunk of [`CHUNK`] elements (the last may be shorter).
+    fn for_each_chunk<T: Send>(&self, data: &mut [T], f: &(dyn Fn(usize, &mut [T]) + Sync));
+}
+
+/// Everything on the calling thread, chunks in order.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Sequential;
+
+impl Executor for Sequential {
+    fn for_each_chunk<T: Send>(&self, data: &mut [T], f: &(dyn Fn(usize, &mut [T]) + Sync)) {
+        for (k, chunk) in data.chunks_mut(CHUNK).enumerate() {
+            f(k * CHUNK, chunk);
+        }
+    }
+}

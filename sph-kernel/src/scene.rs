@@ -1,0 +1,461 @@
+//! The scene: validated plain data, resolved once before a run.
+//!
+//! A [`SceneConfig`] holds what a case file says, in f64 and SI units. [`Scene::new`] checks
+//! every value (an error names the case-file key and what was expected) and converts it to the
+//! run's numeric type. Every option is resolved here, once: the step only reads the result.
+
+use crate::boundary::Plate;
+use crate::eos::Tait;
+use crate::error::SceneError;
+use crate::grid::GridGeometry;
+use crate::motion::PlateMotion;
+use crate::real::Real;
+use crate::wendland::WendlandC2;
+use heapless::Vec;
+
+/// Most wave gauges a scene can have.
+pub const MAX_GAUGES: usize = 16;
+
+/// The viscosity model (SPEC 1.3).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Viscosity {
+    /// No viscous term.
+    None,
+    /// Morris, Fox & Zhu (1997) laminar viscosity with kinematic viscosity `nu` [m^2/s].
+    Laminar {
+        /// Kinematic viscosity [m^2/s] (water: 1.0e-6).
+        nu: f64,
+    },
+    /// Monaghan's artificial viscosity with coefficient `alpha` (0.01-0.1).
+    Artificial {
+        /// Dimensionless coefficient.
+        alpha: f64,
+    },
+}
+
+/// The time integrator (SPEC 1.6).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Integrator {
+    /// Explicit Euler with XSPH, the paper's scheme: `u' = u + dt F`, `rho' = rho + dt D`,
+    /// `r' = r + dt u_hat + dt^2 F/2`.
+    Euler,
+    /// Verlet (leapfrog, SPHysics/DualSPHysics style): `u' = u_prev + 2 dt F`,
+    /// `rho' = rho_prev + 2 dt D`, `r' = r + dt u_hat + dt^2 F/2`, with an Euler step every
+    /// `euler_every` steps to keep the two leapfrog chains together.
+    Verlet {
+        /// Period of the Euler step (DualSPHysics uses 40).
+        euler_every: u32,
+    },
+}
+
+/// How walls are represented (SPEC 2.1, 2.3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WallMethod {
+    /// Mirror (ghost) particles rebuilt every step, slip walls (the paper's choice).
+    Ghost,
+}
+
+/// The moving bed plate as a case file gives it.
+#[derive(Clone, Copy, Debug)]
+pub struct PlateConfig<'a> {
+    /// Left end of the plate [m] (0 = against the left wall).
+    pub x0: f64,
+    /// Right end of the plate [m] (the edge of SPEC 2.2).
+    pub x1: f64,
+    /// Displacement series `(t [s], d [m])`, or empty for a plate at rest.
+    pub motion: &'a [(f64, f64)],
+}
+
+/// A scene as the case file gives it (f64, SI units).
+#[derive(Clone, Copy, Debug)]
+pub struct SceneConfig<'a> {
+    /// Tank length [m] (left wall at x = 0, right wall at x = length).
+    pub tank_length: f64,
+    /// Tank height [m]: a particle above it has left the domain.
+    pub tank_height: f64,
+    /// Left end of the initial water block [m].
+    pub fluid_x0: f64,
+    /// Right end of the initial water block [m].
+    pub fluid_x1: f64,
+    /// Initial water depth [m] (the block spans y = 0 to this height).
+    pub depth: f64,
+    /// Particle spacing [m].
+    pub dx: f64,
+    /// Smoothing length over spacing (SPEC 1.1; default 1.3).
+    pub h_over_dx: f64,
+    /// Reference density [kg/m^3].
+    pub rho0: f64,
+    /// Gravity [m/s^2] (0 turns gravity off).
+    pub g: f64,
+    /// Speed of sound [m/s]; `None` gives 10 sqrt(g depth) (SPEC 1.4).
+    pub c_s: Option<f64>,
+    /// Viscosity model.
+    pub viscosity: Viscosity,
+    /// XSPH coefficient eps (SPEC 1.6), `None` for no XSPH.
+    pub xsph_eps: Option<f64>,
+    /// Shepard filter period in steps (SPEC 1.5), `None` for no filter.
+    pub shepard_period: Option<u32>,
+    /// Courant number C of the time step (SPEC 1.6).
+    pub cfl: f64,
+    /// Time integrator.
+    pub integrator: Integrator,
+    /// Hydrostatic correction of ghosts below the bed and the plate (SPEC 2.1).
+    pub hydrostatic_ghosts: bool,
+    /// Wall method.
+    pub walls: WallMethod,
+    /// The moving plate, if any.
+    pub plate: Option<PlateConfig<'a>>,
+    /// Wave-gauge positions x [m] (SPEC 3.4).
+    pub gauges: &'a [f64],
+    /// Interval between gauge samples [s] (default 0.01: 100 Hz).
+    pub gauge_interval: f64,
+    /// Density bounds relative to rho0, outside which the run stops (blow-up detection).
+    pub density_bounds: (f64, f64),
+}
+
+impl Default for SceneConfig<'_> {
+    /// The still-water tank of `cases/still_water.toml`.
+    fn default() -> Self {
+        SceneConfig {
+            tank_length: 1.0,
+            tank_height: 0.6,
+            fluid_x0: 0.0,
+            fluid_x1: 1.0,
+            depth: 0.3,
+            dx: 0.01,
+            h_over_dx: 1.3,
+            rho0: 1000.0,
+            g: 9.81,
+            c_s: None,
+            viscosity: Viscosity::Laminar { nu: 1.0e-6 },
+            xsph_eps: Some(0.5),
+            shepard_period: Some(10),
+            cfl: 0.2,
+            integrator: Integrator::Verlet { euler_every: 40 },
+            hydrostatic_ghosts: true,
+            walls: WallMethod::Ghost,
+            plate: None,
+            gauges: &[],
+            gauge_interval: 0.01,
+            density_bounds: (0.8, 1.25),
+        }
+    }
+}
+
+/// Buffer sizes a scene needs (see [`crate::Buffers`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Sizes {
+    /// Fluid particles.
+    pub fluid: usize,
+    /// Boundary points (ghosts and dummies) at most.
+    pub boundary: usize,
+    /// Cells of the neighbour grid.
+    pub cells: usize,
+}
+
+impl Sizes {
+    /// All points (fluid and boundary).
+    pub const fn points(&self) -> usize {
+        self.fluid + self.boundary
+    }
+    /// Entries of the real-number buffer.
+    pub const fn reals(&self) -> usize {
+        crate::particles::REAL_FIELDS_FLUID * self.fluid
+            + crate::particles::REAL_FIELDS_POINT * (self.boundary + self.points())
+    }
+    /// Entries of the u32 buffer.
+    pub const fn u32s(&self) -> usize {
+        self.boundary + 2 * self.points() + self.cells + 1
+    }
+    /// Entries of the u8 buffer.
+    pub const fn u8s(&self) -> usize {
+        self.fluid + self.boundary + self.points()
+    }
+    /// Entries of the derivative buffer.
+    pub const fn derivs(&self) -> usize {
+        self.points()
+    }
+}
+
+/// Resolved viscosity with constants in the run's type.
+#[derive(Clone, Copy, Debug)]
+pub enum ViscosityModel<R> {
+    /// Off.
+    None,
+    /// Morris laminar: `nu` [m^2/s], `eta2 = 0.01 h^2` [m^2].
+    Laminar {
+        /// Kinematic viscosity.
+        nu: R,
+        /// Regularisation 0.01 h^2.
+        eta2: R,
+    },
+    /// Monaghan artificial: `alpha c_s h` [m^2/s], `eta2 = 0.01 h^2`.
+    Artificial {
+        /// alpha c_s h.
+        alpha_c_h: R,
+        /// Regularisation 0.01 h^2.
+        eta2: R,
+    },
+}
+
+/// A validated scene in the run's numeric type.
+#[derive(Clone, Debug)]
+pub struct Scene<R> {
+    /// Tank length [m].
+    pub length: R,
+    /// Tank height [m].
+    pub height: R,
+    /// Particle spacing [m].
+    pub dx: R,
+    /// The kernel.
+    pub kernel: WendlandC2<R>,
+    /// The equation of state.
+    pub eos: Tait<R>,
+    /// Gravity [m/s^2], `None` when off.
+    pub g: Option<R>,
+    /// Viscosity.
+    pub viscosity: ViscosityModel<R>,
+    /// XSPH eps.
+    pub xsph_eps: Option<R>,
+    /// Shepard period [steps].
+    pub shepard_period: Option<u32>,
+    /// Courant number.
+    pub cfl: R,
+    /// Time integrator.
+    pub integrator: Integrator,
+    /// Hydrostatic ghost correction on.
+    pub hydrostatic_ghosts: bool,
+    /// The plate.
+    pub plate: Option<Plate<R>>,
+    /// Gauge positions [m].
+    pub gauges: Vec<R, MAX_GAUGES>,
+    /// Interval between gauge samples [s].
+    pub gauge_interval: R,
+    /// Density bounds [kg/m^3].
+    pub rho_min: R,
+    /// Density bounds [kg/m^3].
+    pub rho_max: R,
+    /// Grid geometry.
+    pub grid: GridGeometry<R>,
+    /// Buffer sizes.
+    pub sizes: Sizes,
+    /// The configuration as given (f64), kept for the initial state.
+    pub(crate) init: InitBlock,
+}
+
+/// The initial water block, kept in f64 for the hydrostatic start.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct InitBlock {
+    pub x0: f64,
+    pub x1: f64,
+    pub depth: f64,
+    pub dx: f64,
+    pub rho0: f64,
+    pub g: f64,
+    pub c_s: f64,
+    pub plate_top0: f64,
+    pub plate_x0: f64,
+    pub plate_x1: f64,
+}
+
+fn check(ok: bool, key: &'static str, expected: &'static str) -> Result<(), SceneError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(SceneError { key, expected })
+    }
+}
+
+fn positive(v: f64) -> bool {
+    v.is_finite() && v > 0.0
+}
+
+impl<R: Real> Scene<R> {
+    /// Validates a configuration. Each error names the case-file key.
+    pub fn new(c: &SceneConfig<'_>) -> Result<Self, SceneError> {
+        check(positive(c.tank_length), "tank.length", "a finite length > 0 m")?;
+        check(positive(c.tank_height), "tank.height", "a finite height > 0 m")?;
+        check(positive(c.dx), "dx", "a finite spacing > 0 m")?;
+        check(
+            c.h_over_dx.is_finite() && (1.0..=3.0).contains(&c.h_over_dx),
+            "h_over_dx",
+            "a value in [1, 3]",
+        )?;
+        check(positive(c.rho0), "rho0", "a finite density > 0 kg/m^3")?;
+        check(c.g.is_finite() && c.g >= 0.0, "gravity", "a finite value >= 0 m/s^2")?;
+        check(positive(c.depth), "fluid.depth", "a finite depth > 0 m")?;
+        check(c.depth < c.tank_height, "fluid.depth", "a depth below tank.height")?;
+        check(
+            c.fluid_x0.is_finite() && c.fluid_x0 >= 0.0 && c.fluid_x0 < c.tank_length,
+            "fluid.x0",
+            "a value in [0, tank.length)",
+        )?;
+        check(
+            c.fluid_x1.is_finite() && c.fluid_x1 > c.fluid_x0 && c.fluid_x1 <= c.tank_length,
+            "fluid.x1",
+            "a value in (fluid.x0, tank.length]",
+        )?;
+        let h = c.h_over_dx * c.dx;
+        check(
+            c.tank_length >= 8.0 * h && c.tank_height >= 8.0 * h,
+            "dx",
+            "a spacing small enough that the tank spans at least 8 smoothing lengths",
+        )?;
+        check(c.depth >= 2.0 * c.dx, "fluid.depth", "at least two particle layers (>= 2 dx)")?;
+        let c_s = match c.c_s {
+            Some(v) => {
+                check(positive(v), "c_s", "a finite speed of sound > 0 m/s")?;
+                v
+            }
+            None => {
+                check(c.g > 0.0, "c_s", "a value (required when gravity is 0)")?;
+                10.0 * libm::sqrt(c.g * c.depth)
+            }
+        };
+        let eta2 = 0.01 * h * h;
+        let viscosity = match c.viscosity {
+            Viscosity::None => ViscosityModel::None,
+            Viscosity::Laminar { nu } => {
+                check(positive(nu), "viscosity.nu", "a finite value > 0 m^2/s")?;
+                ViscosityModel::Laminar { nu: R::from_f64(nu), eta2: R::from_f64(eta2) }
+            }
+            Viscosity::Artificial { alpha } => {
+                check(positive(alpha) && alpha <= 1.0, "viscosity.alpha", "a value in (0, 1]")?;
+                ViscosityModel::Artificial {
+                    alpha_c_h: R::from_f64(alpha * c_s * h),
+                    eta2: R::from_f64(eta2),
+                }
+            }
+        };
+        if let Some(eps) = c.xsph_eps {
+            check(eps.is_finite() && eps > 0.0 && eps <= 1.0, "xsph.eps", "a value in (0, 1]")?;
+        }
+        if let Some(n) = c.shepard_period {
+            check(n >= 1, "shepard.period", "a period >= 1 step")?;
+        }
+        check(c.cfl.is_finite() && c.cfl > 0.0 && c.cfl <= 1.0, "cfl", "a value in (0, 1]")?;
+        if let Integrator::Verlet { euler_every } = c.integrator {
+            check(euler_every >= 2, "integrator.euler_every", "a period >= 2 steps")?;
+        }
+        let (lo, hi) = c.density_bounds;
+        check(
+            lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < 1.0 && hi > 1.0,
+            "density_bounds",
+            "bounds relative to rho0 with 0 < min < 1 < max",
+        )?;
+
+        let mut plate_top0 = 0.0;
+        let (mut px0, mut px1) = (0.0, 0.0);
+        let plate = match &c.plate {
+            None => None,
+            Some(p) => {
+                check(
+                    p.x0.is_finite() && p.x0 >= 0.0 && p.x0 < c.tank_length,
+                    "plate.x0",
+                    "a value in [0, tank.length)",
+                )?;
+                check(
+                    p.x1.is_finite() && p.x1 > p.x0 && p.x1 <= c.tank_length,
+                    "plate.x1",
+                    "a value in (plate.x0, tank.length]",
+                )?;
+                check(p.x1 - p.x0 >= 4.0 * h, "plate.x1", "a plate at least 4 h long")?;
+                let motion: PlateMotion<R> = if p.motion.is_empty() {
+                    PlateMotion::at_rest()
+                } else {
+                    PlateMotion::new(p.motion)?
+                };
+                let (dmin, dmax) = (motion.min_displacement(), motion.max_displacement());
+                check(Real::to_f64(dmin) >= 0.0, "plate.motion", "displacements >= 0 m")?;
+                check(
+                    Real::to_f64(dmax) < c.depth - 2.0 * c.dx,
+                    "plate.motion",
+                    "a top that stays at least 2 dx below the still-water depth",
+                )?;
+                plate_top0 = motion.state(R::ZERO).top.to_f64();
+                px0 = p.x0;
+                px1 = p.x1;
+                Some(Plate { x0: R::from_f64(p.x0), x1: R::from_f64(p.x1), motion })
+            }
+        };
+        check(c.gauges.len() <= MAX_GAUGES, "gauges", "at most 16 gauges")?;
+        let mut gauges = Vec::new();
+        for &x in c.gauges {
+            check(
+                x.is_finite() && x >= 0.0 && x <= c.tank_length,
+                "gauges",
+                "positions inside the tank (0 <= x <= tank.length)",
+            )?;
+            let _ = gauges.push(R::from_f64(x));
+        }
+
+        check(positive(c.gauge_interval), "gauges.interval", "a finite interval > 0 s")?;
+        let grid = GridGeometry::new(c.tank_length, c.tank_height, h, c.dx);
+        check(grid.cells() <= 50_000_000, "dx", "a grid of at most 5e7 cells")?;
+        let nx = ((c.fluid_x1 - c.fluid_x0) / c.dx + 1e-9) as usize;
+        let ny = (c.depth / c.dx + 1e-9) as usize;
+        let fluid = nx * ny;
+        check(fluid >= 1, "dx", "at least one fluid particle")?;
+        check(fluid <= 100_000_000, "dx", "at most 1e8 particles")?;
+        let sizes = Sizes {
+            fluid,
+            boundary: boundary_capacity(c, h, fluid),
+            cells: grid.cells(),
+        };
+        Ok(Scene {
+            length: R::from_f64(c.tank_length),
+            height: R::from_f64(c.tank_height),
+            dx: R::from_f64(c.dx),
+            kernel: WendlandC2::new(h),
+            eos: Tait::new(c.rho0, c_s),
+            g: if c.g > 0.0 { Some(R::from_f64(c.g)) } else { None },
+            viscosity,
+            xsph_eps: c.xsph_eps.map(R::from_f64),
+            shepard_period: c.shepard_period,
+            cfl: R::from_f64(c.cfl),
+            integrator: c.integrator,
+            hydrostatic_ghosts: c.hydrostatic_ghosts,
+            plate,
+            gauges,
+            gauge_interval: R::from_f64(c.gauge_interval),
+            rho_min: R::from_f64(lo * c.rho0),
+            rho_max: R::from_f64(hi * c.rho0),
+            grid,
+            sizes,
+            init: InitBlock {
+                x0: c.fluid_x0,
+                x1: c.fluid_x1,
+                depth: c.depth,
+                dx: c.dx,
+                rho0: c.rho0,
+                g: c.g,
+                c_s,
+                plate_top0,
+                plate_x0: px0,
+                plate_x1: px1,
+            },
+        })
+    }
+
+    /// Particle mass m = rho0 dx^2 [kg/m] (2D: per metre of width).
+    pub fn mass(&self) -> R {
+        self.eos.rho0 * self.dx * self.dx
+    }
+}
+
+/// An upper bound on the ghost points: every fluid particle within 2h of a wall has at most
+/// three ghosts, and particles pack at most about twice as densely as the initial lattice, so
+/// the bound is three times the particles that fit in the 2h bands along the walls, the plate's
+/// edges and the corners, never more than three per fluid particle.
+fn boundary_capacity(c: &SceneConfig<'_>, h: f64, fluid: usize) -> usize {
+    let band = 2.0 * h + c.dx;
+    let mut perimeter = 2.0 * c.tank_height + c.tank_length;
+    if let Some(p) = &c.plate {
+        let dmax = p.motion.iter().fold(0.0_f64, |a, &(_, d)| a.max(d));
+        perimeter += 2.0 * dmax + 2.0 * (p.x1 - p.x0) + 8.0 * band;
+    }
+    let per_area = 2.0 / (c.dx * c.dx);
+    let est = 3.0 * (perimeter * band + 8.0 * band * band) * per_area;
+    let est = if est.is_finite() { est as usize + 64 } else { usize::MAX };
+    est.min(3 * fluid + 64)
+}

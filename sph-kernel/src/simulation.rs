@@ -1,0 +1,531 @@
+//! The simulation: a validated scene, caller-provided buffers, and the step.
+//!
+//! The step runs in this fixed order (SPEC sections in brackets):
+//! 1. plate motion: the plate's top and velocity at t [3.2];
+//! 2. regions and ghosts: each fluid particle's edge region, its mirror particles [2.1, 2.2];
+//! 3. neighbour grid: counting sort of all points by cell, sorted copy of positions,
+//!    velocities, masses and tags;
+//! 4. gauges, when a sample is due: free-surface height at each gauge [3.4];
+//! 5. Shepard filter, every N steps [1.5];
+//! 6. equation of state for the fluid, ghost density and pressure with the hydrostatic
+//!    correction [1.4, 2.1];
+//! 7. pair loop: continuity, momentum, viscosity, XSPH [1.2, 1.3, 1.6];
+//! 8. time step from the CFL bound [1.6];
+//! 9. update (explicit Euler with XSPH, or Verlet), checked before it is written [1.6].
+//!
+//! A step that fails (non-finite value, density out of bounds, particle outside the fluid
+//! domain) returns an error and leaves the state as it was before the step: the last good
+//! state stays readable.
+
+use crate::boundary::Walls;
+use crate::checksum::Fnv1a;
+use crate::error::{Buffer, Error, Quantity};
+use crate::forces::{rates, Neighbourhood};
+use crate::gauge::{surface_height, SURFACE_DENSITY};
+use crate::grid;
+use crate::parallel::Executor;
+use crate::particles::{Buffers, Deriv, Prev};
+use crate::real::Real;
+use crate::scene::{Integrator, Scene, MAX_GAUGES};
+use crate::eos::Tait;
+use heapless::Vec;
+
+/// What one step did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepInfo<R> {
+    /// The time step taken [s].
+    pub dt: R,
+    /// Ghost and dummy points used.
+    pub boundary_points: usize,
+    /// Whether the Shepard filter ran.
+    pub filtered: bool,
+    /// Whether gauges were sampled (at the time before the step).
+    pub sampled: bool,
+}
+
+/// One gauge sample: time and surface heights.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GaugeSample<R> {
+    /// Time of the sample [s].
+    pub t: R,
+    /// Surface height y [m] at each gauge.
+    pub y: Vec<R, MAX_GAUGES>,
+}
+
+/// Read-only view of the fluid state.
+#[derive(Clone, Copy)]
+pub struct FluidView<'s, R> {
+    /// Position x [m].
+    pub x: &'s [R],
+    /// Position y [m].
+    pub y: &'s [R],
+    /// Velocity [m/s].
+    pub vx: &'s [R],
+    /// Velocity [m/s].
+    pub vy: &'s [R],
+    /// Density [kg/m^3].
+    pub rho: &'s [R],
+    /// Pressure [Pa] (from the equation of state at the start of the last step).
+    pub p: &'s [R],
+    /// Mass [kg/m].
+    pub m: &'s [R],
+}
+
+/// A running simulation over borrowed buffers.
+pub struct Simulation<'a, R: Real> {
+    scene: Scene<R>,
+    buf: Buffers<'a, R>,
+    n: usize,
+    n_bnd: usize,
+    t: R,
+    step: u64,
+    next_sample: u64,
+    sample: Option<GaugeSample<R>>,
+}
+
+impl<'a, R: Real> Simulation<'a, R> {
+    /// Builds the initial state: a lattice of particles at spacing dx with the hydrostatic
+    /// density of SPEC 1.4, at rest, over the buffers.
+    pub fn new(scene: Scene<R>, buf: Buffers<'a, R>) -> Result<Self, Error> {
+        let ib = scene.init;
+        let need = scene.sizes.fluid;
+        if buf.fluid.x.len() < need {
+            return Err(Error::Capacity { buffer: Buffer::Fluid, needed: need, capacity: buf.fluid.x.len() });
+        }
+        let nx = ((ib.x1 - ib.x0) / ib.dx + 1e-9) as usize;
+        let ny = (ib.depth / ib.dx + 1e-9) as usize;
+        let mut sim = Simulation { scene, buf, n: 0, n_bnd: 0, t: R::ZERO, step: 0, next_sample: 0, sample: None };
+        let m = sim.scene.mass();
+        let mut n = 0;
+        for j in 0..ny {
+            let y = (j as f64 + 0.5) * ib.dx;
+            let rho = Tait::<f64>::hydrostatic_density(ib.rho0, ib.c_s, ib.g, ib.depth - y);
+            for i in 0..nx {
+                let x = ib.x0 + (i as f64 + 0.5) * ib.dx;
+                if x >= ib.plate_x0 && x < ib.plate_x1 && y < ib.plate_top0 {
+                    continue;
+                }
+                let f = &mut sim.buf.fluid;
+                f.x[n] = R::from_f64(x);
+                f.y[n] = R::from_f64(y);
+                f.vx[n] = R::ZERO;
+                f.vy[n] = R::ZERO;
+                f.rho[n] = R::from_f64(rho);
+                f.m[n] = m;
+                n += 1;
+            }
+        }
+        sim.n = n;
+        for i in 0..n {
+            sim.buf.fluid.p[i] = sim.scene.eos.pressure(sim.buf.fluid.rho[i]);
+        }
+        Ok(sim)
+    }
+
+    /// The scene.
+    pub fn scene(&self) -> &Scene<R> {
+        &self.scene
+    }
+    /// Number of fluid particles.
+    pub fn n_fluid(&self) -> usize {
+        self.n
+    }
+    /// Simulated time [s].
+    pub fn time(&self) -> R {
+        self.t
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+    /// The fluid state.
+    pub fn fluid(&self) -> FluidView<'_, R> {
+        let f = &self.buf.fluid;
+        let n = self.n;
+        FluidView { x: &f.x[..n], y: &f.y[..n], vx: &f.vx[..n], vy: &f.vy[..n], rho: &f.rho[..n], p: &f.p[..n], m: &f.m[..n] }
+    }
+    /// Ghost and dummy points of the last step: positions (x, y) and pressures.
+    pub fn boundary_points(&self) -> (&[R], &[R], &[R]) {
+        let b = &self.buf.bnd;
+        (&b.x[..self.n_bnd], &b.y[..self.n_bnd], &b.p[..self.n_bnd])
+    }
+    /// The gauge sample taken by the last step, if it took one.
+    pub fn gauge_sample(&self) -> Option<&GaugeSample<R>> {
+        self.sample.as_ref()
+    }
+
+    /// The walls at time `t`.
+    fn walls_at(&self, t: R) -> Walls<R> {
+        Walls {
+            length: self.scene.length,
+            reach: self.scene.kernel.h + self.scene.kernel.h,
+            plate: self.scene.plate.as_ref().map(|p| (p.x0, p.x1, p.motion.state(t))),
+        }
+    }
+
+    /// Feeds the state's byte stream (see [`crate::checksum`]) to `sink`.
+    pub fn visit_state(&self, mut sink: impl FnMut(&[u8])) {
+        let mut b = [0u8; 16];
+        sink(&self.step.to_le_bytes());
+        self.t.write_le_bytes(&mut b);
+        sink(&b[..R::BYTES]);
+        sink(&(self.n as u64).to_le_bytes());
+        let f = self.fluid();
+        for i in 0..self.n {
+            for v in [f.x[i], f.y[i], f.vx[i], f.vy[i], f.rho[i]] {
+                v.write_le_bytes(&mut b);
+                sink(&b[..R::BYTES]);
+            }
+        }
+    }
+
+    /// FNV-1a digest of the state's byte stream.
+    pub fn state_hash_fnv(&self) -> u64 {
+        let mut h = Fnv1a::default();
+        self.visit_state(|b| h.write(b));
+        h.0
+    }
+
+    /// Advances one time step (see the module docs for the order).
+    pub fn step<E: Executor>(&mut self, exec: &E) -> Result<StepInfo<R>, Error> {
+        let walls = self.walls_at(self.t); // 1. plate motion
+        self.ghosts(&walls)?; // 2. regions and ghosts
+        self.sort()?; // 3. neighbour grid
+        let sampled = self.sample_gauges(&walls); // 4. gauges
+        let filtered = match self.scene.shepard_period {
+            Some(n) => self.step > 0 && self.step % n as u64 == 0,
+            None => false,
+        };
+        if filtered {
+            self.fill_pressures(); // 5. Shepard filter
+            self.shepard(exec);
+        }
+        self.fill_pressures(); // 6. equation of state, ghost fields
+        self.pair_loop(exec); // 7. pair loop
+        let dt = self.time_step()?; // 8. time step
+        self.integrate(dt, filtered)?; // 9. update
+        Ok(StepInfo { dt, boundary_points: self.n_bnd, filtered, sampled })
+    }
+
+    /// Step 2: regions (SPEC 2.2) and ghost geometry (SPEC 2.1) for every fluid particle.
+    fn ghosts(&mut self, walls: &Walls<R>) -> Result<(), Error> {
+        let b = &mut self.buf;
+        let cap = b.bnd.x.len();
+        let mut k = 0usize;
+        let mut overflow = false;
+        for i in 0..self.n {
+            let (x, y) = (b.fluid.x[i], b.fluid.y[i]);
+            let reg = walls.region(x, y);
+            b.region[i] = reg;
+            walls.ghosts(x, y, b.fluid.vx[i], b.fluid.vy[i], reg, |g| {
+                if k < cap {
+                    b.bnd.x[k] = g.x;
+                    b.bnd.y[k] = g.y;
+                    b.bnd.vx[k] = g.vx;
+                    b.bnd.vy[k] = g.vy;
+                    b.bnd.m[k] = b.fluid.m[i];
+                    b.tag[k] = g.tag;
+                    b.source[k] = i as u32;
+                } else {
+                    overflow = true;
+                }
+                k += 1;
+            });
+        }
+        if overflow {
+            return Err(Error::Capacity { buffer: Buffer::Boundary, needed: k, capacity: cap });
+        }
+        self.n_bnd = k;
+        Ok(())
+    }
+
+    /// Step 3: counting sort of all points; sorted copies of the geometric fields.
+    fn sort(&mut self) -> Result<(), Error> {
+        let n = self.n;
+        let total = n + self.n_bnd;
+        let b = &mut self.buf;
+        if b.perm.len() < total {
+            return Err(Error::Capacity { buffer: Buffer::Sorted, needed: total, capacity: b.perm.len() });
+        }
+        let (f, g) = (&b.fluid, &b.bnd);
+        let pos = |p: usize| if p < n { (f.x[p], f.y[p]) } else { (g.x[p - n], g.y[p - n]) };
+        if let Err(p) = grid::build(&self.scene.grid, total, pos, b.cell_of, b.cell_start, b.perm) {
+            let (x, y) = pos(p);
+            let particle = if p < n { p } else { b.source[p - n] as usize };
+            return Err(Error::LeftDomain { step: self.step, time: self.t.to_f64(), particle, x: x.to_f64(), y: y.to_f64() });
+        }
+        let s = &mut b.sorted;
+        for (k, &p) in b.perm[..total].iter().enumerate() {
+            let p = p as usize;
+            let (src, q, tag) = if p < n { (f, p, 0) } else { (g, p - n, b.tag[p - n]) };
+            s.x[k] = src.x[q];
+            s.y[k] = src.y[q];
+            s.vx[k] = src.vx[q];
+            s.vy[k] = src.vy[q];
+            s.m[k] = src.m[q];
+            b.sorted_tag[k] = tag;
+        }
+        Ok(())
+    }
+
+    /// Step 6: P of every fluid particle, rho and P of every ghost (with the hydrostatic
+    /// correction below the bed and the plate), and their sorted copies.
+    fn fill_pressures(&mut self) {
+        let eos = self.scene.eos;
+        let b = &mut self.buf;
+        let f = &mut b.fluid;
+        for i in 0..self.n {
+            f.p[i] = eos.pressure(f.rho[i]);
+        }
+        let g = self.scene.g.filter(|_| self.scene.hydrostatic_ghosts);
+        for k in 0..self.n_bnd {
+            let a = b.source[k] as usize;
+            let (rho_a, p_a) = (f.rho[a], f.p[a]);
+            let dy = f.y[a] - b.bnd.y[k];
+            match g {
+                Some(g) if dy > R::ZERO => {
+                    let p = p_a + rho_a * g * dy;
+                    b.bnd.p[k] = p;
+                    b.bnd.rho[k] = eos.density_near(p, rho_a);
+                }
+                _ => {
+                    b.bnd.p[k] = p_a;
+                    b.bnd.rho[k] = rho_a;
+                }
+            }
+        }
+        let n = self.n;
+        for (k, &p) in b.perm[..n + self.n_bnd].iter().enumerate() {
+            let p = p as usize;
+            let (rho, pr) = if p < n { (f.rho[p], f.p[p]) } else { (b.bnd.rho[p - n], b.bnd.p[p - n]) };
+            b.sorted.rho[k] = rho;
+            b.sorted.p[k] = pr;
+        }
+    }
+
+    fn neighbourhood(&self) -> Neighbourhood<'_, R> {
+        let b = &self.buf;
+        let s = &b.sorted;
+        Neighbourhood {
+            x: &*s.x,
+            y: &*s.y,
+            vx: &*s.vx,
+            vy: &*s.vy,
+            rho: &*s.rho,
+            p: &*s.p,
+            m: &*s.m,
+            tag: &*b.sorted_tag,
+            perm: &*b.perm,
+            cell_of: &*b.cell_of,
+            cell_start: &*b.cell_start,
+            region: &*b.region,
+            n_fluid: self.n,
+            geo: self.scene.grid,
+            kernel: self.scene.kernel,
+        }
+    }
+
+    /// Splits the buffers into the read-only neighbourhood and the derivative output.
+    fn split_for_loop(&mut self) -> (Neighbourhood<'_, R>, &mut [Deriv<R>]) {
+        let total = self.n + self.n_bnd;
+        let b = &mut self.buf;
+        let s = &b.sorted;
+        let nb = Neighbourhood {
+            x: &*s.x,
+            y: &*s.y,
+            vx: &*s.vx,
+            vy: &*s.vy,
+            rho: &*s.rho,
+            p: &*s.p,
+            m: &*s.m,
+            tag: &*b.sorted_tag,
+            perm: &*b.perm,
+            cell_of: &*b.cell_of,
+            cell_start: &*b.cell_start,
+            region: &*b.region,
+            n_fluid: self.n,
+            geo: self.scene.grid,
+            kernel: self.scene.kernel,
+        };
+        (nb, &mut b.deriv[..total])
+    }
+
+    /// Step 5: Shepard filter; the filtered densities replace the fluid's.
+    fn shepard<E: Executor>(&mut self, exec: &E) {
+        let (nb, out) = self.split_for_loop();
+        exec.for_each_chunk(out, &|start, chunk| nb.shepard_chunk(start, chunk));
+        let total = self.n + self.n_bnd;
+        let b = &mut self.buf;
+        for s in 0..total {
+            let p = b.perm[s] as usize;
+            if p < self.n {
+                b.fluid.rho[p] = b.deriv[s].drho;
+            }
+        }
+    }
+
+    /// Step 7: the pair loop.
+    fn pair_loop<E: Executor>(&mut self, exec: &E) {
+        let visc = self.scene.viscosity;
+        let xsph = self.scene.xsph_eps.is_some();
+        let (nb, out) = self.split_for_loop();
+        exec.for_each_chunk(out, &|start, chunk| rates(&nb, visc, xsph, start, chunk));
+    }
+
+    /// Step 8: `dt = C min(h/(c_s + |u|max), sqrt(h/|F|max), 0.125 h^2/nu)` (SPEC 1.6).
+    /// Max-reductions are exact in any order.
+    fn time_step(&self) -> Result<R, Error> {
+        let total = self.n + self.n_bnd;
+        let b = &self.buf;
+        let g = self.scene.g.unwrap_or(R::ZERO);
+        let mut f2max = R::ZERO;
+        for s in 0..total {
+            let p = b.perm[s] as usize;
+            if p >= self.n {
+                continue;
+            }
+            let d = &b.deriv[s];
+            let ay = d.ay - g;
+            let f2 = d.ax * d.ax + ay * ay;
+            if !(f2.is_finite() && d.drho.is_finite() && d.ux.is_finite() && d.uy.is_finite()) {
+                return Err(self.numerical(p, Quantity::Rate, f2.to_f64()));
+            }
+            f2max = f2max.max(f2);
+        }
+        let mut u2max = R::ZERO;
+        for i in 0..self.n {
+            let (vx, vy) = (b.fluid.vx[i], b.fluid.vy[i]);
+            u2max = u2max.max(vx * vx + vy * vy);
+        }
+        let h = self.scene.kernel.h;
+        let mut dt = h / (self.scene.eos.c_s + u2max.sqrt());
+        if f2max > R::ZERO {
+            dt = dt.min((h / f2max.sqrt()).sqrt());
+        }
+        if let crate::scene::ViscosityModel::Laminar { nu, .. } = self.scene.viscosity {
+            dt = dt.min(R::from_f64(0.125) * h * h / nu);
+        }
+        let dt = self.scene.cfl * dt;
+        if !(dt.is_finite() && dt > R::ZERO) {
+            return Err(self.numerical(0, Quantity::TimeStep, dt.to_f64()));
+        }
+        Ok(dt)
+    }
+
+    fn numerical(&self, particle: usize, quantity: Quantity, value: f64) -> Error {
+        Error::Numerical { step: self.step, time: self.t.to_f64(), particle, quantity, value }
+    }
+
+    /// Step 9: explicit Euler with XSPH (SPEC 1.6), in two passes: check every new value,
+    /// then write. A failed check leaves the state untouched.
+    ///
+    /// `u' = u + dt F`, `rho' = rho + dt D`, `r' = r + dt u_hat + dt^2/2 F`,
+    /// `u_hat = u + eps sum_b (m_b/rho_bar)(u_b - u_a) W_ab`.
+    fn integrate(&mut self, dt: R, filtered: bool) -> Result<(), Error> {
+        let t_new = self.t + dt;
+        let walls = self.walls_at(t_new);
+        let half_dt2 = dt * dt * R::from_f64(0.5);
+        let eps = self.scene.xsph_eps.unwrap_or(R::ZERO);
+        let g = self.scene.g.unwrap_or(R::ZERO);
+        let total = self.n + self.n_bnd;
+        let (lo, hi) = (self.scene.rho_min, self.scene.rho_max);
+        let (length, height) = (self.scene.length, self.scene.height);
+        let xsph = self.scene.xsph_eps.is_some();
+        let n = self.n;
+        // Leapfrog from the previous step, except on Euler steps: the first, every N-th, and
+        // those that just filtered the density (the previous density was not filtered).
+        let leapfrog = match self.scene.integrator {
+            Integrator::Euler => false,
+            Integrator::Verlet { euler_every } => !filtered && self.step % euler_every as u64 != 0,
+        };
+        let two_dt = dt + dt;
+        let b = &mut self.buf;
+        let new_state = |f: &crate::particles::Fields<'_, R>, prev: &Prev<'_, R>, p: usize, d: &Deriv<R>| {
+            let (ax, ay) = (d.ax, d.ay - g);
+            let (ux, uy) = if xsph { (f.vx[p] + eps * d.ux, f.vy[p] + eps * d.uy) } else { (f.vx[p], f.vy[p]) };
+            let (vx, vy, rho) = if leapfrog {
+                (prev.vx[p] + two_dt * ax, prev.vy[p] + two_dt * ay, prev.rho[p] + two_dt * d.drho)
+            } else {
+                (f.vx[p] + dt * ax, f.vy[p] + dt * ay, f.rho[p] + dt * d.drho)
+            };
+            (f.x[p] + dt * ux + half_dt2 * ax, f.y[p] + dt * uy + half_dt2 * ay, vx, vy, rho)
+        };
+        // Pass 1: check, first failing particle in index order.
+        let mut bad: Option<(usize, Error)> = None;
+        for s in 0..total {
+            let p = b.perm[s] as usize;
+            if p >= n || bad.as_ref().is_some_and(|(q, _)| *q < p) {
+                continue;
+            }
+            let (x, y, vx, vy, rho) = new_state(&b.fluid, &b.prev, p, &b.deriv[s]);
+            let err = |quantity, value| Error::Numerical { step: self.step, time: t_new.to_f64(), particle: p, quantity, value };
+            let e = if !(x.is_finite() && y.is_finite()) {
+                Some(err(Quantity::Position, x.to_f64()))
+            } else if !(vx.is_finite() && vy.is_finite()) {
+                Some(err(Quantity::Velocity, vx.to_f64()))
+            } else if !(rho.is_finite() && rho >= lo && rho <= hi) {
+                Some(err(Quantity::Density, rho.to_f64()))
+            } else if x < R::ZERO || x > length || y > height || y < walls.floor(x) {
+                Some(Error::LeftDomain { step: self.step, time: t_new.to_f64(), particle: p, x: x.to_f64(), y: y.to_f64() })
+            } else {
+                None
+            };
+            if let Some(e) = e {
+                bad = Some((p, e));
+            }
+        }
+        if let Some((_, e)) = bad {
+            return Err(e);
+        }
+        // Pass 2: write.
+        for s in 0..total {
+            let p = b.perm[s] as usize;
+            if p >= n {
+                continue;
+            }
+            let (x, y, vx, vy, rho) = new_state(&b.fluid, &b.prev, p, &b.deriv[s]);
+            let f = &mut b.fluid;
+            b.prev.vx[p] = f.vx[p];
+            b.prev.vy[p] = f.vy[p];
+            b.prev.rho[p] = f.rho[p];
+            f.x[p] = x;
+            f.y[p] = y;
+            f.vx[p] = vx;
+            f.vy[p] = vy;
+            f.rho[p] = rho;
+        }
+        self.t = t_new;
+        self.step += 1;
+        Ok(())
+    }
+
+    /// Step 4: samples the gauges when `t` has reached the next sample time
+    /// (`k * interval`, k = 0, 1, ...). Uses the grid just built for the state at `t`.
+    fn sample_gauges(&mut self, walls: &Walls<R>) -> bool {
+        self.sample = None;
+        if self.scene.gauges.is_empty() {
+            return false;
+        }
+        let due = self.scene.gauge_interval * R::from_f64(self.next_sample as f64);
+        if self.t < due {
+            return false;
+        }
+        while self.scene.gauge_interval * R::from_f64(self.next_sample as f64) <= self.t {
+            self.next_sample += 1;
+        }
+        let sample = self.measure_gauges(walls);
+        self.sample = Some(sample);
+        true
+    }
+
+    fn measure_gauges(&self, walls: &Walls<R>) -> GaugeSample<R> {
+        let nb = self.neighbourhood();
+        let dy = self.scene.dx / R::from_u32(10);
+        let threshold = R::from_f64(SURFACE_DENSITY);
+        let mut y = Vec::new();
+        for &x in &self.scene.gauges {
+            let _ = y.push(surface_height(&nb, x, walls.floor(x), self.scene.height, dy, threshold));
+        }
+        GaugeSample { t: self.t, y }
+    }
+}
