@@ -9,5 +9,7 @@ pub mod case;
 pub mod exec;
 pub mod io;
 pub mod metrics;
+pub mod plot;
 pub mod progress;
 pub mod run;
+pub mod vtk;

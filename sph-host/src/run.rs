@@ -241,6 +241,7 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
         ("wall_s".into(), format!("{wall_s:.3}")),
         ("particle_steps_per_s".into(), format!("{:.0}", n as f64 * steps as f64 / wall_s.max(1e-9))),
         ("state_hash".into(), hash.clone()),
+        ("wall_reflections".into(), sim.wall_reflections().to_string()),
     ];
     match case.kind {
         CaseKind::StillWater => still_water_metrics(case, &sim, &mut summary),

@@ -137,6 +137,54 @@ impl<R: Real> Walls<R> {
         }
     }
 
+    /// The velocity of the solid under x [m/s] (the plate's, or 0).
+    #[inline]
+    fn floor_velocity(&self, x: R) -> R {
+        match self.plate {
+            Some((x0, x1, s)) if x >= x0 && x < x1 => s.v,
+            _ => R::ZERO,
+        }
+    }
+
+    /// Safety net for a particle that crossed a wall within one step (possible where the
+    /// pressure is near zero, at the free surface, so that ghosts do not repel): it is
+    /// reflected back as from a slip wall, position and normal velocity mirrored about the
+    /// wall. A particle that entered the plate through its vertical face (it was beside the
+    /// plate at `x_old`) is reflected about the face, otherwise about the top. Returns whether
+    /// a reflection happened (the host reports the count).
+    #[inline]
+    pub fn contain(&self, x_old: R, p: &mut (R, R, R, R)) -> bool {
+        let zero = R::ZERO;
+        let mut hit = false;
+        if p.0 < zero {
+            p.0 = mirror(zero, p.0);
+            p.2 = mirror(zero, p.2);
+            hit = true;
+        }
+        if p.0 > self.length {
+            p.0 = mirror(self.length, p.0);
+            p.2 = mirror(zero, p.2);
+            hit = true;
+        }
+        let f = self.floor(p.0);
+        if p.1 < f {
+            hit = true;
+            match self.plate {
+                Some((x0, x1, _)) if f > zero && (x_old >= x1 || (x0 > zero && x_old < x0)) => {
+                    let face = if x_old >= x1 { x1 } else { x0 };
+                    p.0 = mirror(face, p.0);
+                    p.2 = mirror(zero, p.2);
+                }
+                _ => {
+                    let v = self.floor_velocity(p.0);
+                    p.1 = mirror(f, p.1);
+                    p.3 = mirror(v, p.3);
+                }
+            }
+        }
+        hit
+    }
+
     /// Calls `emit` for each ghost of a fluid particle of region `reg`, in a fixed order:
     /// left wall, right wall, bottom, the two bottom corners, then plate-edge ghosts.
     #[inline]

@@ -392,8 +392,7 @@ impl<R: Real> Scene<R> {
         check(positive(c.gauge_interval), "gauges.interval", "a finite interval > 0 s")?;
         let grid = GridGeometry::new(c.tank_length, c.tank_height, h, c.dx);
         check(grid.cells() <= 50_000_000, "dx", "a grid of at most 5e7 cells")?;
-        let nx = ((c.fluid_x1 - c.fluid_x0) / c.dx + 1e-9) as usize;
-        let ny = (c.depth / c.dx + 1e-9) as usize;
+        let (nx, ny) = lattice_counts(c.fluid_x1 - c.fluid_x0, c.depth, c.dx);
         let fluid = nx * ny;
         check(fluid >= 1, "dx", "at least one fluid particle")?;
         check(fluid <= 100_000_000, "dx", "at most 1e8 particles")?;
@@ -437,10 +436,21 @@ impl<R: Real> Scene<R> {
         })
     }
 
-    /// Particle mass m = rho0 dx^2 [kg/m] (2D: per metre of width).
+    /// Particle mass m = rho0 dx_x dy [kg/m] (2D: per metre of width), with the lattice
+    /// spacings of [`lattice_counts`].
     pub fn mass(&self) -> R {
-        self.eos.rho0 * self.dx * self.dx
+        let ib = &self.init;
+        let (nx, ny) = lattice_counts(ib.x1 - ib.x0, ib.depth, ib.dx);
+        R::from_f64(ib.rho0 * ((ib.x1 - ib.x0) / nx as f64) * (ib.depth / ny as f64))
     }
+}
+
+/// Particles along x and y of the initial block: the nearest whole numbers of spacings, so the
+/// block fills its extent exactly (the lattice spacings `width/nx` and `depth/ny` then differ
+/// from dx by less than half a spacing over the block; no gap is left at a wall).
+pub fn lattice_counts(width: f64, depth: f64, dx: f64) -> (usize, usize) {
+    let n = |len: f64| ((len / dx + 0.5) as usize).max(1);
+    (n(width), n(depth))
 }
 
 /// An upper bound on the ghost points: every fluid particle within 2h of a wall has at most

@@ -81,6 +81,7 @@ pub struct Simulation<'a, R: Real> {
     step: u64,
     next_sample: u64,
     sample: Option<GaugeSample<R>>,
+    reflections: u64,
 }
 
 impl<'a, R: Real> Simulation<'a, R> {
@@ -92,16 +93,16 @@ impl<'a, R: Real> Simulation<'a, R> {
         if buf.fluid.x.len() < need {
             return Err(Error::Capacity { buffer: Buffer::Fluid, needed: need, capacity: buf.fluid.x.len() });
         }
-        let nx = ((ib.x1 - ib.x0) / ib.dx + 1e-9) as usize;
-        let ny = (ib.depth / ib.dx + 1e-9) as usize;
-        let mut sim = Simulation { scene, buf, n: 0, n_bnd: 0, t: R::ZERO, step: 0, next_sample: 0, sample: None };
+        let (nx, ny) = crate::scene::lattice_counts(ib.x1 - ib.x0, ib.depth, ib.dx);
+        let (sx, sy) = ((ib.x1 - ib.x0) / nx as f64, ib.depth / ny as f64);
+        let mut sim = Simulation { scene, buf, n: 0, n_bnd: 0, t: R::ZERO, step: 0, next_sample: 0, sample: None, reflections: 0 };
         let m = sim.scene.mass();
         let mut n = 0;
         for j in 0..ny {
-            let y = (j as f64 + 0.5) * ib.dx;
+            let y = (j as f64 + 0.5) * sy;
             let rho = Tait::<f64>::hydrostatic_density(ib.rho0, ib.c_s, ib.g, ib.depth - y);
             for i in 0..nx {
-                let x = ib.x0 + (i as f64 + 0.5) * ib.dx;
+                let x = ib.x0 + (i as f64 + 0.5) * sx;
                 if x >= ib.plate_x0 && x < ib.plate_x1 && y < ib.plate_top0 {
                     continue;
                 }
@@ -148,6 +149,11 @@ impl<'a, R: Real> Simulation<'a, R> {
     pub fn boundary_points(&self) -> (&[R], &[R], &[R]) {
         let b = &self.buf.bnd;
         (&b.x[..self.n_bnd], &b.y[..self.n_bnd], &b.p[..self.n_bnd])
+    }
+    /// Particles reflected back from a wall they crossed, since the start
+    /// ([`Walls::contain`]).
+    pub fn wall_reflections(&self) -> u64 {
+        self.reflections
     }
     /// The gauge sample taken by the last step, if it took one.
     pub fn gauge_sample(&self) -> Option<&GaugeSample<R>> {
@@ -448,7 +454,9 @@ impl<'a, R: Real> Simulation<'a, R> {
             } else {
                 (f.vx[p] + dt * ax, f.vy[p] + dt * ay, f.rho[p] + dt * d.drho)
             };
-            (f.x[p] + dt * ux + half_dt2 * ax, f.y[p] + dt * uy + half_dt2 * ay, vx, vy, rho)
+            let mut q = (f.x[p] + dt * ux + half_dt2 * ax, f.y[p] + dt * uy + half_dt2 * ay, vx, vy);
+            let hit = walls.contain(f.x[p], &mut q);
+            (q.0, q.1, q.2, q.3, rho, hit)
         };
         // Pass 1: check, first failing particle in index order.
         let mut bad: Option<(usize, Error)> = None;
@@ -457,7 +465,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             if p >= n || bad.as_ref().is_some_and(|(q, _)| *q < p) {
                 continue;
             }
-            let (x, y, vx, vy, rho) = new_state(&b.fluid, &b.prev, p, &b.deriv[s]);
+            let (x, y, vx, vy, rho, _) = new_state(&b.fluid, &b.prev, p, &b.deriv[s]);
             let err = |quantity, value| Error::Numerical { step: self.step, time: t_new.to_f64(), particle: p, quantity, value };
             let e = if !(x.is_finite() && y.is_finite()) {
                 Some(err(Quantity::Position, x.to_f64()))
@@ -478,12 +486,14 @@ impl<'a, R: Real> Simulation<'a, R> {
             return Err(e);
         }
         // Pass 2: write.
+        let mut reflections = 0u64;
         for s in 0..total {
             let p = b.perm[s] as usize;
             if p >= n {
                 continue;
             }
-            let (x, y, vx, vy, rho) = new_state(&b.fluid, &b.prev, p, &b.deriv[s]);
+            let (x, y, vx, vy, rho, hit) = new_state(&b.fluid, &b.prev, p, &b.deriv[s]);
+            reflections += hit as u64;
             let f = &mut b.fluid;
             b.prev.vx[p] = f.vx[p];
             b.prev.vy[p] = f.vy[p];
@@ -496,6 +506,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         }
         self.t = t_new;
         self.step += 1;
+        self.reflections += reflections;
         Ok(())
     }
 

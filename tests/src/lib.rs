@@ -1,0 +1,58 @@
+//! Helpers shared by the integration tests: run a scene on heap buffers and look at the state.
+
+use sph_kernel::{Buffers, Deriv, Error, Executor, Real, Scene, SceneConfig, Simulation};
+
+/// Heap storage for a scene's buffers.
+pub struct Heap<R> {
+    reals: Vec<R>,
+    u32s: Vec<u32>,
+    u8s: Vec<u8>,
+    deriv: Vec<Deriv<R>>,
+}
+
+impl<R: Real> Heap<R> {
+    /// Storage sized for `scene`.
+    pub fn for_scene(scene: &Scene<R>) -> Self {
+        let s = scene.sizes;
+        Heap {
+            reals: vec![R::ZERO; s.reals()],
+            u32s: vec![0; s.u32s()],
+            u8s: vec![0; s.u8s()],
+            deriv: vec![Deriv::ZERO; s.derivs()],
+        }
+    }
+
+    /// A simulation of `scene` over this storage.
+    pub fn simulation(&mut self, scene: Scene<R>) -> Simulation<'_, R> {
+        let sizes = scene.sizes;
+        let b = Buffers::split(&mut self.reals, &mut self.u32s, &mut self.u8s, &mut self.deriv, sizes)
+            .expect("buffers sized for the scene");
+        Simulation::new(scene, b).expect("initial state")
+    }
+}
+
+/// Runs `config` until `t_end` [s] or `max_steps`, calling `each` after every step.
+pub fn run<R: Real, E: Executor>(
+    config: &SceneConfig<'_>,
+    t_end: f64,
+    max_steps: u64,
+    exec: &E,
+    mut each: impl FnMut(&Simulation<'_, R>),
+) -> Result<(u64, Vec<u8>), Error> {
+    let scene = Scene::<R>::new(config)?;
+    let mut heap = Heap::for_scene(&scene);
+    let mut sim = heap.simulation(scene);
+    let t_end = R::from_f64(t_end);
+    while sim.time() < t_end && sim.steps() < max_steps {
+        sim.step(exec)?;
+        each(&sim);
+    }
+    let mut bytes = Vec::new();
+    sim.visit_state(|b| bytes.extend_from_slice(b));
+    Ok((sim.steps(), bytes))
+}
+
+/// The still-water tank of `cases/still_water.toml` at spacing `dx`.
+pub fn still_water(dx: f64) -> SceneConfig<'static> {
+    SceneConfig { dx, h_over_dx: 1.5, ..SceneConfig::default() }
+}
