@@ -33,7 +33,11 @@ impl fmt::Display for InputError {
 impl std::error::Error for InputError {}
 
 fn input_err(file: &str, key: &str, message: impl Into<String>) -> InputError {
-    InputError { file: file.to_string(), key: key.to_string(), message: message.into() }
+    InputError {
+        file: file.to_string(),
+        key: key.to_string(),
+        message: message.into(),
+    }
 }
 
 /// The numeric backend a case asks for.
@@ -224,9 +228,9 @@ pub struct Case {
     pub kind: CaseKind,
     /// Numeric backend.
     pub precision: Precision,
-    /// End time [s].
+    /// End time \[s\].
     pub t_end: f64,
-    /// Snapshot times [s].
+    /// Snapshot times \[s\].
     pub snapshots: Vec<f64>,
     /// Step limit, if any.
     pub max_steps: Option<u64>,
@@ -252,14 +256,24 @@ fn parse_value(v: &str) -> toml::Value {
     }
 }
 
-fn apply_override(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), InputError> {
+fn apply_override(
+    table: &mut toml::Table,
+    key: &str,
+    value: toml::Value,
+) -> Result<(), InputError> {
     let parts: Vec<&str> = key.split('.').collect();
     if parts.iter().any(|p| p.is_empty()) {
-        return Err(input_err("--set", key, "expected a dotted key such as tank.length"));
+        return Err(input_err(
+            "--set",
+            key,
+            "expected a dotted key such as tank.length",
+        ));
     }
     let mut t = table;
     for p in &parts[..parts.len() - 1] {
-        let entry = t.entry(p.to_string()).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        let entry = t
+            .entry(p.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
         t = match entry {
             toml::Value::Table(tt) => tt,
             _ => return Err(input_err("--set", key, format!("`{p}` is not a table"))),
@@ -280,7 +294,12 @@ pub fn parse_case(
     let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
         let line = e
             .span()
-            .map(|s| format!("line {}", text[..s.start.min(text.len())].lines().count().max(1)))
+            .map(|s| {
+                format!(
+                    "line {}",
+                    text[..s.start.min(text.len())].lines().count().max(1)
+                )
+            })
             .unwrap_or_default();
         input_err(source, &line, format!("TOML syntax error: {}", e.message()))
     })?;
@@ -290,30 +309,55 @@ pub fn parse_case(
             .ok_or_else(|| input_err("--set", o, "expected KEY=VALUE"))?;
         apply_override(&mut table, k.trim(), parse_value(v.trim()))?;
     }
-    let src = if overrides.is_empty() { source.to_string() } else { format!("{source} (with --set)") };
-    let cfg: CaseToml = serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
-        let path = e.path().to_string();
-        input_err(&src, if path == "." { "" } else { &path }, e.inner().to_string())
-    })?;
+    let src = if overrides.is_empty() {
+        source.to_string()
+    } else {
+        format!("{source} (with --set)")
+    };
+    let cfg: CaseToml =
+        serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+            let path = e.path().to_string();
+            input_err(
+                &src,
+                if path == "." { "" } else { &path },
+                e.inner().to_string(),
+            )
+        })?;
     let kind = match cfg.kind.as_deref() {
         Some("still_water") => CaseKind::StillWater,
         Some("fault_rupture") => CaseKind::FaultRupture,
         None | Some("generic") => CaseKind::Generic,
         Some(_) => {
-            return Err(input_err(&src, "kind", "expected still_water, fault_rupture or generic"))
+            return Err(input_err(
+                &src,
+                "kind",
+                "expected still_water, fault_rupture or generic",
+            ))
         }
     };
     let t_end = cfg.run.t_end;
     if !(t_end.is_finite() && t_end > 0.0) {
-        return Err(input_err(&src, "run.t_end", "expected a finite end time > 0 s"));
+        return Err(input_err(
+            &src,
+            "run.t_end",
+            "expected a finite end time > 0 s",
+        ));
     }
     for &t in &cfg.run.snapshots {
         if !(t.is_finite() && t >= 0.0) {
-            return Err(input_err(&src, "run.snapshots", "expected finite times >= 0 s"));
+            return Err(input_err(
+                &src,
+                "run.snapshots",
+                "expected finite times >= 0 s",
+            ));
         }
     }
     let motion = match &cfg.plate {
-        Some(PlateToml { enabled: true, motion: Some(file), .. }) => {
+        Some(PlateToml {
+            enabled: true,
+            motion: Some(file),
+            ..
+        }) => {
             let path = match base {
                 Some(b) => b.join(file),
                 None => PathBuf::from(file),
@@ -346,7 +390,10 @@ pub fn parse_case(
 /// Reads a file as UTF-8 text with a message fit for an [`InputError`].
 pub fn read_text(path: &Path) -> Result<String, String> {
     if path.is_dir() {
-        return Err(format!("{} is a directory, expected a file", path.display()));
+        return Err(format!(
+            "{} is a directory, expected a file",
+            path.display()
+        ));
     }
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     String::from_utf8(bytes).map_err(|_| format!("{} is not UTF-8 text", path.display()))
@@ -373,36 +420,60 @@ pub fn read_motion_csv(name: &str, text: &str) -> Result<Vec<(f64, f64)>, InputE
         let cells: Vec<&str> = l.split(',').map(str::trim).collect();
         if !header_seen {
             if cells != ["t", "displacement"] {
-                return Err(input_err(name, &lineno, "expected the header `t,displacement`"));
+                return Err(input_err(
+                    name,
+                    &lineno,
+                    "expected the header `t,displacement`",
+                ));
             }
             header_seen = true;
             continue;
         }
         if cells.len() != 2 {
-            return Err(input_err(name, &lineno, format!("expected 2 columns, found {}", cells.len())));
+            return Err(input_err(
+                name,
+                &lineno,
+                format!("expected 2 columns, found {}", cells.len()),
+            ));
         }
         let num = |c: &str, col: &str| -> Result<f64, InputError> {
             let v: f64 = c
                 .parse()
                 .map_err(|_| input_err(name, &lineno, format!("{col}: `{c}` is not a number")))?;
             if !v.is_finite() {
-                return Err(input_err(name, &lineno, format!("{col}: expected a finite number")));
+                return Err(input_err(
+                    name,
+                    &lineno,
+                    format!("{col}: expected a finite number"),
+                ));
             }
             Ok(v)
         };
         let (t, d) = (num(cells[0], "t")?, num(cells[1], "displacement")?);
         if let Some(&(t0, _)) = rows.last() {
             if t <= t0 {
-                return Err(input_err(name, &lineno, format!("time {t} s does not increase (previous {t0} s)")));
+                return Err(input_err(
+                    name,
+                    &lineno,
+                    format!("time {t} s does not increase (previous {t0} s)"),
+                ));
             }
         }
         rows.push((t, d));
     }
     if !header_seen {
-        return Err(input_err(name, "line 1", "empty file: expected the header `t,displacement`"));
+        return Err(input_err(
+            name,
+            "line 1",
+            "empty file: expected the header `t,displacement`",
+        ));
     }
     if rows.len() < 2 {
-        return Err(input_err(name, "", format!("expected at least two rows, found {}", rows.len())));
+        return Err(input_err(
+            name,
+            "",
+            format!("expected at least two rows, found {}", rows.len()),
+        ));
     }
     Ok(rows)
 }
@@ -416,19 +487,19 @@ impl Case {
     pub fn set_t_end(&mut self, t: f64) {
         self.t_end = t;
     }
-    /// Particle spacing [m].
+    /// Particle spacing \[m\].
     pub fn dx(&self) -> f64 {
         self.cfg.dx
     }
-    /// Still-water depth [m].
+    /// Still-water depth \[m\].
     pub fn depth(&self) -> f64 {
         self.cfg.fluid.depth
     }
-    /// Gravity [m/s^2].
+    /// Gravity \[m/s^2\].
     pub fn gravity(&self) -> f64 {
         self.cfg.gravity
     }
-    /// Reference density [kg/m^3].
+    /// Reference density \[kg/m^3\].
     pub fn rho0(&self) -> f64 {
         self.cfg.rho0
     }
@@ -449,7 +520,13 @@ impl Case {
             hydrostatic_correction: true,
         });
         let plate = match &c.plate {
-            Some(p) if p.enabled => if self.motion.is_empty() { "at_rest" } else { "moving" },
+            Some(p) if p.enabled => {
+                if self.motion.is_empty() {
+                    "at_rest"
+                } else {
+                    "moving"
+                }
+            }
             _ => "off",
         };
         let integ = match &c.integrator {
@@ -478,14 +555,24 @@ impl Case {
             None => Viscosity::None,
             Some(v) => match v.model.as_str() {
                 "none" => Viscosity::None,
-                "laminar" => Viscosity::Laminar { nu: v.nu.unwrap_or(1.0e-6) },
+                "laminar" => Viscosity::Laminar {
+                    nu: v.nu.unwrap_or(1.0e-6),
+                },
                 "artificial" => Viscosity::Artificial {
                     alpha: v.alpha.ok_or_else(|| {
-                        input_err(src, "viscosity.alpha", "required with model = \"artificial\"")
+                        input_err(
+                            src,
+                            "viscosity.alpha",
+                            "required with model = \"artificial\"",
+                        )
                     })?,
                 },
                 _ => {
-                    return Err(input_err(src, "viscosity.model", "expected none, laminar or artificial"))
+                    return Err(input_err(
+                        src,
+                        "viscosity.model",
+                        "expected none, laminar or artificial",
+                    ))
                 }
             },
         };
@@ -497,17 +584,27 @@ impl Case {
             },
         };
         let plate = match &c.plate {
-            Some(p) if p.enabled => {
-                Some(PlateConfig { x0: p.x0, x1: p.x1, motion: &self.motion })
-            }
+            Some(p) if p.enabled => Some(PlateConfig {
+                x0: p.x0,
+                x1: p.x1,
+                motion: &self.motion,
+            }),
             _ => None,
         };
         let integrator = match &c.integrator {
             None => Integrator::Verlet { euler_every: 40 },
             Some(i) => match i.scheme.as_str() {
                 "euler" => Integrator::Euler,
-                "verlet" => Integrator::Verlet { euler_every: i.euler_every.unwrap_or(40) },
-                _ => return Err(input_err(src, "integrator.scheme", "expected euler or verlet")),
+                "verlet" => Integrator::Verlet {
+                    euler_every: i.euler_every.unwrap_or(40),
+                },
+                _ => {
+                    return Err(input_err(
+                        src,
+                        "integrator.scheme",
+                        "expected euler or verlet",
+                    ))
+                }
             },
         };
         Ok(SceneConfig {
@@ -552,7 +649,12 @@ mod tests {
         let e = read_motion_csv("m.csv", "t,displacement\n0,0\n").unwrap_err();
         assert!(e.message.contains("at least two"));
         assert!(read_motion_csv("m.csv", "").is_err());
-        assert_eq!(read_motion_csv("m.csv", "# c\nt,displacement\n0,0\n1,0.5\n").unwrap().len(), 2);
+        assert_eq!(
+            read_motion_csv("m.csv", "# c\nt,displacement\n0,0\n1,0.5\n")
+                .unwrap()
+                .len(),
+            2
+        );
     }
 
     #[test]
@@ -560,7 +662,10 @@ mod tests {
         let c = parse_case("x.toml", DEFAULT_CASE, None, &["tank.length=3.0".into()]).unwrap();
         assert_eq!(c.scene_config().unwrap().tank_length, 3.0);
         let e = parse_case("x.toml", DEFAULT_CASE, None, &["tank.lenght=3.0".into()]).unwrap_err();
-        assert!(e.key.contains("tank") && e.message.contains("lenght"), "{e}");
+        assert!(
+            e.key.contains("tank") && e.message.contains("lenght"),
+            "{e}"
+        );
         let e = parse_case("x.toml", DEFAULT_CASE, None, &["dx=\"a\"".into()]).unwrap_err();
         assert_eq!(e.key, "dx");
     }

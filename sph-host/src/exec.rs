@@ -14,7 +14,9 @@ pub struct Rayon;
 
 impl Executor for Rayon {
     fn for_each_chunk<T: Send>(&self, data: &mut [T], f: &(dyn Fn(usize, &mut [T]) + Sync)) {
-        data.par_chunks_mut(CHUNK).enumerate().for_each(|(k, c)| f(k * CHUNK, c));
+        data.par_chunks_mut(CHUNK)
+            .enumerate()
+            .for_each(|(k, c)| f(k * CHUNK, c));
     }
 }
 

@@ -36,5 +36,6 @@ pub fn key_value_csv(rows: &[(String, String)]) -> String {
 /// Reads the `case` value of an existing `summary.csv`, if any.
 pub fn summary_case(dir: &Path) -> Option<String> {
     let text = fs::read_to_string(dir.join("summary.csv")).ok()?;
-    text.lines().find_map(|l| l.strip_prefix("case,").map(str::to_string))
+    text.lines()
+        .find_map(|l| l.strip_prefix("case,").map(str::to_string))
 }

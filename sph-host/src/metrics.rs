@@ -14,8 +14,8 @@
 //! - `wave_speed_peaks = 0.4 m / (t_crest(WG8) - t_crest(WG4))`, and likewise from the zero
 //!   down-crossings; `phase_speed_wg4 = sqrt(g (D + A4))` (Truong 2012, SPEC 3.5).
 
-/// Closed-form weakly compressible equilibrium pressure [Pa] at height y [m] above the bed of
-/// a column of mass `mass` per unit area [kg/m^2], Tait stiffness `b` [Pa], `rho0`, `g`.
+/// Closed-form weakly compressible equilibrium pressure \[Pa\] at height y \[m\] above the bed of
+/// a column of mass `mass` per unit area \[kg/m^2\], Tait stiffness `b` \[Pa\], `rho0`, `g`.
 pub fn wc_equilibrium_pressure(y: f64, mass: f64, b: f64, rho0: f64, g: f64) -> f64 {
     let e = 6.0 / 7.0;
     let s = (1.0 + g * mass / b).powf(e) - 6.0 * g * rho0 * y / (7.0 * b);
@@ -30,11 +30,15 @@ pub fn rms_rel(y: &[f64], p: &[f64], reference: impl Fn(f64) -> f64, scale: f64)
     if y.is_empty() {
         return 0.0;
     }
-    let s: f64 = y.iter().zip(p).map(|(&y, &p)| ((p - reference(y)) / scale).powi(2)).sum();
+    let s: f64 = y
+        .iter()
+        .zip(p)
+        .map(|(&y, &p)| ((p - reference(y)) / scale).powi(2))
+        .sum();
     (s / y.len() as f64).sqrt()
 }
 
-/// Crest of a series: (time [s], height) with parabolic refinement of the time, or `None`
+/// Crest of a series: (time \[s\], height) with parabolic refinement of the time, or `None`
 /// for an empty series.
 pub fn crest(t: &[f64], eta: &[f64]) -> Option<(f64, f64)> {
     let (k, &a) = eta
@@ -48,11 +52,15 @@ pub fn crest(t: &[f64], eta: &[f64]) -> Option<(f64, f64)> {
     let (ym, y0, yp) = (eta[k - 1], eta[k], eta[k + 1]);
     let den = ym - 2.0 * y0 + yp;
     let dt = 0.5 * (t[k + 1] - t[k - 1]);
-    let shift = if den < 0.0 { 0.5 * (ym - yp) / den } else { 0.0 };
+    let shift = if den < 0.0 {
+        0.5 * (ym - yp) / den
+    } else {
+        0.0
+    };
     Some((t[k] + shift.clamp(-1.0, 1.0) * dt, a))
 }
 
-/// The first zero down-crossing after `t_after` [s], linearly interpolated.
+/// The first zero down-crossing after `t_after` \[s\], linearly interpolated.
 pub fn zero_down_crossing(t: &[f64], eta: &[f64], t_after: f64) -> Option<f64> {
     for k in 1..eta.len() {
         if t[k - 1] < t_after {
@@ -74,7 +82,7 @@ mod tests {
     fn wc_equilibrium_matches_refdata_figures() {
         // refdata README section 3: H0 = 0.3 m, c0 = 10 sqrt(g H0): the surface drops 1.46 mm
         // and mid-depth pressure is 0.73 % below rho0 g (H0 - y).
-        let (rho0, g, h0) = (1000.0, 9.81, 0.3);
+        let (rho0, g, h0): (f64, f64, f64) = (1000.0, 9.81, 0.3);
         let c = 10.0 * (g * h0).sqrt();
         let b = c * c * rho0 / 7.0;
         let mass = rho0 * h0;
@@ -88,7 +96,11 @@ mod tests {
                 hi = mid
             }
         }
-        assert!(((h0 - lo) * 1000.0 - 1.46).abs() < 0.02, "drop {} mm", (h0 - lo) * 1000.0);
+        assert!(
+            ((h0 - lo) * 1000.0 - 1.46).abs() < 0.02,
+            "drop {} mm",
+            (h0 - lo) * 1000.0
+        );
         let p_mid = wc_equilibrium_pressure(0.15, mass, b, rho0, g);
         let rel = 1.0 - p_mid / (rho0 * g * 0.15);
         assert!((rel * 100.0 - 0.73).abs() < 0.03, "{rel}");
@@ -98,7 +110,10 @@ mod tests {
     #[test]
     fn crest_and_crossing() {
         let t: Vec<f64> = (0..100).map(|k| k as f64 * 0.01).collect();
-        let eta: Vec<f64> = t.iter().map(|&t| (-(t - 0.423) * (t - 0.423) * 50.0).exp() - 0.5).collect();
+        let eta: Vec<f64> = t
+            .iter()
+            .map(|&t| (-(t - 0.423) * (t - 0.423) * 50.0).exp() - 0.5)
+            .collect();
         let (tc, a) = crest(&t, &eta).unwrap();
         assert!((tc - 0.423).abs() < 1e-3 && a > 0.49);
         let tz = zero_down_crossing(&t, &eta, tc).unwrap();

@@ -19,11 +19,16 @@ impl Progress {
         }
         let bar = ProgressBar::with_draw_target(Some(TICKS), ProgressDrawTarget::stderr_with_hz(4));
         bar.set_style(
-            ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {percent:>3}% t = {msg} ETA {eta}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar())
-                .progress_chars("=> "),
+            ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:40}] {percent:>3}% t = {msg} ETA {eta}",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
         );
-        Progress { bar: Some(bar), t_end }
+        Progress {
+            bar: Some(bar),
+            t_end,
+        }
     }
 
     /// Simulated time `t` reached after `steps` steps.

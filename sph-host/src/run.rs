@@ -63,7 +63,10 @@ pub struct Outcome {
 impl Outcome {
     /// A summary value by key.
     pub fn get(&self, key: &str) -> Option<&str> {
-        self.summary.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
+        self.summary
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v.as_str())
     }
 }
 
@@ -181,10 +184,16 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
         u8s: vec![0; sizes.u8s()],
         deriv: vec![Deriv::ZERO; sizes.derivs()],
     };
-    let buffers =
-        Buffers::split(&mut store.reals, &mut store.u32s, &mut store.u8s, &mut store.deriv, sizes)
-            .map_err(|e| RunError::Io(format!("internal: {e}")))?;
-    let mut sim = Simulation::new(scene, buffers).map_err(|e| RunError::Io(format!("internal: {e}")))?;
+    let buffers = Buffers::split(
+        &mut store.reals,
+        &mut store.u32s,
+        &mut store.u8s,
+        &mut store.deriv,
+        sizes,
+    )
+    .map_err(|e| RunError::Io(format!("internal: {e}")))?;
+    let mut sim =
+        Simulation::new(scene, buffers).map_err(|e| RunError::Io(format!("internal: {e}")))?;
     if opts.write_files {
         std::fs::create_dir_all(&opts.out)
             .map_err(|e| RunError::Io(format!("{}: cannot create: {e}", opts.out.display())))?;
@@ -195,14 +204,24 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
     let t_end = R::from_f64(case.t_end);
     let max_steps = case.max_steps.unwrap_or(u64::MAX);
     let progress = crate::progress::Progress::new(case.t_end, opts.quiet);
-    let mut rec = Recorder { gauge_t: Vec::new(), gauge_y: vec![Vec::new(); case.gauges.len()], snapshots_done: 0 };
+    let mut rec = Recorder {
+        gauge_t: Vec::new(),
+        gauge_y: vec![Vec::new(); case.gauges.len()],
+        snapshots_done: 0,
+    };
     let start = Instant::now();
     let mut failure: Option<Error> = None;
     while sim.time() < t_end && sim.steps() < max_steps {
         // Snapshots of the state at the first step at or after each listed time.
-        while rec.snapshots_done < snapshots.len() && sim.time().to_f64() >= snapshots[rec.snapshots_done] {
+        while rec.snapshots_done < snapshots.len()
+            && sim.time().to_f64() >= snapshots[rec.snapshots_done]
+        {
             if opts.write_files {
-                write_snapshot(&sim, &opts.out, &format!("snapshot_t{:.3}", snapshots[rec.snapshots_done]))?;
+                write_snapshot(
+                    &sim,
+                    &opts.out,
+                    &format!("snapshot_t{:.3}", snapshots[rec.snapshots_done]),
+                )?;
             }
             rec.snapshots_done += 1;
         }
@@ -230,7 +249,14 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
 
     let mut summary: Vec<(String, String)> = vec![
         ("case".into(), case.name.clone()),
-        ("status".into(), if failure.is_some() { "failed".into() } else { "ok".into() }),
+        (
+            "status".into(),
+            if failure.is_some() {
+                "failed".into()
+            } else {
+                "ok".into()
+            },
+        ),
         ("effects".into(), case.effects()),
         ("precision".into(), R::NAME.into()),
         ("dx".into(), case.dx().to_string()),
@@ -239,9 +265,15 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
         ("t_end".into(), sim.time().to_f64().to_string()),
         ("threads".into(), opts.threads.to_string()),
         ("wall_s".into(), format!("{wall_s:.3}")),
-        ("particle_steps_per_s".into(), format!("{:.0}", n as f64 * steps as f64 / wall_s.max(1e-9))),
+        (
+            "particle_steps_per_s".into(),
+            format!("{:.0}", n as f64 * steps as f64 / wall_s.max(1e-9)),
+        ),
         ("state_hash".into(), hash.clone()),
-        ("wall_reflections".into(), sim.wall_reflections().to_string()),
+        (
+            "wall_reflections".into(),
+            sim.wall_reflections().to_string(),
+        ),
     ];
     match case.kind {
         CaseKind::StillWater => still_water_metrics(case, &sim, &mut summary),
@@ -252,21 +284,36 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
         if !rec.gauge_t.is_empty() {
             write_gauges(&opts.out, case, &rec)?;
         }
-        write_atomic(&opts.out.join("summary.csv"), key_value_csv(&summary).as_bytes())
-            .map_err(|e| RunError::Io(format!("{}: {e}", opts.out.display())))?;
+        write_atomic(
+            &opts.out.join("summary.csv"),
+            key_value_csv(&summary).as_bytes(),
+        )
+        .map_err(|e| RunError::Io(format!("{}: {e}", opts.out.display())))?;
     }
     if let Some(e) = failure {
         let mut msg = format!("{}: {e}", case.source);
         if opts.write_files {
             write_snapshot(&sim, &opts.out, "last_good")?;
-            let _ = write!(msg, "; last good state (t = {:.6} s) written to {}", sim.time().to_f64(), opts.out.join("last_good.csv").display());
+            let _ = write!(
+                msg,
+                "; last good state (t = {:.6} s) written to {}",
+                sim.time().to_f64(),
+                opts.out.join("last_good.csv").display()
+            );
         }
         return Err(RunError::Numerical(msg));
     }
-    Ok(Outcome { summary, state_hash: hash })
+    Ok(Outcome {
+        summary,
+        state_hash: hash,
+    })
 }
 
-fn still_water_metrics<R: Real>(case: &Case, sim: &Simulation<'_, R>, summary: &mut Vec<(String, String)>) {
+fn still_water_metrics<R: Real>(
+    case: &Case,
+    sim: &Simulation<'_, R>,
+    summary: &mut Vec<(String, String)>,
+) {
     let f = sim.fluid();
     let (rho0, g, d) = (case.rho0(), case.gravity(), case.depth());
     let y: Vec<f64> = f.y.iter().map(|v| v.to_f64()).collect();
@@ -276,13 +323,17 @@ fn still_water_metrics<R: Real>(case: &Case, sim: &Simulation<'_, R>, summary: &
     let scale = rho0 * g * d;
     let err = metrics::rms_rel(&y, &p, |y| rho0 * g * (d - y), scale);
     let b = eos.b.to_f64();
-    let err_wc = metrics::rms_rel(&y, &p, |y| metrics::wc_equilibrium_pressure(y, rho0 * d, b, rho0, g), scale);
-    let max_speed = f
-        .vx
-        .iter()
-        .zip(f.vy)
-        .map(|(a, b)| (a.to_f64() * a.to_f64() + b.to_f64() * b.to_f64()).sqrt())
-        .fold(0.0, f64::max);
+    let err_wc = metrics::rms_rel(
+        &y,
+        &p,
+        |y| metrics::wc_equilibrium_pressure(y, rho0 * d, b, rho0, g),
+        scale,
+    );
+    let max_speed =
+        f.vx.iter()
+            .zip(f.vy)
+            .map(|(a, b)| (a.to_f64() * a.to_f64() + b.to_f64() * b.to_f64()).sqrt())
+            .fold(0.0, f64::max);
     let y_max = y.iter().cloned().fold(f64::MIN, f64::max);
     let x_min = f.x.iter().map(|v| v.to_f64()).fold(f64::MAX, f64::min);
     let x_max = f.x.iter().map(|v| v.to_f64()).fold(f64::MIN, f64::max);
@@ -304,8 +355,14 @@ fn gauge_metrics(case: &Case, rec: &Recorder, summary: &mut Vec<(String, String)
     for (k, e) in eta.iter().enumerate() {
         let c = metrics::crest(&rec.gauge_t, e);
         crests.push(c);
-        summary.push((format!("amplitude_wg{}", k + 1), c.map(|c| format!("{:.6e}", c.1)).unwrap_or("nan".into())));
-        summary.push((format!("crest_time_wg{}", k + 1), c.map(|c| format!("{:.6}", c.0)).unwrap_or("nan".into())));
+        summary.push((
+            format!("amplitude_wg{}", k + 1),
+            c.map(|c| format!("{:.6e}", c.1)).unwrap_or("nan".into()),
+        ));
+        summary.push((
+            format!("crest_time_wg{}", k + 1),
+            c.map(|c| format!("{:.6}", c.0)).unwrap_or("nan".into()),
+        ));
     }
     if eta.len() >= 8 {
         let dist = case.gauges[7] - case.gauges[3];
@@ -314,7 +371,10 @@ fn gauge_metrics(case: &Case, rec: &Recorder, summary: &mut Vec<(String, String)
             _ => "nan".into(),
         };
         let (c4, c8) = (crests[3], crests[7]);
-        summary.push(("wave_speed_peaks".into(), speed(c4.map(|c| c.0), c8.map(|c| c.0))));
+        summary.push((
+            "wave_speed_peaks".into(),
+            speed(c4.map(|c| c.0), c8.map(|c| c.0)),
+        ));
         let z4 = c4.and_then(|c| metrics::zero_down_crossing(&rec.gauge_t, &eta[3], c.0));
         let z8 = c8.and_then(|c| metrics::zero_down_crossing(&rec.gauge_t, &eta[7], c.0));
         summary.push(("wave_speed_zero_crossings".into(), speed(z4, z8)));
@@ -352,11 +412,16 @@ fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError>
         s.push('\n');
     }
     let _ = case;
-    write_atomic(&out.join("gauges.csv"), s.as_bytes()).map_err(|e| RunError::Io(format!("{}: {e}", out.display())))
+    write_atomic(&out.join("gauges.csv"), s.as_bytes())
+        .map_err(|e| RunError::Io(format!("{}: {e}", out.display())))
 }
 
 /// Writes the fluid state as CSV (`x,y,vx,vy,rho,p`, shortest round-trip decimals).
-fn write_snapshot<R: Real>(sim: &Simulation<'_, R>, out: &Path, stem: &str) -> Result<(), RunError> {
+fn write_snapshot<R: Real>(
+    sim: &Simulation<'_, R>,
+    out: &Path,
+    stem: &str,
+) -> Result<(), RunError> {
     let f = sim.fluid();
     let eos = sim.scene().eos;
     let mut s = String::with_capacity(f.x.len() * 80);

@@ -41,9 +41,9 @@ pub mod region {
 /// The moving plate on the bed (SPEC 3.2).
 #[derive(Clone, Debug)]
 pub struct Plate<R> {
-    /// Left end [m].
+    /// Left end \[m\].
     pub x0: R,
-    /// Right end [m].
+    /// Right end \[m\].
     pub x1: R,
     /// Prescribed displacement.
     pub motion: PlateMotion<R>,
@@ -59,9 +59,9 @@ pub fn mirror<R: Real>(level: R, v: R) -> R {
 /// The walls seen at one instant: tank walls, bed, and the plate in its current state.
 #[derive(Clone, Copy, Debug)]
 pub struct Walls<R> {
-    /// Tank length [m] (right wall).
+    /// Tank length \[m\] (right wall).
     pub length: R,
-    /// Support radius 2h [m].
+    /// Support radius 2h \[m\].
     pub reach: R,
     /// Plate extent and state, if any.
     pub plate: Option<(R, R, PlateState<R>)>,
@@ -70,13 +70,13 @@ pub struct Walls<R> {
 /// One ghost: position, velocity, visibility tag.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ghost<R> {
-    /// Position [m].
+    /// Position \[m\].
     pub x: R,
-    /// Position [m].
+    /// Position \[m\].
     pub y: R,
-    /// Velocity [m/s].
+    /// Velocity \[m/s\].
     pub vx: R,
-    /// Velocity [m/s].
+    /// Velocity \[m/s\].
     pub vy: R,
     /// Visibility tag (a [`region`] code, 0 = all).
     pub tag: u8,
@@ -92,8 +92,10 @@ impl<R: Real> Walls<R> {
     /// The region of a fluid particle at (x, y) (SPEC 2.2).
     #[inline]
     pub fn region(&self, x: R, y: R) -> u8 {
-        let Some((x0, x1, s)) = self.plate else { return region::NONE };
-        if !(s.top > R::ZERO) {
+        let Some((x0, x1, s)) = self.plate else {
+            return region::NONE;
+        };
+        if s.top <= R::ZERO {
             return region::NONE;
         }
         let left_edge = x0 > R::ZERO;
@@ -115,7 +117,7 @@ impl<R: Real> Walls<R> {
         }
     }
 
-    /// The bottom under a particle of region `reg` at x: (level [m], wall velocity [m/s], tag).
+    /// The bottom under a particle of region `reg` at x: (level \[m\], wall velocity \[m/s\], tag).
     #[inline]
     fn bottom(&self, x: R, reg: u8) -> (R, R, u8) {
         match self.plate {
@@ -128,7 +130,7 @@ impl<R: Real> Walls<R> {
         }
     }
 
-    /// The height of the solid under x [m] (bed or plate top): fluid must stay above it.
+    /// The height of the solid under x \[m\] (bed or plate top): fluid must stay above it.
     #[inline]
     pub fn floor(&self, x: R) -> R {
         match self.plate {
@@ -137,7 +139,7 @@ impl<R: Real> Walls<R> {
         }
     }
 
-    /// The velocity of the solid under x [m/s] (the plate's, or 0).
+    /// The velocity of the solid under x \[m/s\] (the plate's, or 0).
     #[inline]
     fn floor_velocity(&self, x: R) -> R {
         match self.plate {
@@ -198,22 +200,54 @@ impl<R: Real> Walls<R> {
         let (xl, xr) = (mirror(zero, x), mirror(self.length, x));
         let vxm = mirror(zero, vx);
         if near_l {
-            emit(Ghost { x: xl, y, vx: vxm, vy, tag: region::NONE });
+            emit(Ghost {
+                x: xl,
+                y,
+                vx: vxm,
+                vy,
+                tag: region::NONE,
+            });
         }
         if near_r {
-            emit(Ghost { x: xr, y, vx: vxm, vy, tag: region::NONE });
+            emit(Ghost {
+                x: xr,
+                y,
+                vx: vxm,
+                vy,
+                tag: region::NONE,
+            });
         }
         if near_b {
             let (yb, vyb) = (mirror(lvl, y), mirror(vb, vy));
-            emit(Ghost { x, y: yb, vx, vy: vyb, tag: tb });
+            emit(Ghost {
+                x,
+                y: yb,
+                vx,
+                vy: vyb,
+                tag: tb,
+            });
             if near_l {
-                emit(Ghost { x: xl, y: yb, vx: vxm, vy: vyb, tag: tb });
+                emit(Ghost {
+                    x: xl,
+                    y: yb,
+                    vx: vxm,
+                    vy: vyb,
+                    tag: tb,
+                });
             }
             if near_r {
-                emit(Ghost { x: xr, y: yb, vx: vxm, vy: vyb, tag: tb });
+                emit(Ghost {
+                    x: xr,
+                    y: yb,
+                    vx: vxm,
+                    vy: vyb,
+                    tag: tb,
+                });
             }
         }
-        let Some((x0, x1, s)) = self.plate else { return };
+        let Some((x0, x1, s)) = self.plate else {
+            return;
+        };
         let (edge, face, diag) = match reg {
             region::RIGHT_FACE | region::RIGHT_DIAG => (x1, region::RIGHT_FACE, region::RIGHT_DIAG),
             region::LEFT_FACE | region::LEFT_DIAG => (x0, region::LEFT_FACE, region::LEFT_DIAG),
@@ -224,16 +258,34 @@ impl<R: Real> Walls<R> {
         if reg == face {
             // Across the vertical face, and through the concave corner (edge, 0).
             if d.abs() < r {
-                emit(Ghost { x: xe, y, vx: vxm, vy, tag: face });
+                emit(Ghost {
+                    x: xe,
+                    y,
+                    vx: vxm,
+                    vy,
+                    tag: face,
+                });
                 if y < r {
-                    emit(Ghost { x: xe, y: mirror(zero, y), vx: vxm, vy: mirror(zero, vy), tag: face });
+                    emit(Ghost {
+                        x: xe,
+                        y: mirror(zero, y),
+                        vx: vxm,
+                        vy: mirror(zero, vy),
+                        tag: face,
+                    });
                 }
             }
         } else if reg == diag {
             // Through the edge point (edge, top).
             let e = y - s.top;
             if d * d + e * e < r * r {
-                emit(Ghost { x: xe, y: mirror(s.top, y), vx: vxm, vy: mirror(s.v, vy), tag: diag });
+                emit(Ghost {
+                    x: xe,
+                    y: mirror(s.top, y),
+                    vx: vxm,
+                    vy: mirror(s.v, vy),
+                    tag: diag,
+                });
             }
         }
     }
@@ -244,7 +296,11 @@ mod tests {
     use super::*;
 
     fn walls(top: f64, v: f64) -> Walls<f64> {
-        Walls { length: 2.0, reach: 0.026, plate: Some((0.0, 0.6, PlateState { top, v })) }
+        Walls {
+            length: 2.0,
+            reach: 0.026,
+            plate: Some((0.0, 0.6, PlateState { top, v })),
+        }
     }
 
     fn collect(w: &Walls<f64>, x: f64, y: f64) -> heapless::Vec<Ghost<f64>, 8> {
@@ -256,16 +312,29 @@ mod tests {
 
     #[test]
     fn a_mirror_of_a_mirror_is_the_particle() {
-        for &(lvl, v) in &[(0.0_f64, 0.3_f64), (0.6, 0.59), (2.0, 1.987), (0.04, 0.05), (0.0, -0.0)] {
+        for &(lvl, v) in &[
+            (0.0_f64, 0.3_f64),
+            (0.6, 0.59),
+            (2.0, 1.987),
+            (0.04, 0.05),
+            (0.0, -0.0),
+        ] {
             // Exact here; in general to within rounding of 2 level - v.
             let back = mirror(lvl, mirror(lvl, v));
-            assert!((back - v).abs() <= 4.0 * f64::EPSILON * lvl.abs().max(v.abs()), "{lvl} {v}");
+            assert!(
+                (back - v).abs() <= 4.0 * f64::EPSILON * lvl.abs().max(v.abs()),
+                "{lvl} {v}"
+            );
         }
     }
 
     #[test]
     fn corner_particle_gets_three_ghosts() {
-        let w = Walls::<f64> { length: 2.0, reach: 0.026, plate: None };
+        let w = Walls::<f64> {
+            length: 2.0,
+            reach: 0.026,
+            plate: None,
+        };
         let g = collect(&w, 0.005, 0.005);
         assert_eq!(g.len(), 3);
         assert_eq!((g[2].x, g[2].y), (-0.005, -0.005));
@@ -274,7 +343,11 @@ mod tests {
 
     #[test]
     fn plate_at_bed_is_a_flat_bed() {
-        let flat = Walls::<f64> { length: 2.0, reach: 0.026, plate: None };
+        let flat = Walls::<f64> {
+            length: 2.0,
+            reach: 0.026,
+            plate: None,
+        };
         let plate = walls(0.0, 0.0);
         for &(x, y) in &[(0.3, 0.01), (0.599, 0.005), (0.6, 0.02), (0.61, 0.001)] {
             assert_eq!(plate.region(x, y), region::NONE);
@@ -310,7 +383,10 @@ mod tests {
             for gh in collect(&w, x, y) {
                 let in_plate = gh.x <= 0.6 && gh.y <= 0.05;
                 let below_bed = gh.y <= 0.0;
-                assert!(in_plate || below_bed || gh.x <= 0.0, "{gh:?} from ({x}, {y})");
+                assert!(
+                    in_plate || below_bed || gh.x <= 0.0,
+                    "{gh:?} from ({x}, {y})"
+                );
             }
         }
     }

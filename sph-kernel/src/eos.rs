@@ -15,11 +15,11 @@ use crate::real::Real;
 /// The Tait equation of state with gamma = 7.
 #[derive(Clone, Copy, Debug)]
 pub struct Tait<R> {
-    /// Reference density rho0 [kg/m^3].
+    /// Reference density rho0 \[kg/m^3\].
     pub rho0: R,
-    /// Numerical speed of sound c_s [m/s].
+    /// Numerical speed of sound c_s \[m/s\].
     pub c_s: R,
-    /// Stiffness B = c_s^2 rho0 / 7 [Pa].
+    /// Stiffness B = c_s^2 rho0 / 7 \[Pa\].
     pub b: R,
     inv_rho0: R,
     inv_b: R,
@@ -29,7 +29,7 @@ pub struct Tait<R> {
 pub const GAMMA: u32 = 7;
 
 impl<R: Real> Tait<R> {
-    /// The equation of state for `rho0` [kg/m^3] and `c_s` [m/s].
+    /// The equation of state for `rho0` \[kg/m^3\] and `c_s` \[m/s\].
     pub fn new(rho0: f64, c_s: f64) -> Self {
         let b = c_s * c_s * rho0 / GAMMA as f64;
         Tait {
@@ -49,7 +49,7 @@ impl<R: Real> Tait<R> {
         s4 * s2 * s
     }
 
-    /// Pressure P [Pa] from density rho [kg/m^3].
+    /// Pressure P \[Pa\] from density rho \[kg/m^3\].
     #[inline]
     pub fn pressure(&self, rho: R) -> R {
         self.b * (Self::ratio7(rho * self.inv_rho0) - R::ONE)
@@ -71,10 +71,13 @@ impl<R: Real> Tait<R> {
         s * self.rho0
     }
 
-    /// Hydrostatic start (consistent form of P7): the density at depth `depth` = H - y [m]
-    /// under gravity `g` [m/s^2], evaluated in f64 with libm (once, when a scene is built).
+    /// Hydrostatic start (consistent form of P7): the density at depth `depth` = H - y \[m\]
+    /// under gravity `g` \[m/s^2\], evaluated in f64 with libm (once, when a scene is built).
     pub fn hydrostatic_density(rho0: f64, c_s: f64, g: f64, depth: f64) -> f64 {
-        rho0 * libm::pow(1.0 + GAMMA as f64 * g * depth / (c_s * c_s), 1.0 / GAMMA as f64)
+        rho0 * libm::pow(
+            1.0 + GAMMA as f64 * g * depth / (c_s * c_s),
+            1.0 / GAMMA as f64,
+        )
     }
 }
 

@@ -75,7 +75,7 @@ pub enum Error {
     Numerical {
         /// Step number at which it was detected.
         step: u64,
-        /// Simulated time [s] at the end of that step.
+        /// Simulated time \[s\] at the end of that step.
         time: f64,
         /// Fluid particle index.
         particle: usize,
@@ -88,13 +88,13 @@ pub enum Error {
     LeftDomain {
         /// Step number.
         step: u64,
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         time: f64,
         /// Fluid particle index.
         particle: usize,
-        /// Its position [m].
+        /// Its position \[m\].
         x: f64,
-        /// Its position [m].
+        /// Its position \[m\].
         y: f64,
     },
 }

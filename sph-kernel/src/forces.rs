@@ -23,19 +23,19 @@ use crate::wendland::WendlandC2;
 /// Read-only view of the sorted points and the grid, shared by all threads.
 #[derive(Clone, Copy)]
 pub struct Neighbourhood<'s, R> {
-    /// Sorted positions [m].
+    /// Sorted positions \[m\].
     pub x: &'s [R],
-    /// Sorted positions [m].
+    /// Sorted positions \[m\].
     pub y: &'s [R],
-    /// Sorted velocities [m/s].
+    /// Sorted velocities \[m/s\].
     pub vx: &'s [R],
-    /// Sorted velocities [m/s].
+    /// Sorted velocities \[m/s\].
     pub vy: &'s [R],
-    /// Sorted densities [kg/m^3].
+    /// Sorted densities \[kg/m^3\].
     pub rho: &'s [R],
-    /// Sorted pressures [Pa].
+    /// Sorted pressures \[Pa\].
     pub p: &'s [R],
-    /// Sorted masses [kg/m].
+    /// Sorted masses \[kg/m\].
     pub m: &'s [R],
     /// Sorted tags.
     pub tag: &'s [u8],
@@ -104,7 +104,12 @@ impl<R: Real> Neighbourhood<'_, R> {
                 *d = Deriv::ZERO;
                 continue;
             };
-            let a = Own { rho: self.rho[s], p: self.p[s], vx: self.vx[s], vy: self.vy[s] };
+            let a = Own {
+                rho: self.rho[s],
+                p: self.p[s],
+                vx: self.vx[s],
+                vy: self.vy[s],
+            };
             let mut drho = R::ZERO;
             let mut acc = (R::ZERO, R::ZERO);
             let mut xs = (R::ZERO, R::ZERO);
@@ -129,7 +134,13 @@ impl<R: Real> Neighbourhood<'_, R> {
                 visc.add(&a, &pr, &mut acc);
                 xsph.add(k, &a, &pr, &mut xs);
             });
-            *d = Deriv { drho, ax: acc.0, ay: acc.1, ux: xs.0, uy: xs.1 };
+            *d = Deriv {
+                drho,
+                ax: acc.0,
+                ay: acc.1,
+                ux: xs.0,
+                uy: xs.1,
+            };
         }
     }
 
@@ -151,7 +162,10 @@ impl<R: Real> Neighbourhood<'_, R> {
                 num += mw;
                 den += mw / self.rho[b];
             });
-            *d = Deriv { drho: num / den, ..Deriv::ZERO };
+            *d = Deriv {
+                drho: num / den,
+                ..Deriv::ZERO
+            };
         }
     }
 

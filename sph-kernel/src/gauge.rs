@@ -18,11 +18,11 @@
 use crate::forces::Neighbourhood;
 use crate::real::Real;
 
-/// The free-surface threshold of the paper [kg/m^3].
+/// The free-surface threshold of the paper \[kg/m^3\].
 pub const SURFACE_DENSITY: f64 = 850.0;
 
-/// Surface height [m] on the line `x` between `floor` (solid under the gauge) and `top`,
-/// sampling every `dy` [m].
+/// Surface height \[m\] on the line `x` between `floor` (solid under the gauge) and `top`,
+/// sampling every `dy` \[m\].
 pub fn surface_height<R: Real>(
     nb: &Neighbourhood<'_, R>,
     x: R,

@@ -15,11 +15,11 @@ use crate::real::Real;
 /// Geometry of the grid: origin, cell size, counts.
 #[derive(Clone, Copy, Debug)]
 pub struct GridGeometry<R> {
-    /// Lower-left corner of cell (0, 0) [m].
+    /// Lower-left corner of cell (0, 0) \[m\].
     pub x_min: R,
-    /// Lower-left corner of cell (0, 0) [m].
+    /// Lower-left corner of cell (0, 0) \[m\].
     pub y_min: R,
-    /// Cell side [m].
+    /// Cell side \[m\].
     pub cs: R,
     inv_cs: R,
     /// Cells along x.
@@ -122,7 +122,10 @@ mod tests {
     struct Lcg(u64);
     impl Lcg {
         fn next(&mut self) -> f64 {
-            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (self.0 >> 11) as f64 / (1u64 << 53) as f64
         }
     }
@@ -144,8 +147,8 @@ mod tests {
         for a in 0..n {
             let mut grid_nb = heapless::Vec::<usize, 2048>::new();
             for (lo, hi) in geo.stencil(cell_of[a], &start) {
-                for s in lo..hi {
-                    let b = perm[s] as usize;
+                for &b in &perm[lo..hi] {
+                    let b = b as usize;
                     let (dx, dy) = (pts[a].0 - pts[b].0, pts[a].1 - pts[b].1);
                     if dx * dx + dy * dy < support2 {
                         grid_nb.push(b).unwrap();
@@ -167,8 +170,9 @@ mod tests {
     #[test]
     fn grid_equals_brute_force_on_random_points() {
         let mut rng = Lcg(42);
-        let pts: heapless::Vec<(f64, f64), 2048> =
-            (0..1500).map(|_| (rng.next() * 1.0, rng.next() * 0.5)).collect();
+        let pts: heapless::Vec<(f64, f64), 2048> = (0..1500)
+            .map(|_| (rng.next() * 1.0, rng.next() * 0.5))
+            .collect();
         compare_with_brute_force(&pts, 0.013);
     }
 

@@ -1,7 +1,7 @@
 //! Prescribed motion of the bed plate, SPEC 3.2.
 //!
-//! The plate's vertical displacement d(t) [m] is a time series `(t_k, d_k)` with strictly
-//! increasing times, interpolated linearly. The plate's velocity [m/s] is the slope of the
+//! The plate's vertical displacement d(t) \[m\] is a time series `(t_k, d_k)` with strictly
+//! increasing times, interpolated linearly. The plate's velocity \[m/s\] is the slope of the
 //! segment that contains t (`t_k <= t < t_{k+1}`), so position and velocity come from the same
 //! series. Before the first point and after the last the plate is at rest at the end value.
 
@@ -15,9 +15,9 @@ pub const MAX_MOTION_POINTS: usize = 4096;
 /// The plate's state at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlateState<R> {
-    /// Height of the plate's top above the bed [m].
+    /// Height of the plate's top above the bed \[m\].
     pub top: R,
-    /// Vertical velocity of the plate [m/s].
+    /// Vertical velocity of the plate \[m/s\].
     pub v: R,
 }
 
@@ -34,14 +34,21 @@ impl<R: Real> PlateMotion<R> {
     /// Builds the series from `(t [s], displacement [m])` points: at least two, times strictly
     /// increasing, every value finite.
     pub fn new(points: &[(f64, f64)]) -> Result<Self, SceneError> {
-        let err = |expected| SceneError { key: "plate.motion", expected };
+        let err = |expected| SceneError {
+            key: "plate.motion",
+            expected,
+        };
         if points.len() < 2 {
             return Err(err("at least two (t, displacement) points"));
         }
         if points.len() > MAX_MOTION_POINTS {
             return Err(err("at most 4096 points"));
         }
-        let mut m = PlateMotion { t: Vec::new(), d: Vec::new(), slope: Vec::new() };
+        let mut m = PlateMotion {
+            t: Vec::new(),
+            d: Vec::new(),
+            slope: Vec::new(),
+        };
         for (k, &(t, d)) in points.iter().enumerate() {
             if !t.is_finite() || !d.is_finite() {
                 return Err(err("finite times and displacements"));
@@ -61,30 +68,40 @@ impl<R: Real> PlateMotion<R> {
 
     /// A plate that never moves, at displacement zero.
     pub fn at_rest() -> Self {
-        let mut m = PlateMotion { t: Vec::new(), d: Vec::new(), slope: Vec::new() };
+        let mut m = PlateMotion {
+            t: Vec::new(),
+            d: Vec::new(),
+            slope: Vec::new(),
+        };
         let _ = m.t.push(R::ZERO);
         let _ = m.d.push(R::ZERO);
         m
     }
 
-    /// Largest displacement in the series [m].
+    /// Largest displacement in the series \[m\].
     pub fn max_displacement(&self) -> R {
         self.d.iter().fold(R::ZERO, |a, &b| a.max(b))
     }
 
-    /// Smallest displacement in the series [m].
+    /// Smallest displacement in the series \[m\].
     pub fn min_displacement(&self) -> R {
         self.d.iter().fold(self.d[0], |a, &b| a.min(b))
     }
 
-    /// Top and velocity at time `t` [s].
+    /// Top and velocity at time `t` \[s\].
     pub fn state(&self, t: R) -> PlateState<R> {
         let n = self.t.len();
         if n < 2 || t < self.t[0] {
-            return PlateState { top: self.d[0], v: R::ZERO };
+            return PlateState {
+                top: self.d[0],
+                v: R::ZERO,
+            };
         }
         if t >= self.t[n - 1] {
-            return PlateState { top: self.d[n - 1], v: R::ZERO };
+            return PlateState {
+                top: self.d[n - 1],
+                v: R::ZERO,
+            };
         }
         // Binary search for the segment k with t_k <= t < t_{k+1}.
         let (mut lo, mut hi) = (0usize, n - 1);
@@ -97,7 +114,10 @@ impl<R: Real> PlateMotion<R> {
             }
         }
         let s = self.slope[lo];
-        PlateState { top: self.d[lo] + s * (t - self.t[lo]), v: s }
+        PlateState {
+            top: self.d[lo] + s * (t - self.t[lo]),
+            v: s,
+        }
     }
 }
 

@@ -24,48 +24,54 @@ pub const REAL_FIELDS_POINT: usize = 7;
 /// Rates of one fluid particle from the pair loop, stored in sorted order.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Deriv<R> {
-    /// d rho / dt [kg/m^3/s] (SPEC 1.2); the Shepard pass stores the filtered density here.
+    /// d rho / dt \[kg/m^3/s\] (SPEC 1.2); the Shepard pass stores the filtered density here.
     pub drho: R,
-    /// du/dt [m/s^2] (SPEC 1.3).
+    /// du/dt \[m/s^2\] (SPEC 1.3).
     pub ax: R,
-    /// dv/dt [m/s^2].
+    /// dv/dt \[m/s^2\].
     pub ay: R,
-    /// XSPH correction sum, x [m/s] (SPEC 1.6, without eps).
+    /// XSPH correction sum, x \[m/s\] (SPEC 1.6, without eps).
     pub ux: R,
-    /// XSPH correction sum, y [m/s].
+    /// XSPH correction sum, y \[m/s\].
     pub uy: R,
 }
 
 impl<R: Real> Deriv<R> {
     /// All zero.
-    pub const ZERO: Self = Deriv { drho: R::ZERO, ax: R::ZERO, ay: R::ZERO, ux: R::ZERO, uy: R::ZERO };
+    pub const ZERO: Self = Deriv {
+        drho: R::ZERO,
+        ax: R::ZERO,
+        ay: R::ZERO,
+        ux: R::ZERO,
+        uy: R::ZERO,
+    };
 }
 
 /// The fields shared by fluid, boundary and sorted arrays.
 pub struct Fields<'a, R> {
-    /// Position x [m].
+    /// Position x \[m\].
     pub x: &'a mut [R],
-    /// Position y [m].
+    /// Position y \[m\].
     pub y: &'a mut [R],
-    /// Velocity x [m/s].
+    /// Velocity x \[m/s\].
     pub vx: &'a mut [R],
-    /// Velocity y [m/s].
+    /// Velocity y \[m/s\].
     pub vy: &'a mut [R],
-    /// Density [kg/m^3].
+    /// Density \[kg/m^3\].
     pub rho: &'a mut [R],
-    /// Pressure [Pa].
+    /// Pressure \[Pa\].
     pub p: &'a mut [R],
-    /// Mass [kg/m].
+    /// Mass \[kg/m\].
     pub m: &'a mut [R],
 }
 
 /// The fluid state one step back, for the Verlet (leapfrog) integrator.
 pub struct Prev<'a, R> {
-    /// Velocity x [m/s] at step n-1.
+    /// Velocity x \[m/s\] at step n-1.
     pub vx: &'a mut [R],
-    /// Velocity y [m/s] at step n-1.
+    /// Velocity y \[m/s\] at step n-1.
     pub vy: &'a mut [R],
-    /// Density [kg/m^3] at step n-1.
+    /// Density \[kg/m^3\] at step n-1.
     pub rho: &'a mut [R],
 }
 
@@ -117,7 +123,11 @@ fn fields<'a, R>(buf: &mut &'a mut [R], n: usize) -> Fields<'a, R> {
 
 fn need(buffer: Buffer, needed: usize, capacity: usize) -> Result<(), Error> {
     if capacity < needed {
-        Err(Error::Capacity { buffer, needed, capacity })
+        Err(Error::Capacity {
+            buffer,
+            needed,
+            capacity,
+        })
     } else {
         Ok(())
     }
@@ -142,7 +152,11 @@ impl<'a, R: Real> Buffers<'a, R> {
         let mut b = u8s;
         Ok(Buffers {
             fluid: fields(&mut r, nf),
-            prev: Prev { vx: take(&mut r, nf), vy: take(&mut r, nf), rho: take(&mut r, nf) },
+            prev: Prev {
+                vx: take(&mut r, nf),
+                vy: take(&mut r, nf),
+                rho: take(&mut r, nf),
+            },
             region: take(&mut b, nf),
             bnd: fields(&mut r, nb),
             source: take(&mut u, nb),
@@ -173,12 +187,23 @@ impl<R: Real, const NR: usize, const NU: usize, const NB: usize, const ND: usize
 {
     /// Zeroed storage (a `const fn`, so it can initialise a `static`).
     pub const fn new() -> Self {
-        Storage { reals: [R::ZERO; NR], u32s: [0; NU], u8s: [0; NB], deriv: [Deriv::ZERO; ND] }
+        Storage {
+            reals: [R::ZERO; NR],
+            u32s: [0; NU],
+            u8s: [0; NB],
+            deriv: [Deriv::ZERO; ND],
+        }
     }
 
     /// The buffers for a scene of these sizes, or a capacity error.
     pub fn buffers(&mut self, sizes: Sizes) -> Result<Buffers<'_, R>, Error> {
-        Buffers::split(&mut self.reals, &mut self.u32s, &mut self.u8s, &mut self.deriv, sizes)
+        Buffers::split(
+            &mut self.reals,
+            &mut self.u32s,
+            &mut self.u8s,
+            &mut self.deriv,
+            sizes,
+        )
     }
 }
 

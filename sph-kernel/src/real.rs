@@ -214,7 +214,11 @@ mod tests {
     fn hardware_sqrt_matches_libm_bits() {
         let mut x = 1.0e-300_f64;
         while x < 1.0e300 {
-            assert_eq!(Real::sqrt(x).to_bits(), libm::sqrt(x).to_bits(), "x = {x:e}");
+            assert_eq!(
+                Real::sqrt(x).to_bits(),
+                libm::sqrt(x).to_bits(),
+                "x = {x:e}"
+            );
             let y = x as f32;
             if y.is_finite() && y > 0.0 {
                 assert_eq!(Real::sqrt(y).to_bits(), libm::sqrtf(y).to_bits());

@@ -21,9 +21,9 @@ pub const MAX_GAUGES: usize = 16;
 pub enum Viscosity {
     /// No viscous term.
     None,
-    /// Morris, Fox & Zhu (1997) laminar viscosity with kinematic viscosity `nu` [m^2/s].
+    /// Morris, Fox & Zhu (1997) laminar viscosity with kinematic viscosity `nu` \[m^2/s\].
     Laminar {
-        /// Kinematic viscosity [m^2/s] (water: 1.0e-6).
+        /// Kinematic viscosity \[m^2/s\] (water: 1.0e-6).
         nu: f64,
     },
     /// Monaghan's artificial viscosity with coefficient `alpha` (0.01-0.1).
@@ -58,9 +58,9 @@ pub enum WallMethod {
 /// The moving bed plate as a case file gives it.
 #[derive(Clone, Copy, Debug)]
 pub struct PlateConfig<'a> {
-    /// Left end of the plate [m] (0 = against the left wall).
+    /// Left end of the plate \[m\] (0 = against the left wall).
     pub x0: f64,
-    /// Right end of the plate [m] (the edge of SPEC 2.2).
+    /// Right end of the plate \[m\] (the edge of SPEC 2.2).
     pub x1: f64,
     /// Displacement series `(t [s], d [m])`, or empty for a plate at rest.
     pub motion: &'a [(f64, f64)],
@@ -69,25 +69,25 @@ pub struct PlateConfig<'a> {
 /// A scene as the case file gives it (f64, SI units).
 #[derive(Clone, Copy, Debug)]
 pub struct SceneConfig<'a> {
-    /// Tank length [m] (left wall at x = 0, right wall at x = length).
+    /// Tank length \[m\] (left wall at x = 0, right wall at x = length).
     pub tank_length: f64,
-    /// Tank height [m]: a particle above it has left the domain.
+    /// Tank height \[m\]: a particle above it has left the domain.
     pub tank_height: f64,
-    /// Left end of the initial water block [m].
+    /// Left end of the initial water block \[m\].
     pub fluid_x0: f64,
-    /// Right end of the initial water block [m].
+    /// Right end of the initial water block \[m\].
     pub fluid_x1: f64,
-    /// Initial water depth [m] (the block spans y = 0 to this height).
+    /// Initial water depth \[m\] (the block spans y = 0 to this height).
     pub depth: f64,
-    /// Particle spacing [m].
+    /// Particle spacing \[m\].
     pub dx: f64,
     /// Smoothing length over spacing (SPEC 1.1; default 1.3).
     pub h_over_dx: f64,
-    /// Reference density [kg/m^3].
+    /// Reference density \[kg/m^3\].
     pub rho0: f64,
-    /// Gravity [m/s^2] (0 turns gravity off).
+    /// Gravity \[m/s^2\] (0 turns gravity off).
     pub g: f64,
-    /// Speed of sound [m/s]; `None` gives 10 sqrt(g depth) (SPEC 1.4).
+    /// Speed of sound \[m/s\]; `None` gives 10 sqrt(g depth) (SPEC 1.4).
     pub c_s: Option<f64>,
     /// Viscosity model.
     pub viscosity: Viscosity,
@@ -105,9 +105,9 @@ pub struct SceneConfig<'a> {
     pub walls: WallMethod,
     /// The moving plate, if any.
     pub plate: Option<PlateConfig<'a>>,
-    /// Wave-gauge positions x [m] (SPEC 3.4).
+    /// Wave-gauge positions x \[m\] (SPEC 3.4).
     pub gauges: &'a [f64],
-    /// Interval between gauge samples [s] (default 0.01: 100 Hz).
+    /// Interval between gauge samples \[s\] (default 0.01: 100 Hz).
     pub gauge_interval: f64,
     /// Density bounds relative to rho0, outside which the run stops (blow-up detection).
     pub density_bounds: (f64, f64),
@@ -182,14 +182,14 @@ impl Sizes {
 pub enum ViscosityModel<R> {
     /// Off.
     None,
-    /// Morris laminar: `nu` [m^2/s], `eta2 = 0.01 h^2` [m^2].
+    /// Morris laminar: `nu` \[m^2/s\], `eta2 = 0.01 h^2` \[m^2\].
     Laminar {
         /// Kinematic viscosity.
         nu: R,
         /// Regularisation 0.01 h^2.
         eta2: R,
     },
-    /// Monaghan artificial: `alpha c_s h` [m^2/s], `eta2 = 0.01 h^2`.
+    /// Monaghan artificial: `alpha c_s h` \[m^2/s\], `eta2 = 0.01 h^2`.
     Artificial {
         /// alpha c_s h.
         alpha_c_h: R,
@@ -201,23 +201,23 @@ pub enum ViscosityModel<R> {
 /// A validated scene in the run's numeric type.
 #[derive(Clone, Debug)]
 pub struct Scene<R> {
-    /// Tank length [m].
+    /// Tank length \[m\].
     pub length: R,
-    /// Tank height [m].
+    /// Tank height \[m\].
     pub height: R,
-    /// Particle spacing [m].
+    /// Particle spacing \[m\].
     pub dx: R,
     /// The kernel.
     pub kernel: WendlandC2<R>,
     /// The equation of state.
     pub eos: Tait<R>,
-    /// Gravity [m/s^2], `None` when off.
+    /// Gravity \[m/s^2\], `None` when off.
     pub g: Option<R>,
     /// Viscosity.
     pub viscosity: ViscosityModel<R>,
     /// XSPH eps.
     pub xsph_eps: Option<R>,
-    /// Shepard period [steps].
+    /// Shepard period (steps).
     pub shepard_period: Option<u32>,
     /// Courant number.
     pub cfl: R,
@@ -227,13 +227,13 @@ pub struct Scene<R> {
     pub hydrostatic_ghosts: bool,
     /// The plate.
     pub plate: Option<Plate<R>>,
-    /// Gauge positions [m].
+    /// Gauge positions \[m\].
     pub gauges: Vec<R, MAX_GAUGES>,
-    /// Interval between gauge samples [s].
+    /// Interval between gauge samples \[s\].
     pub gauge_interval: R,
-    /// Density bounds [kg/m^3].
+    /// Density bounds \[kg/m^3\].
     pub rho_min: R,
-    /// Density bounds [kg/m^3].
+    /// Density bounds \[kg/m^3\].
     pub rho_max: R,
     /// Grid geometry.
     pub grid: GridGeometry<R>,
@@ -273,8 +273,16 @@ fn positive(v: f64) -> bool {
 impl<R: Real> Scene<R> {
     /// Validates a configuration. Each error names the case-file key.
     pub fn new(c: &SceneConfig<'_>) -> Result<Self, SceneError> {
-        check(positive(c.tank_length), "tank.length", "a finite length > 0 m")?;
-        check(positive(c.tank_height), "tank.height", "a finite height > 0 m")?;
+        check(
+            positive(c.tank_length),
+            "tank.length",
+            "a finite length > 0 m",
+        )?;
+        check(
+            positive(c.tank_height),
+            "tank.height",
+            "a finite height > 0 m",
+        )?;
         check(positive(c.dx), "dx", "a finite spacing > 0 m")?;
         check(
             c.h_over_dx.is_finite() && (1.0..=3.0).contains(&c.h_over_dx),
@@ -282,9 +290,17 @@ impl<R: Real> Scene<R> {
             "a value in [1, 3]",
         )?;
         check(positive(c.rho0), "rho0", "a finite density > 0 kg/m^3")?;
-        check(c.g.is_finite() && c.g >= 0.0, "gravity", "a finite value >= 0 m/s^2")?;
+        check(
+            c.g.is_finite() && c.g >= 0.0,
+            "gravity",
+            "a finite value >= 0 m/s^2",
+        )?;
         check(positive(c.depth), "fluid.depth", "a finite depth > 0 m")?;
-        check(c.depth < c.tank_height, "fluid.depth", "a depth below tank.height")?;
+        check(
+            c.depth < c.tank_height,
+            "fluid.depth",
+            "a depth below tank.height",
+        )?;
         check(
             c.fluid_x0.is_finite() && c.fluid_x0 >= 0.0 && c.fluid_x0 < c.tank_length,
             "fluid.x0",
@@ -301,7 +317,11 @@ impl<R: Real> Scene<R> {
             "dx",
             "a spacing small enough that the tank spans at least 8 smoothing lengths",
         )?;
-        check(c.depth >= 2.0 * c.dx, "fluid.depth", "at least two particle layers (>= 2 dx)")?;
+        check(
+            c.depth >= 2.0 * c.dx,
+            "fluid.depth",
+            "at least two particle layers (>= 2 dx)",
+        )?;
         let c_s = match c.c_s {
             Some(v) => {
                 check(positive(v), "c_s", "a finite speed of sound > 0 m/s")?;
@@ -317,10 +337,17 @@ impl<R: Real> Scene<R> {
             Viscosity::None => ViscosityModel::None,
             Viscosity::Laminar { nu } => {
                 check(positive(nu), "viscosity.nu", "a finite value > 0 m^2/s")?;
-                ViscosityModel::Laminar { nu: R::from_f64(nu), eta2: R::from_f64(eta2) }
+                ViscosityModel::Laminar {
+                    nu: R::from_f64(nu),
+                    eta2: R::from_f64(eta2),
+                }
             }
             Viscosity::Artificial { alpha } => {
-                check(positive(alpha) && alpha <= 1.0, "viscosity.alpha", "a value in (0, 1]")?;
+                check(
+                    positive(alpha) && alpha <= 1.0,
+                    "viscosity.alpha",
+                    "a value in (0, 1]",
+                )?;
                 ViscosityModel::Artificial {
                     alpha_c_h: R::from_f64(alpha * c_s * h),
                     eta2: R::from_f64(eta2),
@@ -328,14 +355,26 @@ impl<R: Real> Scene<R> {
             }
         };
         if let Some(eps) = c.xsph_eps {
-            check(eps.is_finite() && eps > 0.0 && eps <= 1.0, "xsph.eps", "a value in (0, 1]")?;
+            check(
+                eps.is_finite() && eps > 0.0 && eps <= 1.0,
+                "xsph.eps",
+                "a value in (0, 1]",
+            )?;
         }
         if let Some(n) = c.shepard_period {
             check(n >= 1, "shepard.period", "a period >= 1 step")?;
         }
-        check(c.cfl.is_finite() && c.cfl > 0.0 && c.cfl <= 1.0, "cfl", "a value in (0, 1]")?;
+        check(
+            c.cfl.is_finite() && c.cfl > 0.0 && c.cfl <= 1.0,
+            "cfl",
+            "a value in (0, 1]",
+        )?;
         if let Integrator::Verlet { euler_every } = c.integrator {
-            check(euler_every >= 2, "integrator.euler_every", "a period >= 2 steps")?;
+            check(
+                euler_every >= 2,
+                "integrator.euler_every",
+                "a period >= 2 steps",
+            )?;
         }
         let (lo, hi) = c.density_bounds;
         check(
@@ -359,14 +398,22 @@ impl<R: Real> Scene<R> {
                     "plate.x1",
                     "a value in (plate.x0, tank.length]",
                 )?;
-                check(p.x1 - p.x0 >= 4.0 * h, "plate.x1", "a plate at least 4 h long")?;
+                check(
+                    p.x1 - p.x0 >= 4.0 * h,
+                    "plate.x1",
+                    "a plate at least 4 h long",
+                )?;
                 let motion: PlateMotion<R> = if p.motion.is_empty() {
                     PlateMotion::at_rest()
                 } else {
                     PlateMotion::new(p.motion)?
                 };
                 let (dmin, dmax) = (motion.min_displacement(), motion.max_displacement());
-                check(Real::to_f64(dmin) >= 0.0, "plate.motion", "displacements >= 0 m")?;
+                check(
+                    Real::to_f64(dmin) >= 0.0,
+                    "plate.motion",
+                    "displacements >= 0 m",
+                )?;
                 check(
                     Real::to_f64(dmax) < c.depth - 2.0 * c.dx,
                     "plate.motion",
@@ -375,7 +422,11 @@ impl<R: Real> Scene<R> {
                 plate_top0 = motion.state(R::ZERO).top.to_f64();
                 px0 = p.x0;
                 px1 = p.x1;
-                Some(Plate { x0: R::from_f64(p.x0), x1: R::from_f64(p.x1), motion })
+                Some(Plate {
+                    x0: R::from_f64(p.x0),
+                    x1: R::from_f64(p.x1),
+                    motion,
+                })
             }
         };
         check(c.gauges.len() <= MAX_GAUGES, "gauges", "at most 16 gauges")?;
@@ -389,9 +440,17 @@ impl<R: Real> Scene<R> {
             let _ = gauges.push(R::from_f64(x));
         }
 
-        check(positive(c.gauge_interval), "gauges.interval", "a finite interval > 0 s")?;
+        check(
+            positive(c.gauge_interval),
+            "gauges.interval",
+            "a finite interval > 0 s",
+        )?;
         let grid = GridGeometry::new(c.tank_length, c.tank_height, h, c.dx);
-        check(grid.cells() <= 50_000_000, "dx", "a grid of at most 5e7 cells")?;
+        check(
+            grid.cells() <= 50_000_000,
+            "dx",
+            "a grid of at most 5e7 cells",
+        )?;
         let (nx, ny) = lattice_counts(c.fluid_x1 - c.fluid_x0, c.depth, c.dx);
         let fluid = nx * ny;
         check(fluid >= 1, "dx", "at least one fluid particle")?;
@@ -407,7 +466,11 @@ impl<R: Real> Scene<R> {
             dx: R::from_f64(c.dx),
             kernel: WendlandC2::new(h),
             eos: Tait::new(c.rho0, c_s),
-            g: if c.g > 0.0 { Some(R::from_f64(c.g)) } else { None },
+            g: if c.g > 0.0 {
+                Some(R::from_f64(c.g))
+            } else {
+                None
+            },
             viscosity,
             xsph_eps: c.xsph_eps.map(R::from_f64),
             shepard_period: c.shepard_period,
@@ -436,7 +499,7 @@ impl<R: Real> Scene<R> {
         })
     }
 
-    /// Particle mass m = rho0 dx_x dy [kg/m] (2D: per metre of width), with the lattice
+    /// Particle mass m = rho0 dx_x dy \[kg/m\] (2D: per metre of width), with the lattice
     /// spacings of [`lattice_counts`].
     pub fn mass(&self) -> R {
         let ib = &self.init;
@@ -466,6 +529,10 @@ fn boundary_capacity(c: &SceneConfig<'_>, h: f64, fluid: usize) -> usize {
     }
     let per_area = 2.0 / (c.dx * c.dx);
     let est = 3.0 * (perimeter * band + 8.0 * band * band) * per_area;
-    let est = if est.is_finite() { est as usize + 64 } else { usize::MAX };
+    let est = if est.is_finite() {
+        est as usize + 64
+    } else {
+        usize::MAX
+    };
     est.min(3 * fluid + 64)
 }

@@ -1,17 +1,17 @@
 //! The simulation: a validated scene, caller-provided buffers, and the step.
 //!
 //! The step runs in this fixed order (SPEC sections in brackets):
-//! 1. plate motion: the plate's top and velocity at t [3.2];
-//! 2. regions and ghosts: each fluid particle's edge region, its mirror particles [2.1, 2.2];
+//! 1. plate motion: the plate's top and velocity at t \[3.2\];
+//! 2. regions and ghosts: each fluid particle's edge region, its mirror particles \[2.1, 2.2\];
 //! 3. neighbour grid: counting sort of all points by cell, sorted copy of positions,
 //!    velocities, masses and tags;
-//! 4. gauges, when a sample is due: free-surface height at each gauge [3.4];
-//! 5. Shepard filter, every N steps [1.5];
+//! 4. gauges, when a sample is due: free-surface height at each gauge \[3.4\];
+//! 5. Shepard filter, every N steps \[1.5\];
 //! 6. equation of state for the fluid, ghost density and pressure with the hydrostatic
-//!    correction [1.4, 2.1];
-//! 7. pair loop: continuity, momentum, viscosity, XSPH [1.2, 1.3, 1.6];
-//! 8. time step from the CFL bound [1.6];
-//! 9. update (explicit Euler with XSPH, or Verlet), checked before it is written [1.6].
+//!    correction \[1.4, 2.1\];
+//! 7. pair loop: continuity, momentum, viscosity, XSPH \[1.2, 1.3, 1.6\];
+//! 8. time step from the CFL bound \[1.6\];
+//! 9. update (explicit Euler with XSPH, or Verlet), checked before it is written \[1.6\].
 //!
 //! A step that fails (non-finite value, density out of bounds, particle outside the fluid
 //! domain) returns an error and leaves the state as it was before the step: the last good
@@ -19,6 +19,7 @@
 
 use crate::boundary::Walls;
 use crate::checksum::Fnv1a;
+use crate::eos::Tait;
 use crate::error::{Buffer, Error, Quantity};
 use crate::forces::{rates, Neighbourhood};
 use crate::gauge::{surface_height, SURFACE_DENSITY};
@@ -27,13 +28,12 @@ use crate::parallel::Executor;
 use crate::particles::{Buffers, Deriv, Prev};
 use crate::real::Real;
 use crate::scene::{Integrator, Scene, MAX_GAUGES};
-use crate::eos::Tait;
 use heapless::Vec;
 
 /// What one step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepInfo<R> {
-    /// The time step taken [s].
+    /// The time step taken \[s\].
     pub dt: R,
     /// Ghost and dummy points used.
     pub boundary_points: usize,
@@ -46,28 +46,28 @@ pub struct StepInfo<R> {
 /// One gauge sample: time and surface heights.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GaugeSample<R> {
-    /// Time of the sample [s].
+    /// Time of the sample \[s\].
     pub t: R,
-    /// Surface height y [m] at each gauge.
+    /// Surface height y \[m\] at each gauge.
     pub y: Vec<R, MAX_GAUGES>,
 }
 
 /// Read-only view of the fluid state.
 #[derive(Clone, Copy)]
 pub struct FluidView<'s, R> {
-    /// Position x [m].
+    /// Position x \[m\].
     pub x: &'s [R],
-    /// Position y [m].
+    /// Position y \[m\].
     pub y: &'s [R],
-    /// Velocity [m/s].
+    /// Velocity \[m/s\].
     pub vx: &'s [R],
-    /// Velocity [m/s].
+    /// Velocity \[m/s\].
     pub vy: &'s [R],
-    /// Density [kg/m^3].
+    /// Density \[kg/m^3\].
     pub rho: &'s [R],
-    /// Pressure [Pa] (from the equation of state at the start of the last step).
+    /// Pressure \[Pa\] (from the equation of state at the start of the last step).
     pub p: &'s [R],
-    /// Mass [kg/m].
+    /// Mass \[kg/m\].
     pub m: &'s [R],
 }
 
@@ -91,11 +91,25 @@ impl<'a, R: Real> Simulation<'a, R> {
         let ib = scene.init;
         let need = scene.sizes.fluid;
         if buf.fluid.x.len() < need {
-            return Err(Error::Capacity { buffer: Buffer::Fluid, needed: need, capacity: buf.fluid.x.len() });
+            return Err(Error::Capacity {
+                buffer: Buffer::Fluid,
+                needed: need,
+                capacity: buf.fluid.x.len(),
+            });
         }
         let (nx, ny) = crate::scene::lattice_counts(ib.x1 - ib.x0, ib.depth, ib.dx);
         let (sx, sy) = ((ib.x1 - ib.x0) / nx as f64, ib.depth / ny as f64);
-        let mut sim = Simulation { scene, buf, n: 0, n_bnd: 0, t: R::ZERO, step: 0, next_sample: 0, sample: None, reflections: 0 };
+        let mut sim = Simulation {
+            scene,
+            buf,
+            n: 0,
+            n_bnd: 0,
+            t: R::ZERO,
+            step: 0,
+            next_sample: 0,
+            sample: None,
+            reflections: 0,
+        };
         let m = sim.scene.mass();
         let mut n = 0;
         for j in 0..ny {
@@ -131,7 +145,7 @@ impl<'a, R: Real> Simulation<'a, R> {
     pub fn n_fluid(&self) -> usize {
         self.n
     }
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub fn time(&self) -> R {
         self.t
     }
@@ -143,7 +157,15 @@ impl<'a, R: Real> Simulation<'a, R> {
     pub fn fluid(&self) -> FluidView<'_, R> {
         let f = &self.buf.fluid;
         let n = self.n;
-        FluidView { x: &f.x[..n], y: &f.y[..n], vx: &f.vx[..n], vy: &f.vy[..n], rho: &f.rho[..n], p: &f.p[..n], m: &f.m[..n] }
+        FluidView {
+            x: &f.x[..n],
+            y: &f.y[..n],
+            vx: &f.vx[..n],
+            vy: &f.vy[..n],
+            rho: &f.rho[..n],
+            p: &f.p[..n],
+            m: &f.m[..n],
+        }
     }
     /// Ghost and dummy points of the last step: positions (x, y) and pressures.
     pub fn boundary_points(&self) -> (&[R], &[R], &[R]) {
@@ -165,7 +187,11 @@ impl<'a, R: Real> Simulation<'a, R> {
         Walls {
             length: self.scene.length,
             reach: self.scene.kernel.h + self.scene.kernel.h,
-            plate: self.scene.plate.as_ref().map(|p| (p.x0, p.x1, p.motion.state(t))),
+            plate: self
+                .scene
+                .plate
+                .as_ref()
+                .map(|p| (p.x0, p.x1, p.motion.state(t))),
         }
     }
 
@@ -199,7 +225,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         self.sort()?; // 3. neighbour grid
         let sampled = self.sample_gauges(&walls); // 4. gauges
         let filtered = match self.scene.shepard_period {
-            Some(n) => self.step > 0 && self.step % n as u64 == 0,
+            Some(n) => self.step > 0 && self.step.is_multiple_of(n as u64),
             None => false,
         };
         if filtered {
@@ -210,7 +236,12 @@ impl<'a, R: Real> Simulation<'a, R> {
         self.pair_loop(exec); // 7. pair loop
         let dt = self.time_step()?; // 8. time step
         self.integrate(dt, filtered)?; // 9. update
-        Ok(StepInfo { dt, boundary_points: self.n_bnd, filtered, sampled })
+        Ok(StepInfo {
+            dt,
+            boundary_points: self.n_bnd,
+            filtered,
+            sampled,
+        })
     }
 
     /// Step 2: regions (SPEC 2.2) and ghost geometry (SPEC 2.1) for every fluid particle.
@@ -239,7 +270,11 @@ impl<'a, R: Real> Simulation<'a, R> {
             });
         }
         if overflow {
-            return Err(Error::Capacity { buffer: Buffer::Boundary, needed: k, capacity: cap });
+            return Err(Error::Capacity {
+                buffer: Buffer::Boundary,
+                needed: k,
+                capacity: cap,
+            });
         }
         self.n_bnd = k;
         Ok(())
@@ -251,19 +286,46 @@ impl<'a, R: Real> Simulation<'a, R> {
         let total = n + self.n_bnd;
         let b = &mut self.buf;
         if b.perm.len() < total {
-            return Err(Error::Capacity { buffer: Buffer::Sorted, needed: total, capacity: b.perm.len() });
+            return Err(Error::Capacity {
+                buffer: Buffer::Sorted,
+                needed: total,
+                capacity: b.perm.len(),
+            });
         }
         let (f, g) = (&b.fluid, &b.bnd);
-        let pos = |p: usize| if p < n { (f.x[p], f.y[p]) } else { (g.x[p - n], g.y[p - n]) };
-        if let Err(p) = grid::build(&self.scene.grid, total, pos, b.cell_of, b.cell_start, b.perm) {
+        let pos = |p: usize| {
+            if p < n {
+                (f.x[p], f.y[p])
+            } else {
+                (g.x[p - n], g.y[p - n])
+            }
+        };
+        if let Err(p) = grid::build(
+            &self.scene.grid,
+            total,
+            pos,
+            b.cell_of,
+            b.cell_start,
+            b.perm,
+        ) {
             let (x, y) = pos(p);
             let particle = if p < n { p } else { b.source[p - n] as usize };
-            return Err(Error::LeftDomain { step: self.step, time: self.t.to_f64(), particle, x: x.to_f64(), y: y.to_f64() });
+            return Err(Error::LeftDomain {
+                step: self.step,
+                time: self.t.to_f64(),
+                particle,
+                x: x.to_f64(),
+                y: y.to_f64(),
+            });
         }
         let s = &mut b.sorted;
         for (k, &p) in b.perm[..total].iter().enumerate() {
             let p = p as usize;
-            let (src, q, tag) = if p < n { (f, p, 0) } else { (g, p - n, b.tag[p - n]) };
+            let (src, q, tag) = if p < n {
+                (f, p, 0)
+            } else {
+                (g, p - n, b.tag[p - n])
+            };
             s.x[k] = src.x[q];
             s.y[k] = src.y[q];
             s.vx[k] = src.vx[q];
@@ -303,7 +365,11 @@ impl<'a, R: Real> Simulation<'a, R> {
         let n = self.n;
         for (k, &p) in b.perm[..n + self.n_bnd].iter().enumerate() {
             let p = p as usize;
-            let (rho, pr) = if p < n { (f.rho[p], f.p[p]) } else { (b.bnd.rho[p - n], b.bnd.p[p - n]) };
+            let (rho, pr) = if p < n {
+                (f.rho[p], f.p[p])
+            } else {
+                (b.bnd.rho[p - n], b.bnd.p[p - n])
+            };
             b.sorted.rho[k] = rho;
             b.sorted.p[k] = pr;
         }
@@ -419,7 +485,13 @@ impl<'a, R: Real> Simulation<'a, R> {
     }
 
     fn numerical(&self, particle: usize, quantity: Quantity, value: f64) -> Error {
-        Error::Numerical { step: self.step, time: self.t.to_f64(), particle, quantity, value }
+        Error::Numerical {
+            step: self.step,
+            time: self.t.to_f64(),
+            particle,
+            quantity,
+            value,
+        }
     }
 
     /// Step 9: explicit Euler with XSPH (SPEC 1.6), in two passes: check every new value,
@@ -442,22 +514,38 @@ impl<'a, R: Real> Simulation<'a, R> {
         // those that just filtered the density (the previous density was not filtered).
         let leapfrog = match self.scene.integrator {
             Integrator::Euler => false,
-            Integrator::Verlet { euler_every } => !filtered && self.step % euler_every as u64 != 0,
+            Integrator::Verlet { euler_every } => {
+                !filtered && !self.step.is_multiple_of(euler_every as u64)
+            }
         };
         let two_dt = dt + dt;
         let b = &mut self.buf;
-        let new_state = |f: &crate::particles::Fields<'_, R>, prev: &Prev<'_, R>, p: usize, d: &Deriv<R>| {
-            let (ax, ay) = (d.ax, d.ay - g);
-            let (ux, uy) = if xsph { (f.vx[p] + eps * d.ux, f.vy[p] + eps * d.uy) } else { (f.vx[p], f.vy[p]) };
-            let (vx, vy, rho) = if leapfrog {
-                (prev.vx[p] + two_dt * ax, prev.vy[p] + two_dt * ay, prev.rho[p] + two_dt * d.drho)
-            } else {
-                (f.vx[p] + dt * ax, f.vy[p] + dt * ay, f.rho[p] + dt * d.drho)
+        let new_state =
+            |f: &crate::particles::Fields<'_, R>, prev: &Prev<'_, R>, p: usize, d: &Deriv<R>| {
+                let (ax, ay) = (d.ax, d.ay - g);
+                let (ux, uy) = if xsph {
+                    (f.vx[p] + eps * d.ux, f.vy[p] + eps * d.uy)
+                } else {
+                    (f.vx[p], f.vy[p])
+                };
+                let (vx, vy, rho) = if leapfrog {
+                    (
+                        prev.vx[p] + two_dt * ax,
+                        prev.vy[p] + two_dt * ay,
+                        prev.rho[p] + two_dt * d.drho,
+                    )
+                } else {
+                    (f.vx[p] + dt * ax, f.vy[p] + dt * ay, f.rho[p] + dt * d.drho)
+                };
+                let mut q = (
+                    f.x[p] + dt * ux + half_dt2 * ax,
+                    f.y[p] + dt * uy + half_dt2 * ay,
+                    vx,
+                    vy,
+                );
+                let hit = walls.contain(f.x[p], &mut q);
+                (q.0, q.1, q.2, q.3, rho, hit)
             };
-            let mut q = (f.x[p] + dt * ux + half_dt2 * ax, f.y[p] + dt * uy + half_dt2 * ay, vx, vy);
-            let hit = walls.contain(f.x[p], &mut q);
-            (q.0, q.1, q.2, q.3, rho, hit)
-        };
         // Pass 1: check, first failing particle in index order.
         let mut bad: Option<(usize, Error)> = None;
         for s in 0..total {
@@ -466,7 +554,13 @@ impl<'a, R: Real> Simulation<'a, R> {
                 continue;
             }
             let (x, y, vx, vy, rho, _) = new_state(&b.fluid, &b.prev, p, &b.deriv[s]);
-            let err = |quantity, value| Error::Numerical { step: self.step, time: t_new.to_f64(), particle: p, quantity, value };
+            let err = |quantity, value| Error::Numerical {
+                step: self.step,
+                time: t_new.to_f64(),
+                particle: p,
+                quantity,
+                value,
+            };
             let e = if !(x.is_finite() && y.is_finite()) {
                 Some(err(Quantity::Position, x.to_f64()))
             } else if !(vx.is_finite() && vy.is_finite()) {
@@ -474,7 +568,13 @@ impl<'a, R: Real> Simulation<'a, R> {
             } else if !(rho.is_finite() && rho >= lo && rho <= hi) {
                 Some(err(Quantity::Density, rho.to_f64()))
             } else if x < R::ZERO || x > length || y > height || y < walls.floor(x) {
-                Some(Error::LeftDomain { step: self.step, time: t_new.to_f64(), particle: p, x: x.to_f64(), y: y.to_f64() })
+                Some(Error::LeftDomain {
+                    step: self.step,
+                    time: t_new.to_f64(),
+                    particle: p,
+                    x: x.to_f64(),
+                    y: y.to_f64(),
+                })
             } else {
                 None
             };
@@ -535,7 +635,14 @@ impl<'a, R: Real> Simulation<'a, R> {
         let threshold = R::from_f64(SURFACE_DENSITY);
         let mut y = Vec::new();
         for &x in &self.scene.gauges {
-            let _ = y.push(surface_height(&nb, x, walls.floor(x), self.scene.height, dy, threshold));
+            let _ = y.push(surface_height(
+                &nb,
+                x,
+                walls.floor(x),
+                self.scene.height,
+                dy,
+                threshold,
+            ));
         }
         GaugeSample { t: self.t, y }
     }

@@ -13,40 +13,40 @@ use crate::wendland::WendlandC2;
 /// What the pair loop knows of particle `a`.
 #[derive(Clone, Copy, Debug)]
 pub struct Own<R> {
-    /// Density [kg/m^3].
+    /// Density \[kg/m^3\].
     pub rho: R,
-    /// Pressure [Pa].
+    /// Pressure \[Pa\].
     pub p: R,
-    /// Velocity [m/s].
+    /// Velocity \[m/s\].
     pub vx: R,
-    /// Velocity [m/s].
+    /// Velocity \[m/s\].
     pub vy: R,
 }
 
 /// One interacting pair (a, b) with `r_ab < 2h`.
 #[derive(Clone, Copy, Debug)]
 pub struct Pair<R> {
-    /// r_ab, x [m].
+    /// r_ab, x \[m\].
     pub rx: R,
-    /// r_ab, y [m].
+    /// r_ab, y \[m\].
     pub ry: R,
-    /// |r_ab|^2 [m^2].
+    /// |r_ab|^2 \[m^2\].
     pub r2: R,
     /// q = |r_ab|/h.
     pub q: R,
     /// t = 1 - q/2.
     pub t: R,
-    /// Gradient factor F [1/m^4]: grad_a W_ab = F r_ab.
+    /// Gradient factor F \[1/m^4\]: grad_a W_ab = F r_ab.
     pub f: R,
-    /// Mass of b [kg/m].
+    /// Mass of b \[kg/m\].
     pub m_b: R,
-    /// Density of b [kg/m^3].
+    /// Density of b \[kg/m^3\].
     pub rho_b: R,
-    /// Pressure of b [Pa].
+    /// Pressure of b \[Pa\].
     pub p_b: R,
-    /// u_ab, x [m/s].
+    /// u_ab, x \[m/s\].
     pub ux: R,
-    /// u_ab, y [m/s].
+    /// u_ab, y \[m/s\].
     pub uy: R,
 }
 
@@ -54,7 +54,7 @@ pub struct Pair<R> {
 pub trait ViscosityTerm<R: Real>: Copy + Send + Sync {
     /// Name in output headers.
     const NAME: &'static str;
-    /// Adds this pair's contribution to `acc` [m/s^2].
+    /// Adds this pair's contribution to `acc` \[m/s^2\].
     fn add(&self, a: &Own<R>, pr: &Pair<R>, acc: &mut (R, R));
 }
 
@@ -73,9 +73,9 @@ impl<R: Real> ViscosityTerm<R> for NoViscosity {
 /// with `mu = rho nu`, so `(mu_a + mu_b)/(rho_a rho_b) = nu (rho_a + rho_b)/(rho_a rho_b)`.
 #[derive(Clone, Copy, Debug)]
 pub struct MorrisViscosity<R> {
-    /// Kinematic viscosity nu [m^2/s].
+    /// Kinematic viscosity nu \[m^2/s\].
     pub nu: R,
-    /// eta^2 = 0.01 h^2 [m^2].
+    /// eta^2 = 0.01 h^2 \[m^2\].
     pub eta2: R,
 }
 
@@ -96,9 +96,9 @@ impl<R: Real> ViscosityTerm<R> for MorrisViscosity<R> {
 /// (`u_ab . r_ab < 0`), else 0; `visc_a = -sum_b m_b Pi_ab grad_a W_ab`.
 #[derive(Clone, Copy, Debug)]
 pub struct ArtificialViscosity<R> {
-    /// alpha c_s h [m^2/s].
+    /// alpha c_s h \[m^2/s\].
     pub alpha_c_h: R,
-    /// eta^2 = 0.01 h^2 [m^2].
+    /// eta^2 = 0.01 h^2 \[m^2\].
     pub eta2: R,
 }
 
@@ -123,7 +123,7 @@ impl<R: Real> ViscosityTerm<R> for ArtificialViscosity<R> {
 pub trait XsphTerm<R: Real>: Copy + Send + Sync {
     /// Name in output headers.
     const NAME: &'static str;
-    /// Adds this pair's contribution to `sum` [m/s].
+    /// Adds this pair's contribution to `sum` \[m/s\].
     fn add(&self, k: &WendlandC2<R>, a: &Own<R>, pr: &Pair<R>, sum: &mut (R, R));
 }
 

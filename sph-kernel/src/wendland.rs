@@ -14,14 +14,14 @@ use crate::real::Real;
 /// The Wendland C2 kernel for one smoothing length, with its constants precomputed.
 #[derive(Clone, Copy, Debug)]
 pub struct WendlandC2<R> {
-    /// Smoothing length h [m].
+    /// Smoothing length h \[m\].
     pub h: R,
-    /// Support radius squared, (2h)^2 [m^2]: pairs with `r^2 >= support2` do not interact.
+    /// Support radius squared, (2h)^2 \[m^2\]: pairs with `r^2 >= support2` do not interact.
     pub support2: R,
     inv_h: R,
-    /// Normalisation a_D = 7/(4 pi h^2) [1/m^2].
+    /// Normalisation a_D = 7/(4 pi h^2) \[1/m^2\].
     a_d: R,
-    /// -5 a_D / h^2 [1/m^4].
+    /// -5 a_D / h^2 \[1/m^4\].
     grad_coef: R,
 }
 
@@ -58,7 +58,10 @@ impl<R: Real> WendlandC2<R> {
         let two = R::ONE + R::ONE;
         let t = R::ONE - q / two;
         let t3 = t * t * t;
-        (self.a_d * (t3 * t) * (two * q + R::ONE), self.grad_coef * t3)
+        (
+            self.a_d * (t3 * t) * (two * q + R::ONE),
+            self.grad_coef * t3,
+        )
     }
 
     /// `W` from `q = r/h` and `t = 1 - q/2` already computed for the gradient.
@@ -152,7 +155,7 @@ mod tests {
         let k = WendlandC2::<f64>::new(0.013);
         let (ax, ay, bx, by) = (0.1, 0.2, 0.1093, 0.2121);
         let (rx, ry) = (ax - bx, ay - by);
-        let r = (rx * rx + ry * ry as f64).sqrt();
+        let r: f64 = (rx * rx + ry * ry).sqrt();
         let f_ab = k.f(r);
         let f_ba = k.f(r);
         assert_eq!((f_ab * rx).to_bits(), (-(f_ba * -rx)).to_bits());
@@ -160,7 +163,12 @@ mod tests {
         // F r is dW/dr: compare with a central difference.
         let e = 1e-7;
         let fd = (k.w(r + e) - k.w(r - e)) / (2.0 * e);
-        assert!((f_ab * r - fd).abs() < 1e-5 * fd.abs(), "{} {}", f_ab * r, fd);
+        assert!(
+            (f_ab * r - fd).abs() < 1e-5 * fd.abs(),
+            "{} {}",
+            f_ab * r,
+            fd
+        );
         assert!(k.w(2.0 * k.h) < 1e-30 && k.f(2.0 * k.h).abs() < 1e-30);
         assert_eq!(k.w(3.0 * k.h), 0.0);
     }

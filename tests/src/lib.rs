@@ -25,13 +25,19 @@ impl<R: Real> Heap<R> {
     /// A simulation of `scene` over this storage.
     pub fn simulation(&mut self, scene: Scene<R>) -> Simulation<'_, R> {
         let sizes = scene.sizes;
-        let b = Buffers::split(&mut self.reals, &mut self.u32s, &mut self.u8s, &mut self.deriv, sizes)
-            .expect("buffers sized for the scene");
+        let b = Buffers::split(
+            &mut self.reals,
+            &mut self.u32s,
+            &mut self.u8s,
+            &mut self.deriv,
+            sizes,
+        )
+        .expect("buffers sized for the scene");
         Simulation::new(scene, b).expect("initial state")
     }
 }
 
-/// Runs `config` until `t_end` [s] or `max_steps`, calling `each` after every step.
+/// Runs `config` until `t_end` \[s\] or `max_steps`, calling `each` after every step.
 pub fn run<R: Real, E: Executor>(
     config: &SceneConfig<'_>,
     t_end: f64,
@@ -54,5 +60,9 @@ pub fn run<R: Real, E: Executor>(
 
 /// The still-water tank of `cases/still_water.toml` at spacing `dx`.
 pub fn still_water(dx: f64) -> SceneConfig<'static> {
-    SceneConfig { dx, h_over_dx: 1.5, ..SceneConfig::default() }
+    SceneConfig {
+        dx,
+        h_over_dx: 1.5,
+        ..SceneConfig::default()
+    }
 }

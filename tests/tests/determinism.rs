@@ -5,7 +5,10 @@ use sph_kernel::Sequential;
 use sph_tests::{run, still_water};
 
 fn pool(n: usize) -> rayon::ThreadPool {
-    rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap()
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .build()
+        .unwrap()
 }
 
 #[test]
@@ -13,8 +16,13 @@ fn threads_1_2_4_8_give_the_same_bits() {
     let cfg = still_water(0.02);
     let (_, reference) = run::<f64, _>(&cfg, 10.0, 300, &Sequential, |_| {}).unwrap();
     for n in [1, 2, 4, 8] {
-        let (_, bytes) = pool(n).install(|| run::<f64, _>(&cfg, 10.0, 300, &Rayon, |_| {})).unwrap();
-        assert!(bytes == reference, "{n} threads differ from the sequential run");
+        let (_, bytes) = pool(n)
+            .install(|| run::<f64, _>(&cfg, 10.0, 300, &Rayon, |_| {}))
+            .unwrap();
+        assert!(
+            bytes == reference,
+            "{n} threads differ from the sequential run"
+        );
     }
 }
 

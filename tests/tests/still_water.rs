@@ -16,11 +16,21 @@ fn still_water_stays_hydrostatic_for_two_seconds() {
         let f = sim.fluid();
         for i in 0..sim.n_fluid() {
             let (x, y) = (f.x[i], f.y[i]);
-            assert!((0.0..=length).contains(&x) && y >= 0.0, "step {}: particle {i} through a wall at ({x}, {y})", sim.steps());
+            assert!(
+                (0.0..=length).contains(&x) && y >= 0.0,
+                "step {}: particle {i} through a wall at ({x}, {y})",
+                sim.steps()
+            );
             worst_speed = worst_speed.max((f.vx[i] * f.vx[i] + f.vy[i] * f.vy[i]).sqrt());
             y_max = y_max.max(y);
         }
-        final_state = Some((f.y.to_vec(), f.rho.to_vec(), f.m.to_vec(), sim.scene().eos, sim.wall_reflections()));
+        final_state = Some((
+            f.y.to_vec(),
+            f.rho.to_vec(),
+            f.m.to_vec(),
+            sim.scene().eos,
+            sim.wall_reflections(),
+        ));
     })
     .unwrap();
     let (y, rho, m, eos, reflections) = final_state.unwrap();
@@ -39,7 +49,10 @@ fn still_water_stays_hydrostatic_for_two_seconds() {
         .sqrt();
     assert!(err <= 0.02, "pressure_rms_error_rel = {err}");
     assert!(worst_speed <= 0.02, "max speed {worst_speed} m/s");
-    assert!(y_max <= d + dx, "a particle rose to {y_max} m, more than dx above the surface");
+    assert!(
+        y_max <= d + dx,
+        "a particle rose to {y_max} m, more than dx above the surface"
+    );
     // Mass: every particle keeps its mass bit for bit, and none is lost.
     assert_eq!(m.len(), 750);
     let m0 = m[0];
