@@ -5,7 +5,7 @@
 //! errors, so a typo never silently falls back to a default.
 
 use serde::Deserialize;
-use sph_kernel::{Integrator, PlateConfig, SceneConfig, Viscosity, WallMethod};
+use sph_kernel::{Integrator, PlateConfig, RampConfig, SceneConfig, Viscosity, WallMethod};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -127,6 +127,27 @@ struct PlateToml {
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
+struct RampToml {
+    #[serde(default = "default_true")]
+    enabled: bool,
+    /// Default: the plate's edge (plate.x1).
+    #[serde(default)]
+    x0: Option<f64>,
+    #[serde(default = "default_ramp_height")]
+    height: f64,
+    #[serde(default = "default_ramp_length")]
+    length: f64,
+}
+
+fn default_ramp_height() -> f64 {
+    0.06
+}
+fn default_ramp_length() -> f64 {
+    0.224
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct GaugesToml {
     x: Vec<f64>,
     #[serde(default = "default_gauge_interval")]
@@ -182,6 +203,8 @@ struct CaseToml {
     walls: Option<WallsToml>,
     #[serde(default)]
     plate: Option<PlateToml>,
+    #[serde(default)]
+    ramp: Option<RampToml>,
     #[serde(default)]
     gauges: Option<GaugesToml>,
     run: RunToml,
@@ -297,7 +320,7 @@ pub fn parse_case(
             .map(|s| {
                 format!(
                     "line {}",
-                    text[..s.start.min(text.len())].lines().count().max(1)
+                    text[..s.start.min(text.len())].matches('\n').count() + 1
                 )
             })
             .unwrap_or_default();
@@ -535,13 +558,14 @@ impl Case {
             Some(i) => i.scheme.clone(),
         };
         format!(
-            "precision={:?};integrator={integ};viscosity={visc};xsph={};shepard={};gravity={};walls={};hydrostatic_ghosts={};plate={plate};gauges={}",
+            "precision={:?};integrator={integ};viscosity={visc};xsph={};shepard={};gravity={};walls={};hydrostatic_ghosts={};plate={plate};ramp={};gauges={}",
             self.precision,
             c.xsph.as_ref().map(|x| x.eps.to_string()).unwrap_or("off".into()),
             c.shepard.as_ref().map(|s| s.period.to_string()).unwrap_or("off".into()),
             if c.gravity > 0.0 { c.gravity.to_string() } else { "off".into() },
             walls.method,
             walls.hydrostatic_correction,
+            if c.ramp.as_ref().is_some_and(|r| r.enabled) { "dummy" } else { "off" },
             self.gauges.len(),
         )
         .to_lowercase()
@@ -580,7 +604,8 @@ impl Case {
             None => (WallMethod::Ghost, true),
             Some(w) => match w.method.as_str() {
                 "ghost" => (WallMethod::Ghost, w.hydrostatic_correction),
-                _ => return Err(input_err(src, "walls.method", "expected ghost")),
+                "dummy" => (WallMethod::Dummy, w.hydrostatic_correction),
+                _ => return Err(input_err(src, "walls.method", "expected ghost or dummy")),
             },
         };
         let plate = match &c.plate {
@@ -607,7 +632,22 @@ impl Case {
                 }
             },
         };
+        let ramp = match &c.ramp {
+            Some(r) if r.enabled => Some(RampConfig {
+                x0: match (r.x0, &c.plate) {
+                    (Some(x), _) => x,
+                    (None, Some(p)) => p.x1,
+                    (None, None) => {
+                        return Err(input_err(src, "ramp.x0", "required when there is no plate"))
+                    }
+                },
+                height: r.height,
+                length: r.length,
+            }),
+            _ => None,
+        };
         Ok(SceneConfig {
+            ramp,
             integrator,
             tank_length: c.tank.length,
             tank_height: c.tank.height,

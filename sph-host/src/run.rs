@@ -411,34 +411,119 @@ fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError>
         }
         s.push('\n');
     }
-    let _ = case;
     write_atomic(&out.join("gauges.csv"), s.as_bytes())
+        .map_err(|e| RunError::Io(format!("{}: {e}", out.display())))?;
+    // The eight gauge series in the layout of the paper's Fig. 10 (two columns).
+    let panels: Vec<crate::plot::Panel> = eta
+        .iter()
+        .enumerate()
+        .map(|(k, e)| crate::plot::Panel {
+            title: format!("WG{} (x = {} m)", k + 1, case.gauges[k]),
+            x_label: "t [s]".into(),
+            y_label: "eta [m]".into(),
+            series: vec![crate::plot::Series {
+                label: String::new(),
+                x: rec.gauge_t.clone(),
+                y: e.clone(),
+                dashed: false,
+                markers: false,
+                color: None,
+            }],
+            ..Default::default()
+        })
+        .collect();
+    let svg = crate::plot::panels_svg(
+        &format!("{}: free-surface elevation at the gauges", case.name),
+        &panels,
+        2,
+    );
+    write_atomic(&out.join("gauges.svg"), svg.as_bytes())
         .map_err(|e| RunError::Io(format!("{}: {e}", out.display())))
 }
 
-/// Writes the fluid state as CSV (`x,y,vx,vy,rho,p`, shortest round-trip decimals).
+/// Writes the fluid state as CSV (`x,y,vx,vy,rho,p`, shortest round-trip decimals), as legacy
+/// VTK with the ghost points of the last step (kind 0 = fluid, 1 = ghost or dummy), and, for a
+/// scene with a plate, pictures of the pressure and the vertical velocity near the plate
+/// (the paper's Figs 15-17).
 fn write_snapshot<R: Real>(
     sim: &Simulation<'_, R>,
     out: &Path,
     stem: &str,
 ) -> Result<(), RunError> {
+    let io_err = |e: std::io::Error| RunError::Io(format!("{}: {e}", out.display()));
     let f = sim.fluid();
     let eos = sim.scene().eos;
+    let t = sim.time().to_f64();
     let mut s = String::with_capacity(f.x.len() * 80);
-    let _ = writeln!(s, "# t = {} s, step {}", sim.time().to_f64(), sim.steps());
+    let _ = writeln!(s, "# t = {t} s, step {}", sim.steps());
     s.push_str("x,y,vx,vy,rho,p\n");
-    for i in 0..f.x.len() {
+    let to64 = |v: &[R]| v.iter().map(|x| x.to_f64()).collect::<Vec<f64>>();
+    let (x, y, vx, vy, rho) = (to64(f.x), to64(f.y), to64(f.vx), to64(f.vy), to64(f.rho));
+    let p: Vec<f64> = f.rho.iter().map(|&r| eos.pressure(r).to_f64()).collect();
+    for i in 0..x.len() {
         let _ = writeln!(
             s,
             "{},{},{},{},{},{}",
-            f.x[i].to_f64(),
-            f.y[i].to_f64(),
-            f.vx[i].to_f64(),
-            f.vy[i].to_f64(),
-            f.rho[i].to_f64(),
-            eos.pressure(f.rho[i]).to_f64()
+            x[i], y[i], vx[i], vy[i], rho[i], p[i]
         );
     }
-    write_atomic(&out.join(format!("{stem}.csv")), s.as_bytes())
-        .map_err(|e| RunError::Io(format!("{}: {e}", out.display())))
+    write_atomic(&out.join(format!("{stem}.csv")), s.as_bytes()).map_err(io_err)?;
+
+    // VTK: fluid then boundary points.
+    let b = sim.boundary();
+    let cat = |a: &[f64], g: &[R]| {
+        a.iter()
+            .copied()
+            .chain(g.iter().map(|v| v.to_f64()))
+            .collect::<Vec<f64>>()
+    };
+    let (ax, ay, avx, avy, arho, ap) = (
+        cat(&x, b.x),
+        cat(&y, b.y),
+        cat(&vx, b.vx),
+        cat(&vy, b.vy),
+        cat(&rho, b.rho),
+        cat(&p, b.p),
+    );
+    let mut kinds = vec![0u8; x.len()];
+    kinds.resize(ax.len(), 1);
+    let vtk = crate::vtk::polydata(
+        &format!("sph snapshot t = {t} s"),
+        &ax,
+        &ay,
+        &[
+            crate::vtk::PointField {
+                name: "pressure",
+                values: &ap,
+            },
+            crate::vtk::PointField {
+                name: "density",
+                values: &arho,
+            },
+        ],
+        &[crate::vtk::VectorField {
+            name: "velocity",
+            x: &avx,
+            y: &avy,
+        }],
+        &kinds,
+    );
+    write_atomic(&out.join(format!("{stem}.vtk")), vtk.as_bytes()).map_err(io_err)?;
+
+    if let Some(plate) = &sim.scene().plate {
+        let x1 = plate.x1.to_f64();
+        let dx = sim.scene().dx.to_f64();
+        let bounds = (0.0, (2.5 * x1).min(sim.scene().length.to_f64()), 0.0, 0.45);
+        let top = plate.motion.state(sim.time()).top.to_f64();
+        let title = format!(
+            "pressure [Pa], t = {t:.3} s (plate top {:.1} mm)",
+            top * 1000.0
+        );
+        let svg = crate::plot::field_svg(&title, &x, &y, &p, "P [Pa]", bounds, 0.5 * dx, None);
+        write_atomic(&out.join(format!("{stem}_pressure.svg")), svg.as_bytes()).map_err(io_err)?;
+        let title = format!("vertical velocity [m/s], t = {t:.3} s");
+        let svg = crate::plot::field_svg(&title, &x, &y, &vy, "v [m/s]", bounds, 0.5 * dx, None);
+        write_atomic(&out.join(format!("{stem}_vy.svg")), svg.as_bytes()).map_err(io_err)?;
+    }
+    Ok(())
 }

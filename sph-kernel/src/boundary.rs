@@ -19,6 +19,7 @@
 //! region is assigned, and the plate only lends its velocity to the ghosts above it. So a plate
 //! at rest gives exactly the run of a flat bed.
 
+use crate::dummies::Ramp;
 use crate::motion::{PlateMotion, PlateState};
 use crate::real::Real;
 
@@ -65,6 +66,8 @@ pub struct Walls<R> {
     pub reach: R,
     /// Plate extent and state, if any.
     pub plate: Option<(R, R, PlateState<R>)>,
+    /// The ramp, if any (walled by dummies; its left face replaces the plate's right edge).
+    pub ramp: Option<Ramp<R>>,
 }
 
 /// One ghost: position, velocity, visibility tag.
@@ -99,7 +102,8 @@ impl<R: Real> Walls<R> {
             return region::NONE;
         }
         let left_edge = x0 > R::ZERO;
-        let right_edge = x1 < self.length;
+        // A ramp that starts at the plate's edge walls it: no convex edge there.
+        let right_edge = x1 < self.length && !matches!(self.ramp, Some(r) if r.x0 == x1);
         if right_edge && x >= x1 {
             if y < s.top {
                 region::RIGHT_FACE
@@ -123,19 +127,30 @@ impl<R: Real> Walls<R> {
         match self.plate {
             Some((_, _, s)) if reg == region::TOP => (s.top, s.v, region::TOP),
             // A plate flush with the bed moves the bed above it (no edge yet).
-            Some((x0, x1, s)) if !self.edge_active() && x >= x0 && x < x1 => {
+            Some((x0, x1, s)) if !self.edge_active() && Self::over_plate(x, x0, x1) => {
                 (R::ZERO, s.v, region::NONE)
             }
             _ => (R::ZERO, R::ZERO, region::NONE),
         }
     }
 
+    /// Whether x lies over the plate: `x0 < x < x1`, or `0 <= x < x1` for a plate against the
+    /// left wall (the borders belong to the outside, as in [`Walls::region`]).
+    #[inline]
+    fn over_plate(x: R, x0: R, x1: R) -> bool {
+        x < x1 && (x > x0 || x0 <= R::ZERO)
+    }
+
     /// The height of the solid under x \[m\] (bed or plate top): fluid must stay above it.
     #[inline]
     pub fn floor(&self, x: R) -> R {
-        match self.plate {
-            Some((x0, x1, s)) if x >= x0 && x < x1 => s.top,
+        let base = match self.plate {
+            Some((x0, x1, s)) if Self::over_plate(x, x0, x1) => s.top,
             _ => R::ZERO,
+        };
+        match self.ramp.and_then(|r| r.surface(x)) {
+            Some(h) if h > base => h,
+            _ => base,
         }
     }
 
@@ -143,7 +158,7 @@ impl<R: Real> Walls<R> {
     #[inline]
     fn floor_velocity(&self, x: R) -> R {
         match self.plate {
-            Some((x0, x1, s)) if x >= x0 && x < x1 => s.v,
+            Some((x0, x1, s)) if Self::over_plate(x, x0, x1) => s.v,
             _ => R::ZERO,
         }
     }
@@ -171,17 +186,35 @@ impl<R: Real> Walls<R> {
         let f = self.floor(p.0);
         if p.1 < f {
             hit = true;
-            match self.plate {
-                Some((x0, x1, _)) if f > zero && (x_old >= x1 || (x0 > zero && x_old < x0)) => {
-                    let face = if x_old >= x1 { x1 } else { x0 };
-                    p.0 = mirror(face, p.0);
-                    p.2 = mirror(zero, p.2);
+            // Entered the raised plate through a vertical face: it was beside the plate before.
+            let face = match self.plate {
+                Some((x0, x1, s))
+                    if s.top > zero && Self::over_plate(p.0, x0, x1) && p.1 < s.top =>
+                {
+                    if x_old >= x1 {
+                        Some(x1)
+                    } else if x0 > zero && x_old <= x0 {
+                        Some(x0)
+                    } else {
+                        None
+                    }
                 }
-                _ => {
-                    let v = self.floor_velocity(p.0);
-                    p.1 = mirror(f, p.1);
-                    p.3 = mirror(v, p.3);
-                }
+                _ => match self.ramp {
+                    // Entered the ramp through its left face.
+                    Some(r) if x_old < r.x0 && p.0 >= r.x0 => Some(r.x0),
+                    _ => None,
+                },
+            };
+            if let Some(xf) = face {
+                p.0 = mirror(xf, p.0);
+                p.2 = mirror(zero, p.2);
+            }
+            // Below the floor where it now is (also after a face reflection, next to a corner).
+            let f = self.floor(p.0);
+            if p.1 < f {
+                let v = self.floor_velocity(p.0);
+                p.1 = mirror(f, p.1);
+                p.3 = mirror(v, p.3);
             }
         }
         hit
@@ -300,6 +333,7 @@ mod tests {
             length: 2.0,
             reach: 0.026,
             plate: Some((0.0, 0.6, PlateState { top, v })),
+            ramp: None,
         }
     }
 
@@ -334,6 +368,7 @@ mod tests {
             length: 2.0,
             reach: 0.026,
             plate: None,
+            ramp: None,
         };
         let g = collect(&w, 0.005, 0.005);
         assert_eq!(g.len(), 3);
@@ -347,6 +382,7 @@ mod tests {
             length: 2.0,
             reach: 0.026,
             plate: None,
+            ramp: None,
         };
         let plate = walls(0.0, 0.0);
         for &(x, y) in &[(0.3, 0.01), (0.599, 0.005), (0.6, 0.02), (0.61, 0.001)] {

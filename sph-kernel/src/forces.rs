@@ -49,6 +49,8 @@ pub struct Neighbourhood<'s, R> {
     pub region: &'s [u8],
     /// Number of fluid particles (points below this index are fluid).
     pub n_fluid: usize,
+    /// First dummy point (points from here on are dummies).
+    pub dummy_start: usize,
     /// Grid geometry.
     pub geo: GridGeometry<R>,
     /// Kernel.
@@ -164,6 +166,43 @@ impl<R: Real> Neighbourhood<'_, R> {
             });
             *d = Deriv {
                 drho: num / den,
+                ..Deriv::ZERO
+            };
+        }
+    }
+
+    /// Pressure of the dummy particles of `out` (SPEC 2.3), stored in `drho`:
+    /// `P_d = max(0, sum_f (P_f + rho_f g (y_f - y_d)) W_df / sum_f W_df)` over fluid f.
+    pub fn dummy_pressure_chunk(&self, g: R, start: usize, out: &mut [Deriv<R>]) {
+        let k = &self.kernel;
+        for (i, d) in out.iter_mut().enumerate() {
+            let s = start + i;
+            let p = self.perm[s] as usize;
+            if p < self.dummy_start {
+                continue;
+            }
+            let (xd, yd) = (self.x[s], self.y[s]);
+            let (mut num, mut den) = (R::ZERO, R::ZERO);
+            for (lo, hi) in self.geo.stencil(self.cell_of[p], self.cell_start) {
+                for b in lo..hi {
+                    if (self.perm[b] as usize) >= self.n_fluid {
+                        continue;
+                    }
+                    let rx = xd - self.x[b];
+                    let ry = yd - self.y[b];
+                    let r2 = rx * rx + ry * ry;
+                    if r2 < k.support2 {
+                        let q = k.q(r2.sqrt());
+                        let (t, _) = k.t_and_f(q);
+                        let w = k.w_qt(q, t);
+                        num += (self.p[b] + self.rho[b] * g * (self.y[b] - yd)) * w;
+                        den += w;
+                    }
+                }
+            }
+            let pd = if den > R::ZERO { num / den } else { R::ZERO };
+            *d = Deriv {
+                drho: pd.max(R::ZERO),
                 ..Deriv::ZERO
             };
         }

@@ -25,9 +25,11 @@
 //! let config = SceneConfig { dx: 0.05, tank_length: 0.6, fluid_x1: 0.6, depth: 0.2, ..SceneConfig::default() };
 //! let scene = Scene::<f64>::new(&config).unwrap();
 //! let s = scene.sizes;
-//! // Any storage will do; a program without an allocator would use `Storage`.
-//! let (mut r, mut u, mut b) = ([0.0; 4096], [0u32; 1024], [0u8; 512]);
-//! let mut d = [Deriv::ZERO; 256];
+//! // Any storage will do (a program without an allocator would use `Storage`); a buffer that
+//! // is too small is an error, not a panic.
+//! let (mut r, mut u, mut b) = ([0.0; 16384], [0u32; 4096], [0u8; 2048]);
+//! let mut d = [Deriv::ZERO; 2048];
+//! assert!(s.reals() <= r.len() && s.u32s() <= u.len() && s.u8s() <= b.len() && s.derivs() <= d.len());
 //! let buffers = Buffers::split(&mut r, &mut u, &mut b, &mut d, s).unwrap();
 //! let mut sim = Simulation::new(scene, buffers).unwrap();
 //! for _ in 0..10 {
@@ -42,6 +44,7 @@
 
 pub mod boundary;
 pub mod checksum;
+pub mod dummies;
 pub mod eos;
 pub mod error;
 pub mod forces;
@@ -60,5 +63,7 @@ pub use error::{Error, Quantity, SceneError};
 pub use parallel::{Executor, Sequential, CHUNK};
 pub use particles::{Buffers, Deriv, Storage};
 pub use real::Real;
-pub use scene::{Integrator, PlateConfig, Scene, SceneConfig, Sizes, Viscosity, WallMethod};
+pub use scene::{
+    Integrator, PlateConfig, RampConfig, Scene, SceneConfig, Sizes, Viscosity, WallMethod,
+};
 pub use simulation::{FluidView, GaugeSample, Simulation, StepInfo};

@@ -5,6 +5,7 @@
 //! run's numeric type. Every option is resolved here, once: the step only reads the result.
 
 use crate::boundary::Plate;
+use crate::dummies::{dummy_capacity, DummyLayout, Ramp};
 use crate::eos::Tait;
 use crate::error::SceneError;
 use crate::grid::GridGeometry;
@@ -53,6 +54,19 @@ pub enum Integrator {
 pub enum WallMethod {
     /// Mirror (ghost) particles rebuilt every step, slip walls (the paper's choice).
     Ghost,
+    /// Two lines of fixed dummy particles behind every wall (SPEC 2.3).
+    Dummy,
+}
+
+/// The optional sloped ramp (SPEC 3.3), walled by dummy particles.
+#[derive(Clone, Copy, Debug)]
+pub struct RampConfig {
+    /// x of the ramp's top and vertical left face [m] (the paper: the plate's edge, 0.6 m).
+    pub x0: f64,
+    /// Height [m] (the paper: 0.06).
+    pub height: f64,
+    /// Horizontal length of the slope [m] (the paper: 0.224).
+    pub length: f64,
 }
 
 /// The moving bed plate as a case file gives it.
@@ -105,6 +119,8 @@ pub struct SceneConfig<'a> {
     pub walls: WallMethod,
     /// The moving plate, if any.
     pub plate: Option<PlateConfig<'a>>,
+    /// The ramp, if any.
+    pub ramp: Option<RampConfig>,
     /// Wave-gauge positions x \[m\] (SPEC 3.4).
     pub gauges: &'a [f64],
     /// Interval between gauge samples \[s\] (default 0.01: 100 Hz).
@@ -135,6 +151,7 @@ impl Default for SceneConfig<'_> {
             hydrostatic_ghosts: true,
             walls: WallMethod::Ghost,
             plate: None,
+            ramp: None,
             gauges: &[],
             gauge_interval: 0.01,
             density_bounds: (0.8, 1.25),
@@ -225,6 +242,10 @@ pub struct Scene<R> {
     pub integrator: Integrator,
     /// Hydrostatic ghost correction on.
     pub hydrostatic_ghosts: bool,
+    /// Wall method.
+    pub walls: WallMethod,
+    /// Where dummy particles go.
+    pub dummies: DummyLayout<R>,
     /// The plate.
     pub plate: Option<Plate<R>>,
     /// Gauge positions \[m\].
@@ -256,6 +277,7 @@ pub(crate) struct InitBlock {
     pub plate_top0: f64,
     pub plate_x0: f64,
     pub plate_x1: f64,
+    pub ramp: Option<RampConfig>,
 }
 
 fn check(ok: bool, key: &'static str, expected: &'static str) -> Result<(), SceneError> {
@@ -429,6 +451,24 @@ impl<R: Real> Scene<R> {
                 })
             }
         };
+        if let Some(r) = &c.ramp {
+            check(
+                positive(r.height) && r.height < c.depth,
+                "ramp.height",
+                "a height > 0 m below fluid.depth",
+            )?;
+            check(positive(r.length), "ramp.length", "a length > 0 m")?;
+            check(
+                r.x0.is_finite() && r.x0 >= 0.0 && r.x0 + r.length <= c.tank_length,
+                "ramp.x0",
+                "a ramp inside the tank (0 <= x0, x0 + length <= tank.length)",
+            )?;
+        }
+        check(
+            c.ramp.is_none() || c.walls == WallMethod::Dummy,
+            "ramp",
+            "walls.method = \"dummy\" with a ramp (SPEC 3.3: the ramp is walled by dummies; mixed with ghost walls the fluid sinks into the corner at its face, measured)",
+        )?;
         check(c.gauges.len() <= MAX_GAUGES, "gauges", "at most 16 gauges")?;
         let mut gauges = Vec::new();
         for &x in c.gauges {
@@ -445,6 +485,19 @@ impl<R: Real> Scene<R> {
             "gauges.interval",
             "a finite interval > 0 s",
         )?;
+        // Counts in f64 first: a tiny dx must not overflow the integer conversions below.
+        let cells_f = (c.tank_length / (2.0 * h) + 8.0) * (c.tank_height / (2.0 * h) + 8.0);
+        let fluid_f = ((c.fluid_x1 - c.fluid_x0) / c.dx + 1.0) * (c.depth / c.dx + 1.0);
+        check(
+            cells_f <= 5.0e7,
+            "dx",
+            "a spacing giving a grid of at most 5e7 cells",
+        )?;
+        check(
+            fluid_f <= 1.0e8,
+            "dx",
+            "a spacing giving at most 1e8 particles",
+        )?;
         let grid = GridGeometry::new(c.tank_length, c.tank_height, h, c.dx);
         check(
             grid.cells() <= 50_000_000,
@@ -457,7 +510,23 @@ impl<R: Real> Scene<R> {
         check(fluid <= 100_000_000, "dx", "at most 1e8 particles")?;
         let sizes = Sizes {
             fluid,
-            boundary: boundary_capacity(c, h, fluid),
+            boundary: match c.walls {
+                WallMethod::Ghost => boundary_capacity(c, h, fluid),
+                WallMethod::Dummy => 0,
+            } + dummy_capacity(
+                c.tank_length,
+                c.tank_height,
+                c.dx,
+                c.walls == WallMethod::Dummy,
+                c.plate.map(|p| {
+                    (
+                        p.x0,
+                        p.x1,
+                        p.motion.iter().fold(0.0_f64, |a, &(_, d)| a.max(d)),
+                    )
+                }),
+                c.ramp.map(|r| (r.height, r.length)),
+            ),
             cells: grid.cells(),
         };
         Ok(Scene {
@@ -477,6 +546,18 @@ impl<R: Real> Scene<R> {
             cfl: R::from_f64(c.cfl),
             integrator: c.integrator,
             hydrostatic_ghosts: c.hydrostatic_ghosts,
+            walls: c.walls,
+            dummies: DummyLayout {
+                dx: R::from_f64(c.dx),
+                height: R::from_f64(c.tank_height),
+                walls: c.walls == WallMethod::Dummy,
+                depth: R::from_f64(2.0 * h + 0.5 * c.dx),
+                ramp: c.ramp.map(|r| Ramp {
+                    x0: R::from_f64(r.x0),
+                    height: R::from_f64(r.height),
+                    length: R::from_f64(r.length),
+                }),
+            },
             plate,
             gauges,
             gauge_interval: R::from_f64(c.gauge_interval),
@@ -495,6 +576,7 @@ impl<R: Real> Scene<R> {
                 plate_top0,
                 plate_x0: px0,
                 plate_x1: px1,
+                ramp: c.ramp,
             },
         })
     }

@@ -27,7 +27,7 @@ use crate::grid;
 use crate::parallel::Executor;
 use crate::particles::{Buffers, Deriv, Prev};
 use crate::real::Real;
-use crate::scene::{Integrator, Scene, MAX_GAUGES};
+use crate::scene::{Integrator, Scene, WallMethod, MAX_GAUGES};
 use heapless::Vec;
 
 /// What one step did.
@@ -76,6 +76,7 @@ pub struct Simulation<'a, R: Real> {
     scene: Scene<R>,
     buf: Buffers<'a, R>,
     n: usize,
+    n_ghost: usize,
     n_bnd: usize,
     t: R,
     step: u64,
@@ -103,6 +104,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             scene,
             buf,
             n: 0,
+            n_ghost: 0,
             n_bnd: 0,
             t: R::ZERO,
             step: 0,
@@ -119,6 +121,14 @@ impl<'a, R: Real> Simulation<'a, R> {
                 let x = ib.x0 + (i as f64 + 0.5) * sx;
                 if x >= ib.plate_x0 && x < ib.plate_x1 && y < ib.plate_top0 {
                     continue;
+                }
+                if let Some(r) = ib.ramp {
+                    // Inside the ramp, or closer than dx/2 to its slope.
+                    let h = r.height * (1.0 - (x - r.x0) / r.length);
+                    let cos = r.length / libm::sqrt(r.length * r.length + r.height * r.height);
+                    if x >= r.x0 && x <= r.x0 + r.length && (y - h) * cos < 0.5 * ib.dx {
+                        continue;
+                    }
                 }
                 let f = &mut sim.buf.fluid;
                 f.x[n] = R::from_f64(x);
@@ -167,10 +177,19 @@ impl<'a, R: Real> Simulation<'a, R> {
             m: &f.m[..n],
         }
     }
-    /// Ghost and dummy points of the last step: positions (x, y) and pressures.
-    pub fn boundary_points(&self) -> (&[R], &[R], &[R]) {
+    /// Ghost and dummy points of the last step (the same fields as the fluid).
+    pub fn boundary(&self) -> FluidView<'_, R> {
         let b = &self.buf.bnd;
-        (&b.x[..self.n_bnd], &b.y[..self.n_bnd], &b.p[..self.n_bnd])
+        let n = self.n_bnd;
+        FluidView {
+            x: &b.x[..n],
+            y: &b.y[..n],
+            vx: &b.vx[..n],
+            vy: &b.vy[..n],
+            rho: &b.rho[..n],
+            p: &b.p[..n],
+            m: &b.m[..n],
+        }
     }
     /// Particles reflected back from a wall they crossed, since the start
     /// ([`Walls::contain`]).
@@ -192,6 +211,7 @@ impl<'a, R: Real> Simulation<'a, R> {
                 .plate
                 .as_ref()
                 .map(|p| (p.x0, p.x1, p.motion.state(t))),
+            ramp: self.scene.dummies.ramp,
         }
     }
 
@@ -230,9 +250,11 @@ impl<'a, R: Real> Simulation<'a, R> {
         };
         if filtered {
             self.fill_pressures(); // 5. Shepard filter
+            self.dummy_fields(exec);
             self.shepard(exec);
         }
-        self.fill_pressures(); // 6. equation of state, ghost fields
+        self.fill_pressures(); // 6. equation of state, ghost and dummy fields
+        self.dummy_fields(exec);
         self.pair_loop(exec); // 7. pair loop
         let dt = self.time_step()?; // 8. time step
         self.integrate(dt, filtered)?; // 9. update
@@ -246,36 +268,42 @@ impl<'a, R: Real> Simulation<'a, R> {
 
     /// Step 2: regions (SPEC 2.2) and ghost geometry (SPEC 2.1) for every fluid particle.
     fn ghosts(&mut self, walls: &Walls<R>) -> Result<(), Error> {
+        let mirror_walls = self.scene.walls == WallMethod::Ghost;
         let b = &mut self.buf;
-        let cap = b.bnd.x.len();
-        let mut k = 0usize;
-        let mut overflow = false;
+        let mut out = BoundaryWriter {
+            bnd: &mut b.bnd,
+            tag: b.tag,
+            source: b.source,
+            k: 0,
+            overflow: false,
+        };
         for i in 0..self.n {
             let (x, y) = (b.fluid.x[i], b.fluid.y[i]);
+            if !mirror_walls {
+                b.region[i] = crate::boundary::region::NONE;
+                continue;
+            }
             let reg = walls.region(x, y);
             b.region[i] = reg;
+            let m = b.fluid.m[i];
             walls.ghosts(x, y, b.fluid.vx[i], b.fluid.vy[i], reg, |g| {
-                if k < cap {
-                    b.bnd.x[k] = g.x;
-                    b.bnd.y[k] = g.y;
-                    b.bnd.vx[k] = g.vx;
-                    b.bnd.vy[k] = g.vy;
-                    b.bnd.m[k] = b.fluid.m[i];
-                    b.tag[k] = g.tag;
-                    b.source[k] = i as u32;
-                } else {
-                    overflow = true;
-                }
-                k += 1;
+                out.push(g.x, g.y, g.vx, g.vy, m, g.tag, i as u32)
             });
         }
-        if overflow {
+        let n_ghost = out.k;
+        let m = self.scene.mass();
+        crate::dummies::dummies(walls, &self.scene.dummies, |x, y, vx, vy| {
+            out.push(x, y, vx, vy, m, 0, u32::MAX)
+        });
+        let (k, cap) = (out.k, out.bnd.x.len());
+        if out.overflow {
             return Err(Error::Capacity {
                 buffer: Buffer::Boundary,
                 needed: k,
                 capacity: cap,
             });
         }
+        self.n_ghost = n_ghost;
         self.n_bnd = k;
         Ok(())
     }
@@ -346,7 +374,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             f.p[i] = eos.pressure(f.rho[i]);
         }
         let g = self.scene.g.filter(|_| self.scene.hydrostatic_ghosts);
-        for k in 0..self.n_bnd {
+        for k in 0..self.n_ghost {
             let a = b.source[k] as usize;
             let (rho_a, p_a) = (f.rho[a], f.p[a]);
             let dy = f.y[a] - b.bnd.y[k];
@@ -377,49 +405,66 @@ impl<'a, R: Real> Simulation<'a, R> {
 
     fn neighbourhood(&self) -> Neighbourhood<'_, R> {
         let b = &self.buf;
-        let s = &b.sorted;
-        Neighbourhood {
-            x: &*s.x,
-            y: &*s.y,
-            vx: &*s.vx,
-            vy: &*s.vy,
-            rho: &*s.rho,
-            p: &*s.p,
-            m: &*s.m,
-            tag: &*b.sorted_tag,
-            perm: &*b.perm,
-            cell_of: &*b.cell_of,
-            cell_start: &*b.cell_start,
-            region: &*b.region,
-            n_fluid: self.n,
-            geo: self.scene.grid,
-            kernel: self.scene.kernel,
-        }
+        view(
+            &b.sorted,
+            b.sorted_tag,
+            b.perm,
+            b.cell_of,
+            b.cell_start,
+            b.region,
+            self.n,
+            self.n + self.n_ghost,
+            &self.scene,
+        )
     }
 
     /// Splits the buffers into the read-only neighbourhood and the derivative output.
     fn split_for_loop(&mut self) -> (Neighbourhood<'_, R>, &mut [Deriv<R>]) {
         let total = self.n + self.n_bnd;
         let b = &mut self.buf;
-        let s = &b.sorted;
-        let nb = Neighbourhood {
-            x: &*s.x,
-            y: &*s.y,
-            vx: &*s.vx,
-            vy: &*s.vy,
-            rho: &*s.rho,
-            p: &*s.p,
-            m: &*s.m,
-            tag: &*b.sorted_tag,
-            perm: &*b.perm,
-            cell_of: &*b.cell_of,
-            cell_start: &*b.cell_start,
-            region: &*b.region,
-            n_fluid: self.n,
-            geo: self.scene.grid,
-            kernel: self.scene.kernel,
-        };
+        let nb = view(
+            &b.sorted,
+            b.sorted_tag,
+            b.perm,
+            b.cell_of,
+            b.cell_start,
+            b.region,
+            self.n,
+            self.n + self.n_ghost,
+            &self.scene,
+        );
         (nb, &mut b.deriv[..total])
+    }
+
+    /// Dummy particles' pressure from the fluid around them (SPEC 2.3), into their sorted
+    /// copies; their density from the pressure.
+    fn dummy_fields<E: Executor>(&mut self, exec: &E) {
+        if self.n_bnd == self.n_ghost {
+            return;
+        }
+        let g = self
+            .scene
+            .g
+            .filter(|_| self.scene.hydrostatic_ghosts)
+            .unwrap_or(R::ZERO);
+        let (nb, out) = self.split_for_loop();
+        exec.for_each_chunk(out, &|start, chunk| {
+            nb.dummy_pressure_chunk(g, start, chunk)
+        });
+        let eos = self.scene.eos;
+        let (n, d0) = (self.n, self.n + self.n_ghost);
+        let b = &mut self.buf;
+        for s in 0..n + self.n_bnd {
+            let p = b.perm[s] as usize;
+            if p >= d0 {
+                let pr = b.deriv[s].drho;
+                let rho = eos.density_near(pr, eos.density_near(pr, eos.rho0));
+                b.sorted.p[s] = pr;
+                b.sorted.rho[s] = rho;
+                b.bnd.p[p - n] = pr;
+                b.bnd.rho[p - n] = rho;
+            }
+        }
     }
 
     /// Step 5: Shepard filter; the filtered densities replace the fluid's.
@@ -645,5 +690,68 @@ impl<'a, R: Real> Simulation<'a, R> {
             ));
         }
         GaugeSample { t: self.t, y }
+    }
+}
+
+/// The read-only neighbourhood over the sorted buffers.
+#[allow(clippy::too_many_arguments)]
+fn view<'s, R: Real>(
+    sorted: &'s crate::particles::Fields<'_, R>,
+    tag: &'s [u8],
+    perm: &'s [u32],
+    cell_of: &'s [u32],
+    cell_start: &'s [u32],
+    region: &'s [u8],
+    n_fluid: usize,
+    dummy_start: usize,
+    scene: &Scene<R>,
+) -> Neighbourhood<'s, R> {
+    Neighbourhood {
+        x: &*sorted.x,
+        y: &*sorted.y,
+        vx: &*sorted.vx,
+        vy: &*sorted.vy,
+        rho: &*sorted.rho,
+        p: &*sorted.p,
+        m: &*sorted.m,
+        tag,
+        perm,
+        cell_of,
+        cell_start,
+        region,
+        n_fluid,
+        dummy_start,
+        geo: scene.grid,
+        kernel: scene.kernel,
+    }
+}
+
+/// Appends boundary points, counting past the capacity so the error can say how many were
+/// needed.
+struct BoundaryWriter<'w, 'a, R> {
+    bnd: &'w mut crate::particles::Fields<'a, R>,
+    tag: &'w mut [u8],
+    source: &'w mut [u32],
+    k: usize,
+    overflow: bool,
+}
+
+impl<R: Real> BoundaryWriter<'_, '_, R> {
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn push(&mut self, x: R, y: R, vx: R, vy: R, m: R, tag: u8, source: u32) {
+        let k = self.k;
+        if k < self.bnd.x.len() {
+            self.bnd.x[k] = x;
+            self.bnd.y[k] = y;
+            self.bnd.vx[k] = vx;
+            self.bnd.vy[k] = vy;
+            self.bnd.m[k] = m;
+            self.tag[k] = tag;
+            self.source[k] = source;
+        } else {
+            self.overflow = true;
+        }
+        self.k += 1;
     }
 }

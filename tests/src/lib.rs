@@ -66,3 +66,16 @@ pub fn still_water(dx: f64) -> SceneConfig<'static> {
         ..SceneConfig::default()
     }
 }
+
+/// The workspace root (the folder that holds `cases/`).
+pub fn workspace_root() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("tests/ has a parent")
+        .to_path_buf()
+}
+
+/// The shipped case files (`<workspace>/cases`).
+pub fn cases_dir() -> std::path::PathBuf {
+    workspace_root().join("cases")
+}
