@@ -1,0 +1,130 @@
+//! Benchmark of the kernel step (divan): `cargo bench -p sph-host --bench step`.
+//!
+//! Scenes: the still-water tank at about 50,000 particles (dx = 0.0025 m in the 1 m x 0.3 m
+//! block, 48,000 particles), and the fault-rupture scene at dx = 0.006 in the 5.5 m tank
+//! (45,833 particles), on 1 and 2 threads. Each sample is one step after 100 warm-up steps;
+//! divan prints the time per step, and the bench prints particle-steps per second and ns per
+//! pair from the mean (pairs counted once per step from the state).
+
+use sph_host::case::{parse_case, DEFAULT_CASE};
+use sph_host::exec::Threads;
+use sph_kernel::{Buffers, Deriv, Scene, SceneConfig, Sequential, Simulation};
+use std::path::Path;
+use std::time::Instant;
+
+fn main() {
+    divan::main();
+    report();
+}
+
+struct Heap {
+    reals: Vec<f64>,
+    u32s: Vec<u32>,
+    u8s: Vec<u8>,
+    deriv: Vec<Deriv<f64>>,
+}
+
+impl Heap {
+    fn new(scene: &Scene<f64>) -> Self {
+        let s = scene.sizes;
+        Heap { reals: vec![0.0; s.reals()], u32s: vec![0; s.u32s()], u8s: vec![0; s.u8s()], deriv: vec![Deriv::ZERO; s.derivs()] }
+    }
+    fn sim(&mut self, scene: Scene<f64>) -> Simulation<'_, f64> {
+        let s = scene.sizes;
+        Simulation::new(scene, Buffers::split(&mut self.reals, &mut self.u32s, &mut self.u8s, &mut self.deriv, s).unwrap()).unwrap()
+    }
+}
+
+fn still_water() -> Scene<f64> {
+    Scene::new(&SceneConfig { dx: 0.0025, h_over_dx: 1.5, ..SceneConfig::default() }).unwrap()
+}
+
+fn fault_rupture_motion() -> Vec<(f64, f64)> {
+    let case = parse_case("fault_rupture", DEFAULT_CASE, Some(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../cases"))), &[]).unwrap();
+    case.motion.clone()
+}
+
+fn with_scene<F: FnOnce(Scene<f64>)>(name: &str, f: F) {
+    match name {
+        "still_water" => f(still_water()),
+        _ => {
+            let motion = fault_rupture_motion();
+            let case = parse_case("fault_rupture", DEFAULT_CASE, Some(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../cases"))), &[]).unwrap();
+            let mut cfg = case.scene_config().unwrap();
+            cfg.plate = cfg.plate.map(|mut p| {
+                p.motion = &motion;
+                p
+            });
+            f(Scene::new(&cfg).unwrap())
+        }
+    }
+}
+
+#[divan::bench(args = ["still_water", "fault_rupture"], consts = [1, 2], sample_count = 20, sample_size = 5)]
+fn step<const THREADS: usize>(bencher: divan::Bencher, scene: &str) {
+    with_scene(scene, |scene| {
+        let mut heap = Heap::new(&scene);
+        let mut sim = heap.sim(scene);
+        let threads = Threads::new(THREADS).unwrap();
+        for _ in 0..100 {
+            threads.step(&mut sim).unwrap();
+        }
+        bencher.bench_local(|| threads.step(&mut sim).unwrap());
+    });
+}
+
+/// Particle-steps per second and ns per pair, measured over 200 steps after warm-up.
+fn report() {
+    for name in ["still_water", "fault_rupture"] {
+        for threads in [1usize, 2] {
+            with_scene(name, |scene| {
+                let mut heap = Heap::new(&scene);
+                let mut sim = heap.sim(scene);
+                let exec = Threads::new(threads).unwrap();
+                for _ in 0..100 {
+                    exec.step(&mut sim).unwrap();
+                }
+                let pairs = count_pairs(&sim);
+                let steps = 200;
+                let t0 = Instant::now();
+                for _ in 0..steps {
+                    exec.step(&mut sim).unwrap();
+                }
+                let s = t0.elapsed().as_secs_f64();
+                let n = sim.n_fluid() as f64;
+                println!(
+                    "{name:14} threads {threads}: {n:.0} particles, {:.2} M particle-steps/s, {:.1} ns per pair ({:.1} neighbours per particle)",
+                    n * steps as f64 / s / 1e6,
+                    s / steps as f64 / pairs as f64 * 1e9,
+                    pairs as f64 / n
+                );
+            });
+        }
+    }
+    let _ = Sequential;
+}
+
+/// Interacting (a, b) pairs of fluid particles a with any point b within 2h, counted by brute
+/// force over the grid-sorted fluid positions (approximate: ghosts excluded).
+fn count_pairs(sim: &Simulation<'_, f64>) -> u64 {
+    let f = sim.fluid();
+    let b = sim.boundary();
+    let h2 = sim.scene().kernel.support2;
+    let cs = 2.0 * sim.scene().kernel.h;
+    let mut cells: std::collections::BTreeMap<(i64, i64), Vec<(f64, f64)>> = Default::default();
+    for (x, y) in f.x.iter().zip(f.y).chain(b.x.iter().zip(b.y)) {
+        cells.entry(((x / cs).floor() as i64, (y / cs).floor() as i64)).or_default().push((*x, *y));
+    }
+    let mut pairs = 0u64;
+    for (x, y) in f.x.iter().zip(f.y) {
+        let (cx, cy) = ((x / cs).floor() as i64, (y / cs).floor() as i64);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                if let Some(v) = cells.get(&(cx + dx, cy + dy)) {
+                    pairs += v.iter().filter(|(bx, by)| (x - bx).powi(2) + (y - by).powi(2) < h2).count() as u64;
+                }
+            }
+        }
+    }
+    pairs
+}
