@@ -27,20 +27,47 @@ struct Heap {
 impl Heap {
     fn new(scene: &Scene<f64>) -> Self {
         let s = scene.sizes;
-        Heap { reals: vec![0.0; s.reals()], u32s: vec![0; s.u32s()], u8s: vec![0; s.u8s()], deriv: vec![Deriv::ZERO; s.derivs()] }
+        Heap {
+            reals: vec![0.0; s.reals()],
+            u32s: vec![0; s.u32s()],
+            u8s: vec![0; s.u8s()],
+            deriv: vec![Deriv::ZERO; s.derivs()],
+        }
     }
     fn sim(&mut self, scene: Scene<f64>) -> Simulation<'_, f64> {
         let s = scene.sizes;
-        Simulation::new(scene, Buffers::split(&mut self.reals, &mut self.u32s, &mut self.u8s, &mut self.deriv, s).unwrap()).unwrap()
+        Simulation::new(
+            scene,
+            Buffers::split(
+                &mut self.reals,
+                &mut self.u32s,
+                &mut self.u8s,
+                &mut self.deriv,
+                s,
+            )
+            .unwrap(),
+        )
+        .unwrap()
     }
 }
 
 fn still_water() -> Scene<f64> {
-    Scene::new(&SceneConfig { dx: 0.0025, h_over_dx: 1.5, ..SceneConfig::default() }).unwrap()
+    Scene::new(&SceneConfig {
+        dx: 0.0025,
+        h_over_dx: 1.5,
+        ..SceneConfig::default()
+    })
+    .unwrap()
 }
 
 fn fault_rupture_motion() -> Vec<(f64, f64)> {
-    let case = parse_case("fault_rupture", DEFAULT_CASE, Some(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../cases"))), &[]).unwrap();
+    let case = parse_case(
+        "fault_rupture",
+        DEFAULT_CASE,
+        Some(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../cases"))),
+        &[],
+    )
+    .unwrap();
     case.motion.clone()
 }
 
@@ -49,7 +76,13 @@ fn with_scene<F: FnOnce(Scene<f64>)>(name: &str, f: F) {
         "still_water" => f(still_water()),
         _ => {
             let motion = fault_rupture_motion();
-            let case = parse_case("fault_rupture", DEFAULT_CASE, Some(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../cases"))), &[]).unwrap();
+            let case = parse_case(
+                "fault_rupture",
+                DEFAULT_CASE,
+                Some(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../cases"))),
+                &[],
+            )
+            .unwrap();
             let mut cfg = case.scene_config().unwrap();
             cfg.plate = cfg.plate.map(|mut p| {
                 p.motion = &motion;
@@ -113,7 +146,10 @@ fn count_pairs(sim: &Simulation<'_, f64>) -> u64 {
     let cs = 2.0 * sim.scene().kernel.h;
     let mut cells: std::collections::BTreeMap<(i64, i64), Vec<(f64, f64)>> = Default::default();
     for (x, y) in f.x.iter().zip(f.y).chain(b.x.iter().zip(b.y)) {
-        cells.entry(((x / cs).floor() as i64, (y / cs).floor() as i64)).or_default().push((*x, *y));
+        cells
+            .entry(((x / cs).floor() as i64, (y / cs).floor() as i64))
+            .or_default()
+            .push((*x, *y));
     }
     let mut pairs = 0u64;
     for (x, y) in f.x.iter().zip(f.y) {
@@ -121,7 +157,10 @@ fn count_pairs(sim: &Simulation<'_, f64>) -> u64 {
         for dx in -1..=1 {
             for dy in -1..=1 {
                 if let Some(v) = cells.get(&(cx + dx, cy + dy)) {
-                    pairs += v.iter().filter(|(bx, by)| (x - bx).powi(2) + (y - by).powi(2) < h2).count() as u64;
+                    pairs += v
+                        .iter()
+                        .filter(|(bx, by)| (x - bx).powi(2) + (y - by).powi(2) < h2)
+                        .count() as u64;
                 }
             }
         }

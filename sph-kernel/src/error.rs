@@ -84,6 +84,8 @@ pub enum Error {
         /// Its value (x for positions, |u| for velocity, rho for density).
         value: f64,
     },
+    /// A checkpoint that does not belong to this simulation.
+    Checkpoint(CheckpointError),
     /// A fluid particle left the tank or entered a wall or the plate.
     LeftDomain {
         /// Step number.
@@ -99,6 +101,19 @@ pub enum Error {
     },
 }
 
+/// Why a checkpoint could not be restored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CheckpointError {
+    /// Too short, or the wrong length for this scene.
+    Length,
+    /// Not a kernel checkpoint, or another format version.
+    Format,
+    /// Written for another numeric type.
+    Precision,
+    /// Written for another particle count (another scene).
+    Particles,
+}
+
 impl From<SceneError> for Error {
     fn from(e: SceneError) -> Self {
         Error::Scene(e)
@@ -109,6 +124,7 @@ impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Error::Scene(e) => write!(f, "invalid scene: {e}"),
+            Error::Checkpoint(e) => write!(f, "checkpoint rejected: {e:?}"),
             Error::Capacity { buffer, needed, capacity } => write!(
                 f,
                 "{buffer:?} buffer too small: {needed} entries needed, {capacity} available"

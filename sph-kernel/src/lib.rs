@@ -59,7 +59,7 @@ pub mod simulation;
 pub mod terms;
 pub mod wendland;
 
-pub use error::{Error, Quantity, SceneError};
+pub use error::{CheckpointError, Error, Quantity, SceneError};
 pub use parallel::{Executor, Sequential, CHUNK};
 pub use particles::{Buffers, Deriv, Storage};
 pub use real::Real;

@@ -20,7 +20,7 @@
 use crate::boundary::Walls;
 use crate::checksum::Fnv1a;
 use crate::eos::Tait;
-use crate::error::{Buffer, Error, Quantity};
+use crate::error::{Buffer, CheckpointError, Error, Quantity};
 use crate::forces::{rates, Neighbourhood};
 use crate::gauge::{surface_height, SURFACE_DENSITY};
 use crate::grid;
@@ -29,6 +29,10 @@ use crate::particles::{Buffers, Deriv, Prev};
 use crate::real::Real;
 use crate::scene::{Integrator, Scene, WallMethod, MAX_GAUGES};
 use heapless::Vec;
+
+const CHECKPOINT_VERSION: u32 = 1;
+const CHECKPOINT_HEADER: usize = 4 + 4 + 4 + 4 * 8;
+const CHECKPOINT_FIELDS: usize = 9;
 
 /// What one step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -236,6 +240,95 @@ impl<'a, R: Real> Simulation<'a, R> {
         let mut h = Fnv1a::default();
         self.visit_state(|b| h.write(b));
         h.0
+    }
+
+    /// Length in bytes of [`Simulation::write_checkpoint`]'s output.
+    pub fn checkpoint_len(&self) -> usize {
+        CHECKPOINT_HEADER + R::BYTES * (1 + CHECKPOINT_FIELDS * self.n)
+    }
+
+    /// Writes everything the next steps depend on (little endian): a header (magic `SPHK`,
+    /// format version, size of the real type, particle count, step, next gauge sample, wall
+    /// reflections), the time, then per particle `x, y, vx, vy, rho`, the previous step's
+    /// `vx, vy, rho` (Verlet) and `m`. Everything else is rebuilt at the start of a step, so a
+    /// run restored from a checkpoint continues bit for bit.
+    pub fn write_checkpoint(&self, mut sink: impl FnMut(&[u8])) {
+        sink(b"SPHK");
+        sink(&CHECKPOINT_VERSION.to_le_bytes());
+        sink(&(R::BYTES as u32).to_le_bytes());
+        for v in [self.n as u64, self.step, self.next_sample, self.reflections] {
+            sink(&v.to_le_bytes());
+        }
+        let mut b = [0u8; 16];
+        let mut put = |v: R| {
+            v.write_le_bytes(&mut b);
+            sink(&b[..R::BYTES]);
+        };
+        put(self.t);
+        let (f, pr) = (&self.buf.fluid, &self.buf.prev);
+        for i in 0..self.n {
+            for v in [
+                f.x[i], f.y[i], f.vx[i], f.vy[i], f.rho[i], pr.vx[i], pr.vy[i], pr.rho[i], f.m[i],
+            ] {
+                put(v);
+            }
+        }
+    }
+
+    /// Restores a checkpoint written by [`Simulation::write_checkpoint`] for the same scene.
+    /// Nothing is changed unless the whole checkpoint is accepted.
+    pub fn restore_checkpoint(&mut self, bytes: &[u8]) -> Result<(), Error> {
+        let bad = |e| Err(Error::Checkpoint(e));
+        if bytes.len() < CHECKPOINT_HEADER {
+            return bad(CheckpointError::Length);
+        }
+        let u32_at =
+            |o: usize| u32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]);
+        let u64_at = |o: usize| {
+            let mut a = [0u8; 8];
+            a.copy_from_slice(&bytes[o..o + 8]);
+            u64::from_le_bytes(a)
+        };
+        if &bytes[..4] != b"SPHK" || u32_at(4) != CHECKPOINT_VERSION {
+            return bad(CheckpointError::Format);
+        }
+        if u32_at(8) as usize != R::BYTES {
+            return bad(CheckpointError::Precision);
+        }
+        if u64_at(12) != self.n as u64 {
+            return bad(CheckpointError::Particles);
+        }
+        if bytes.len() != self.checkpoint_len() {
+            return bad(CheckpointError::Length);
+        }
+        self.step = u64_at(20);
+        self.next_sample = u64_at(28);
+        self.reflections = u64_at(36);
+        let mut o = CHECKPOINT_HEADER;
+        let mut get = || {
+            let v = R::read_le_bytes(&bytes[o..o + R::BYTES]);
+            o += R::BYTES;
+            v
+        };
+        self.t = get();
+        let (f, pr) = (&mut self.buf.fluid, &mut self.buf.prev);
+        for i in 0..self.n {
+            f.x[i] = get();
+            f.y[i] = get();
+            f.vx[i] = get();
+            f.vy[i] = get();
+            f.rho[i] = get();
+            pr.vx[i] = get();
+            pr.vy[i] = get();
+            pr.rho[i] = get();
+            f.m[i] = get();
+        }
+        let eos = self.scene.eos;
+        for i in 0..self.n {
+            f.p[i] = eos.pressure(f.rho[i]);
+        }
+        self.sample = None;
+        Ok(())
     }
 
     /// Advances one time step (see the module docs for the order).

@@ -1,0 +1,742 @@
+//! Dam-break figures of merit (SPEC 4): the surge front and the water height on the back wall,
+//! compared with Martin & Moyce (1952).
+//!
+//! # Conventions (refdata README section 1.1)
+//!
+//! A column `a` wide and `n^2 a` high stands against the left (back) wall at x = 0 and is
+//! released at t = 0. With z the front position measured from the back wall and eta the
+//! water height on the back wall:
+//!
+//! - front: `Z = z/a` (Z = 1 at t = 0) against `T = n t sqrt(g/a)` (for n^2 = 2,
+//!   `T = t sqrt(2 g/a)`);
+//! - height: `H = eta/(n^2 a)` (H = 1 at t = 0) against `tau = t sqrt(g/a)`.
+//!
+//! # What is measured
+//!
+//! Both quantities are extremes of the particle cloud with isolated spray ignored. A particle
+//! is *attached* when at least one other fluid particle lies within `1.5 dx` of it (a particle
+//! in the bulk has eight within that distance on the initial lattice; a lone droplet none).
+//!
+//! - Front `z`: the largest x among attached particles in contact with the bed (`y < 2 dx`,
+//!   the two bottom layers), plus `dx/2`.
+//! - Wall height `eta`: the largest y among attached particles in contact with the back wall
+//!   (`x < 2 dx`), plus `dx/2`.
+//!
+//! The `dx/2` is the half spacing a particle stands for: the initial lattice puts particle
+//! centres at `(i + 1/2) dx`, so the outermost centres are half a spacing inside the block, and
+//! with the offset `Z = H = 1` at t = 0 exactly.
+//!
+//! # Metrics (`summary.csv` keys, see [`DamBreakProbe::metrics`])
+//!
+//! - `front_rms_error`: RMS over the Martin & Moyce n^2 = 2 front points with `T <= 3`
+//!   ([`MM_FRONT_TABLE2`]) of `Z_sim(T) - Z_exp`, with `Z_sim` linearly interpolated between
+//!   samples at each data T. Data points outside the sampled time span are skipped and
+//!   `front_points` counts those used.
+//! - `height_rms_error`: the same for `H` against [`MM_HEIGHT_TABLE6`], over the points with
+//!   `tau` within the run (`height_points`).
+//! - `front_t_end_Z`, `height_t_end_H`: the last sampled Z and H.
+//! - `front_shift_T_best`, `front_rms_error_shifted`: the delay `s` in [0, 0.5] (steps of
+//!   0.01) that minimises the RMS of `Z_sim(T - s) - Z_exp`, and that RMS. For information only.
+//!
+//! **No time shift** is applied to the headline metrics. Martin & Moyce's dam was not released
+//! instantaneously, so their fronts lag an ideal release early on (refdata README 1.2); codes
+//! often delay the simulation to compensate (lethe adds 0.175 to the simulated T). The
+//! `front_shift_T_best` key shows how large such a shift would have to be for this run.
+//!
+//! # Sources
+//!
+//! J. C. Martin & W. J. Moyce (1952), "Part IV. An experimental study of the collapse of liquid
+//! columns on a rigid horizontal plane", Phil. Trans. R. Soc. Lond. A 244, 312-324,
+//! doi:10.1098/rsta.1952.0006. The numbers below are copied from the CSV files of
+//! `/work/shared/refdata/dambreak/`, which give their own provenance (repeated at each array);
+//! a unit test checks the copies against those files when they are present.
+
+use crate::io::write_atomic;
+use crate::plot::{panels_svg, Panel, Series};
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// Martin & Moyce (1952), n^2 = 2, a = 2.25 in: surge front `(T, Z)`, `T = t sqrt(2 g/a)`,
+/// `Z = z/a`. From refdata `dambreak/MM1952_n2sq2_a2.25in_front_table2.csv` (columns T, Z),
+/// transcribed from TormodLandet/Ocellaris `scripts/plot_dam_break.py` @6b4b2515fb88
+/// ("Data from Martin and Moyce (1952), Table 2 and 6").
+pub const MM_FRONT_TABLE2: [(f64, f64); 15] = [
+    (0.41, 1.11),
+    (0.84, 1.22),
+    (1.19, 1.44),
+    (1.43, 1.67),
+    (1.63, 1.89),
+    (1.83, 2.11),
+    (1.98, 2.33),
+    (2.20, 2.56),
+    (2.32, 2.78),
+    (2.51, 3.00),
+    (2.65, 3.22),
+    (2.83, 3.44),
+    (2.98, 3.67),
+    (3.11, 3.89),
+    (3.33, 4.11),
+];
+
+/// Martin & Moyce (1952), n^2 = 2, a = 2.25 in: height on the back wall `(tau, H)`,
+/// `tau = t sqrt(g/a)`, `H = eta/(n^2 a)`. From refdata
+/// `dambreak/MM1952_n2sq2_a2.25in_height_table6.csv`, transcribed from TormodLandet/Ocellaris
+/// `scripts/plot_dam_break.py` @6b4b2515fb88.
+pub const MM_HEIGHT_TABLE6: [(f64, f64); 17] = [
+    (0.56, 0.94),
+    (0.77, 0.89),
+    (0.93, 0.83),
+    (1.08, 0.78),
+    (1.28, 0.72),
+    (1.46, 0.67),
+    (1.66, 0.61),
+    (1.84, 0.56),
+    (2.00, 0.50),
+    (2.21, 0.44),
+    (2.45, 0.39),
+    (2.70, 0.33),
+    (3.06, 0.28),
+    (3.44, 0.22),
+    (4.20, 0.17),
+    (5.25, 0.11),
+    (7.40, 0.06),
+];
+
+/// Martin & Moyce (1952) Fig. 3, n^2 = 2, surge front `(a [in], T, Z)` for the two column
+/// widths 1.125 in and 2.25 in (their spread, about 10 % late on, is the experimental
+/// uncertainty). From refdata `dambreak/MM1952_n2sq2_front_fig3_pysph.csv`, digitised in
+/// pypr/pysph `pysph/examples/db_exp_data.py` @483e4449f507 (`mm_data_1`, `mm_data_2`).
+pub const MM_FRONT_FIG3: [(f64, f64, f64); 25] = [
+    (1.125, 0.849, 1.245),
+    (1.125, 1.212, 1.443),
+    (1.125, 1.602, 1.884),
+    (1.125, 2.283, 2.689),
+    (1.125, 2.950, 3.728),
+    (1.125, 3.598, 4.528),
+    (1.125, 3.905, 4.999),
+    (1.125, 4.592, 5.841),
+    (1.125, 4.961, 6.271),
+    (1.125, 5.316, 6.717),
+    (2.25, 0.832, 1.217),
+    (2.25, 1.219, 1.474),
+    (2.25, 1.997, 2.292),
+    (2.25, 2.547, 2.995),
+    (2.25, 3.345, 4.134),
+    (2.25, 4.034, 4.944),
+    (2.25, 4.418, 5.881),
+    (2.25, 5.091, 6.980),
+    (2.25, 5.685, 7.945),
+    (2.25, 6.306, 8.966),
+    (2.25, 6.822, 9.986),
+    (2.25, 7.439, 10.963),
+    (2.25, 8.031, 11.977),
+    (2.25, 8.633, 13.005),
+    (2.25, 9.237, 13.970),
+];
+
+/// The front data shipped with DualSPHysics for its 1 m x 2 m column (CaseDambreakVal2D),
+/// `(t [s], x_front [m])`, g = 9.81. From refdata `dambreak/DualSPHysics_front_L1m_n2sq2.csv`
+/// (columns t_s, x_front_m), copied from DualSPHysics/DualSPHysics
+/// `examples/main/01_DamBreak/EXP_X-DamTipPosition_Koshizula&Oka1996.txt` @43dbc5e242c6. The
+/// file cites Koshizuka & Oka (1996); in MM variables it coincides with [`MM_FRONT_TABLE2`]
+/// within about 0.02 in T, so it is Martin & Moyce's data re-plotted by K&O at a = 1 m.
+pub const DSPH_FRONT_L1M: [(f64, f64); 15] = [
+    (0.092031603, 1.128),
+    (0.190699774, 1.244),
+    (0.266343115, 1.464),
+    (0.32214447, 1.695),
+    (0.368058691, 1.903),
+    (0.413950339, 2.123),
+    (0.446591422, 2.365),
+    (0.495801354, 2.584),
+    (0.521851016, 2.804),
+    (0.56462754, 3.034),
+    (0.594018059, 3.219),
+    (0.636591422, 3.462),
+    (0.669255079, 3.704),
+    (0.70214447, 3.9),
+    (0.751331828, 4.132),
+];
+
+/// Column width \[m\] of [`DSPH_FRONT_L1M`].
+pub const DSPH_COLUMN_WIDTH: f64 = 1.0;
+/// Gravity \[m/s^2\] of [`DSPH_FRONT_L1M`].
+pub const DSPH_GRAVITY: f64 = 9.81;
+
+/// The front metric uses the data points up to this T (the front reaches the far wall of a
+/// 4a tank at about T = 3.3).
+pub const FRONT_T_MAX: f64 = 3.0;
+
+/// Radius, in spacings, within which another particle must lie for a particle to count as
+/// attached rather than spray.
+pub const SPRAY_RADIUS_DX: f64 = 1.5;
+
+/// Width, in spacings, of the band along the bed (front) or the back wall (height) in which
+/// the extreme particle is looked for.
+pub const CONTACT_BAND_DX: f64 = 2.0;
+
+/// Records the surge front and the back-wall height of a dam-break run (module docs).
+#[derive(Clone, Debug)]
+pub struct DamBreakProbe {
+    /// Column width a \[m\].
+    pub a: f64,
+    /// Aspect ratio n^2 = height/width of the column.
+    pub n2: f64,
+    /// Gravity \[m/s^2\].
+    pub g: f64,
+    /// Particle spacing \[m\].
+    pub dx: f64,
+    t: Vec<f64>,
+    front: Vec<f64>,
+    height: Vec<f64>,
+}
+
+/// The largest `u + dx/2` over points with `v < band` that have another point within `r`
+/// (`u` is the coordinate to maximise, `v` the distance from the wall they must touch).
+fn attached_extreme(u: &[f64], v: &[f64], dx: f64) -> Option<f64> {
+    let band = CONTACT_BAND_DX * dx;
+    let r = SPRAY_RADIUS_DX * dx;
+    let r2 = r * r;
+    // Neighbours of a band point lie within v < band + r: sort those by u.
+    let mut pool: Vec<(f64, f64, bool)> = u
+        .iter()
+        .zip(v)
+        .filter(|(&a, &b)| a.is_finite() && b.is_finite() && b < band + r)
+        .map(|(&a, &b)| (a, b, b < band))
+        .collect();
+    pool.sort_by(|p, q| p.0.total_cmp(&q.0));
+    for k in (0..pool.len()).rev() {
+        let (uk, vk, in_band) = pool[k];
+        if !in_band {
+            continue;
+        }
+        let lo = pool.partition_point(|p| p.0 < uk - r);
+        let attached = pool[lo..]
+            .iter()
+            .enumerate()
+            .take_while(|(_, p)| p.0 <= uk + r)
+            .any(|(j, p)| {
+                lo + j != k && (p.0 - uk) * (p.0 - uk) + (p.1 - vk) * (p.1 - vk) <= r2
+            });
+        if attached {
+            return Some(uk + 0.5 * dx);
+        }
+    }
+    None
+}
+
+/// Surge-front position z \[m\] from the back wall: the largest x among attached particles with
+/// `y < 2 dx`, plus `dx/2` (module docs). `None` when no particle qualifies.
+pub fn surge_front(x: &[f64], y: &[f64], dx: f64) -> Option<f64> {
+    attached_extreme(x, y, dx)
+}
+
+/// Water height eta \[m\] on the back wall: the largest y among attached particles with
+/// `x < 2 dx`, plus `dx/2` (module docs). `None` when no particle qualifies.
+pub fn wall_height(x: &[f64], y: &[f64], dx: f64) -> Option<f64> {
+    attached_extreme(y, x, dx)
+}
+
+/// `v` at `at` by linear interpolation of the series `(t, v)` (`t` increasing); `None` outside
+/// `[t_first, t_last]` or next to a non-finite value.
+pub fn interpolate(t: &[f64], v: &[f64], at: f64) -> Option<f64> {
+    let n = t.len().min(v.len());
+    if n == 0 || !(at >= t[0] && at <= t[n - 1]) {
+        return None;
+    }
+    let k = t[..n].partition_point(|&s| s < at);
+    let r = if k == 0 || t[k] == at {
+        v[k]
+    } else {
+        let w = (at - t[k - 1]) / (t[k] - t[k - 1]);
+        v[k - 1] + w * (v[k] - v[k - 1])
+    };
+    r.is_finite().then_some(r)
+}
+
+/// RMS of `v(t_k) - v_k` over the data points `(t_k, v_k)` that [`interpolate`] can evaluate,
+/// and how many those were; `None` when there are none.
+pub fn rms_error(t: &[f64], v: &[f64], data: &[(f64, f64)]) -> Option<(f64, usize)> {
+    let (mut s, mut n) = (0.0, 0usize);
+    for &(tk, vk) in data {
+        if let Some(sim) = interpolate(t, v, tk) {
+            s += (sim - vk) * (sim - vk);
+            n += 1;
+        }
+    }
+    (n > 0).then(|| ((s / n as f64).sqrt(), n))
+}
+
+fn fmt_opt(v: Option<f64>) -> String {
+    match v {
+        Some(v) if v.is_finite() => format!("{v:.6}"),
+        _ => "nan".into(),
+    }
+}
+
+impl DamBreakProbe {
+    /// A probe for a column `a` \[m\] wide and `n2 a` high against the wall at x = 0, gravity
+    /// `g` \[m/s^2\], particle spacing `dx` \[m\].
+    pub fn new(a: f64, n2: f64, g: f64, dx: f64) -> Self {
+        DamBreakProbe {
+            a,
+            n2,
+            g,
+            dx,
+            t: Vec::new(),
+            front: Vec::new(),
+            height: Vec::new(),
+        }
+    }
+
+    /// A probe for a scene: `a = fluid_x1` (the column must stand against the left wall,
+    /// `fluid_x0 = 0`), `n2 = depth / a`, the scene's g and dx.
+    pub fn for_scene(cfg: &sph_kernel::SceneConfig<'_>) -> Self {
+        let a = cfg.fluid_x1;
+        Self::new(a, cfg.depth / a, cfg.g, cfg.dx)
+    }
+
+    /// Records the front and the wall height of the fluid positions `x`, `y` \[m\] at time `t`
+    /// \[s\] (samples must come in increasing time; a quantity not found is stored as NaN).
+    pub fn sample(&mut self, t: f64, x: &[f64], y: &[f64]) {
+        if self.t.last().is_some_and(|&last| t <= last) {
+            return;
+        }
+        self.t.push(t);
+        self.front
+            .push(surge_front(x, y, self.dx).unwrap_or(f64::NAN));
+        self.height
+            .push(wall_height(x, y, self.dx).unwrap_or(f64::NAN));
+    }
+
+    /// Sample times \[s\].
+    pub fn times(&self) -> &[f64] {
+        &self.t
+    }
+    /// Front positions z \[m\] at [`Self::times`].
+    pub fn fronts(&self) -> &[f64] {
+        &self.front
+    }
+    /// Back-wall heights eta \[m\] at [`Self::times`].
+    pub fn heights(&self) -> &[f64] {
+        &self.height
+    }
+
+    /// `T = n t sqrt(g/a)` of each sample.
+    pub fn big_t(&self) -> Vec<f64> {
+        let s = (self.n2 * self.g / self.a).sqrt();
+        self.t.iter().map(|t| t * s).collect()
+    }
+    /// `tau = t sqrt(g/a)` of each sample.
+    pub fn tau(&self) -> Vec<f64> {
+        let s = (self.g / self.a).sqrt();
+        self.t.iter().map(|t| t * s).collect()
+    }
+    /// `Z = z/a` of each sample.
+    pub fn big_z(&self) -> Vec<f64> {
+        self.front.iter().map(|z| z / self.a).collect()
+    }
+    /// `H = eta/(n^2 a)` of each sample.
+    pub fn big_h(&self) -> Vec<f64> {
+        self.height.iter().map(|e| e / (self.n2 * self.a)).collect()
+    }
+
+    /// The figures of merit for `summary.csv`, in order (keys in the module docs):
+    /// `front_rms_error`, `front_points`, `height_rms_error`, `height_points`,
+    /// `front_t_end_Z`, `height_t_end_H`, `front_shift_T_best`, `front_rms_error_shifted`.
+    /// A value that cannot be computed is `nan`.
+    pub fn metrics(&self) -> Vec<(String, String)> {
+        let (tt, z, tau, h) = (self.big_t(), self.big_z(), self.tau(), self.big_h());
+        let front_data: Vec<(f64, f64)> = MM_FRONT_TABLE2
+            .iter()
+            .copied()
+            .filter(|p| p.0 <= FRONT_T_MAX)
+            .collect();
+        let front = rms_error(&tt, &z, &front_data);
+        let height = rms_error(&tau, &h, &MM_HEIGHT_TABLE6);
+        // Best delay: Z_sim(T - s) = the series shifted right by s.
+        let mut best: Option<(f64, f64)> = None;
+        for k in 0..=50 {
+            let s = k as f64 * 0.01;
+            let shifted: Vec<f64> = tt.iter().map(|t| t + s).collect();
+            if let Some((e, n)) = rms_error(&shifted, &z, &front_data) {
+                if n == front.map_or(0, |f| f.1) && best.is_none_or(|b| e < b.1) {
+                    best = Some((s, e));
+                }
+            }
+        }
+        let count = |r: Option<(f64, usize)>| r.map_or(0, |r| r.1).to_string();
+        vec![
+            ("front_rms_error".into(), fmt_opt(front.map(|r| r.0))),
+            ("front_points".into(), count(front)),
+            ("height_rms_error".into(), fmt_opt(height.map(|r| r.0))),
+            ("height_points".into(), count(height)),
+            ("front_t_end_Z".into(), fmt_opt(z.last().copied())),
+            ("height_t_end_H".into(), fmt_opt(h.last().copied())),
+            (
+                "front_shift_T_best".into(),
+                best.map_or("nan".into(), |b| format!("{:.2}", b.0)),
+            ),
+            (
+                "front_rms_error_shifted".into(),
+                fmt_opt(best.map(|b| b.1)),
+            ),
+        ]
+    }
+
+    /// The time series as CSV: `t,T,front_m,Z,height_m,H`.
+    pub fn csv(&self) -> String {
+        let (tt, z, h) = (self.big_t(), self.big_z(), self.big_h());
+        let mut s = String::from("t,T,front_m,Z,height_m,H\n");
+        for i in 0..self.t.len() {
+            let _ = writeln!(
+                s,
+                "{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
+                self.t[i], tt[i], self.front[i], z[i], self.height[i], h[i]
+            );
+        }
+        s
+    }
+
+    /// The two-panel picture (front Z against T, height H against tau) as SVG text.
+    pub fn svg(&self) -> String {
+        let (tt, z, tau, h) = (self.big_t(), self.big_z(), self.tau(), self.big_h());
+        let t_last = tt.last().copied().unwrap_or(0.0);
+        // Show the data up to the run's end, and at least over the span of the front metric.
+        let t_max = t_last.max(FRONT_T_MAX + 0.4);
+        let tau_max = t_max / self.n2.sqrt();
+        let marker = |label: &str, pts: Vec<(f64, f64)>, color: &str| Series {
+            label: label.into(),
+            x: pts.iter().map(|p| p.0).collect(),
+            y: pts.iter().map(|p| p.1).collect(),
+            dashed: false,
+            markers: true,
+            color: Some(color.into()),
+        };
+        let fig3 = |a_in: f64| {
+            upto(
+                MM_FRONT_FIG3
+                    .iter()
+                    .filter(|p| p.0 == a_in)
+                    .map(|p| (p.1, p.2)),
+                t_max,
+            )
+        };
+        let dsph_scale = (2.0 * DSPH_GRAVITY / DSPH_COLUMN_WIDTH).sqrt();
+        let dsph = upto(
+            DSPH_FRONT_L1M
+                .iter()
+                .map(|p| (p.0 * dsph_scale, p.1 / DSPH_COLUMN_WIDTH)),
+            t_max,
+        );
+        let table2 = upto(MM_FRONT_TABLE2.iter().copied(), t_max);
+        let sim_label = format!("SPH, this run (dx/a = {})", fmt_g(self.dx / self.a));
+        let ritter_t = vec![0.0, t_max];
+        let ritter = Series {
+            label: "Ritter (shallow water), Z = 1 + 2T".into(),
+            y: ritter_t.iter().map(|t| 1.0 + 2.0 * t).collect(),
+            x: ritter_t,
+            dashed: true,
+            markers: false,
+            color: Some("#999999".into()),
+        };
+        // The vertical range: the data and the run, not Ritter's line.
+        let z_max = table2
+            .iter()
+            .chain(&dsph)
+            .chain(&fig3(1.125))
+            .chain(&fig3(2.25))
+            .map(|p| p.1)
+            .chain(z.iter().copied())
+            .filter(|v| v.is_finite())
+            .fold(1.0, f64::max);
+        let front_panel = Panel {
+            title: format!("Surge front, n^2 = {}", fmt_g(self.n2)),
+            x_label: "T = t sqrt(n^2 g/a)".into(),
+            y_label: "Z = z/a".into(),
+            series: vec![
+                ritter,
+                marker(
+                    "Martin & Moyce 1952, Table 2 (a = 2.25 in)",
+                    table2,
+                    "black",
+                ),
+                marker(
+                    "Martin & Moyce 1952, Fig. 3, a = 1.125 in",
+                    fig3(1.125),
+                    "#2ca02c",
+                ),
+                marker(
+                    "Martin & Moyce 1952, Fig. 3, a = 2.25 in",
+                    fig3(2.25),
+                    "#9467bd",
+                ),
+                marker(
+                    "DualSPHysics reference file (K&O 1996 exp., a = 1 m)",
+                    dsph,
+                    "#ff7f0e",
+                ),
+                Series {
+                    label: sim_label.clone(),
+                    x: tt,
+                    y: z,
+                    dashed: false,
+                    markers: false,
+                    color: Some("#1f77b4".into()),
+                },
+            ],
+            x_range: Some((0.0, t_max)),
+            y_range: Some((0.8, 1.05 * z_max)),
+            ..Default::default()
+        };
+        let height_panel = Panel {
+            title: "Water height on the back wall".into(),
+            x_label: "tau = t sqrt(g/a)".into(),
+            y_label: "H = eta/(n^2 a)".into(),
+            series: vec![
+                marker(
+                    "Martin & Moyce 1952, Table 6 (a = 2.25 in)",
+                    upto(MM_HEIGHT_TABLE6.iter().copied(), tau_max),
+                    "black",
+                ),
+                Series {
+                    label: sim_label,
+                    x: tau,
+                    y: h,
+                    dashed: false,
+                    markers: false,
+                    color: Some("#1f77b4".into()),
+                },
+            ],
+            x_range: Some((0.0, tau_max)),
+            y_range: Some((0.0, 1.05)),
+            ..Default::default()
+        };
+        panels_svg(
+            &format!(
+                "Dam break: column a = {} m, n^2 = {}, against Martin & Moyce (1952)",
+                fmt_g(self.a),
+                fmt_g(self.n2)
+            ),
+            &[front_panel, height_panel],
+            2,
+        )
+    }
+
+    /// Writes `dam_break.csv` ([`Self::csv`]) and `dam_break.svg` ([`Self::svg`]) into `out`.
+    pub fn write_outputs(&self, out: &Path) -> std::io::Result<()> {
+        write_atomic(&out.join("dam_break.csv"), self.csv().as_bytes())?;
+        write_atomic(&out.join("dam_break.svg"), self.svg().as_bytes())
+    }
+}
+
+/// The points with abscissa up to `max`.
+fn upto(pts: impl Iterator<Item = (f64, f64)>, max: f64) -> Vec<(f64, f64)> {
+    pts.filter(|p| p.0 <= max).collect()
+}
+
+/// A short decimal (up to 4 significant digits, no trailing zeros).
+fn fmt_g(v: f64) -> String {
+    let s = format!("{v:.4}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    s.to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A lattice block [x0, x1] x [0, d] at spacing dx, centres at (i + 1/2) dx.
+    fn block(x0: f64, x1: f64, d: f64, dx: f64) -> (Vec<f64>, Vec<f64>) {
+        let (nx, ny) = (((x1 - x0) / dx).round() as usize, (d / dx).round() as usize);
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        for j in 0..ny {
+            for i in 0..nx {
+                x.push(x0 + (i as f64 + 0.5) * dx);
+                y.push((j as f64 + 0.5) * dx);
+            }
+        }
+        (x, y)
+    }
+
+    #[test]
+    fn lattice_column_front_and_height() {
+        let dx = 0.02;
+        let (x, y) = block(0.0, 1.0, 2.0, dx);
+        assert!((surge_front(&x, &y, dx).unwrap() - 1.0).abs() < 1e-12);
+        assert!((wall_height(&x, &y, dx).unwrap() - 2.0).abs() < 1e-12);
+        // A probe on the initial column gives Z = H = 1.
+        let mut p = DamBreakProbe::new(1.0, 2.0, 9.81, dx);
+        p.sample(0.0, &x, &y);
+        assert!((p.big_z()[0] - 1.0).abs() < 1e-12 && (p.big_h()[0] - 1.0).abs() < 1e-12);
+        // A spread tongue: a thin layer (2 rows) out to x = 2.3 m in front of the column.
+        let (mut x2, mut y2) = block(1.0, 2.3, 2.0 * dx, dx);
+        x2.extend(&x);
+        y2.extend(&y);
+        assert!((surge_front(&x2, &y2, dx).unwrap() - 2.3).abs() < 1e-12);
+        // Particles high above the bed do not count for the front.
+        x2.push(3.5);
+        y2.push(0.5);
+        x2.push(3.5 + dx);
+        y2.push(0.5);
+        assert!((surge_front(&x2, &y2, dx).unwrap() - 2.3).abs() < 1e-12);
+        assert!(surge_front(&[], &[], dx).is_none());
+    }
+
+    #[test]
+    fn spray_is_ignored() {
+        let dx = 0.02;
+        let (mut x, mut y) = block(0.0, 1.0, 2.0, dx);
+        // Lone droplets on the bed ahead of the front and high on the wall.
+        x.extend([1.5, 2.5]);
+        y.extend([0.5 * dx, dx]);
+        x.push(0.5 * dx);
+        y.push(2.6);
+        assert!((surge_front(&x, &y, dx).unwrap() - 1.0).abs() < 1e-12);
+        assert!((wall_height(&x, &y, dx).unwrap() - 2.0).abs() < 1e-12);
+        // A droplet just detached (within 1.5 dx of the front particle) is still water.
+        x.push(1.0 - 0.5 * dx + 1.4 * dx);
+        y.push(0.5 * dx);
+        let f = surge_front(&x, &y, dx).unwrap();
+        assert!((f - (1.0 + 1.4 * dx)).abs() < 1e-12, "{f}");
+        // Only isolated particles: nothing is found.
+        assert!(surge_front(&[0.1, 0.5], &[0.01, 0.01], dx).is_none());
+    }
+
+    #[test]
+    fn interpolation_and_rms() {
+        let t = [0.0, 1.0, 2.0];
+        let v = [0.0, 10.0, 30.0];
+        assert_eq!(interpolate(&t, &v, 0.5), Some(5.0));
+        assert_eq!(interpolate(&t, &v, 2.0), Some(30.0));
+        assert_eq!(interpolate(&t, &v, 0.0), Some(0.0));
+        assert_eq!(interpolate(&t, &v, 2.5), None);
+        assert_eq!(interpolate(&t, &v, -0.1), None);
+        assert_eq!(interpolate(&[], &[], 0.0), None);
+        assert_eq!(interpolate(&t, &[0.0, f64::NAN, 1.0], 0.5), None);
+        let (e, n) = rms_error(&t, &v, &[(0.5, 6.0), (1.5, 18.0), (9.0, 0.0)]).unwrap();
+        assert_eq!(n, 2);
+        assert!((e - (2.5f64).sqrt()).abs() < 1e-12);
+        assert!(rms_error(&t, &v, &[(5.0, 1.0)]).is_none());
+    }
+
+    /// A probe whose series are exactly the reference data, in dimensional form.
+    fn probe_on_reference(dz: f64, dh: f64) -> DamBreakProbe {
+        // a = 2 m, n^2 = 2, g = 9.81: T = 2.215 t, tau = 1.566 t.
+        let mut p = DamBreakProbe::new(2.0, 2.0, 9.81, 0.02);
+        let (st, stau) = ((2.0 * 9.81 / 2.0f64).sqrt(), (9.81 / 2.0f64).sqrt());
+        // Sample times: the union of the data times, converted to t.
+        let mut ts: Vec<f64> = MM_FRONT_TABLE2
+            .iter()
+            .map(|d| d.0 / st)
+            .chain(MM_HEIGHT_TABLE6.iter().map(|d| d.0 / stau))
+            .collect();
+        ts.sort_by(f64::total_cmp);
+        // Piecewise-linear interpolants of the data are exact at the data points.
+        let front_t: Vec<f64> = MM_FRONT_TABLE2.iter().map(|d| d.0).collect();
+        let front_z: Vec<f64> = MM_FRONT_TABLE2.iter().map(|d| d.1).collect();
+        let h_t: Vec<f64> = MM_HEIGHT_TABLE6.iter().map(|d| d.0).collect();
+        let h_h: Vec<f64> = MM_HEIGHT_TABLE6.iter().map(|d| d.1).collect();
+        let clamp = |t: &[f64], v: &[f64], at: f64| {
+            interpolate(t, v, at.clamp(t[0], *t.last().unwrap())).unwrap()
+        };
+        for &t in &ts {
+            p.t.push(t);
+            p.front.push(p.a * (clamp(&front_t, &front_z, t * st) + dz));
+            p.height
+                .push(p.n2 * p.a * (clamp(&h_t, &h_h, t * stau) + dh));
+        }
+        p
+    }
+
+    fn metric(p: &DamBreakProbe, key: &str) -> f64 {
+        let m = p.metrics();
+        let v = &m.iter().find(|(k, _)| k == key).unwrap().1;
+        v.parse().unwrap_or(f64::NAN)
+    }
+
+    #[test]
+    fn rms_metric_is_zero_on_the_reference_and_positive_off_it() {
+        let p = probe_on_reference(0.0, 0.0);
+        assert!(metric(&p, "front_rms_error").abs() < 1e-9);
+        assert!(metric(&p, "height_rms_error").abs() < 1e-9);
+        assert_eq!(metric(&p, "front_points"), 13.0); // T <= 3
+        assert_eq!(metric(&p, "height_points"), 17.0);
+        assert_eq!(metric(&p, "front_shift_T_best"), 0.0);
+        let q = probe_on_reference(0.1, -0.05);
+        assert!((metric(&q, "front_rms_error") - 0.1).abs() < 1e-6);
+        assert!((metric(&q, "height_rms_error") - 0.05).abs() < 1e-6);
+        // An empty probe reports nan, not a panic.
+        let e = DamBreakProbe::new(1.0, 2.0, 9.81, 0.02);
+        assert!(metric(&e, "front_rms_error").is_nan());
+        assert_eq!(metric(&e, "front_points"), 0.0);
+    }
+
+    #[test]
+    fn outputs_are_written() {
+        let dx = 0.05;
+        let mut p = DamBreakProbe::new(1.0, 2.0, 9.81, dx);
+        for k in 0..20 {
+            let t = k as f64 * 0.04;
+            let w = 1.0 + 2.0 * t; // a spreading rectangle of constant area
+            let (x, y) = block(0.0, (w / dx).round() * dx, 2.0 / w, dx);
+            p.sample(t, &x, &y);
+        }
+        p.sample(0.0, &[], &[]); // out of order: ignored
+        assert_eq!(p.times().len(), 20);
+        let dir = tempfile::tempdir().unwrap();
+        p.write_outputs(dir.path()).unwrap();
+        let csv = std::fs::read_to_string(dir.path().join("dam_break.csv")).unwrap();
+        assert!(csv.starts_with("t,T,front_m,Z,height_m,H\n"));
+        assert_eq!(csv.lines().count(), 21);
+        let svg = std::fs::read_to_string(dir.path().join("dam_break.svg")).unwrap();
+        assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"));
+        assert!(svg.contains("Martin") && !svg.contains("NaN"));
+    }
+
+    /// Rows of a refdata CSV (comment lines and the header skipped), as numbers.
+    fn read_refdata(name: &str) -> Option<Vec<Vec<Option<f64>>>> {
+        let dirs = [
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/refdata/dambreak"),
+            Path::new("/work/shared/refdata/dambreak").to_path_buf(),
+        ];
+        let text = dirs
+            .iter()
+            .find_map(|d| std::fs::read_to_string(d.join(name)).ok())?;
+        let rows = text
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty() && !l.starts_with('#'))
+            .skip(1)
+            .map(|l| l.split(',').map(|c| c.trim().parse().ok()).collect())
+            .collect();
+        Some(rows)
+    }
+
+    #[test]
+    fn embedded_arrays_equal_the_refdata_files() {
+        let Some(front) = read_refdata("MM1952_n2sq2_a2.25in_front_table2.csv") else {
+            eprintln!("refdata/dambreak not found: skipping the check of the embedded arrays");
+            return;
+        };
+        let pairs = |rows: &[Vec<Option<f64>>]| -> Vec<(f64, f64)> {
+            rows.iter().map(|r| (r[0].unwrap(), r[1].unwrap())).collect()
+        };
+        assert_eq!(pairs(&front), MM_FRONT_TABLE2.to_vec());
+        let height = read_refdata("MM1952_n2sq2_a2.25in_height_table6.csv").unwrap();
+        assert_eq!(pairs(&height), MM_HEIGHT_TABLE6.to_vec());
+        let dsph = read_refdata("DualSPHysics_front_L1m_n2sq2.csv").unwrap();
+        assert_eq!(pairs(&dsph), DSPH_FRONT_L1M.to_vec());
+        // The file's own T, Z columns agree with the conversion used for the picture.
+        let s = (2.0 * DSPH_GRAVITY / DSPH_COLUMN_WIDTH).sqrt();
+        for r in &dsph {
+            assert!((r[0].unwrap() * s - r[2].unwrap()).abs() < 1e-4);
+        }
+        let fig3 = read_refdata("MM1952_n2sq2_front_fig3_pysph.csv").unwrap();
+        let triples: Vec<(f64, f64, f64)> = fig3
+            .iter()
+            .map(|r| (r[0].unwrap(), r[1].unwrap(), r[2].unwrap()))
+            .collect();
+        assert_eq!(triples, MM_FRONT_FIG3.to_vec());
+    }
+}
