@@ -430,17 +430,9 @@ impl DamBreakProbe {
             t_max,
         );
         let table2 = upto(MM_FRONT_TABLE2.iter().copied(), t_max);
-        let sim_label = format!("SPH, this run (dx/a = {})", fmt_g(self.dx / self.a));
-        let ritter_t = vec![0.0, t_max];
-        let ritter = Series {
-            label: "Ritter (shallow water), Z = 1 + 2T".into(),
-            y: ritter_t.iter().map(|t| 1.0 + 2.0 * t).collect(),
-            x: ritter_t,
-            dashed: true,
-            markers: false,
-            color: Some("#999999".into()),
-        };
-        // The vertical range: the data and the run, not Ritter's line.
+        let sim_label = format!("SPH, dx/a = {}", fmt_g(self.dx / self.a));
+        // Ritter's ideal front Z = 1 + 2T (refdata README 1.3) is not drawn: it is far ahead of
+        // every data set and would fill the free corner the legend needs.
         let z_max = table2
             .iter()
             .chain(&dsph)
@@ -452,29 +444,29 @@ impl DamBreakProbe {
             .fold(1.0, f64::max);
         let front_panel = Panel {
             title: format!("Surge front, n^2 = {}", fmt_g(self.n2)),
-            x_label: "T = t sqrt(n^2 g/a)".into(),
+            x_label: format!("T = t sqrt({} g/a)", fmt_g(self.n2)),
             y_label: "Z = z/a".into(),
+            // Drawn in this order so that the metric's data (Table 2, black) stays on top of
+            // the K&O points, which coincide with it; K&O gets a dashed line to stay visible.
             series: vec![
-                ritter,
+                Series {
+                    dashed: true,
+                    ..marker("K&O 1996 exp. (DualSPHysics file)", dsph, "#ff7f0e")
+                },
                 marker(
-                    "Martin & Moyce 1952, Table 2 (a = 2.25 in)",
-                    table2,
-                    "black",
-                ),
-                marker(
-                    "Martin & Moyce 1952, Fig. 3, a = 1.125 in",
+                    "M&M 1952 Fig. 3 (a = 1.125 in)",
                     fig3(1.125),
                     "#2ca02c",
                 ),
                 marker(
-                    "Martin & Moyce 1952, Fig. 3, a = 2.25 in",
+                    "M&M 1952 Fig. 3 (a = 2.25 in)",
                     fig3(2.25),
                     "#9467bd",
                 ),
                 marker(
-                    "DualSPHysics reference file (K&O 1996 exp., a = 1 m)",
-                    dsph,
-                    "#ff7f0e",
+                    "M&M 1952 Table 2 (a = 2.25 in)",
+                    table2,
+                    "black",
                 ),
                 Series {
                     label: sim_label.clone(),
@@ -486,7 +478,7 @@ impl DamBreakProbe {
                 },
             ],
             x_range: Some((0.0, t_max)),
-            y_range: Some((0.8, 1.05 * z_max)),
+            y_range: Some((0.8, 1.12 * z_max)),
             ..Default::default()
         };
         let height_panel = Panel {
@@ -495,7 +487,7 @@ impl DamBreakProbe {
             y_label: "H = eta/(n^2 a)".into(),
             series: vec![
                 marker(
-                    "Martin & Moyce 1952, Table 6 (a = 2.25 in)",
+                    "M&M 1952 Table 6 (a = 2.25 in)",
                     upto(MM_HEIGHT_TABLE6.iter().copied(), tau_max),
                     "black",
                 ),

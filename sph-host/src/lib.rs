@@ -6,6 +6,7 @@
 #![deny(missing_docs)]
 
 pub mod case;
+pub mod checkpoint;
 pub mod exec;
 pub mod io;
 pub mod metrics;

@@ -58,6 +58,13 @@ enum Command {
         /// Write into a folder that holds another case's output.
         #[arg(long)]
         force: bool,
+        /// Write DIR/checkpoint.bin (atomically) every N steps.
+        #[arg(long = "checkpoint-every", value_name = "STEPS")]
+        checkpoint_every: Option<u64>,
+        /// Continue from a checkpoint written by --checkpoint-every (same case and settings;
+        /// --t-end may be later). The result equals the uninterrupted run bit for bit.
+        #[arg(long, value_name = "FILE")]
+        resume: Option<PathBuf>,
     },
 }
 
@@ -84,6 +91,8 @@ fn main() -> ExitCode {
             threads,
             quiet,
             force,
+            checkpoint_every,
+            resume,
         } => {
             let result = (|| -> Result<(), RunError> {
                 positive(dx, "--dx")?;
@@ -124,12 +133,22 @@ fn main() -> ExitCode {
                     .into());
                 }
                 let out = out.unwrap_or_else(|| PathBuf::from("out").join(&c.name));
+                if checkpoint_every == Some(0) {
+                    return Err(InputError {
+                        file: "command line".into(),
+                        key: "--checkpoint-every".into(),
+                        message: "expected at least 1 step".into(),
+                    }
+                    .into());
+                }
                 let opts = RunOptions {
                     out: out.clone(),
                     threads,
                     quiet,
                     force,
                     write_files: true,
+                    checkpoint_every,
+                    resume: resume.clone(),
                 };
                 let o = run_case(&c, &opts)?;
                 if !quiet {

@@ -49,6 +49,10 @@ pub struct RunOptions {
     pub force: bool,
     /// Write output files (a sweep may only want the summary rows).
     pub write_files: bool,
+    /// Write `checkpoint.bin` into the output folder every N steps.
+    pub checkpoint_every: Option<u64>,
+    /// Continue from this checkpoint.
+    pub resume: Option<PathBuf>,
 }
 
 /// What a finished run reports.
@@ -144,10 +148,17 @@ fn check_out_dir(case: &Case, opts: &RunOptions) -> Result<(), RunError> {
     Ok(())
 }
 
-struct Recorder {
-    gauge_t: Vec<f64>,
-    gauge_y: Vec<Vec<f64>>,
-    snapshots_done: usize,
+/// What the host has recorded so far (saved in checkpoints with the kernel state).
+pub(crate) struct Recorder {
+    pub(crate) gauge_t: Vec<f64>,
+    pub(crate) gauge_y: Vec<Vec<f64>>,
+    pub(crate) snapshots_done: usize,
+}
+
+/// Identifies the physics of a run: a checkpoint resumes only a run with the same
+/// fingerprint (end time, snapshots and step limits may differ).
+fn fingerprint(case: &Case, cfg: &sph_kernel::SceneConfig<'_>) -> String {
+    format!("name={};precision={:?};{cfg:?}", case.name, case.precision)
 }
 
 fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError> {
@@ -194,6 +205,15 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
     .map_err(|e| RunError::Io(format!("internal: {e}")))?;
     let mut sim =
         Simulation::new(scene, buffers).map_err(|e| RunError::Io(format!("internal: {e}")))?;
+    let fingerprint = fingerprint(case, &cfg);
+    let mut rec = Recorder {
+        gauge_t: Vec::new(),
+        gauge_y: vec![Vec::new(); case.gauges.len()],
+        snapshots_done: 0,
+    };
+    if let Some(path) = &opts.resume {
+        crate::checkpoint::restore(path, &fingerprint, &mut sim, &mut rec)?;
+    }
     if opts.write_files {
         std::fs::create_dir_all(&opts.out)
             .map_err(|e| RunError::Io(format!("{}: cannot create: {e}", opts.out.display())))?;
@@ -204,11 +224,6 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
     let t_end = R::from_f64(case.t_end);
     let max_steps = case.max_steps.unwrap_or(u64::MAX);
     let progress = crate::progress::Progress::new(case.t_end, opts.quiet);
-    let mut rec = Recorder {
-        gauge_t: Vec::new(),
-        gauge_y: vec![Vec::new(); case.gauges.len()],
-        snapshots_done: 0,
-    };
     let start = Instant::now();
     let mut failure: Option<Error> = None;
     while sim.time() < t_end && sim.steps() < max_steps {
@@ -236,6 +251,16 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
             rec.gauge_t.push(s.t.to_f64());
             for (k, y) in s.y.iter().enumerate() {
                 rec.gauge_y[k].push(y.to_f64());
+            }
+        }
+        if let (Some(every), true) = (opts.checkpoint_every, opts.write_files) {
+            if sim.steps().is_multiple_of(every) {
+                crate::checkpoint::write(
+                    &opts.out.join("checkpoint.bin"),
+                    &fingerprint,
+                    &sim,
+                    &rec,
+                )?;
             }
         }
         if sim.steps() % 64 == 0 {

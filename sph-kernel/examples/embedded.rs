@@ -12,7 +12,14 @@ use sph_kernel::{Scene, SceneConfig, Sequential, Simulation, Storage};
 type Store = Storage<f64, 16384, 4096, 2048, 2048>;
 
 fn main() {
-    let config = SceneConfig { dx: 0.04, tank_length: 0.6, fluid_x1: 0.6, depth: 0.2, h_over_dx: 1.5, ..SceneConfig::default() };
+    let config = SceneConfig {
+        dx: 0.04,
+        tank_length: 0.6,
+        fluid_x1: 0.6,
+        depth: 0.2,
+        h_over_dx: 1.5,
+        ..SceneConfig::default()
+    };
     let scene = Scene::<f64>::new(&config).expect("valid scene");
     let sizes = scene.sizes;
     let mut storage = Store::new();
@@ -27,6 +34,11 @@ fn main() {
             }
         }
     }
-    println!("particles {} steps {} t {:.6} s", sim.n_fluid(), sim.steps(), sim.time());
+    println!(
+        "particles {} steps {} t {:.6} s",
+        sim.n_fluid(),
+        sim.steps(),
+        sim.time()
+    );
     println!("state-hash-fnv64: {:016x}", sim.state_hash_fnv());
 }

@@ -18,7 +18,11 @@ fn tiny_hash() -> u64 {
         depth: 0.12,
         h_over_dx: 1.5,
         shepard_period: Some(5),
-        plate: Some(PlateConfig { x0: 0.0, x1: 0.3, motion: &motion }),
+        plate: Some(PlateConfig {
+            x0: 0.0,
+            x1: 0.3,
+            motion: &motion,
+        }),
         gauges: &[0.3],
         ..SceneConfig::default()
     };
@@ -40,8 +44,20 @@ fn config_sizes(c: &SceneConfig<'_>) -> sph_kernel::Sizes {
 fn tiny_scene_hash_is_pinned() {
     let h = format!("{:016x}", tiny_hash());
     if std::env::var_os("SPH_BLESS").is_some() {
-        std::fs::write(concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/golden/tiny_scene.fnv"), format!("{h}\n")).unwrap();
+        std::fs::write(
+            concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../tests/golden/tiny_scene.fnv"
+            ),
+            format!("{h}\n"),
+        )
+        .unwrap();
         return;
     }
-    assert_eq!(h, GOLDEN.trim(), "tiny scene hash on {}", std::env::consts::ARCH);
+    assert_eq!(
+        h,
+        GOLDEN.trim(),
+        "tiny scene hash on {}",
+        std::env::consts::ARCH
+    );
 }

@@ -464,6 +464,8 @@ fn coarse_fault_rupture_run_sends_a_wave_past_the_gauges() {
         quiet: true,
         force: true,
         write_files: true,
+        checkpoint_every: None,
+        resume: None,
     };
     let o = run_case(&case, &opts).expect("the coarse run succeeds");
     let num = |k: &str| -> f64 {

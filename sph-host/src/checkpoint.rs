@@ -1,0 +1,133 @@
+//! Checkpoints: the kernel state plus what the host recorded, written atomically.
+//!
+//! File layout (little endian): magic `SPHCKPT1`; the run's fingerprint (u64 length + UTF-8:
+//! case name, precision and every physical setting); the step (u64); the recorder (gauge
+//! count, sample count, the samples as f64 bits, snapshots already written); the kernel's
+//! checkpoint (u64 length + bytes, see `Simulation::write_checkpoint`); and a SHA-256 of
+//! everything before it. A corrupt file, or one written for another case, is an error (exit
+//! status 2), never a silent restart.
+
+use crate::case::InputError;
+use crate::io::write_atomic;
+use crate::run::{Recorder, RunError};
+use sha2::{Digest, Sha256};
+use sph_kernel::{Real, Simulation};
+use std::path::Path;
+
+const MAGIC: &[u8; 8] = b"SPHCKPT1";
+
+fn put_u64(out: &mut Vec<u8>, v: u64) {
+    out.extend_from_slice(&v.to_le_bytes());
+}
+
+/// Writes `path` atomically.
+pub(crate) fn write<R: Real>(
+    path: &Path,
+    fingerprint: &str,
+    sim: &Simulation<'_, R>,
+    rec: &Recorder,
+) -> Result<(), RunError> {
+    let mut out = Vec::with_capacity(sim.checkpoint_len() + 1024);
+    out.extend_from_slice(MAGIC);
+    put_u64(&mut out, fingerprint.len() as u64);
+    out.extend_from_slice(fingerprint.as_bytes());
+    put_u64(&mut out, sim.steps());
+    put_u64(&mut out, rec.gauge_y.len() as u64);
+    put_u64(&mut out, rec.gauge_t.len() as u64);
+    for (k, t) in rec.gauge_t.iter().enumerate() {
+        put_u64(&mut out, t.to_bits());
+        for g in &rec.gauge_y {
+            put_u64(&mut out, g[k].to_bits());
+        }
+    }
+    put_u64(&mut out, rec.snapshots_done as u64);
+    put_u64(&mut out, sim.checkpoint_len() as u64);
+    sim.write_checkpoint(|b| out.extend_from_slice(b));
+    let digest = Sha256::digest(&out);
+    out.extend_from_slice(&digest);
+    write_atomic(path, &out).map_err(|e| RunError::Io(format!("{}: {e}", path.display())))
+}
+
+struct Reader<'a> {
+    bytes: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Option<&'a [u8]> {
+        let end = self.pos.checked_add(n)?;
+        let s = self.bytes.get(self.pos..end)?;
+        self.pos = end;
+        Some(s)
+    }
+    fn u64(&mut self) -> Option<u64> {
+        let mut a = [0u8; 8];
+        a.copy_from_slice(self.take(8)?);
+        Some(u64::from_le_bytes(a))
+    }
+}
+
+/// Restores `sim` and `rec` from `path`; errors name the file and what is wrong.
+pub(crate) fn restore<R: Real>(
+    path: &Path,
+    fingerprint: &str,
+    sim: &mut Simulation<'_, R>,
+    rec: &mut Recorder,
+) -> Result<(), RunError> {
+    let name = path.display().to_string();
+    let err = |m: &str| {
+        RunError::Input(InputError {
+            file: name.clone(),
+            key: "--resume".into(),
+            message: m.to_string(),
+        })
+    };
+    let bytes = std::fs::read(path).map_err(|e| err(&format!("cannot read: {e}")))?;
+    if bytes.len() < MAGIC.len() + 32 || &bytes[..8] != MAGIC {
+        return Err(err("not an sph checkpoint"));
+    }
+    let (body, digest) = bytes.split_at(bytes.len() - 32);
+    if Sha256::digest(body).as_slice() != digest {
+        return Err(err("checksum mismatch: the checkpoint is corrupt"));
+    }
+    let corrupt = || err("truncated or malformed checkpoint");
+    let mut r = Reader {
+        bytes: body,
+        pos: 8,
+    };
+    let flen = r.u64().ok_or_else(corrupt)? as usize;
+    let f = r.take(flen).ok_or_else(corrupt)?;
+    if f != fingerprint.as_bytes() {
+        return Err(err(
+            "written for another case or other settings (the physics must match to resume)",
+        ));
+    }
+    let _step = r.u64().ok_or_else(corrupt)?;
+    let gauges = r.u64().ok_or_else(corrupt)? as usize;
+    let samples = r.u64().ok_or_else(corrupt)? as usize;
+    if gauges != rec.gauge_y.len() || samples > body.len() / 8 {
+        return Err(corrupt());
+    }
+    let (mut gt, mut gy) = (
+        Vec::with_capacity(samples),
+        vec![Vec::with_capacity(samples); gauges],
+    );
+    for _ in 0..samples {
+        gt.push(f64::from_bits(r.u64().ok_or_else(corrupt)?));
+        for g in gy.iter_mut() {
+            g.push(f64::from_bits(r.u64().ok_or_else(corrupt)?));
+        }
+    }
+    let snapshots_done = r.u64().ok_or_else(corrupt)? as usize;
+    let klen = r.u64().ok_or_else(corrupt)? as usize;
+    let kernel = r.take(klen).ok_or_else(corrupt)?;
+    if r.pos != body.len() {
+        return Err(corrupt());
+    }
+    sim.restore_checkpoint(kernel)
+        .map_err(|e| err(&e.to_string()))?;
+    rec.gauge_t = gt;
+    rec.gauge_y = gy;
+    rec.snapshots_done = snapshots_done;
+    Ok(())
+}

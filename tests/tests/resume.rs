@@ -1,0 +1,141 @@
+//! A checkpoint at step k resumed to step N equals the uninterrupted run to the bit; a corrupt
+//! or mismatched checkpoint is an error, never a silent restart.
+
+use sph_host::case::{parse_case, DEFAULT_CASE};
+use sph_host::run::{run_case, RunError, RunOptions};
+use sph_kernel::{CheckpointError, Error, PlateConfig, Scene, SceneConfig, Sequential};
+use sph_tests::{cases_dir, still_water, Heap};
+
+fn state(sim: &sph_kernel::Simulation<'_, f64>) -> Vec<u8> {
+    let mut v = Vec::new();
+    sim.visit_state(|b| v.extend_from_slice(b));
+    v
+}
+
+#[test]
+fn kernel_checkpoint_resumes_bit_for_bit() {
+    // A moving plate, Verlet, Shepard: everything that carries state between steps.
+    let motion = [(0.0, 0.0), (0.02, 0.0), (0.1, 0.01), (1.0, 0.01)];
+    let cfg = SceneConfig {
+        tank_length: 1.5,
+        fluid_x1: 1.5,
+        plate: Some(PlateConfig {
+            x0: 0.0,
+            x1: 0.6,
+            motion: &motion,
+        }),
+        gauges: &[0.6, 1.0],
+        ..still_water(0.03)
+    };
+    let (n_total, k) = (600, 257);
+    let scene = Scene::<f64>::new(&cfg).unwrap();
+    let mut heap = Heap::for_scene(&scene);
+    let mut full = heap.simulation(scene.clone());
+    for _ in 0..n_total {
+        full.step(&Sequential).unwrap();
+    }
+    let mut heap2 = Heap::for_scene(&scene);
+    let mut first = heap2.simulation(scene.clone());
+    for _ in 0..k {
+        first.step(&Sequential).unwrap();
+    }
+    let mut ckpt = Vec::new();
+    first.write_checkpoint(|b| ckpt.extend_from_slice(b));
+    assert_eq!(ckpt.len(), first.checkpoint_len());
+    let mut heap3 = Heap::for_scene(&scene);
+    let mut resumed = heap3.simulation(scene.clone());
+    resumed.restore_checkpoint(&ckpt).unwrap();
+    assert_eq!(resumed.steps(), k);
+    while resumed.steps() < n_total {
+        resumed.step(&Sequential).unwrap();
+    }
+    assert!(
+        state(&resumed) == state(&full),
+        "resumed run differs from the uninterrupted one"
+    );
+
+    // Rejections leave the state alone.
+    let before = state(&resumed);
+    let mut bad = ckpt.clone();
+    bad[0] = b'X';
+    assert_eq!(
+        resumed.restore_checkpoint(&bad),
+        Err(Error::Checkpoint(CheckpointError::Format))
+    );
+    assert_eq!(
+        resumed.restore_checkpoint(&ckpt[..ckpt.len() - 1]),
+        Err(Error::Checkpoint(CheckpointError::Length))
+    );
+    let other = Scene::<f64>::new(&still_water(0.025)).unwrap();
+    let mut heap4 = Heap::for_scene(&other);
+    let mut other_sim = heap4.simulation(other);
+    assert_eq!(
+        other_sim.restore_checkpoint(&ckpt),
+        Err(Error::Checkpoint(CheckpointError::Particles))
+    );
+    assert!(state(&resumed) == before);
+}
+
+fn case(overrides: &[&str]) -> sph_host::case::Case {
+    let mut o: Vec<String> = vec!["tank.length=1.5".into(), "dx=0.03".into()];
+    o.extend(overrides.iter().map(|s| s.to_string()));
+    parse_case("fault_rupture", DEFAULT_CASE, Some(&cases_dir()), &o).unwrap()
+}
+
+fn opts(
+    out: &std::path::Path,
+    every: Option<u64>,
+    resume: Option<std::path::PathBuf>,
+) -> RunOptions {
+    RunOptions {
+        out: out.to_path_buf(),
+        threads: 1,
+        quiet: true,
+        force: true,
+        write_files: true,
+        checkpoint_every: every,
+        resume,
+    }
+}
+
+#[test]
+fn host_checkpoint_resumes_and_rejects_corrupt_or_foreign_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let full = run_case(
+        &case(&["run.t_end=1.3"]),
+        &opts(&tmp.path().join("full"), None, None),
+    )
+    .unwrap();
+    let a = tmp.path().join("a");
+    run_case(&case(&["run.t_end=1.15"]), &opts(&a, Some(1000), None)).unwrap();
+    let ck = a.join("checkpoint.bin");
+    let resumed = run_case(
+        &case(&["run.t_end=1.3"]),
+        &opts(&tmp.path().join("b"), None, Some(ck.clone())),
+    )
+    .unwrap();
+    assert_eq!(resumed.state_hash, full.state_hash);
+    // The gauge series is continued too.
+    let g_full = std::fs::read_to_string(tmp.path().join("full/gauges.csv")).unwrap();
+    let g_res = std::fs::read_to_string(tmp.path().join("b/gauges.csv")).unwrap();
+    assert_eq!(g_full, g_res);
+
+    // Corrupt: one byte flipped.
+    let mut bytes = std::fs::read(&ck).unwrap();
+    let mid = bytes.len() / 2;
+    bytes[mid] ^= 1;
+    let bad = tmp.path().join("bad.bin");
+    std::fs::write(&bad, &bytes).unwrap();
+    match run_case(&case(&[]), &opts(&tmp.path().join("c"), None, Some(bad))) {
+        Err(RunError::Input(e)) => assert!(e.message.contains("corrupt"), "{e}"),
+        other => panic!("expected an input error, got {other:?}"),
+    }
+    // Another case's settings.
+    match run_case(
+        &case(&["cfl=0.15"]),
+        &opts(&tmp.path().join("d"), None, Some(ck)),
+    ) {
+        Err(RunError::Input(e)) => assert!(e.message.contains("another case"), "{e}"),
+        other => panic!("expected an input error, got {other:?}"),
+    }
+}
