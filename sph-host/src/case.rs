@@ -48,6 +48,8 @@ pub enum Precision {
     F64,
     /// IEEE single.
     F32,
+    /// I32F32 fixed point, saturating (`sph_kernel::Fx`), for targets without an FPU.
+    Fixed,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -236,6 +238,9 @@ pub enum CaseKind {
     StillWater,
     /// The fault-rupture scene (gauge metrics).
     FaultRupture,
+    /// A dam break: surge front and back-wall height against Martin & Moyce (1952)
+    /// ([`crate::dambreak`]).
+    DamBreak,
     /// Anything else.
     Generic,
 }
@@ -349,15 +354,23 @@ pub fn parse_case(
     let kind = match cfg.kind.as_deref() {
         Some("still_water") => CaseKind::StillWater,
         Some("fault_rupture") => CaseKind::FaultRupture,
+        Some("dam_break") => CaseKind::DamBreak,
         None | Some("generic") => CaseKind::Generic,
         Some(_) => {
             return Err(input_err(
                 &src,
                 "kind",
-                "expected still_water, fault_rupture or generic",
+                "expected still_water, fault_rupture, dam_break or generic",
             ))
         }
     };
+    if kind == CaseKind::DamBreak && cfg.fluid.x0.unwrap_or(0.0) != 0.0 {
+        return Err(input_err(
+            &src,
+            "fluid.x0",
+            "expected 0 for kind = \"dam_break\" (the column stands against the left wall)",
+        ));
+    }
     let t_end = cfg.run.t_end;
     if !(t_end.is_finite() && t_end > 0.0) {
         return Err(input_err(

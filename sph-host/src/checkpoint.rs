@@ -41,6 +41,15 @@ pub(crate) fn write<R: Real>(
         }
     }
     put_u64(&mut out, rec.snapshots_done as u64);
+    let dam = rec.dam.as_ref();
+    put_u64(&mut out, dam.map_or(0, |p| p.times().len()) as u64);
+    if let Some(p) = dam {
+        for k in 0..p.times().len() {
+            for v in [p.times()[k], p.fronts()[k], p.heights()[k]] {
+                put_u64(&mut out, v.to_bits());
+            }
+        }
+    }
     put_u64(&mut out, sim.checkpoint_len() as u64);
     sim.write_checkpoint(|b| out.extend_from_slice(b));
     let digest = Sha256::digest(&out);
@@ -119,6 +128,18 @@ pub(crate) fn restore<R: Real>(
         }
     }
     let snapshots_done = r.u64().ok_or_else(corrupt)? as usize;
+    let dam_samples = r.u64().ok_or_else(corrupt)? as usize;
+    if dam_samples > body.len() / 24 || (dam_samples > 0 && rec.dam.is_none()) {
+        return Err(corrupt());
+    }
+    let mut dam = Vec::with_capacity(dam_samples);
+    for _ in 0..dam_samples {
+        let mut v = [0.0; 3];
+        for x in v.iter_mut() {
+            *x = f64::from_bits(r.u64().ok_or_else(corrupt)?);
+        }
+        dam.push(v);
+    }
     let klen = r.u64().ok_or_else(corrupt)? as usize;
     let kernel = r.take(klen).ok_or_else(corrupt)?;
     if r.pos != body.len() {
@@ -129,5 +150,11 @@ pub(crate) fn restore<R: Real>(
     rec.gauge_t = gt;
     rec.gauge_y = gy;
     rec.snapshots_done = snapshots_done;
+    if let Some(p) = rec.dam.as_mut() {
+        *p = crate::dambreak::DamBreakProbe::new(p.a, p.n2, p.g, p.dx);
+        for [t, front, height] in dam {
+            p.push_raw(t, front, height);
+        }
+    }
     Ok(())
 }

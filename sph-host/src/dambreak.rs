@@ -210,14 +210,13 @@ fn attached_extreme(u: &[f64], v: &[f64], dx: f64) -> Option<f64> {
         if !in_band {
             continue;
         }
+        let near = |p: &(f64, f64, bool)| (p.0 - uk).powi(2) + (p.1 - vk).powi(2) <= r2;
         let lo = pool.partition_point(|p| p.0 < uk - r);
         let attached = pool[lo..]
             .iter()
             .enumerate()
             .take_while(|(_, p)| p.0 <= uk + r)
-            .any(|(j, p)| {
-                lo + j != k && (p.0 - uk) * (p.0 - uk) + (p.1 - vk) * (p.1 - vk) <= r2
-            });
+            .any(|(j, p)| lo + j != k && near(p));
         if attached {
             return Some(uk + 0.5 * dx);
         }
@@ -302,11 +301,21 @@ impl DamBreakProbe {
         if self.t.last().is_some_and(|&last| t <= last) {
             return;
         }
+        let front = surge_front(x, y, self.dx).unwrap_or(f64::NAN);
+        let height = wall_height(x, y, self.dx).unwrap_or(f64::NAN);
+        self.push_raw(t, front, height);
+    }
+
+    /// Appends an already measured sample: time \[s\], front z \[m\] and wall height eta \[m\]
+    /// (NaN for not found), e.g. when restoring a checkpoint from [`Self::times`],
+    /// [`Self::fronts`] and [`Self::heights`]. Ignored unless `t` is after the last sample.
+    pub fn push_raw(&mut self, t: f64, front: f64, height: f64) {
+        if self.t.last().is_some_and(|&last| t <= last) {
+            return;
+        }
         self.t.push(t);
-        self.front
-            .push(surge_front(x, y, self.dx).unwrap_or(f64::NAN));
-        self.height
-            .push(wall_height(x, y, self.dx).unwrap_or(f64::NAN));
+        self.front.push(front);
+        self.height.push(height);
     }
 
     /// Sample times \[s\].
@@ -377,10 +386,7 @@ impl DamBreakProbe {
                 "front_shift_T_best".into(),
                 best.map_or("nan".into(), |b| format!("{:.2}", b.0)),
             ),
-            (
-                "front_rms_error_shifted".into(),
-                fmt_opt(best.map(|b| b.1)),
-            ),
+            ("front_rms_error_shifted".into(), fmt_opt(best.map(|b| b.1))),
         ]
     }
 
@@ -453,21 +459,9 @@ impl DamBreakProbe {
                     dashed: true,
                     ..marker("K&O 1996 exp. (DualSPHysics file)", dsph, "#ff7f0e")
                 },
-                marker(
-                    "M&M 1952 Fig. 3 (a = 1.125 in)",
-                    fig3(1.125),
-                    "#2ca02c",
-                ),
-                marker(
-                    "M&M 1952 Fig. 3 (a = 2.25 in)",
-                    fig3(2.25),
-                    "#9467bd",
-                ),
-                marker(
-                    "M&M 1952 Table 2 (a = 2.25 in)",
-                    table2,
-                    "black",
-                ),
+                marker("M&M 1952 Fig. 3 (a = 1.125 in)", fig3(1.125), "#2ca02c"),
+                marker("M&M 1952 Fig. 3 (a = 2.25 in)", fig3(2.25), "#9467bd"),
+                marker("M&M 1952 Table 2 (a = 2.25 in)", table2, "black"),
                 Series {
                     label: sim_label.clone(),
                     x: tt,
@@ -676,6 +670,13 @@ mod tests {
         }
         p.sample(0.0, &[], &[]); // out of order: ignored
         assert_eq!(p.times().len(), 20);
+        // A copy rebuilt from the recorded series (a checkpoint) reports the same metrics.
+        let mut q = DamBreakProbe::new(p.a, p.n2, p.g, p.dx);
+        for k in 0..p.times().len() {
+            q.push_raw(p.times()[k], p.fronts()[k], p.heights()[k]);
+        }
+        assert_eq!(q.metrics(), p.metrics());
+        assert_eq!(q.csv(), p.csv());
         let dir = tempfile::tempdir().unwrap();
         p.write_outputs(dir.path()).unwrap();
         let csv = std::fs::read_to_string(dir.path().join("dam_break.csv")).unwrap();
@@ -712,7 +713,9 @@ mod tests {
             return;
         };
         let pairs = |rows: &[Vec<Option<f64>>]| -> Vec<(f64, f64)> {
-            rows.iter().map(|r| (r[0].unwrap(), r[1].unwrap())).collect()
+            rows.iter()
+                .map(|r| (r[0].unwrap(), r[1].unwrap()))
+                .collect()
         };
         assert_eq!(pairs(&front), MM_FRONT_TABLE2.to_vec());
         let height = read_refdata("MM1952_n2sq2_a2.25in_height_table6.csv").unwrap();

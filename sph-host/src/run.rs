@@ -115,6 +115,7 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError> {
     match case.precision {
         Precision::F64 => simulate::<f64>(case, opts),
         Precision::F32 => simulate::<f32>(case, opts),
+        Precision::Fixed => simulate::<sph_kernel::Fx>(case, opts),
     }
 }
 
@@ -153,6 +154,8 @@ pub(crate) struct Recorder {
     pub(crate) gauge_t: Vec<f64>,
     pub(crate) gauge_y: Vec<Vec<f64>>,
     pub(crate) snapshots_done: usize,
+    /// The dam-break probe (kind = "dam_break"), sampled every `gauges.interval`.
+    pub(crate) dam: Option<crate::dambreak::DamBreakProbe>,
 }
 
 /// Identifies the physics of a run: a checkpoint resumes only a run with the same
@@ -210,6 +213,8 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
         gauge_t: Vec::new(),
         gauge_y: vec![Vec::new(); case.gauges.len()],
         snapshots_done: 0,
+        dam: (case.kind == CaseKind::DamBreak)
+            .then(|| crate::dambreak::DamBreakProbe::for_scene(&cfg)),
     };
     if let Some(path) = &opts.resume {
         crate::checkpoint::restore(path, &fingerprint, &mut sim, &mut rec)?;
@@ -226,6 +231,30 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
     let progress = crate::progress::Progress::new(case.t_end, opts.quiet);
     let start = Instant::now();
     let mut failure: Option<Error> = None;
+    // Dam-break samples at k * gauges.interval (the first step at or after each), from t = 0.
+    let dam_interval = cfg.gauge_interval;
+    let mut dam_next = rec
+        .dam
+        .as_ref()
+        .and_then(|p| p.times().last())
+        .map_or(0, |&t| (t / dam_interval).floor() as u64 + 1);
+    let mut dam_sample = |sim: &Simulation<'_, R>, rec: &mut Recorder| {
+        let Some(probe) = rec.dam.as_mut() else {
+            return;
+        };
+        let t = sim.time().to_f64();
+        if t < dam_next as f64 * dam_interval {
+            return;
+        }
+        while dam_next as f64 * dam_interval <= t {
+            dam_next += 1;
+        }
+        let f = sim.fluid();
+        let x: Vec<f64> = f.x.iter().map(|v| v.to_f64()).collect();
+        let y: Vec<f64> = f.y.iter().map(|v| v.to_f64()).collect();
+        probe.sample(t, &x, &y);
+    };
+    dam_sample(&sim, &mut rec);
     while sim.time() < t_end && sim.steps() < max_steps {
         // Snapshots of the state at the first step at or after each listed time.
         while rec.snapshots_done < snapshots.len()
@@ -247,6 +276,7 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
                 break;
             }
         }
+        dam_sample(&sim, &mut rec);
         if let Some(s) = sim.gauge_sample() {
             rec.gauge_t.push(s.t.to_f64());
             for (k, y) in s.y.iter().enumerate() {
@@ -303,11 +333,16 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
     match case.kind {
         CaseKind::StillWater => still_water_metrics(case, &sim, &mut summary),
         CaseKind::FaultRupture => gauge_metrics(case, &rec, &mut summary),
+        CaseKind::DamBreak => summary.extend(rec.dam.iter().flat_map(|p| p.metrics())),
         CaseKind::Generic => {}
     }
     if opts.write_files {
         if !rec.gauge_t.is_empty() {
             write_gauges(&opts.out, case, &rec)?;
+        }
+        if let Some(p) = &rec.dam {
+            p.write_outputs(&opts.out)
+                .map_err(|e| RunError::Io(format!("{}: {e}", opts.out.display())))?;
         }
         write_atomic(
             &opts.out.join("summary.csv"),

@@ -47,6 +47,7 @@ pub mod checksum;
 pub mod dummies;
 pub mod eos;
 pub mod error;
+pub mod fixed_point;
 pub mod forces;
 pub mod gauge;
 pub mod grid;
@@ -60,6 +61,7 @@ pub mod terms;
 pub mod wendland;
 
 pub use error::{CheckpointError, Error, Quantity, SceneError};
+pub use fixed_point::Fx;
 pub use parallel::{Executor, Sequential, CHUNK};
 pub use particles::{Buffers, Deriv, Storage};
 pub use real::Real;

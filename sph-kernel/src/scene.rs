@@ -498,6 +498,31 @@ impl<R: Real> Scene<R> {
             "dx",
             "a spacing giving at most 1e8 particles",
         )?;
+        // The numeric backend must hold the scene's constants (a fixed-point type has a
+        // limited range and resolution): each within 0.1 % after conversion.
+        let a_d = 7.0 / (4.0 * core::f64::consts::PI * h * h);
+        let b = c_s * c_s * c.rho0 / 7.0;
+        let nu = match c.viscosity {
+            Viscosity::Laminar { nu } => nu,
+            _ => 1.0,
+        };
+        for v in [
+            5.0 * a_d / (h * h),
+            a_d,
+            b,
+            1.0 / b,
+            c.rho0 * c.dx * c.dx,
+            0.01 * h * h,
+            nu,
+            c.dx / 10.0,
+        ] {
+            let back = R::from_f64(v).to_f64();
+            check(
+                (back - v).abs() <= 1e-3 * v.abs(),
+                "precision",
+                "a numeric backend that holds the scene's constants to 0.1 % (fixed point: dx >= ~5 mm; see sph_kernel::fixed_point)",
+            )?;
+        }
         let grid = GridGeometry::new(c.tank_length, c.tank_height, h, c.dx);
         check(
             grid.cells() <= 50_000_000,

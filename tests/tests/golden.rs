@@ -161,6 +161,14 @@ fn still_water_f32_golden() {
 }
 
 #[test]
+fn still_water_fixed_golden() {
+    check(
+        "still_water_fixed",
+        render::<sph_kernel::Fx>("still_water dx 0.025, 300 steps", &still_water(0.025), 300),
+    );
+}
+
+#[test]
 fn fault_rupture_f64_golden() {
     let m = motion();
     let cfg = SceneConfig {
