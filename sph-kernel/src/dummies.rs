@@ -23,16 +23,16 @@ use crate::real::Real;
 /// The fixed ramp on the bed (SPEC 3.3).
 #[derive(Clone, Copy, Debug)]
 pub struct Ramp<R> {
-    /// x of the ramp's top and of its vertical left face [m].
+    /// x of the ramp's top and of its vertical left face \[m\].
     pub x0: R,
-    /// Height of the top [m].
+    /// Height of the top \[m\].
     pub height: R,
-    /// Horizontal length of the slope [m].
+    /// Horizontal length of the slope \[m\].
     pub length: R,
 }
 
 impl<R: Real> Ramp<R> {
-    /// Height of the ramp's surface at x [m], or `None` outside its span.
+    /// Height of the ramp's surface at x \[m\], or `None` outside its span.
     #[inline]
     pub fn surface(&self, x: R) -> Option<R> {
         if x >= self.x0 && x <= self.x0 + self.length {
@@ -46,15 +46,15 @@ impl<R: Real> Ramp<R> {
 /// Where dummies go: all tank walls (and the plate), or only the ramp.
 #[derive(Clone, Copy, Debug)]
 pub struct DummyLayout<R> {
-    /// Spacing dx [m].
+    /// Spacing dx \[m\].
     pub dx: R,
-    /// Tank height [m]: wall columns go up to it.
+    /// Tank height \[m\]: wall columns go up to it.
     pub height: R,
     /// Dummies for the tank walls, the bed and the plate (wall method "dummy").
     pub walls: bool,
     /// The ramp, if any (always dummies).
     pub ramp: Option<Ramp<R>>,
-    /// Depth of the ramp's dummy layer [m]: the kernel support 2h plus dx/2, so that a fluid
+    /// Depth of the ramp's dummy layer \[m\]: the kernel support 2h plus dx/2, so that a fluid
     /// particle on the staircase slope sees a full support of wall (two lines, as on the
     /// straight walls, left holes in the staircase and the fluid sank into the ramp).
     pub depth: R,

@@ -61,11 +61,11 @@ pub enum WallMethod {
 /// The optional sloped ramp (SPEC 3.3), walled by dummy particles.
 #[derive(Clone, Copy, Debug)]
 pub struct RampConfig {
-    /// x of the ramp's top and vertical left face [m] (the paper: the plate's edge, 0.6 m).
+    /// x of the ramp's top and vertical left face \[m\] (the paper: the plate's edge, 0.6 m).
     pub x0: f64,
-    /// Height [m] (the paper: 0.06).
+    /// Height \[m\] (the paper: 0.06).
     pub height: f64,
-    /// Horizontal length of the slope [m] (the paper: 0.224).
+    /// Horizontal length of the slope \[m\] (the paper: 0.224).
     pub length: f64,
 }
 
