@@ -22,6 +22,23 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Plot gauge series of several runs in one SVG, one panel per gauge, optionally with the
+    /// linear-theory reference (../shared/refdata/uplift/wana2019_linear_cos.csv).
+    Compare {
+        /// Output SVG file.
+        out: PathBuf,
+        /// Run folders (each with a gauges.csv); the folder name is the label.
+        runs: Vec<PathBuf>,
+        /// Gauges to plot, 1-based (repeatable; default 1, 4, 8).
+        #[arg(long = "gauge")]
+        gauges: Vec<usize>,
+        /// Linear-theory CSV (columns t_s, eta_x<x>_m).
+        #[arg(long)]
+        linear: Option<PathBuf>,
+        /// Title.
+        #[arg(long, default_value = "gauge comparison")]
+        title: String,
+    },
     /// Run a case. Without CASE: the paper's fault-rupture scene at a coarse default
     /// (dx = 0.012 m, 3 m tank), about a minute on 2 cores.
     #[command(
@@ -82,6 +99,27 @@ fn positive(v: Option<f64>, opt: &str) -> Result<(), InputError> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Compare {
+            out,
+            runs,
+            gauges,
+            linear,
+            title,
+        } => {
+            let gauges = if gauges.is_empty() {
+                vec![1, 4, 8]
+            } else {
+                gauges
+            };
+            let xs = [0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3];
+            match sph_host::compare::compare(&out, &runs, &gauges, linear.as_deref(), &xs, &title) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
         Command::Run {
             case,
             out,
