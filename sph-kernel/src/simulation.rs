@@ -167,6 +167,26 @@ impl<'a, R: Real> Simulation<'a, R> {
     pub fn steps(&self) -> u64 {
         self.step
     }
+    /// Sets particle `i`'s state (for tests and embedders that place particles themselves,
+    /// e.g. exactly on a wall or a region border). The previous-step values of the Verlet
+    /// integrator are set to the same velocity and density. `false` if `i` is out of range.
+    pub fn set_particle(&mut self, i: usize, x: R, y: R, vx: R, vy: R, rho: R) -> bool {
+        if i >= self.n {
+            return false;
+        }
+        let (f, pr) = (&mut self.buf.fluid, &mut self.buf.prev);
+        f.x[i] = x;
+        f.y[i] = y;
+        f.vx[i] = vx;
+        f.vy[i] = vy;
+        f.rho[i] = rho;
+        f.p[i] = self.scene.eos.pressure(rho);
+        pr.vx[i] = vx;
+        pr.vy[i] = vy;
+        pr.rho[i] = rho;
+        true
+    }
+
     /// The fluid state.
     pub fn fluid(&self) -> FluidView<'_, R> {
         let f = &self.buf.fluid;
