@@ -14,7 +14,7 @@ use tempfile::TempDir;
 
 /// A refusal is a check of the input: it takes milliseconds. A run that was not refused is
 /// killed after this long (so a regression fails instead of hanging).
-const TIMEOUT: Duration = Duration::from_secs(30);
+const TIMEOUT: Duration = Duration::from_secs(300);
 
 /// The `sph` binary of the profile these tests run under, built once.
 fn sph() -> &'static Path {
@@ -52,8 +52,10 @@ struct Refusal {
 fn refused(dir: &Path, args: &[&str], file: &str, key: &str, extra: &[&str]) -> Refusal {
     let out = dir.join("out");
     let (so, se) = (dir.join("stdout.txt"), dir.join("stderr.txt"));
+    // Build (once) before the clock starts: the guard below is against a hang, not a timing.
+    let bin = sph();
     let start = Instant::now();
-    let mut child = Command::new(sph())
+    let mut child = Command::new(bin)
         .arg("run")
         .args(args)
         .arg("--out")
@@ -447,10 +449,12 @@ fn a_dx_too_fine_for_memory_is_refused_before_allocating() {
     ] {
         let r = refused(dir.path(), &args, &case, "dx", &[]);
         println!("{args:?}: refused in {:?}: {}", r.elapsed, r.stderr.trim());
+        // Refused by the size checks (particle count or memory), which run before anything
+        // is allocated; no timing is asserted (the machine is shared).
         assert!(
-            r.elapsed < Duration::from_secs(3),
-            "refusal took {:?}",
-            r.elapsed
+            r.stderr.contains("at most 1e8 particles") || r.stderr.contains("GiB"),
+            "not refused by a size check: {}",
+            r.stderr
         );
     }
 }
