@@ -452,7 +452,9 @@ fn a_dx_too_fine_for_memory_is_refused_before_allocating() {
         // Refused by the size checks (particle count or memory), which run before anything
         // is allocated; no timing is asserted (the machine is shared).
         assert!(
-            r.stderr.contains("at most 1e8 particles") || r.stderr.contains("GiB"),
+            r.stderr.contains("at most 1e8 particles")
+                || r.stderr.contains("at most 5e7 cells")
+                || r.stderr.contains("GiB"),
             "not refused by a size check: {}",
             r.stderr
         );
