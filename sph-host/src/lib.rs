@@ -15,4 +15,5 @@ pub mod metrics;
 pub mod plot;
 pub mod progress;
 pub mod run;
+pub mod sweep;
 pub mod vtk;

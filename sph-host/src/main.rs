@@ -3,7 +3,7 @@
 //! Exit status: 0 on success; 2 on bad input (nothing written); 3 on a numerical failure (the
 //! last good state written); 1 on an output error.
 
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 use sph_host::case::{load_case, parse_case, InputError, DEFAULT_CASE};
 use sph_host::run::{run_case, RunError, RunOptions};
 use std::path::PathBuf;
@@ -22,6 +22,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Run a grid of overrides of a base case in parallel (see sph_host::sweep and
+    /// cases/sweeps/); `sph sweep merge DIR` joins shards.
+    Sweep(SweepArgs),
     /// Plot gauge series of several runs in one SVG, one panel per gauge, optionally with the
     /// linear-theory reference (../shared/refdata/uplift/wana2019_linear_cos.csv).
     Compare {
@@ -85,6 +88,90 @@ enum Command {
     },
 }
 
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+struct SweepArgs {
+    #[command(subcommand)]
+    merge: Option<SweepSub>,
+    /// Sweep file (TOML: base, set, [grid]).
+    #[arg(required = true)]
+    file: Option<PathBuf>,
+    /// Output folder (default out/sweeps/<file stem>/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Simulations at a time (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Run only every N-th point, starting at point I-1 (1 <= I <= N), e.g. from a Slurm
+    /// job array: --shard $((SLURM_ARRAY_TASK_ID+1))/$SLURM_ARRAY_TASK_COUNT.
+    #[arg(long, value_name = "I/N")]
+    shard: Option<String>,
+}
+
+#[derive(Subcommand)]
+enum SweepSub {
+    /// Join DIR/sweep.shard-*-of-*.csv into DIR/sweep.csv.
+    Merge {
+        /// The sweep's output folder.
+        dir: PathBuf,
+    },
+}
+
+fn parse_shard(s: &str) -> Result<(usize, usize), InputError> {
+    let bad = || InputError {
+        file: "command line".into(),
+        key: "--shard".into(),
+        message: format!("expected I/N with 1 <= I <= N, got `{s}`"),
+    };
+    let (i, n) = s.split_once('/').ok_or_else(bad)?;
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| bad())?,
+        n.trim().parse().map_err(|_| bad())?,
+    );
+    if i == 0 || n == 0 || i > n {
+        return Err(bad());
+    }
+    Ok((i, n))
+}
+
+fn sweep_main(a: SweepArgs) -> ExitCode {
+    let r = (|| -> Result<PathBuf, RunError> {
+        if let Some(SweepSub::Merge { dir }) = a.merge {
+            return Ok(sph_host::sweep::merge(&dir)?);
+        }
+        let file = a.file.expect("required by clap");
+        let sweep = sph_host::sweep::load(&file)?;
+        let shard = a.shard.as_deref().map(parse_shard).transpose()?;
+        let stem = file
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_else(|| "sweep".into());
+        let out = a
+            .out
+            .unwrap_or_else(|| PathBuf::from("out").join("sweeps").join(stem));
+        let jobs = a.jobs.unwrap_or_else(|| {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+        });
+        sph_host::sweep::run(&sweep, &out, jobs, shard)
+    })();
+    match r {
+        Ok(p) => {
+            println!("{}", p.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(match e {
+                RunError::Input(_) => 2,
+                RunError::Numerical(_) => 3,
+                RunError::Io(_) => 1,
+            })
+        }
+    }
+}
+
 fn positive(v: Option<f64>, opt: &str) -> Result<(), InputError> {
     match v {
         Some(x) if !(x.is_finite() && x > 0.0) => Err(InputError {
@@ -99,6 +186,7 @@ fn positive(v: Option<f64>, opt: &str) -> Result<(), InputError> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Sweep(a) => sweep_main(a),
         Command::Compare {
             out,
             runs,
