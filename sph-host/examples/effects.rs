@@ -42,12 +42,20 @@ fn main() {
     }
     let scene = Scene::<f64>::new(&c).expect("scene");
     let s = scene.sizes;
-    let (mut r, mut u, mut b) = (vec![0.0; s.reals()], vec![0u32; s.u32s()], vec![0u8; s.u8s()]);
+    let (mut r, mut u, mut b) = (
+        vec![0.0; s.reals()],
+        vec![0u32; s.u32s()],
+        vec![0u8; s.u8s()],
+    );
     let mut d = vec![sph_kernel::Deriv::ZERO; s.derivs()];
     let buffers = sph_kernel::Buffers::split(&mut r, &mut u, &mut b, &mut d, s).unwrap();
     let mut sim = sph_kernel::Simulation::new(scene, buffers).unwrap();
     for _ in 0..100 {
         sim.step(&Sequential).unwrap();
     }
-    println!("{v}: {} particles, 100 steps, fnv {:016x}", sim.n_fluid(), sim.state_hash_fnv());
+    println!(
+        "{v}: {} particles, 100 steps, fnv {:016x}",
+        sim.n_fluid(),
+        sim.state_hash_fnv()
+    );
 }

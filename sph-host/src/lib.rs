@@ -12,6 +12,7 @@ pub mod dambreak;
 pub mod exec;
 pub mod io;
 pub mod metrics;
+pub mod pareto;
 pub mod plot;
 pub mod progress;
 pub mod run;

@@ -22,6 +22,14 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Error against wall time of sweep points (log-log, Pareto front) and accuracy.csv.
+    Pareto {
+        /// Output SVG (accuracy.csv is written beside it).
+        out: PathBuf,
+        /// FILE:METRIC[:LABEL], e.g. out/sweeps/acc_sw/sweep.csv:pressure_rms_error_rel:still water
+        #[arg(long = "sweep", required = true)]
+        sweeps: Vec<String>,
+    },
     /// Run a grid of overrides of a base case in parallel (see sph_host::sweep and
     /// cases/sweeps/); `sph sweep merge DIR` joins shards.
     Sweep(SweepArgs),
@@ -186,6 +194,20 @@ fn positive(v: Option<f64>, opt: &str) -> Result<(), InputError> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
+        Command::Pareto { out, sweeps } => {
+            let r = sweeps
+                .iter()
+                .map(|s| sph_host::pareto::parse_input(s))
+                .collect::<Result<Vec<_>, _>>()
+                .and_then(|inputs| sph_host::pareto::pareto(&out, &inputs));
+            match r {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
         Command::Sweep(a) => sweep_main(a),
         Command::Compare {
             out,

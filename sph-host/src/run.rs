@@ -119,6 +119,22 @@ pub fn run_case(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError> {
     }
 }
 
+/// Validates a case's scene for its numeric backend without running it.
+pub fn validate(case: &Case, cfg: &sph_kernel::SceneConfig<'_>) -> Result<(), InputError> {
+    let to_input = |e: sph_kernel::SceneError| InputError {
+        file: case.source.clone(),
+        key: e.key.to_string(),
+        message: format!("expected {}", e.expected),
+    };
+    match case.precision {
+        Precision::F64 => Scene::<f64>::new(cfg).map(|_| ()).map_err(to_input),
+        Precision::F32 => Scene::<f32>::new(cfg).map(|_| ()).map_err(to_input),
+        Precision::Fixed => Scene::<sph_kernel::Fx>::new(cfg)
+            .map(|_| ())
+            .map_err(to_input),
+    }
+}
+
 /// Checks the output folder before anything is written.
 fn check_out_dir(case: &Case, opts: &RunOptions) -> Result<(), RunError> {
     if !opts.write_files {
@@ -442,8 +458,20 @@ fn gauge_metrics(case: &Case, rec: &Recorder, summary: &mut Vec<(String, String)
             let v = (case.gravity() * (case.depth() + a4)).sqrt();
             summary.push(("phase_speed_wg4".into(), format!("{v:.6}")));
         }
+        // Relative error of the crest speed against the paper's SPH figure (SPEC 3.5).
+        let err = match (c4, c8) {
+            (Some(a), Some(b)) if b.0 > a.0 => format!(
+                "{:.6}",
+                (dist / (b.0 - a.0) - PAPER_SPEED).abs() / PAPER_SPEED
+            ),
+            _ => "nan".into(),
+        };
+        summary.push(("wave_speed_error_rel".into(), err));
     }
 }
+
+/// The paper's SPH wave speed between WG4 and WG8 \[m/s\] (SPEC 3.5).
+const PAPER_SPEED: f64 = 1.74;
 
 /// Elevations: surface height minus the still-water level found by the same detector at the
 /// first sample (t = 0), which cancels the detector's offset below the true surface.

@@ -148,8 +148,12 @@ pub fn run(
     shard: Option<(usize, usize)>,
 ) -> Result<PathBuf, RunError> {
     let points = sweep.points();
-    // Validate every point before running any (bad input: exit 2, nothing run).
+    // Validate every point before running any. A point the solver refuses (e.g. the fixed-point
+    // backend at a spacing it cannot hold) gets a `refused: ...` row; if every point is refused
+    // the sweep itself is bad input (exit 2, nothing run).
     let mut cases = Vec::new();
+    let mut refused: Vec<(usize, Vec<(String, String)>)> = Vec::new();
+    let mut first_err = None;
     for (k, p) in points.iter().enumerate() {
         if let Some((i, n)) = shard {
             if k % n != i - 1 {
@@ -160,9 +164,26 @@ pub fn run(
         for ((key, _), v) in sweep.grid.iter().zip(p) {
             set.push(format!("{key}={v}"));
         }
-        let case = load_case(&sweep.base, &set)?;
-        case.scene_config()?;
-        cases.push((k, case));
+        let checked = load_case(&sweep.base, &set).and_then(|c| {
+            let cfg = c.scene_config()?;
+            crate::run::validate(&c, &cfg)?;
+            Ok(c)
+        });
+        match checked {
+            Ok(case) => cases.push((k, case)),
+            Err(e) => {
+                refused.push((
+                    k,
+                    vec![("status".into(), format!("refused: {e}").replace(',', ";"))],
+                ));
+                first_err.get_or_insert(e);
+            }
+        }
+    }
+    if cases.is_empty() {
+        if let Some(e) = first_err {
+            return Err(e.into());
+        }
     }
     std::fs::create_dir_all(out.join("points"))
         .map_err(|e| RunError::Io(format!("{}: {e}", out.display())))?;
@@ -199,6 +220,9 @@ pub fn run(
             })
             .collect()
     });
+    let mut results = results;
+    results.extend(refused);
+    results.sort_by_key(|r| r.0);
     let name = match shard {
         Some((i, n)) => format!("sweep.shard-{i}-of-{n}.csv"),
         None => "sweep.csv".to_string(),
