@@ -127,25 +127,25 @@ impl<R: Real> Walls<R> {
         match self.plate {
             Some((_, _, s)) if reg == region::TOP => (s.top, s.v, region::TOP),
             // A plate flush with the bed moves the bed above it (no edge yet).
-            Some((x0, x1, s)) if !self.edge_active() && Self::over_plate(x, x0, x1) => {
+            Some((x0, x1, s)) if !self.edge_active() && self.over_plate(x, x0, x1) => {
                 (R::ZERO, s.v, region::NONE)
             }
             _ => (R::ZERO, R::ZERO, region::NONE),
         }
     }
 
-    /// Whether x lies over the plate: `x0 < x < x1`, or `0 <= x < x1` for a plate against the
-    /// left wall (the borders belong to the outside, as in [`Walls::region`]).
+    /// Whether x lies over the plate: `x0 < x < x1`; a border against a tank wall belongs to
+    /// the plate, the others to the outside, as in [`Walls::region`].
     #[inline]
-    fn over_plate(x: R, x0: R, x1: R) -> bool {
-        x < x1 && (x > x0 || x0 <= R::ZERO)
+    fn over_plate(&self, x: R, x0: R, x1: R) -> bool {
+        (x < x1 || x1 >= self.length) && (x > x0 || x0 <= R::ZERO)
     }
 
     /// The height of the solid under x \[m\] (bed or plate top): fluid must stay above it.
     #[inline]
     pub fn floor(&self, x: R) -> R {
         let base = match self.plate {
-            Some((x0, x1, s)) if Self::over_plate(x, x0, x1) => s.top,
+            Some((x0, x1, s)) if self.over_plate(x, x0, x1) => s.top,
             _ => R::ZERO,
         };
         match self.ramp.and_then(|r| r.surface(x)) {
@@ -158,7 +158,7 @@ impl<R: Real> Walls<R> {
     #[inline]
     fn floor_velocity(&self, x: R) -> R {
         match self.plate {
-            Some((x0, x1, s)) if Self::over_plate(x, x0, x1) => s.v,
+            Some((x0, x1, s)) if self.over_plate(x, x0, x1) => s.v,
             _ => R::ZERO,
         }
     }
@@ -189,9 +189,9 @@ impl<R: Real> Walls<R> {
             // Entered the raised plate through a vertical face: it was beside the plate before.
             let face = match self.plate {
                 Some((x0, x1, s))
-                    if s.top > zero && Self::over_plate(p.0, x0, x1) && p.1 < s.top =>
+                    if s.top > zero && self.over_plate(p.0, x0, x1) && p.1 < s.top =>
                 {
-                    if x_old >= x1 {
+                    if x1 < self.length && x_old >= x1 {
                         Some(x1)
                     } else if x0 > zero && x_old <= x0 {
                         Some(x0)

@@ -21,7 +21,11 @@ pub struct GridGeometry<R> {
     pub y_min: R,
     /// Cell side \[m\].
     pub cs: R,
-    inv_cs: R,
+    /// The origin and 1/cs in f64: cells are computed in f64 whatever the real type, so that
+    /// the margin of `cs` over 2h also holds in f32 (rounding 2^-24 there exceeds it).
+    x_min64: f64,
+    y_min64: f64,
+    inv_cs64: f64,
     /// Cells along x.
     pub nx: u32,
     /// Cells along y.
@@ -44,7 +48,9 @@ impl<R: Real> GridGeometry<R> {
             x_min: R::from_f64(x_min),
             y_min: R::from_f64(y_min),
             cs: R::from_f64(cs),
-            inv_cs: R::from_f64(1.0 / cs),
+            x_min64: x_min,
+            y_min64: y_min,
+            inv_cs64: 1.0 / cs,
             nx,
             ny,
         }
@@ -58,8 +64,8 @@ impl<R: Real> GridGeometry<R> {
     /// The cell of a point, `None` if it lies outside the usable interior (or is not finite).
     #[inline]
     pub fn cell(&self, x: R, y: R) -> Option<u32> {
-        let cx = ((x - self.x_min) * self.inv_cs).to_index()?;
-        let cy = ((y - self.y_min) * self.inv_cs).to_index()?;
+        let cx = ((x.to_f64() - self.x_min64) * self.inv_cs64).to_index()?;
+        let cy = ((y.to_f64() - self.y_min64) * self.inv_cs64).to_index()?;
         if cx < 1 || cy < 1 || cx + 1 >= self.nx || cy + 1 >= self.ny {
             return None;
         }

@@ -16,8 +16,8 @@ use crate::real::Real;
 use crate::scene::Sizes;
 
 /// Real-valued fields per fluid particle (x, y, vx, vy, rho, p, m, and the previous step's
-/// vx, vy, rho for the Verlet integrator).
-pub const REAL_FIELDS_FLUID: usize = 10;
+/// vx, vy, rho for the Verlet integrator, and the density before the Shepard filter).
+pub const REAL_FIELDS_FLUID: usize = 11;
 /// Real-valued fields per boundary or sorted point (x, y, vx, vy, rho, p, m).
 pub const REAL_FIELDS_POINT: usize = 7;
 
@@ -73,6 +73,8 @@ pub struct Prev<'a, R> {
     pub vy: &'a mut [R],
     /// Density \[kg/m^3\] at step n-1.
     pub rho: &'a mut [R],
+    /// Density before the Shepard filter of the current step, restored if the step fails.
+    pub rho_unfiltered: &'a mut [R],
 }
 
 /// All buffers of a simulation, carved from four flat slices.
@@ -156,6 +158,7 @@ impl<'a, R: Real> Buffers<'a, R> {
                 vx: take(&mut r, nf),
                 vy: take(&mut r, nf),
                 rho: take(&mut r, nf),
+                rho_unfiltered: take(&mut r, nf),
             },
             region: take(&mut b, nf),
             bnd: fields(&mut r, nb),

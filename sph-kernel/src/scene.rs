@@ -425,6 +425,18 @@ impl<R: Real> Scene<R> {
                     "plate.x1",
                     "a plate at least 4 h long",
                 )?;
+                // A gap narrower than 2h between a wall and the plate is a slot no particle
+                // row fits in; the wall safety net cannot reflect out of it (found by fuzzing).
+                check(
+                    p.x0 == 0.0 || p.x0 >= 2.0 * h,
+                    "plate.x0",
+                    "0, or at least 2h from the left wall",
+                )?;
+                check(
+                    p.x1 == c.tank_length || c.tank_length - p.x1 >= 2.0 * h,
+                    "plate.x1",
+                    "tank.length, or at least 2h from the right wall",
+                )?;
                 let motion: PlateMotion<R> = if p.motion.is_empty() {
                     PlateMotion::at_rest()
                 } else {
@@ -459,6 +471,16 @@ impl<R: Real> Scene<R> {
             )?;
             check(positive(r.length), "ramp.length", "a length > 0 m")?;
             check(
+                r.length >= 4.0 * h,
+                "ramp.length",
+                "a slope at least 4 h long",
+            )?;
+            check(
+                r.x0 >= 2.0 * h || r.x0 == 0.0,
+                "ramp.x0",
+                "0, or at least 2h from the left wall",
+            )?;
+            check(
                 r.x0.is_finite() && r.x0 >= 0.0 && r.x0 + r.length <= c.tank_length,
                 "ramp.x0",
                 "a ramp inside the tank (0 <= x0, x0 + length <= tank.length)",
@@ -481,9 +503,9 @@ impl<R: Real> Scene<R> {
         }
 
         check(
-            positive(c.gauge_interval),
+            c.gauge_interval.is_finite() && c.gauge_interval >= 1e-6,
             "gauges.interval",
-            "a finite interval > 0 s",
+            "a finite interval >= 1e-6 s",
         )?;
         // Counts in f64 first: a tiny dx must not overflow the integer conversions below.
         let cells_f = (c.tank_length / (2.0 * h) + 8.0) * (c.tank_height / (2.0 * h) + 8.0);

@@ -353,14 +353,33 @@ impl<'a, R: Real> Simulation<'a, R> {
 
     /// Advances one time step (see the module docs for the order).
     pub fn step<E: Executor>(&mut self, exec: &E) -> Result<StepInfo<R>, Error> {
-        let walls = self.walls_at(self.t); // 1. plate motion
-        self.ghosts(&walls)?; // 2. regions and ghosts
-        self.sort()?; // 3. neighbour grid
-        let sampled = self.sample_gauges(&walls); // 4. gauges
+        let next_sample = self.next_sample;
         let filtered = match self.scene.shepard_period {
             Some(n) => self.step > 0 && self.step.is_multiple_of(n as u64),
             None => false,
         };
+        let result = self.advance(exec, filtered);
+        if result.is_err() {
+            // A failed step leaves the state as it was: the gauge schedule, and the density
+            // if the Shepard filter had replaced it.
+            self.next_sample = next_sample;
+            self.sample = None;
+            if filtered {
+                let (f, pr) = (&mut self.buf.fluid, &self.buf.prev);
+                for i in 0..self.n {
+                    f.rho[i] = pr.rho_unfiltered[i];
+                    f.p[i] = self.scene.eos.pressure(f.rho[i]);
+                }
+            }
+        }
+        result
+    }
+
+    fn advance<E: Executor>(&mut self, exec: &E, filtered: bool) -> Result<StepInfo<R>, Error> {
+        let walls = self.walls_at(self.t); // 1. plate motion
+        self.ghosts(&walls)?; // 2. regions and ghosts
+        self.sort()?; // 3. neighbour grid
+        let sampled = self.sample_gauges(&walls); // 4. gauges
         if filtered {
             self.fill_pressures(); // 5. Shepard filter
             self.dummy_fields(exec);
@@ -589,6 +608,8 @@ impl<'a, R: Real> Simulation<'a, R> {
         for s in 0..total {
             let p = b.perm[s] as usize;
             if p < self.n {
+                // The unfiltered density is kept in case the step fails.
+                b.prev.rho_unfiltered[p] = b.fluid.rho[p];
                 b.fluid.rho[p] = b.deriv[s].drho;
             }
         }
