@@ -71,10 +71,24 @@ pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), InputError> {
         let settings_cols: Vec<usize> = (1..t.names.len())
             .take_while(|&i| t.names[i] != "status")
             .collect();
+        // The settings as written (text columns such as precision are not numbers).
+        let raw: Vec<Vec<String>> = std::fs::read_to_string(&inp.csv)
+            .unwrap_or_default()
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(str::to_string).collect())
+            .collect();
         for i in 0..w.len() {
             let settings: Vec<String> = settings_cols
                 .iter()
-                .map(|&c| format!("{}={}", t.names[c], t.cols[c][i]))
+                .map(|&c| {
+                    let v = raw
+                        .get(i)
+                        .and_then(|r| r.get(c))
+                        .cloned()
+                        .unwrap_or_default();
+                    format!("{}={v}", t.names[c])
+                })
                 .collect();
             let _ = writeln!(
                 csv,
