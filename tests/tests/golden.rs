@@ -191,6 +191,23 @@ fn fault_rupture_f64_golden() {
 }
 
 #[test]
+fn dam_break_f64_golden() {
+    // cases/dam_break.toml at dx 0.05: the column collapses and the front runs along the bed.
+    let cfg = SceneConfig {
+        tank_length: 4.0,
+        tank_height: 3.0,
+        fluid_x1: 1.0,
+        depth: 2.0,
+        c_s: Some(62.64),
+        viscosity: sph_kernel::Viscosity::Artificial { alpha: 0.02 },
+        xsph_eps: None,
+        shepard_period: Some(30),
+        ..still_water(0.05)
+    };
+    check("dam_break_f64", render::<f64>("dam_break dx 0.05, 600 steps", &cfg, 600));
+}
+
+#[test]
 fn ulp_distance_is_what_it_says() {
     assert_eq!(
         ulps(&hex(1.0_f64), &hex(f64::from_bits(1.0_f64.to_bits() + 3))),
