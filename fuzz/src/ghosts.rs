@@ -63,6 +63,9 @@ pub struct ParticleIn {
     pub step: Option<(u32, u32)>,
 }
 
+/// A decoded particle: x, y, vx, vy, and a displacement for the `contain` check.
+pub type Particle = (f64, f64, f64, f64, Option<(f64, f64)>);
+
 /// Decoded walls and particles.
 #[derive(Debug, Clone)]
 pub struct Case {
@@ -71,7 +74,7 @@ pub struct Case {
     /// The ramp for the `contain` check.
     pub ramp: Option<Ramp<f64>>,
     /// (x, y, vx, vy, displacement).
-    pub particles: Vec<(f64, f64, f64, f64, Option<(f64, f64)>)>,
+    pub particles: Vec<Particle>,
 }
 
 fn offset(c: Coord, r: f64, anchor: f64) -> f64 {
@@ -104,18 +107,22 @@ impl Input {
         )
         .min(length / 4.0);
         let plate = self.plate.as_ref().map(|p| {
+            // As `Scene::new` requires: at least 4h = 2 reach long, and against a wall or at
+            // least 2h = reach from it (a narrower gap is refused).
             let span = 2.0 * reach;
             let x0 = if p.x0.0 % 2 == 0 {
                 0.0
             } else {
-                range(p.x0.1, 0.0, length - span)
+                range(p.x0.1, reach, (length - span).max(reach))
             };
             let x1 = match p.x1.0 % 4 {
                 0 => length,
-                1 => (0.6f64).clamp(x0 + span, length),
+                1 => (0.6f64).max(x0 + span),
                 2 => x0 + span,
-                _ => range(p.x1.1, x0 + span, length),
+                _ => range(p.x1.1, x0 + span, (length - reach).max(x0 + span)),
             };
+            // Within 2h of the right wall: against it.
+            let x1 = if x1 > length - reach { length } else { x1 };
             let top = match p.top.0 % 8 {
                 0 => 0.0,
                 1 => f64::MIN_POSITIVE,
@@ -129,15 +136,18 @@ impl Input {
             (x0, x1, PlateState { top, v })
         });
         let ramp = self.ramp.map(|(sel, a, b, c)| {
-            let x0 = match (sel % 2, plate) {
-                (0, Some((_, x1, _))) => x1,
-                _ => range(a, 0.0, length * 0.9),
+            // As `Scene::new` requires: x0 = 0 or at least 2h = reach from the left wall, a
+            // slope at least 4h = 2 reach long, inside the tank.
+            let x0 = match (sel % 3, plate) {
+                (0, Some((_, x1, _))) if x1 <= length - 2.0 * reach => x1,
+                (1, _) => 0.0,
+                _ => range(a, reach, length - 2.0 * reach),
             };
-            let len = range(b, 1e-3, (length - x0).max(1e-3)).min(length - x0);
+            let len = range(b, 2.0 * reach, (length - x0).max(2.0 * reach)).min(length - x0);
             Ramp {
                 x0,
                 height: range(c, 1e-3, 0.3),
-                length: len.max(1e-6),
+                length: len,
             }
         });
         let walls = Walls {
@@ -197,9 +207,12 @@ impl Input {
                     250..=255 => non_finite(s),
                     _ => range(u, -10.0, 10.0),
                 };
-                let step = p
-                    .step
-                    .map(|(a, b)| (range(a, -reach, reach), range(b, -reach, reach)));
+                let step = p.step.map(|(a, b)| {
+                    (
+                        range(a, -0.5 * reach, 0.5 * reach),
+                        range(b, -0.5 * reach, 0.5 * reach),
+                    )
+                });
                 (x, y, vel(p.vx), vel(p.vy), step)
             })
             .collect();
@@ -236,10 +249,15 @@ fn back_to(g: &Ghost<f64>, x: f64, y: f64, ax: Level, ay: Level, tol: f64) -> bo
 }
 
 /// The velocity of the solid under `x` (for the bed mirror): the plate's while it is flush with
-/// the bed and `x` is over it, else 0.
+/// the bed and `x` is over it (`x0 < x < x1`, a border against a tank wall belonging to the
+/// plate), else 0.
 fn bed_velocity(w: &Walls<f64>, x: f64) -> f64 {
     match w.plate {
-        Some((x0, x1, s)) if s.top <= 0.0 && x < x1 && (x > x0 || x0 <= 0.0) => s.v,
+        Some((x0, x1, s))
+            if s.top <= 0.0 && (x < x1 || x1 >= w.length) && (x > x0 || x0 <= 0.0) =>
+        {
+            s.v
+        }
         _ => 0.0,
     }
 }
@@ -309,7 +327,11 @@ pub fn check_particle(w: &Walls<f64>, x: f64, y: f64, vx: f64, vy: f64) -> Resul
                 let vy_ok = match ay {
                     None => g.vy == vy,
                     Some(lvl) => {
-                        let uw = if lvl == top && top > 0.0 { ps.v } else { bed_velocity(w, x) };
+                        let uw = if lvl == top && top > 0.0 {
+                            ps.v
+                        } else {
+                            bed_velocity(w, x)
+                        };
                         (g.vy - (uw + uw - vy)).abs() <= vtol
                     }
                 };
@@ -325,7 +347,11 @@ pub fn check_particle(w: &Walls<f64>, x: f64, y: f64, vx: f64, vy: f64) -> Resul
 
     let plate_edge = matches!(w.plate, Some((_, _, s)) if s.top > 0.0);
     if !plate_edge {
-        ensure!(reg == region::NONE, "region {reg} without a raised plate: {}", ctx());
+        ensure!(
+            reg == region::NONE,
+            "region {reg} without a raised plate: {}",
+            ctx()
+        );
     }
     if !in_domain(w, x, y) {
         return Ok(());
@@ -413,8 +439,9 @@ pub fn check_particle(w: &Walls<f64>, x: f64, y: f64, vx: f64, vy: f64) -> Resul
     Ok(())
 }
 
-/// `contain`: a particle in the domain is left alone; a particle moved by less than the reach
-/// from an in-domain position is put back in the domain.
+/// `contain`: a particle in the domain is left alone; a particle moved by less than h (half the
+/// reach: a step moves a particle by less than `cfl h`) from an in-domain position is put back
+/// in the domain.
 pub fn check_contain(
     w: &Walls<f64>,
     x: f64,

@@ -48,10 +48,14 @@ pub struct Case {
 }
 
 impl Input {
-    /// Decodes: a tank up to 2 m x 1 m, h from 1 to 3 dx, at most 400 points placed in the
+    /// Decodes: a tank up to 8 m x 1 m (often the paper's 7.5 m), h from 1 to 3 dx, at most 400 points placed in the
     /// grid, on cell borders, at exactly 2h from another point, coincident, outside, or NaN.
     pub fn decode(&self) -> Case {
-        let length = range(self.length, 0.05, 2.0);
+        let length = if self.length.is_multiple_of(4) {
+            7.5
+        } else {
+            range(self.length, 0.05, 8.0)
+        };
         let height = range(self.height, 0.05, 1.0);
         let dx = log_range(self.dx, 0.003, 0.05);
         let hod = range(self.hod, 1.0, 3.0);
@@ -91,23 +95,38 @@ impl Input {
                 }
                 // Just below 2h in the run's precision.
                 5 => {
-                    let d = 2.0 * h * (1.0 - (p.c as f64 + 1.0) * 2f64.powi(-24));
-                    if p.a % 2 == 0 {
-                        (prev.0 + d, prev.1)
-                    } else {
-                        (prev.0, prev.1 + d)
+                    let d = 2.0 * h * (1.0 - ((p.c % 64) as f64 + 1.0) * 2f64.powi(-24));
+                    // Straddling a cell border: start a few f32 ulps below the border.
+                    let i = (p.b % geo.nx.max(1)) as f64;
+                    let xa = x0 + i * cs - (p.c / 64) as f64 * 1.2e-7 * (1.0 + x0.abs() + i * cs);
+                    match p.a % 3 {
+                        0 => (prev.0 + d, prev.1),
+                        1 => (prev.0, prev.1 + d),
+                        _ => {
+                            pts.push((xa, prev.1));
+                            (xa + d, prev.1)
+                        }
                     }
                 }
                 // Coincident with, or much closer than dx to, the previous point.
-                6 => (prev.0 + range(p.a, -1e-9, 1e-9), prev.1 + range(p.b, -1e-9, 1e-9)),
+                6 => (
+                    prev.0 + range(p.a, -1e-9, 1e-9),
+                    prev.1 + range(p.b, -1e-9, 1e-9),
+                ),
                 // Near the outer edges of the usable grid.
                 7 => (
-                    ulps(if p.a % 2 == 0 { x0 + cs } else { xe - cs }, small_ulps(p.c)),
+                    ulps(
+                        if p.a % 2 == 0 { x0 + cs } else { xe - cs },
+                        small_ulps(p.c),
+                    ),
                     range(p.b, y0, ye),
                 ),
                 8 => (
                     range(p.a, x0, xe),
-                    ulps(if p.b % 2 == 0 { y0 + cs } else { ye - cs }, small_ulps(p.c)),
+                    ulps(
+                        if p.b % 2 == 0 { y0 + cs } else { ye - cs },
+                        small_ulps(p.c),
+                    ),
                 ),
                 // Outside the grid, or not finite.
                 9 => (range(p.a, -10.0, 10.0), range(p.b, -10.0, 10.0)),
@@ -115,8 +134,16 @@ impl Input {
                 10 => (range(p.a, 0.0, length), non_finite(p.c)),
                 // Exactly the margin corners.
                 _ => (
-                    if p.a % 2 == 0 { -margin } else { length + margin },
-                    if p.b % 2 == 0 { -margin } else { height + margin },
+                    if p.a % 2 == 0 {
+                        -margin
+                    } else {
+                        length + margin
+                    },
+                    if p.b % 2 == 0 {
+                        -margin
+                    } else {
+                        height + margin
+                    },
                 ),
             };
             pts.push(pt);

@@ -122,7 +122,8 @@ impl Input {
         let x0 = range(self.room.1, 0.0, 4.0 * dx) * (self.room.1 % 2) as f64;
         let tank_length = (x0 + width + room).max(8.0 * h * (1.0 + 1e-12));
         let fluid_x1 = (x0 + width).min(tank_length);
-        let tank_height = (depth + range(self.headroom, 2.0 * dx, 30.0 * dx)).max(8.0 * h * (1.0 + 1e-12));
+        let tank_height =
+            (depth + range(self.headroom, 2.0 * dx, 30.0 * dx)).max(8.0 * h * (1.0 + 1e-12));
         let g = match self.g.0 % 4 {
             0 | 1 => 9.81,
             2 => 0.0,
@@ -215,7 +216,11 @@ impl Input {
                 },
             },
             hydrostatic_ghosts: self.hydrostatic,
-            walls: if ramp.is_some() { WallMethod::Dummy } else { walls },
+            walls: if ramp.is_some() {
+                WallMethod::Dummy
+            } else {
+                walls
+            },
             plate: None,
             ramp,
             gauges: &[],
@@ -242,38 +247,148 @@ impl Input {
 fn make_invalid(c: &mut Case, k: u8) -> &'static str {
     let b = &mut c.base;
     match k % 32 {
-        0 => { b.dx = f64::NAN; "dx NaN" }
-        1 => { b.dx = -b.dx; "dx < 0" }
-        2 => { b.dx = 0.0; "dx = 0" }
-        3 => { b.tank_length = f64::INFINITY; "length inf" }
-        4 => { b.tank_length = -1.0; "length < 0" }
-        5 => { b.depth = b.tank_height; "depth = height" }
-        6 => { b.h_over_dx = 0.5; "h/dx < 1" }
-        7 => { b.h_over_dx = f64::NAN; "h/dx NaN" }
-        8 => { b.cfl = 0.0; "cfl 0" }
-        9 => { b.cfl = 1.5; "cfl > 1" }
-        10 => { b.xsph_eps = Some(0.0); "xsph 0" }
-        11 => { b.shepard_period = Some(0); "shepard 0" }
-        12 => { b.integrator = Integrator::Verlet { euler_every: 1 }; "euler_every 1" }
-        13 => { b.rho0 = 0.0; "rho0 0" }
-        14 => { b.g = -1.0; "g < 0" }
-        15 => { b.c_s = Some(f64::NAN); "c_s NaN" }
-        16 => { b.density_bounds = (1.1, 0.9); "bounds swapped" }
-        17 => { b.viscosity = Viscosity::Laminar { nu: -1e-6 }; "nu < 0" }
-        18 => { b.viscosity = Viscosity::Artificial { alpha: 2.0 }; "alpha > 1" }
-        19 => { b.gauge_interval = 0.0; "gauge interval 0" }
-        20 => { c.gauges.push(-0.1); "gauge outside" }
-        21 => { b.fluid_x1 = b.tank_length * 1.5; "fluid beyond the tank" }
-        22 => { b.fluid_x0 = b.fluid_x1; "empty block" }
-        23 => { b.depth = 0.5 * b.dx; "depth < 2 dx" }
-        24 => { c.plate = Some((0.0, 2.0 * b.dx * b.h_over_dx)); "plate shorter than 4h" }
-        25 => { c.plate = Some((0.0, b.tank_length * 1.1)); "plate beyond the tank" }
-        26 => { c.plate = Some((0.0, b.tank_length)); c.motion = vec![(0.0, 0.0), (0.0, 0.001)]; "motion times not increasing" }
-        27 => { c.plate = Some((0.0, b.tank_length)); c.motion = vec![(0.0, 0.0), (1.0, -0.001)]; "negative displacement" }
-        28 => { c.plate = Some((0.0, b.tank_length)); c.motion = vec![(0.0, 0.0), (1.0, b.depth)]; "plate top above the water" }
-        29 => { c.plate = Some((0.0, b.tank_length)); c.motion = vec![(0.0, 0.0)]; "one motion point" }
-        30 => { b.ramp = Some(RampConfig { x0: 0.0, height: 0.5 * b.depth, length: b.tank_length * 0.5 }); b.walls = WallMethod::Ghost; "ramp with ghost walls" }
-        _ => { b.ramp = Some(RampConfig { x0: 0.5 * b.tank_length, height: 0.5 * b.depth, length: b.tank_length }); b.walls = WallMethod::Dummy; "ramp beyond the tank" }
+        0 => {
+            b.dx = f64::NAN;
+            "dx NaN"
+        }
+        1 => {
+            b.dx = -b.dx;
+            "dx < 0"
+        }
+        2 => {
+            b.dx = 0.0;
+            "dx = 0"
+        }
+        3 => {
+            b.tank_length = f64::INFINITY;
+            "length inf"
+        }
+        4 => {
+            b.tank_length = -1.0;
+            "length < 0"
+        }
+        5 => {
+            b.depth = b.tank_height;
+            "depth = height"
+        }
+        6 => {
+            b.h_over_dx = 0.5;
+            "h/dx < 1"
+        }
+        7 => {
+            b.h_over_dx = f64::NAN;
+            "h/dx NaN"
+        }
+        8 => {
+            b.cfl = 0.0;
+            "cfl 0"
+        }
+        9 => {
+            b.cfl = 1.5;
+            "cfl > 1"
+        }
+        10 => {
+            b.xsph_eps = Some(0.0);
+            "xsph 0"
+        }
+        11 => {
+            b.shepard_period = Some(0);
+            "shepard 0"
+        }
+        12 => {
+            b.integrator = Integrator::Verlet { euler_every: 1 };
+            "euler_every 1"
+        }
+        13 => {
+            b.rho0 = 0.0;
+            "rho0 0"
+        }
+        14 => {
+            b.g = -1.0;
+            "g < 0"
+        }
+        15 => {
+            b.c_s = Some(f64::NAN);
+            "c_s NaN"
+        }
+        16 => {
+            b.density_bounds = (1.1, 0.9);
+            "bounds swapped"
+        }
+        17 => {
+            b.viscosity = Viscosity::Laminar { nu: -1e-6 };
+            "nu < 0"
+        }
+        18 => {
+            b.viscosity = Viscosity::Artificial { alpha: 2.0 };
+            "alpha > 1"
+        }
+        19 => {
+            b.gauge_interval = 0.0;
+            "gauge interval 0"
+        }
+        20 => {
+            c.gauges.push(-0.1);
+            "gauge outside"
+        }
+        21 => {
+            b.fluid_x1 = b.tank_length * 1.5;
+            "fluid beyond the tank"
+        }
+        22 => {
+            b.fluid_x0 = b.fluid_x1;
+            "empty block"
+        }
+        23 => {
+            b.depth = 0.5 * b.dx;
+            "depth < 2 dx"
+        }
+        24 => {
+            c.plate = Some((0.0, 2.0 * b.dx * b.h_over_dx));
+            "plate shorter than 4h"
+        }
+        25 => {
+            c.plate = Some((0.0, b.tank_length * 1.1));
+            "plate beyond the tank"
+        }
+        26 => {
+            c.plate = Some((0.0, b.tank_length));
+            c.motion = vec![(0.0, 0.0), (0.0, 0.001)];
+            "motion times not increasing"
+        }
+        27 => {
+            c.plate = Some((0.0, b.tank_length));
+            c.motion = vec![(0.0, 0.0), (1.0, -0.001)];
+            "negative displacement"
+        }
+        28 => {
+            c.plate = Some((0.0, b.tank_length));
+            c.motion = vec![(0.0, 0.0), (1.0, b.depth)];
+            "plate top above the water"
+        }
+        29 => {
+            c.plate = Some((0.0, b.tank_length));
+            c.motion = vec![(0.0, 0.0)];
+            "one motion point"
+        }
+        30 => {
+            b.ramp = Some(RampConfig {
+                x0: 0.0,
+                height: 0.5 * b.depth,
+                length: b.tank_length * 0.5,
+            });
+            b.walls = WallMethod::Ghost;
+            "ramp with ghost walls"
+        }
+        _ => {
+            b.ramp = Some(RampConfig {
+                x0: 0.5 * b.tank_length,
+                height: 0.5 * b.depth,
+                length: b.tank_length,
+            });
+            b.walls = WallMethod::Dummy;
+            "ramp beyond the tank"
+        }
     }
 }
 
@@ -440,16 +555,18 @@ fn run<R: Real>(c: &Case) -> Result<Outcome, String> {
                 };
                 out.error = Some(kind);
                 let after = snapshot(&sim);
+                let filtered =
+                    matches!(sim.scene().shepard_period, Some(p) if n0 > 0 && n0 % p as u64 == 0);
                 ensure!(
                     after.0 == before.0,
-                    "step {n0} failed with {e} but changed the state (visit_state bytes differ{}); steps {} t {:?}",
+                    "step {n0} (Shepard step: {filtered}) failed with {e} but changed the state (visit_state bytes differ{}); steps {} t {:?}",
                     first_diff(&before.0, &after.0),
                     sim.steps(),
                     sim.time()
                 );
                 ensure!(
                     after.1 == before.1,
-                    "step {n0} failed with {e} but changed the checkpoint bytes{}",
+                    "step {n0} (Shepard step: {filtered}) failed with {e} but changed the checkpoint bytes{}",
                     first_diff(&before.1, &after.1)
                 );
                 check_fluid(&sim, false).map_err(|m| format!("after error {e}: {m}"))?;
