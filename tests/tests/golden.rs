@@ -204,7 +204,10 @@ fn dam_break_f64_golden() {
         shepard_period: Some(30),
         ..still_water(0.05)
     };
-    check("dam_break_f64", render::<f64>("dam_break dx 0.05, 600 steps", &cfg, 600));
+    check(
+        "dam_break_f64",
+        render::<f64>("dam_break dx 0.05, 600 steps", &cfg, 600),
+    );
 }
 
 #[test]
