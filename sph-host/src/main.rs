@@ -26,7 +26,7 @@ enum Command {
     Pareto {
         /// Output SVG (accuracy.csv is written beside it).
         out: PathBuf,
-        /// FILE:METRIC[:LABEL], e.g. out/sweeps/acc_sw/sweep.csv:pressure_rms_error_rel:still water
+        /// FILE:METRIC or FILE:METRIC:LABEL, e.g. out/sweeps/acc/sweep.csv:pressure_rms_error_rel:still water
         #[arg(long = "sweep", required = true)]
         sweeps: Vec<String>,
     },
@@ -43,7 +43,7 @@ enum Command {
         /// Gauges to plot, 1-based (repeatable; default 1, 4, 8).
         #[arg(long = "gauge")]
         gauges: Vec<usize>,
-        /// Linear-theory CSV (columns t_s, eta_x<x>_m).
+        /// Linear-theory CSV (columns t_s, eta_x0.600_m, ...).
         #[arg(long)]
         linear: Option<PathBuf>,
         /// Title.
@@ -101,10 +101,10 @@ enum Command {
 struct SweepArgs {
     #[command(subcommand)]
     merge: Option<SweepSub>,
-    /// Sweep file (TOML: base, set, [grid]).
+    /// Sweep file (TOML: base, set and a grid table).
     #[arg(required = true)]
     file: Option<PathBuf>,
-    /// Output folder (default out/sweeps/<file stem>/).
+    /// Output folder (default out/sweeps/FILE_STEM/).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Simulations at a time (default: all cores). Results do not depend on it.
