@@ -8,47 +8,14 @@
 
 use sph_host::case::{parse_case, DEFAULT_CASE};
 use sph_host::exec::Threads;
-use sph_kernel::{Buffers, Deriv, Scene, SceneConfig, Sequential, Simulation};
+use sph_host::run::HostStore;
+use sph_kernel::{Scene, SceneConfig, Sequential, Simulation};
 use std::path::Path;
 use std::time::Instant;
 
 fn main() {
     divan::main();
     report();
-}
-
-struct Heap {
-    reals: Vec<f64>,
-    u32s: Vec<u32>,
-    u8s: Vec<u8>,
-    deriv: Vec<Deriv<f64>>,
-}
-
-impl Heap {
-    fn new(scene: &Scene<f64>) -> Self {
-        let s = scene.sizes;
-        Heap {
-            reals: vec![0.0; s.reals()],
-            u32s: vec![0; s.u32s()],
-            u8s: vec![0; s.u8s()],
-            deriv: vec![Deriv::ZERO; s.derivs()],
-        }
-    }
-    fn sim(&mut self, scene: Scene<f64>) -> Simulation<'_, f64> {
-        let s = scene.sizes;
-        Simulation::new(
-            scene,
-            Buffers::split(
-                &mut self.reals,
-                &mut self.u32s,
-                &mut self.u8s,
-                &mut self.deriv,
-                s,
-            )
-            .unwrap(),
-        )
-        .unwrap()
-    }
 }
 
 fn still_water() -> Scene<f64> {
@@ -60,22 +27,10 @@ fn still_water() -> Scene<f64> {
     .unwrap()
 }
 
-fn fault_rupture_motion() -> Vec<(f64, f64)> {
-    let case = parse_case(
-        "fault_rupture",
-        DEFAULT_CASE,
-        Some(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../cases"))),
-        &[],
-    )
-    .unwrap();
-    case.motion.clone()
-}
-
 fn with_scene<F: FnOnce(Scene<f64>)>(name: &str, f: F) {
     match name {
         "still_water" => f(still_water()),
         _ => {
-            let motion = fault_rupture_motion();
             let case = parse_case(
                 "fault_rupture",
                 DEFAULT_CASE,
@@ -83,12 +38,7 @@ fn with_scene<F: FnOnce(Scene<f64>)>(name: &str, f: F) {
                 &[],
             )
             .unwrap();
-            let mut cfg = case.scene_config().unwrap();
-            cfg.plate = cfg.plate.map(|mut p| {
-                p.motion = &motion;
-                p
-            });
-            f(Scene::new(&cfg).unwrap())
+            f(Scene::new(&case.scene_config().unwrap()).unwrap())
         }
     }
 }
@@ -96,8 +46,8 @@ fn with_scene<F: FnOnce(Scene<f64>)>(name: &str, f: F) {
 #[divan::bench(args = ["still_water", "fault_rupture"], consts = [1, 2], sample_count = 20, sample_size = 5)]
 fn step<const THREADS: usize>(bencher: divan::Bencher, scene: &str) {
     with_scene(scene, |scene| {
-        let mut heap = Heap::new(&scene);
-        let mut sim = heap.sim(scene);
+        let mut heap = HostStore::for_scene(&scene);
+        let mut sim = heap.simulation(scene).unwrap();
         let threads = Threads::new(THREADS).unwrap();
         for _ in 0..100 {
             threads.step(&mut sim).unwrap();
@@ -111,8 +61,8 @@ fn report() {
     for name in ["still_water", "fault_rupture"] {
         for threads in [1usize, 2] {
             with_scene(name, |scene| {
-                let mut heap = Heap::new(&scene);
-                let mut sim = heap.sim(scene);
+                let mut heap = HostStore::for_scene(&scene);
+                let mut sim = heap.simulation(scene).unwrap();
                 let exec = Threads::new(threads).unwrap();
                 for _ in 0..100 {
                     exec.step(&mut sim).unwrap();

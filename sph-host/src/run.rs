@@ -74,12 +74,39 @@ impl Outcome {
     }
 }
 
-/// Heap storage for the kernel's buffers (never a large array on the stack).
-struct HostStore<R> {
+/// Heap storage for the kernel's buffers (never a large array on the stack), sized for one
+/// scene. Used by `sph run`, the tests and the benchmarks.
+pub struct HostStore<R> {
     reals: Vec<R>,
     u32s: Vec<u32>,
     u8s: Vec<u8>,
     deriv: Vec<Deriv<R>>,
+}
+
+impl<R: Real> HostStore<R> {
+    /// Zeroed vectors of the sizes `scene` needs.
+    pub fn for_scene(scene: &Scene<R>) -> Self {
+        let s = scene.sizes;
+        HostStore {
+            reals: vec![R::ZERO; s.reals()],
+            u32s: vec![0; s.u32s()],
+            u8s: vec![0; s.u8s()],
+            deriv: vec![Deriv::ZERO; s.derivs()],
+        }
+    }
+
+    /// A simulation of `scene` (the one this storage was sized for) over the storage.
+    pub fn simulation(&mut self, scene: Scene<R>) -> Result<Simulation<'_, R>, Error> {
+        let sizes = scene.sizes;
+        let b = Buffers::split(
+            &mut self.reals,
+            &mut self.u32s,
+            &mut self.u8s,
+            &mut self.deriv,
+            sizes,
+        )?;
+        Simulation::new(scene, b)
+    }
 }
 
 /// Bytes the buffers of a scene need.
@@ -208,22 +235,10 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
     let mut snapshots = case.snapshots.clone();
     snapshots.sort_by(f64::total_cmp);
 
-    let mut store = HostStore::<R> {
-        reals: vec![R::ZERO; sizes.reals()],
-        u32s: vec![0; sizes.u32s()],
-        u8s: vec![0; sizes.u8s()],
-        deriv: vec![Deriv::ZERO; sizes.derivs()],
-    };
-    let buffers = Buffers::split(
-        &mut store.reals,
-        &mut store.u32s,
-        &mut store.u8s,
-        &mut store.deriv,
-        sizes,
-    )
-    .map_err(|e| RunError::Io(format!("internal: {e}")))?;
-    let mut sim =
-        Simulation::new(scene, buffers).map_err(|e| RunError::Io(format!("internal: {e}")))?;
+    let mut store = HostStore::for_scene(&scene);
+    let mut sim = store
+        .simulation(scene)
+        .map_err(|e| RunError::Io(format!("internal: {e}")))?;
     let fingerprint = fingerprint(case, &cfg);
     let mut rec = Recorder {
         gauge_t: Vec::new(),

@@ -1,39 +1,22 @@
 //! Helpers shared by the integration tests: run a scene on heap buffers and look at the state.
 
-use sph_kernel::{Buffers, Deriv, Error, Executor, Real, Scene, SceneConfig, Simulation};
+use sph_host::run::HostStore;
+use sph_kernel::{Error, Executor, Real, Scene, SceneConfig, Simulation};
 
-/// Heap storage for a scene's buffers.
-pub struct Heap<R> {
-    reals: Vec<R>,
-    u32s: Vec<u32>,
-    u8s: Vec<u8>,
-    deriv: Vec<Deriv<R>>,
-}
+/// Heap storage for a scene's buffers (the host's `HostStore`).
+pub struct Heap<R>(HostStore<R>);
 
 impl<R: Real> Heap<R> {
     /// Storage sized for `scene`.
     pub fn for_scene(scene: &Scene<R>) -> Self {
-        let s = scene.sizes;
-        Heap {
-            reals: vec![R::ZERO; s.reals()],
-            u32s: vec![0; s.u32s()],
-            u8s: vec![0; s.u8s()],
-            deriv: vec![Deriv::ZERO; s.derivs()],
-        }
+        Heap(HostStore::for_scene(scene))
     }
 
     /// A simulation of `scene` over this storage.
     pub fn simulation(&mut self, scene: Scene<R>) -> Simulation<'_, R> {
-        let sizes = scene.sizes;
-        let b = Buffers::split(
-            &mut self.reals,
-            &mut self.u32s,
-            &mut self.u8s,
-            &mut self.deriv,
-            sizes,
-        )
-        .expect("buffers sized for the scene");
-        Simulation::new(scene, b).expect("initial state")
+        self.0
+            .simulation(scene)
+            .expect("buffers sized for the scene")
     }
 }
 
