@@ -58,22 +58,43 @@ pub struct Neighbourhood<'s, R> {
 }
 
 impl<R: Real> Neighbourhood<'_, R> {
-    /// Calls `visit(b, rx, ry, r2)` for every point b within 2h of sorted point `s` that `s`
-    /// may see, in the fixed order.
+    /// Calls `visit` with every point b within 2h of sorted point `s` that `s` may see, in
+    /// the fixed order (stencil rows, then sorted index).
+    ///
+    /// Each stencil row is a contiguous run of sorted points: the fields are sliced to the run
+    /// once, so the loop body indexes them without bounds checks.
     #[inline(always)]
-    fn for_neighbours(&self, s: usize, reg: u8, mut visit: impl FnMut(usize, R, R, R)) {
+    fn for_neighbours(&self, s: usize, reg: u8, mut visit: impl FnMut(&Neighbour<R>)) {
         let p = self.perm[s] as usize;
         let (xa, ya) = (self.x[s], self.y[s]);
         let support2 = self.kernel.support2;
         for (lo, hi) in self.geo.stencil(self.cell_of[p], self.cell_start) {
-            for b in lo..hi {
-                let rx = xa - self.x[b];
-                let ry = ya - self.y[b];
+            let x = &self.x[lo..hi];
+            let n = x.len();
+            let (y, tag) = (&self.y[lo..hi][..n], &self.tag[lo..hi][..n]);
+            let (m, rho, pr) = (
+                &self.m[lo..hi][..n],
+                &self.rho[lo..hi][..n],
+                &self.p[lo..hi][..n],
+            );
+            let (vx, vy) = (&self.vx[lo..hi][..n], &self.vy[lo..hi][..n]);
+            for j in 0..n {
+                let rx = xa - x[j];
+                let ry = ya - y[j];
                 let r2 = rx * rx + ry * ry;
                 if r2 < support2 {
-                    let t = self.tag[b];
+                    let t = tag[j];
                     if t == 0 || t == reg {
-                        visit(b, rx, ry, r2);
+                        visit(&Neighbour {
+                            rx,
+                            ry,
+                            r2,
+                            m: m[j],
+                            rho: rho[j],
+                            p: pr[j],
+                            vx: vx[j],
+                            vy: vy[j],
+                        });
                     }
                 }
             }
@@ -115,21 +136,21 @@ impl<R: Real> Neighbourhood<'_, R> {
             let mut drho = R::ZERO;
             let mut acc = (R::ZERO, R::ZERO);
             let mut xs = (R::ZERO, R::ZERO);
-            self.for_neighbours(s, reg, |b, rx, ry, r2| {
-                let q = k.q(r2.sqrt());
+            self.for_neighbours(s, reg, |nb| {
+                let q = k.q(nb.r2.sqrt());
                 let (t, f) = k.t_and_f(q);
                 let pr = Pair {
-                    rx,
-                    ry,
-                    r2,
+                    rx: nb.rx,
+                    ry: nb.ry,
+                    r2: nb.r2,
                     q,
                     t,
                     f,
-                    m_b: self.m[b],
-                    rho_b: self.rho[b],
-                    p_b: self.p[b],
-                    ux: a.vx - self.vx[b],
-                    uy: a.vy - self.vy[b],
+                    m_b: nb.m,
+                    rho_b: nb.rho,
+                    p_b: nb.p,
+                    ux: a.vx - nb.vx,
+                    uy: a.vy - nb.vy,
                 };
                 drho += continuity(&pr);
                 pressure(&a, &pr, &mut acc);
@@ -157,12 +178,12 @@ impl<R: Real> Neighbourhood<'_, R> {
                 continue;
             };
             let (mut num, mut den) = (R::ZERO, R::ZERO);
-            self.for_neighbours(s, reg, |b, _, _, r2| {
-                let q = k.q(r2.sqrt());
+            self.for_neighbours(s, reg, |nb| {
+                let q = k.q(nb.r2.sqrt());
                 let (t, _) = k.t_and_f(q);
-                let mw = self.m[b] * k.w_qt(q, t);
+                let mw = nb.m * k.w_qt(q, t);
                 num += mw;
-                den += mw / self.rho[b];
+                den += mw / nb.rho;
             });
             *d = Deriv {
                 drho: num / den,
@@ -231,6 +252,19 @@ impl<R: Real> Neighbourhood<'_, R> {
         }
         Some(rho)
     }
+}
+
+/// A neighbour b of a particle a, as the loops read it: `r_ab = r_a - r_b` \[m\], `|r_ab|^2`
+/// \[m^2\], and b's mass \[kg/m\], density \[kg/m^3\], pressure \[Pa\] and velocity \[m/s\].
+struct Neighbour<R> {
+    rx: R,
+    ry: R,
+    r2: R,
+    m: R,
+    rho: R,
+    p: R,
+    vx: R,
+    vy: R,
 }
 
 /// The rates for one chunk under the scene's viscosity and XSPH choice (the one dispatch point).
