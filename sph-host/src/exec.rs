@@ -18,6 +18,18 @@ impl Executor for Rayon {
             .enumerate()
             .for_each(|(k, c)| f(k * CHUNK, c));
     }
+
+    fn for_each_chunk_pair<A: Send, B: Send>(
+        &self,
+        a: &mut [A],
+        b: &mut [B],
+        f: &(dyn Fn(usize, &mut [A], &mut [B]) + Sync),
+    ) {
+        a.par_chunks_mut(CHUNK)
+            .zip(b.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(k, (ca, cb))| f(k * CHUNK, ca, cb));
+    }
 }
 
 /// Sequential, or a rayon pool of N threads.

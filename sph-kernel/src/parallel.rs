@@ -15,6 +15,20 @@ pub const CHUNK: usize = 512;
 pub trait Executor {
     /// Calls `f` for every chunk of [`CHUNK`] elements (the last may be shorter).
     fn for_each_chunk<T: Send>(&self, data: &mut [T], f: &(dyn Fn(usize, &mut [T]) + Sync));
+
+    /// Calls `f(start, a_chunk, b_chunk)` over the chunks of two slices of one length, cut
+    /// alike (for a phase with two outputs per particle). The default runs the chunks in order
+    /// on the calling thread; a parallel host overrides it.
+    fn for_each_chunk_pair<A: Send, B: Send>(
+        &self,
+        a: &mut [A],
+        b: &mut [B],
+        f: &(dyn Fn(usize, &mut [A], &mut [B]) + Sync),
+    ) {
+        for (k, (ca, cb)) in a.chunks_mut(CHUNK).zip(b.chunks_mut(CHUNK)).enumerate() {
+            f(k * CHUNK, ca, cb);
+        }
+    }
 }
 
 /// Everything on the calling thread, chunks in order.
