@@ -223,6 +223,7 @@ impl Input {
             },
             plate: None,
             ramp,
+            ramp_walls: Default::default(),
             gauges: &[],
             gauge_interval: log_range(self.gauges.1, 1e-4, 0.05),
             density_bounds,

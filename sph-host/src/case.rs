@@ -5,7 +5,9 @@
 //! errors, so a typo never silently falls back to a default.
 
 use serde::Deserialize;
-use sph_kernel::{Integrator, PlateConfig, RampConfig, SceneConfig, Viscosity, WallMethod};
+use sph_kernel::{
+    Integrator, PlateConfig, RampConfig, RampWalls, SceneConfig, Viscosity, WallMethod,
+};
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -139,6 +141,14 @@ struct RampToml {
     height: f64,
     #[serde(default = "default_ramp_length")]
     length: f64,
+    /// `dummy` (fixed lattice particles, needs walls.method = "dummy") or `mirror` (ghosts,
+    /// needs walls.method = "ghost").
+    #[serde(default = "default_ramp_walls")]
+    walls: String,
+}
+
+fn default_ramp_walls() -> String {
+    "dummy".into()
 }
 
 fn default_ramp_height() -> f64 {
@@ -578,7 +588,10 @@ impl Case {
             if c.gravity > 0.0 { c.gravity.to_string() } else { "off".into() },
             walls.method,
             walls.hydrostatic_correction,
-            if c.ramp.as_ref().is_some_and(|r| r.enabled) { "dummy" } else { "off" },
+            match &c.ramp {
+                Some(r) if r.enabled => r.walls.as_str(),
+                _ => "off",
+            },
             self.gauges.len(),
         )
         .to_lowercase()
@@ -659,8 +672,17 @@ impl Case {
             }),
             _ => None,
         };
+        let ramp_walls = match &c.ramp {
+            Some(r) => match r.walls.as_str() {
+                "dummy" => RampWalls::Dummy,
+                "mirror" => RampWalls::Mirror,
+                _ => return Err(input_err(src, "ramp.walls", "expected dummy or mirror")),
+            },
+            None => RampWalls::Dummy,
+        };
         Ok(SceneConfig {
             ramp,
+            ramp_walls,
             integrator,
             tank_length: c.tank.length,
             tank_height: c.tank.height,

@@ -57,8 +57,9 @@ enum Command {
         name, kind, dx, h_over_dx, cfl, precision (f64|f32), rho0, gravity, c_s, density_bounds,\n  \
         tank.length, tank.height, fluid.x0, fluid.x1, fluid.depth,\n  \
         viscosity.model (none|laminar|artificial), viscosity.nu, viscosity.alpha, xsph.eps,\n  \
-        shepard.period (0 = off), walls.method (ghost), walls.hydrostatic_correction,\n  \
+        shepard.period (0 = off), walls.method (ghost|dummy), walls.hydrostatic_correction,\n  \
         plate.enabled, plate.x0, plate.x1, plate.motion (CSV t,displacement), gauges.x, gauges.interval,\n  \
+        ramp.enabled, ramp.x0, ramp.height, ramp.length, ramp.walls (dummy|mirror),\n  \
         run.t_end, run.snapshots, run.max_steps\n\
         Example: sph run cases/fault_rupture.toml --set tank.length=7.5 --dx 0.003"
     )]

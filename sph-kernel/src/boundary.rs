@@ -15,6 +15,13 @@
 //! is not against the left wall has a left edge with the mirrored regions. Region borders
 //! belong to the outer side: `x == x1` is outside the plate, `y == top` is diagonal.
 //!
+//! The ramp walled by mirror particles (SPEC 3.3, `ramp.walls = "mirror"`): see
+//! [`Walls::ramp_ghosts`]. Its ghosts are untagged; each is kept only where it lands in the part
+//! of the solid nearest to the wall it was mirrored across, so the ghosts of the face, the slope
+//! and the two concave corners tile the ramp without overlapping and never lie in the fluid.
+//! Over the ramp's span the bed is not a wall (no bed ghost); a ramp standing at the plate's
+//! edge walls it (no convex edge there, only the joint of the plate's top and the ramp).
+//!
 //! While the plate's top is at the bed (`top == 0`) there is no edge: the bed is flat, no
 //! region is assigned, and the plate only lends its velocity to the ghosts above it. So a plate
 //! at rest gives exactly the run of a flat bed.
@@ -66,7 +73,8 @@ pub struct Walls<R> {
     pub reach: R,
     /// Plate extent and state, if any.
     pub plate: Option<(R, R, PlateState<R>)>,
-    /// The ramp, if any (walled by dummies; its left face replaces the plate's right edge).
+    /// The ramp, if any: its left face replaces the plate's right edge. With ghost walls it is
+    /// mirrored ([`Walls::ramp_ghosts`]); with dummy walls only `floor` and `contain` see it.
     pub ramp: Option<Ramp<R>>,
 }
 
@@ -103,7 +111,18 @@ impl<R: Real> Walls<R> {
         }
         let left_edge = x0 > R::ZERO;
         // A ramp that starts at the plate's edge walls it: no convex edge there.
-        let right_edge = x1 < self.length && !matches!(self.ramp, Some(r) if r.x0 == x1);
+        let ramp_wall = matches!(self.ramp, Some(r) if r.x0 == x1);
+        let right_edge = x1 < self.length && !ramp_wall;
+        if ramp_wall && x >= x1 {
+            // Beside the plate, over the ramp: the fluid near the joint (x1, top) sees the
+            // ghosts under the plate's top; the rest is no region.
+            let (dx, dy) = (x - x1, y - s.top);
+            return if dx * dx + dy * dy < self.reach * self.reach {
+                region::TOP
+            } else {
+                region::NONE
+            };
+        }
         if right_edge && x >= x1 {
             if y < s.top {
                 region::RIGHT_FACE
@@ -221,7 +240,9 @@ impl<R: Real> Walls<R> {
     }
 
     /// Calls `emit` for each ghost of a fluid particle of region `reg`, in a fixed order:
-    /// left wall, right wall, bottom, the two bottom corners, then plate-edge ghosts.
+    /// left wall, right wall, bottom, the two bottom corners, the ramp's ghosts
+    /// ([`Walls::ramp_ghosts`]), then plate-edge ghosts. Over the ramp's span
+    /// (`ramp.x0 <= x < ramp.x0 + ramp.length`) there is no bottom ghost: the slope is the wall.
     #[inline]
     pub fn ghosts(&self, x: R, y: R, vx: R, vy: R, reg: u8, mut emit: impl FnMut(Ghost<R>)) {
         let zero = R::ZERO;
@@ -229,7 +250,8 @@ impl<R: Real> Walls<R> {
         let near_l = x < r;
         let near_r = self.length - x < r;
         let (lvl, vb, tb) = self.bottom(x, reg);
-        let near_b = y - lvl < r;
+        let over_ramp = matches!(self.ramp, Some(rp) if x >= rp.x0 && x < rp.x0 + rp.length);
+        let near_b = y - lvl < r && !over_ramp;
         let (xl, xr) = (mirror(zero, x), mirror(self.length, x));
         let vxm = mirror(zero, vx);
         if near_l {
@@ -278,6 +300,7 @@ impl<R: Real> Walls<R> {
                 });
             }
         }
+        self.ramp_ghosts(x, y, vx, vy, &mut emit);
         let Some((x0, x1, s)) = self.plate else {
             return;
         };
@@ -320,6 +343,100 @@ impl<R: Real> Walls<R> {
                     tag: diag,
                 });
             }
+        }
+    }
+}
+
+impl<R: Real> Walls<R> {
+    /// The floor left of the ramp's face and its velocity: the plate's top if the plate ends at
+    /// the face, else the bed.
+    #[inline]
+    fn ramp_foot_left(&self, ramp: &Ramp<R>) -> (R, R) {
+        match self.plate {
+            Some((_, x1, s)) if x1 == ramp.x0 => (s.top, s.v),
+            _ => (R::ZERO, R::ZERO),
+        }
+    }
+
+    /// Calls `emit` for each ghost of a fluid particle at (x, y) across the ramp (SPEC 3.3,
+    /// `ramp.walls = "mirror"`), in a fixed order: face, concave corner at the face's foot,
+    /// slope, concave corner at the slope's foot. Slip walls at rest (the corner at the face's
+    /// foot moves with the plate's top when the plate ends at the face). All untagged.
+    ///
+    /// The walls: the face `x = x_r` from the floor left of it (bed or plate top, `lvl`) up to
+    /// the top `h_r`, exposed while `lvl < h_r`; the slope from `(x_r, h_r)` to the foot
+    /// `(x_f, 0)`, `x_f = x_r + l_r`, with unit normal `n = (h_r, l_r)/|slope|` into the fluid,
+    /// signed distance `d` and position `s` along it; the bed beyond the foot.
+    /// - face: a particle with `x < x_r`, `lvl <= y < h_r`, `x_r - x < 2h` gets
+    ///   `(2 x_r - x, y)`, velocity `(-u_x, u_y)`, and, within 2h of `lvl`, the corner ghost
+    ///   `(2 x_r - x, 2 lvl - y)`, velocity `(-u_x, 2 v_plate - u_y)`;
+    /// - slope: a particle with `0 <= d < 2h`, `0 <= s <= |slope|` gets `r - 2 d n`, velocity
+    ///   `u - 2 (u . n) n`;
+    /// - foot: a particle with `x >= x_f`, `s <= |slope|` (in front of both the bed and the
+    ///   slope) within 2h of the foot gets `(2 x_f - x, -y)`, velocity `-u`; its bed ghost is
+    ///   the usual one.
+    ///
+    /// A ghost is kept only inside the solid and in the part of it nearest to its own wall:
+    /// face and corner ghosts where the distance to the exposed face is at most that to the
+    /// slope's line, slope ghosts right of the face where it is less (ties go to the face).
+    /// The top of the ramp is a convex corner with no ghosts of its own: the face and slope
+    /// ghosts fill the solid under it, and a ghost that would land in the fluid is dropped.
+    #[inline]
+    pub fn ramp_ghosts(&self, x: R, y: R, vx: R, vy: R, mut emit: impl FnMut(Ghost<R>)) {
+        let Some(rp) = self.ramp else {
+            return;
+        };
+        let zero = R::ZERO;
+        let r = self.reach;
+        let (xr, hr) = (rp.x0, rp.height);
+        let xf = xr + rp.length;
+        let (nx, ny, len) = rp.normal();
+        let (lvl, v_lvl) = self.ramp_foot_left(&rp);
+        let face_exposed = lvl < hr;
+        // Squared distance to the exposed face segment x = xr, lvl <= y <= hr.
+        let face_d2 = |gx: R, gy: R| {
+            let ex = gx - xr;
+            let ey = if gy > hr {
+                gy - hr
+            } else if gy < lvl {
+                gy - lvl
+            } else {
+                zero
+            };
+            ex * ex + ey * ey
+        };
+        let ghost = |x, y, vx, vy| Ghost {
+            x,
+            y,
+            vx,
+            vy,
+            tag: region::NONE,
+        };
+        let vxm = mirror(zero, vx);
+        if face_exposed && x < xr && y >= lvl && y < hr && xr - x < r {
+            let gx = mirror(xr, x);
+            let (gd, _) = rp.slope_coordinates(nx, ny, gx, y);
+            if gd < zero && face_d2(gx, y) <= gd * gd {
+                emit(ghost(gx, y, vxm, vy));
+            }
+            if y - lvl < r {
+                let gy = mirror(lvl, y);
+                let (gd, _) = rp.slope_coordinates(nx, ny, gx, gy);
+                if (gy < zero || gd < zero) && face_d2(gx, gy) <= gd * gd {
+                    emit(ghost(gx, gy, vxm, mirror(v_lvl, vy)));
+                }
+            }
+        }
+        let (d, s) = rp.slope_coordinates(nx, ny, x, y);
+        if d >= zero && d < r && s >= zero && s <= len {
+            let (gx, gy, gvx, gvy) = rp.reflect(nx, ny, x, y, vx, vy);
+            if gx >= xr && (!face_exposed || d * d < face_d2(gx, gy)) {
+                emit(ghost(gx, gy, gvx, gvy));
+            }
+        }
+        let ex = x - xf;
+        if x >= xf && s <= len && ex * ex + y * y < r * r {
+            emit(ghost(mirror(xf, x), mirror(zero, y), vxm, mirror(zero, vy)));
         }
     }
 }
@@ -424,6 +541,186 @@ mod tests {
                     "{gh:?} from ({x}, {y})"
                 );
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod ramp_tests {
+    extern crate std;
+    use super::*;
+    use crate::wendland::WendlandC2;
+    use std::vec::Vec;
+
+    const DX: f64 = 0.01;
+    const H: f64 = 1.5 * DX;
+
+    /// The paper's ramp against a plate 0-0.6 m whose top is at `top`, in a 2 m tank.
+    fn walls(top: f64) -> Walls<f64> {
+        Walls {
+            length: 2.0,
+            reach: 2.0 * H,
+            plate: Some((0.0, 0.6, PlateState { top, v: 0.0 })),
+            ramp: Some(Ramp {
+                x0: 0.6,
+                height: 0.06,
+                length: 0.224,
+            }),
+        }
+    }
+
+    /// All ghosts of a fluid particle at (x, y).
+    fn ghosts_of(w: &Walls<f64>, x: f64, y: f64, vx: f64, vy: f64) -> heapless::Vec<Ghost<f64>, 8> {
+        let mut g = heapless::Vec::new();
+        w.ghosts(x, y, vx, vy, w.region(x, y), |gh| g.push(gh).unwrap());
+        g
+    }
+
+    /// A lattice of fluid positions at spacing `dx` over the ramp's neighbourhood (0.4-1.0 m),
+    /// above the floor by at least `dx/2` (as the initial state), jittered by `jitter`.
+    fn fluid(w: &Walls<f64>, dx: f64, jitter: f64) -> Vec<(f64, f64)> {
+        let mut v = Vec::new();
+        let (nx, ny, _) = w.ramp.unwrap().normal();
+        for i in 0..(0.6 / dx) as usize {
+            for j in 0..(0.2 / dx) as usize {
+                // A deterministic jitter, different for each point.
+                let k = (i * 7919 + j * 104_729) % 1000;
+                let e = jitter * (k as f64 / 1000.0 - 0.5);
+                let (x, y) = (0.4 + (i as f64 + 0.5) * dx + e, (j as f64 + 0.5) * dx - e);
+                let r = w.ramp.unwrap();
+                let (d, _) = r.slope_coordinates(nx, ny, x, y);
+                let over = x >= r.x0 && x <= r.x0 + r.length;
+                if y >= w.floor(x) + 0.5 * dx && (!over || d >= 0.5 * dx) {
+                    v.push((x, y));
+                }
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn a_mirror_across_the_slope_of_a_mirror_is_the_particle() {
+        let r = walls(0.0).ramp.unwrap();
+        let (nx, ny, _) = r.normal();
+        for &(x, y, vx, vy) in &[
+            (0.7, 0.05, 0.3, -0.2),
+            (0.61, 0.09, -1.0, 0.5),
+            (0.83, 0.001, 0.0, 0.0),
+            (0.75, 0.04, 2.0, 2.0),
+        ] {
+            let (gx, gy, gvx, gvy) = r.reflect(nx, ny, x, y, vx, vy);
+            let (d, s) = r.slope_coordinates(nx, ny, x, y);
+            let (gd, gs) = r.slope_coordinates(nx, ny, gx, gy);
+            assert!((gd + d).abs() < 1e-15 && (gs - s).abs() < 1e-15, "{x} {y}");
+            // Normal velocity reversed, tangential kept.
+            let (un, gun) = (vx * nx + vy * ny, gvx * nx + gvy * ny);
+            let (ut, gut) = (vx * ny - vy * nx, gvx * ny - gvy * nx);
+            assert!((gun + un).abs() < 1e-14 && (gut - ut).abs() < 1e-14);
+            let back = r.reflect(nx, ny, gx, gy, gvx, gvy);
+            for (a, b) in [(back.0, x), (back.1, y), (back.2, vx), (back.3, vy)] {
+                assert!((a - b).abs() < 1e-14, "{a} != {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn ramp_ghosts_lie_inside_the_solid() {
+        for top in [0.0, 0.02, 0.045, 0.06] {
+            let w = walls(top);
+            for &(x, y) in &fluid(&w, 0.004, 0.003) {
+                for g in ghosts_of(&w, x, y, 0.1, -0.3) {
+                    assert!(
+                        g.y < w.floor(g.x) || g.x <= 0.0,
+                        "top {top}: ghost {g:?} of ({x}, {y}) is in the fluid"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn every_particle_near_the_slope_has_its_mirror() {
+        for top in [0.0, 0.03, 0.06] {
+            let w = walls(top);
+            let r = w.ramp.unwrap();
+            let (nx, ny, len) = r.normal();
+            let mut checked = 0;
+            for &(x, y) in &fluid(&w, 0.005, 0.004) {
+                let (d, s) = r.slope_coordinates(nx, ny, x, y);
+                if !(d >= 0.0 && d < w.reach && (0.0..=len).contains(&s)) {
+                    continue;
+                }
+                let (gx, gy, gvx, gvy) = r.reflect(nx, ny, x, y, 0.1, -0.3);
+                // Near the face the solid belongs to the face's ghosts: the slope's ghost only
+                // where it is farther from the face than from the slope (and right of it).
+                let face_gap = gx - r.x0;
+                if face_gap <= d && top < r.height {
+                    continue;
+                }
+                if gx < r.x0 {
+                    continue;
+                }
+                checked += 1;
+                let g = ghosts_of(&w, x, y, 0.1, -0.3);
+                assert!(
+                    g.iter()
+                        .any(|g| (g.x, g.y, g.vx, g.vy) == (gx, gy, gvx, gvy)),
+                    "top {top}: ({x}, {y}) has no slope ghost: {g:?}"
+                );
+            }
+            assert!(checked > 100, "{checked}");
+        }
+    }
+
+    #[test]
+    fn the_ghosts_fill_the_ramp_without_holes_or_overlaps() {
+        // The kernel sum sum_b (ds^2) W_ab over fluid and ghosts is about 1 for a particle in the
+        // bulk; next to the ramp a hole would make it smaller and an overlap larger. The fluid
+        // is a lattice four times finer than the kernel's dx, so that the staircase of a lattice
+        // along the slope does not hide the result; checked for every particle within 2h of the
+        // ramp, with the plate's top at the bed, half way up and at the ramp's top.
+        let (dx, ds) = (0.01, 0.0025);
+        let k = WendlandC2::<f64>::new(1.5 * dx);
+        let reach = 3.0 * dx;
+        for top in [0.0, 0.03, 0.06] {
+            let w = Walls {
+                reach,
+                ..walls(top)
+            };
+            let f = fluid(&w, ds, 0.0);
+            let mut pts = f.clone();
+            for &(x, y) in &f {
+                for g in ghosts_of(&w, x, y, 0.0, 0.0) {
+                    pts.push((g.x, g.y));
+                }
+            }
+            let (mut lo, mut hi) = (f64::MAX, 0.0_f64);
+            let r = w.ramp.unwrap();
+            let (nx, ny, _) = r.normal();
+            for &(x, y) in f.iter().step_by(3) {
+                let (d, _) = r.slope_coordinates(nx, ny, x, y);
+                let near = (x > 0.6 && x < 0.824 + reach && d < reach)
+                    || (x <= 0.6 && x > 0.6 - reach && y < 0.06 + reach);
+                // Away from the free surface of this block (y < 0.2) and the tank's bed.
+                if !near || y > 0.15 || (x > 0.824 && y < reach) {
+                    continue;
+                }
+                let sum: f64 = pts
+                    .iter()
+                    .filter(|&&(px, py)| (px - x).abs() < reach && (py - y).abs() < reach)
+                    .map(|&(px, py)| k.w(((px - x).powi(2) + (py - y).powi(2)).sqrt()))
+                    .sum::<f64>()
+                    * ds
+                    * ds;
+                lo = lo.min(sum);
+                hi = hi.max(sum);
+            }
+            std::println!("top {top}: kernel sum next to the ramp in [{lo:.3}, {hi:.3}]");
+            // The lattice's staircase along the slope leaves gaps up to 3 ds wide next to it
+            // (measured: the sum dips to 0.87 there); a missing or doubled wall is far
+            // outside this band (measured: 0.51 without the slope's ghosts, 1.61
+            // without the zone rule that keeps each ghost in its own wall's part of the solid).
+            assert!(lo > 0.8 && hi < 1.1, "top {top}: [{lo}, {hi}]");
         }
     }
 }

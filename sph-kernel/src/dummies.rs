@@ -13,9 +13,10 @@
 //! The clamp keeps a dummy from pulling fluid onto the wall at the free surface.
 //!
 //! The ramp (SPEC 3.3) is a solid triangle from `(x_r, h_r)` down to `(x_r + l_r, 0)` with a
-//! vertical left face at `x_r`. It is walled by dummies only: the points of the dx lattice
-//! inside it within 2h + dx/2 of its slope or its face (a staircase along the slope: the irregular
-//! arrangement the paper blames for its noisy pressure).
+//! vertical left face at `x_r`. With `ramp.walls = "dummy"` it is walled by dummies: the points
+//! of the dx lattice inside it within 2h + dx/2 of its slope or its face (a staircase along the slope: the irregular
+//! arrangement the paper blames for its noisy pressure). With `ramp.walls = "mirror"` it is
+//! walled by ghost particles instead (`Walls::ramp_ghosts` in the boundary module).
 
 use crate::boundary::Walls;
 use crate::real::Real;
@@ -40,6 +41,40 @@ impl<R: Real> Ramp<R> {
         } else {
             None
         }
+    }
+}
+
+impl<R: Real> Ramp<R> {
+    /// The slope's unit normal, pointing into the fluid, and its length:
+    /// `(n_x, n_y, |slope|)` with `n = (height, length) / |slope|` (one square root).
+    #[inline]
+    pub fn normal(&self) -> (R, R, R) {
+        let len = (self.length * self.length + self.height * self.height).sqrt();
+        (self.height / len, self.length / len, len)
+    }
+
+    /// Signed distance \[m\] of (x, y) from the slope's line, positive on the fluid side,
+    /// and the position along the slope \[m\] from the top `(x0, height)` (0 at the top,
+    /// `|slope|` at the foot), for the normal `(nx, ny)` of [`Ramp::normal`].
+    #[inline]
+    pub fn slope_coordinates(&self, nx: R, ny: R, x: R, y: R) -> (R, R) {
+        let (ex, ey) = (x - self.x0, y - self.height);
+        (ex * nx + ey * ny, ex * ny - ey * nx)
+    }
+
+    /// The mirror image of a point (x, y) with velocity (vx, vy) across the slope's line, for
+    /// the normal `(nx, ny)` of [`Ramp::normal`]: `r - 2 d n` and `u - 2 (u . n) n` (slip: the
+    /// tangential velocity kept, the normal one reversed; the ramp is at rest).
+    #[inline]
+    pub fn reflect(&self, nx: R, ny: R, x: R, y: R, vx: R, vy: R) -> (R, R, R, R) {
+        let (d, _) = self.slope_coordinates(nx, ny, x, y);
+        let un = vx * nx + vy * ny;
+        (
+            x - (d + d) * nx,
+            y - (d + d) * ny,
+            vx - (un + un) * nx,
+            vy - (un + un) * ny,
+        )
     }
 }
 

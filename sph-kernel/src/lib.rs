@@ -66,6 +66,7 @@ pub use parallel::{Executor, Sequential, CHUNK};
 pub use particles::{Buffers, Deriv, Storage};
 pub use real::Real;
 pub use scene::{
-    Integrator, PlateConfig, RampConfig, Scene, SceneConfig, Sizes, Viscosity, WallMethod,
+    Integrator, PlateConfig, RampConfig, RampWalls, Scene, SceneConfig, Sizes, Viscosity,
+    WallMethod,
 };
 pub use simulation::{FluidView, GaugeSample, Simulation, StepInfo};

@@ -58,7 +58,20 @@ pub enum WallMethod {
     Dummy,
 }
 
-/// The optional sloped ramp (SPEC 3.3), walled by dummy particles.
+/// How the sloped ramp is walled (SPEC 3.3): the scene picks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum RampWalls {
+    /// Fixed dummy particles on the dx lattice inside the ramp (needs `WallMethod::Dummy`).
+    #[default]
+    Dummy,
+    /// Ghost particles mirrored across the slope, the face and through the concave corners,
+    /// rebuilt every step like the other ghost walls (needs `WallMethod::Ghost`); see
+    /// [`crate::boundary::Walls::ramp_ghosts`].
+    Mirror,
+}
+
+/// The optional sloped ramp (SPEC 3.3), walled by dummy or mirror particles
+/// ([`SceneConfig::ramp_walls`]).
 #[derive(Clone, Copy, Debug)]
 pub struct RampConfig {
     /// x of the ramp's top and vertical left face \[m\] (the paper: the plate's edge, 0.6 m).
@@ -121,6 +134,8 @@ pub struct SceneConfig<'a> {
     pub plate: Option<PlateConfig<'a>>,
     /// The ramp, if any.
     pub ramp: Option<RampConfig>,
+    /// How the ramp is walled (default: dummies).
+    pub ramp_walls: RampWalls,
     /// Wave-gauge positions x \[m\] (SPEC 3.4).
     pub gauges: &'a [f64],
     /// Interval between gauge samples \[s\] (default 0.01: 100 Hz).
@@ -152,6 +167,7 @@ impl Default for SceneConfig<'_> {
             walls: WallMethod::Ghost,
             plate: None,
             ramp: None,
+            ramp_walls: RampWalls::Dummy,
             gauges: &[],
             gauge_interval: 0.01,
             density_bounds: (0.8, 1.25),
@@ -248,6 +264,10 @@ pub struct Scene<R> {
     pub dummies: DummyLayout<R>,
     /// The plate.
     pub plate: Option<Plate<R>>,
+    /// The ramp, if any (however it is walled).
+    pub ramp: Option<Ramp<R>>,
+    /// How the ramp is walled.
+    pub ramp_walls: RampWalls,
     /// Gauge positions \[m\].
     pub gauges: Vec<R, MAX_GAUGES>,
     /// Interval between gauge samples \[s\].
@@ -486,11 +506,56 @@ impl<R: Real> Scene<R> {
                 "a ramp inside the tank (0 <= x0, x0 + length <= tank.length)",
             )?;
         }
-        check(
-            c.ramp.is_none() || c.walls == WallMethod::Dummy,
-            "ramp",
-            "walls.method = \"dummy\" with a ramp (SPEC 3.3: the ramp is walled by dummies; mixed with ghost walls the fluid sinks into the corner at its face, measured)",
-        )?;
+        if let Some(r) = &c.ramp {
+            match (c.walls, c.ramp_walls) {
+                (WallMethod::Dummy, RampWalls::Dummy) => {}
+                (WallMethod::Ghost, RampWalls::Dummy) => check(
+                    false,
+                    "ramp.walls",
+                    "walls.method = \"dummy\" with a dummy ramp (mixed with ghost walls the fluid sinks into the corner at the ramp's face, measured); ramp.walls = \"mirror\" is refused too (see its message)",
+                )?,
+                (WallMethod::Dummy, RampWalls::Mirror) => check(
+                    false,
+                    "ramp.walls",
+                    "\"dummy\" with walls.method = \"dummy\" (the mirrored ramp joins ghost walls: walls.method = \"ghost\")",
+                )?,
+                (WallMethod::Ghost, RampWalls::Mirror) => {
+                    check(
+                        r.x0 >= 2.0 * h,
+                        "ramp.x0",
+                        "at least 2h from the left wall with ramp.walls = \"mirror\"",
+                    )?;
+                    check(
+                        c.tank_length - (r.x0 + r.length) >= 2.0 * h,
+                        "ramp.length",
+                        "a foot at least 2h from the right wall with ramp.walls = \"mirror\"",
+                    )?;
+                    if let Some(p) = &c.plate {
+                        let dmax = p.motion.iter().fold(0.0_f64, |a, &(_, d)| a.max(d));
+                        let abuts = p.x1 == r.x0;
+                        let clear = p.x1 + 2.0 * h <= r.x0 || p.x0 >= r.x0 + r.length + 2.0 * h;
+                        check(
+                            abuts || clear,
+                            "ramp.x0",
+                            "plate.x1 (the ramp against the plate's edge), or a ramp at least 2h clear of the plate, with ramp.walls = \"mirror\"",
+                        )?;
+                        check(
+                            !abuts || dmax <= r.height,
+                            "plate.motion",
+                            "a plate top that stays at or below ramp.height when the mirrored ramp stands against its edge",
+                        )?;
+                    }
+                    // Measured (README, Boundary treatment; tests/tests/ramp_mirror.rs, ignored
+                    // tests): the ghosts tile the ramp, and a fault-rupture run stays finite,
+                    // but still water does not stay at rest, so the combination is refused.
+                    check(
+                        false,
+                        "ramp.walls",
+                        "\"dummy\" with walls.method = \"dummy\": the mirrored ramp does not hold still water yet (dx = 0.02: the fluid runs into the foot of the slope at 1.1 m/s after 0.5 s, 1004 wall reflections in 1.5 s, measured)",
+                    )?;
+                }
+            }
+        }
         check(c.gauges.len() <= MAX_GAUGES, "gauges", "at most 16 gauges")?;
         let mut gauges = Vec::new();
         for &x in c.gauges {
@@ -572,10 +637,17 @@ impl<R: Real> Scene<R> {
                         p.motion.iter().fold(0.0_f64, |a, &(_, d)| a.max(d)),
                     )
                 }),
-                c.ramp.map(|r| (r.height, r.length)),
+                c.ramp
+                    .filter(|_| c.ramp_walls == RampWalls::Dummy)
+                    .map(|r| (r.height, r.length)),
             ),
             cells: grid.cells(),
         };
+        let ramp = c.ramp.map(|r| Ramp {
+            x0: R::from_f64(r.x0),
+            height: R::from_f64(r.height),
+            length: R::from_f64(r.length),
+        });
         Ok(Scene {
             length: R::from_f64(c.tank_length),
             height: R::from_f64(c.tank_height),
@@ -599,13 +671,11 @@ impl<R: Real> Scene<R> {
                 height: R::from_f64(c.tank_height),
                 walls: c.walls == WallMethod::Dummy,
                 depth: R::from_f64(2.0 * h + 0.5 * c.dx),
-                ramp: c.ramp.map(|r| Ramp {
-                    x0: R::from_f64(r.x0),
-                    height: R::from_f64(r.height),
-                    length: R::from_f64(r.length),
-                }),
+                ramp: ramp.filter(|_| c.ramp_walls == RampWalls::Dummy),
             },
             plate,
+            ramp,
+            ramp_walls: c.ramp_walls,
             gauges,
             gauge_interval: R::from_f64(c.gauge_interval),
             rho_min: R::from_f64(lo * c.rho0),
@@ -656,6 +726,10 @@ fn boundary_capacity(c: &SceneConfig<'_>, h: f64, fluid: usize) -> usize {
         let dmax = p.motion.iter().fold(0.0_f64, |a, &(_, d)| a.max(d));
         perimeter += 2.0 * dmax + 2.0 * (p.x1 - p.x0) + 8.0 * band;
     }
+    if let (Some(r), RampWalls::Mirror) = (&c.ramp, c.ramp_walls) {
+        // The face, the slope and the two concave corners.
+        perimeter += r.height + libm::sqrt(r.length * r.length + r.height * r.height) + 8.0 * band;
+    }
     let per_area = 2.0 / (c.dx * c.dx);
     let est = 3.0 * (perimeter * band + 8.0 * band * band) * per_area;
     let est = if est.is_finite() {
@@ -663,5 +737,11 @@ fn boundary_capacity(c: &SceneConfig<'_>, h: f64, fluid: usize) -> usize {
     } else {
         usize::MAX
     };
-    est.min(3 * fluid + 64)
+    // Five ghosts at most per particle: next to a tank wall, the bed and the mirrored ramp's face.
+    let per = if c.ramp.is_some() && c.ramp_walls == RampWalls::Mirror {
+        5
+    } else {
+        3
+    };
+    est.min(per * fluid + 64)
 }

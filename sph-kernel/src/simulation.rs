@@ -235,7 +235,7 @@ impl<'a, R: Real> Simulation<'a, R> {
                 .plate
                 .as_ref()
                 .map(|p| (p.x0, p.x1, p.motion.state(t))),
-            ramp: self.scene.dummies.ramp,
+            ramp: self.scene.ramp,
         }
     }
 

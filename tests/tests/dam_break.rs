@@ -38,6 +38,7 @@ fn dam_break(dx: f64) -> SceneConfig<'static> {
         walls: WallMethod::Ghost,
         plate: None,
         ramp: None,
+        ramp_walls: Default::default(),
         gauges: &[],
         gauge_interval: INTERVAL,
         density_bounds: (0.8, 1.25),

@@ -1,0 +1,364 @@
+//! The sloped ramp walled by mirror particles (SPEC 3.3, `ramp.walls = "mirror"`) together with
+//! ghost walls elsewhere: the ghosts themselves (unit tests in sph-kernel's boundary.rs), a still
+//! tank with the ramp stays at rest, and a fault-rupture run with the ramp stays finite with a
+//! bounded pressure noise along the slope, compared with the dummy-particle ramp.
+
+use sph_kernel::boundary::{Ghost, Walls};
+use sph_kernel::dummies::Ramp;
+use sph_kernel::motion::PlateState;
+use sph_kernel::{
+    PlateConfig, RampConfig, RampWalls, Scene, SceneConfig, Sequential, Simulation, WallMethod,
+};
+use sph_tests::{still_water, Heap};
+
+const RAMP: RampConfig = RampConfig {
+    x0: 0.6,
+    height: 0.06,
+    length: 0.224,
+};
+
+fn ramp_f64() -> Ramp<f64> {
+    Ramp {
+        x0: RAMP.x0,
+        height: RAMP.height,
+        length: RAMP.length,
+    }
+}
+
+/// A 2 m tank, 1.5 m high, 0.3 m of water, the ramp at 0.6 m, walled as `walls` says.
+fn tank<'a>(dx: f64, mirror: bool, plate: Option<PlateConfig<'a>>) -> SceneConfig<'a> {
+    SceneConfig {
+        tank_length: 2.0,
+        tank_height: 1.5,
+        fluid_x1: 2.0,
+        plate,
+        ramp: Some(RAMP),
+        walls: if mirror {
+            WallMethod::Ghost
+        } else {
+            WallMethod::Dummy
+        },
+        ramp_walls: if mirror {
+            RampWalls::Mirror
+        } else {
+            RampWalls::Dummy
+        },
+        ..still_water(dx)
+    }
+}
+
+/// The plate's smooth (1 - cos) rise of `rise` \[m\] from `t0` over `duration` \[s\].
+fn motion(rise: f64, t0: f64, duration: f64) -> Vec<(f64, f64)> {
+    let mut v = vec![(0.0, 0.0), (t0, 0.0)];
+    for k in 1..=20 {
+        let s = k as f64 / 20.0;
+        v.push((
+            t0 + duration * s,
+            rise / 2.0 * (1.0 - (std::f64::consts::PI * s).cos()),
+        ));
+    }
+    v.push((100.0, rise));
+    v
+}
+
+/// Pressure noise along the slope \[Pa\]: over the fluid particles within 2h of the slope (their
+/// projection on it), the rms of `p_a - pbar_a`, where `pbar_a` is the kernel-weighted mean
+/// pressure of the fluid around a (a included): the particle-to-particle scatter that the paper
+/// reports as an unstable pressure field, not the smooth hydrostatic and wave pressure.
+fn slope_pressure_noise(sim: &Simulation<'_, f64>) -> (f64, usize) {
+    let f = sim.fluid();
+    let k = sim.scene().kernel;
+    let reach = 2.0 * k.h;
+    let r = ramp_f64();
+    let (nx, ny, len) = r.normal();
+    let (mut sum2, mut count) = (0.0, 0);
+    for a in 0..sim.n_fluid() {
+        let (d, s) = r.slope_coordinates(nx, ny, f.x[a], f.y[a]);
+        if !(d < reach && (0.0..=len).contains(&s)) {
+            continue;
+        }
+        let (mut pw, mut w) = (0.0, 0.0);
+        for b in 0..sim.n_fluid() {
+            let (rx, ry) = (f.x[a] - f.x[b], f.y[a] - f.y[b]);
+            let wab = k.w((rx * rx + ry * ry).sqrt());
+            pw += f.p[b] * wab;
+            w += wab;
+        }
+        let dev = f.p[a] - pw / w;
+        sum2 += dev * dev;
+        count += 1;
+    }
+    ((sum2 / count.max(1) as f64).sqrt(), count)
+}
+
+/// What a checked run saw.
+struct Seen {
+    /// Largest |rho/rho0 - 1|.
+    density: f64,
+    /// Largest |rho/rho0 - 1| after `t_quiet`.
+    density_after: f64,
+    /// Largest speed after `t_quiet` \[m/s\].
+    speed: f64,
+    /// Where and when (x, y, t) it was.
+    fastest: (f64, f64, f64),
+    /// Largest pressure noise along the slope at the sample times \[Pa\].
+    noise: f64,
+    /// Wall reflections (the safety net).
+    reflections: u64,
+}
+
+/// Runs `cfg` to `t_end`, checking after every step: every value finite, no particle inside the
+/// ramp, the plate or below the bed, none outside the tank, density within `band` of rho0.
+/// Samples the pressure noise along the slope every `noise_every` \[s\] from `t_quiet` on.
+fn run_checked(
+    name: &str,
+    cfg: &SceneConfig<'_>,
+    t_end: f64,
+    band: f64,
+    t_quiet: f64,
+    noise_every: f64,
+) -> Seen {
+    let scene = Scene::<f64>::new(cfg).unwrap_or_else(|e| panic!("{name}: {e}"));
+    let mut heap = Heap::for_scene(&scene);
+    let mut sim = heap.simulation(scene);
+    let motion = match cfg.plate {
+        Some(p) if !p.motion.is_empty() => {
+            sph_kernel::motion::PlateMotion::<f64>::new(p.motion).unwrap()
+        }
+        _ => sph_kernel::motion::PlateMotion::at_rest(),
+    };
+    let mut seen = Seen {
+        density: 0.0,
+        density_after: 0.0,
+        speed: 0.0,
+        fastest: (0.0, 0.0, 0.0),
+        noise: 0.0,
+        reflections: 0,
+    };
+    let mut next_noise = t_quiet;
+    while sim.time() < t_end {
+        if let Err(e) = sim.step(&Sequential) {
+            panic!("{name}: step {} failed: {e}", sim.steps());
+        }
+        let t = sim.time();
+        let walls = Walls::<f64> {
+            length: cfg.tank_length,
+            reach: 0.0,
+            plate: cfg.plate.map(|p| (p.x0, p.x1, motion.state(t))),
+            ramp: Some(ramp_f64()),
+        };
+        let f = sim.fluid();
+        for i in 0..sim.n_fluid() {
+            let (x, y, vx, vy, rho) = (f.x[i], f.y[i], f.vx[i], f.vy[i], f.rho[i]);
+            let at = format!("{name}: step {}, t = {t:.4} s, particle {i}", sim.steps());
+            assert!(
+                [x, y, vx, vy, rho].iter().all(|v| v.is_finite()),
+                "{at}: non-finite state"
+            );
+            assert!(
+                (0.0..=cfg.tank_length).contains(&x) && y <= cfg.tank_height,
+                "{at}: outside the tank at ({x}, {y})"
+            );
+            assert!(
+                y >= walls.floor(x) - 1e-12,
+                "{at}: inside a solid at ({x}, {y}), floor {}",
+                walls.floor(x)
+            );
+            let dev = (rho / cfg.rho0 - 1.0).abs();
+            assert!(
+                dev <= band,
+                "{at} at ({x:.4}, {y:.4}): |rho/rho0 - 1| = {dev} > {band}"
+            );
+            seen.density = seen.density.max(dev);
+            if t >= t_quiet {
+                seen.density_after = seen.density_after.max(dev);
+                let u = (vx * vx + vy * vy).sqrt();
+                if u > seen.speed {
+                    seen.fastest = (x, y, t);
+                }
+                seen.speed = seen.speed.max(u);
+            }
+        }
+        if t >= next_noise {
+            seen.noise = seen.noise.max(slope_pressure_noise(&sim).0);
+            next_noise += noise_every;
+        }
+    }
+    seen.reflections = sim.wall_reflections();
+    seen
+}
+
+#[test]
+fn a_ghost_of_the_slope_mirrored_back_is_the_particle() {
+    // Through the kernel's own ghost generation: a particle above the slope gets a ghost; the
+    // ghost's own mirror across the slope is the particle again (position and velocity).
+    let r = ramp_f64();
+    let (nx, ny, _) = r.normal();
+    let w = Walls::<f64> {
+        length: 2.0,
+        reach: 0.03,
+        plate: None,
+        ramp: Some(r),
+    };
+    let mut n = 0;
+    for i in 0..40 {
+        let x = 0.65 + 0.004 * i as f64;
+        let y = r.surface(x).unwrap() + 0.0007 * (i % 7 + 1) as f64;
+        let (vx, vy) = (0.2 - 0.01 * i as f64, -0.1 + 0.005 * i as f64);
+        let mut g: Vec<Ghost<f64>> = Vec::new();
+        w.ghosts(x, y, vx, vy, w.region(x, y), |gh| g.push(gh));
+        let (d, _) = r.slope_coordinates(nx, ny, x, y);
+        let s = g
+            .iter()
+            .find(|g| {
+                let (gd, _) = r.slope_coordinates(nx, ny, g.x, g.y);
+                (gd + d).abs() < 1e-12
+            })
+            .unwrap_or_else(|| panic!("({x}, {y}) has no slope ghost: {g:?}"));
+        let back = r.reflect(nx, ny, s.x, s.y, s.vx, s.vy);
+        for (a, b) in [(back.0, x), (back.1, y), (back.2, vx), (back.3, vy)] {
+            assert!((a - b).abs() < 1e-13, "({x}, {y}): {a} != {b}");
+        }
+        n += 1;
+    }
+    assert_eq!(n, 40);
+}
+
+#[test]
+fn ramp_ghosts_lie_in_the_solid_while_the_plate_rises() {
+    // Random-ish particles near the ramp, the plate's top anywhere from the bed to the ramp's top:
+    // every ghost lies below the floor (bed, plate top or slope), never in the fluid, and a
+    // particle right above the slope always has a ghost below it.
+    let r = ramp_f64();
+    let (nx, ny, len) = r.normal();
+    let mut seed = 12345u64;
+    let mut rnd = || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for _ in 0..20_000 {
+        let top = 0.06 * rnd();
+        let w = Walls::<f64> {
+            length: 2.0,
+            reach: 0.036,
+            plate: Some((0.0, 0.6, PlateState { top, v: 0.3 })),
+            ramp: Some(r),
+        };
+        let x = 0.5 + 0.4 * rnd();
+        let y = w.floor(x) + 0.1 * rnd();
+        let mut g: Vec<Ghost<f64>> = Vec::new();
+        w.ghosts(x, y, 0.1, -0.2, w.region(x, y), |gh| g.push(gh));
+        for gh in &g {
+            assert!(
+                gh.y < w.floor(gh.x),
+                "top {top}: ghost {gh:?} of ({x}, {y}) is in the fluid"
+            );
+        }
+        let (d, s) = r.slope_coordinates(nx, ny, x, y);
+        if d < 0.036 && s > 0.05 && s <= len {
+            assert!(
+                g.iter()
+                    .any(|gh| gh.x > r.x0 && gh.y < r.surface(gh.x).unwrap_or(0.0)),
+                "({x}, {y}) over the slope has no ghost under it: {g:?}"
+            );
+        }
+    }
+}
+
+#[test]
+#[ignore = "ramp.walls = \"mirror\" is refused by Scene::new (fails: README, Boundary treatment)"]
+fn still_water_with_the_mirror_ramp_stays_at_rest() {
+    // 1.5 s at dx = 0.02 (the ramp's face is three particles high), ghost walls, no plate.
+    // FAILS with the refusal lifted (measured: max speed after 0.5 s 1.13 m/s at the slope's
+    // foot, (0.815, 0.002), 0.0345 after 0.5 s, 1004 wall reflections): the reason
+    // Scene::new refuses ramp.walls = "mirror". The start from the lattice compresses the particles next to the slope briefly (its
+    // staircase leaves them up to 1.5 dx from the slope; measured 5.1 % at 0.03 s): a 6 % band
+    // over the whole run, 3 % once settled (after 0.5 s).
+    let cfg = tank(0.02, true, None);
+    let seen = run_checked("still water, mirror ramp", &cfg, 1.5, 0.06, 0.5, 0.25);
+    println!(
+        "still water, mirror ramp: max |rho/rho0 - 1| = {:.4} ({:.4} after 0.5 s), max speed \
+         after 0.5 s = {:.4} m/s at {:?}, slope pressure noise {:.1} Pa, {} wall reflections",
+        seen.density, seen.density_after, seen.speed, seen.fastest, seen.noise, seen.reflections
+    );
+    assert!(seen.density_after <= 0.03, "{}", seen.density_after);
+    // Measured 0.0xx m/s (the settling of the lattice's staircase along the slope); a fluid
+    // sinking into the ramp or a corner would move at ~ sqrt(g dx) = 0.44 m/s.
+    assert!(seen.speed < 0.1, "max speed {} m/s", seen.speed);
+}
+
+#[test]
+#[ignore = "ramp.walls = \"mirror\" is refused by Scene::new (passes with the refusal lifted)"]
+fn fault_rupture_with_the_mirror_ramp_against_the_dummy_ramp() {
+    // The plate (0-0.6 m) rises 0.06 m over 0.2-0.4 s to the ramp's top; 1.2 s at dx = 0.02.
+    let m = motion(0.06, 0.2, 0.2);
+    let plate = Some(PlateConfig {
+        x0: 0.0,
+        x1: 0.6,
+        motion: &m,
+    });
+    let mirror = run_checked(
+        "fault rupture, mirror ramp",
+        &tank(0.02, true, plate),
+        1.2,
+        0.06,
+        0.2,
+        0.1,
+    );
+    let dummy = run_checked(
+        "fault rupture, dummy ramp",
+        &tank(0.02, false, plate),
+        1.2,
+        0.06,
+        0.2,
+        0.1,
+    );
+    for (name, s) in [("mirror", &mirror), ("dummy", &dummy)] {
+        println!(
+            "fault rupture, {name} ramp: max |rho/rho0 - 1| = {:.4} ({:.4} after 0.2 s), max slope \
+             pressure noise {:.1} Pa, {} wall reflections",
+            s.density, s.density_after, s.noise, s.reflections
+        );
+    }
+    // Measured at dx = 0.02 with the refusal lifted: mirror 614 Pa (max |rho/rho0 - 1| 0.054,
+    // 139 wall reflections), dummy 294 Pa (0.030, 1 reflection) (rho0 g dx = 196 Pa is the pressure
+    // step of one particle layer). The mirrored ramp is the noisier one here: bounded at
+    // 1000 Pa (about 5 layers), the dummy ramp at 500 Pa.
+    assert!(
+        mirror.noise < 1000.0,
+        "mirror ramp: noise {} Pa",
+        mirror.noise
+    );
+    assert!(dummy.noise < 500.0, "dummy ramp: noise {} Pa", dummy.noise);
+}
+
+#[test]
+fn a_ramp_that_does_not_match_the_walls_is_refused_and_the_mirror_ramp_for_now_too() {
+    let ghost_dummy = SceneConfig {
+        ramp_walls: RampWalls::Dummy,
+        ..tank(0.02, true, None)
+    };
+    let dummy_mirror = SceneConfig {
+        ramp_walls: RampWalls::Mirror,
+        ..tank(0.02, false, None)
+    };
+    for cfg in [ghost_dummy, dummy_mirror, tank(0.02, true, None)] {
+        let e = Scene::<f64>::new(&cfg).unwrap_err();
+        assert_eq!(e.key, "ramp.walls", "{e}");
+    }
+    // A plate that would rise above the mirrored ramp's top: named before the refusal.
+    let m = motion(0.07, 0.2, 0.2);
+    let cfg = tank(
+        0.02,
+        true,
+        Some(PlateConfig {
+            x0: 0.0,
+            x1: 0.6,
+            motion: &m,
+        }),
+    );
+    assert_eq!(Scene::<f64>::new(&cfg).unwrap_err().key, "plate.motion");
+    assert!(Scene::<f64>::new(&tank(0.02, false, None)).is_ok());
+}
