@@ -6,6 +6,7 @@
 //! bits for any thread count (tested in `tests/`).
 
 use rayon::prelude::*;
+use sph_kernel::parallel::PairChunkFn;
 use sph_kernel::{Error, Executor, Real, Sequential, Simulation, StepInfo, CHUNK};
 
 /// Runs chunks on the current rayon pool.
@@ -23,7 +24,7 @@ impl Executor for Rayon {
         &self,
         a: &mut [A],
         b: &mut [B],
-        f: &(dyn Fn(usize, &mut [A], &mut [B]) + Sync),
+        f: &PairChunkFn<A, B>,
     ) {
         a.par_chunks_mut(CHUNK)
             .zip(b.par_chunks_mut(CHUNK))

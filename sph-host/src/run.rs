@@ -255,6 +255,14 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
             .map_err(|e| RunError::Io(format!("{}: cannot create: {e}", opts.out.display())))?;
     }
 
+    if cfg.ramp.is_some() && cfg.ramp_walls == sph_kernel::RampWalls::Mirror {
+        eprintln!(
+            "warning: ramp.walls = \"mirror\" reproduces the paper's unstable case (SPEC 3.3): \
+             the pressure along the slope is noisier than with the dummy ramp and still water \
+             is not at rest at the slope's foot (README, Boundary treatment); \
+             ramp.walls = \"dummy\" with walls.method = \"dummy\" is the stable choice"
+        );
+    }
     let threads = Threads::new(opts.threads).map_err(RunError::Io)?;
     let n = sim.n_fluid();
     let t_end = R::from_f64(case.t_end);

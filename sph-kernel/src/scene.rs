@@ -545,14 +545,10 @@ impl<R: Real> Scene<R> {
                             "a plate top that stays at or below ramp.height when the mirrored ramp stands against its edge",
                         )?;
                     }
-                    // Measured (README, Boundary treatment; tests/tests/ramp_mirror.rs, ignored
-                    // tests): the ghosts tile the ramp, and a fault-rupture run stays finite,
-                    // but still water does not stay at rest, so the combination is refused.
-                    check(
-                        false,
-                        "ramp.walls",
-                        "\"dummy\" with walls.method = \"dummy\": the mirrored ramp does not hold still water yet (dx = 0.02: the fluid runs into the foot of the slope at 1.1 m/s after 0.5 s, 1004 wall reflections in 1.5 s, measured)",
-                    )?;
+                    // Allowed, though it reproduces the paper's unstable case (SPEC 3.3;
+                    // README, Boundary treatment; tests/tests/ramp_mirror.rs): the free surface
+                    // matches the dummy ramp's, the pressure along the slope is noisier, and
+                    // still water is not at rest at the slope's foot. `sph run` warns.
                 }
             }
         }
