@@ -24,7 +24,7 @@ impl Executor for Rayon {
         &self,
         a: &mut [A],
         b: &mut [B],
-        f: &PairChunkFn<A, B>,
+        f: &PairChunkFn<'_, A, B>,
     ) {
         a.par_chunks_mut(CHUNK)
             .zip(b.par_chunks_mut(CHUNK))

@@ -11,7 +11,7 @@
 pub const CHUNK: usize = 512;
 
 /// The work on one chunk of two slices: `f(start, a_chunk, b_chunk)`.
-pub type PairChunkFn<A, B> = dyn Fn(usize, &mut [A], &mut [B]) + Sync;
+pub type PairChunkFn<'f, A, B> = dyn Fn(usize, &mut [A], &mut [B]) + Sync + 'f;
 
 /// Runs `f(start, chunk)` over consecutive chunks of `data` (`start` = index of the chunk's
 /// first element). Chunks may run in any order and concurrently.
@@ -26,7 +26,7 @@ pub trait Executor {
         &self,
         a: &mut [A],
         b: &mut [B],
-        f: &PairChunkFn<A, B>,
+        f: &PairChunkFn<'_, A, B>,
     ) {
         for (k, (ca, cb)) in a.chunks_mut(CHUNK).zip(b.chunks_mut(CHUNK)).enumerate() {
             f(k * CHUNK, ca, cb);

@@ -378,14 +378,14 @@ impl<'a, R: Real> Simulation<'a, R> {
     fn advance<E: Executor>(&mut self, exec: &E, filtered: bool) -> Result<StepInfo<R>, Error> {
         let walls = self.walls_at(self.t); // 1. plate motion
         self.ghosts(&walls)?; // 2. regions and ghosts
-        self.sort()?; // 3. neighbour grid
+        self.sort(exec)?; // 3. neighbour grid
         let sampled = self.sample_gauges(&walls); // 4. gauges
         if filtered {
-            self.fill_pressures(); // 5. Shepard filter
+            self.fill_pressures(exec); // 5. Shepard filter
             self.dummy_fields(exec);
             self.shepard(exec);
         }
-        self.fill_pressures(); // 6. equation of state, ghost and dummy fields
+        self.fill_pressures(exec); // 6. equation of state, ghost and dummy fields
         self.dummy_fields(exec);
         self.pair_loop(exec); // 7. pair loop
         let dt = self.time_step()?; // 8. time step
@@ -441,7 +441,7 @@ impl<'a, R: Real> Simulation<'a, R> {
     }
 
     /// Step 3: counting sort of all points; sorted copies of the geometric fields.
-    fn sort(&mut self) -> Result<(), Error> {
+    fn sort<E: Executor>(&mut self, exec: &E) -> Result<(), Error> {
         let n = self.n;
         let total = n + self.n_bnd;
         let b = &mut self.buf;
@@ -478,61 +478,74 @@ impl<'a, R: Real> Simulation<'a, R> {
                 y: y.to_f64(),
             });
         }
-        let s = &mut b.sorted;
-        for (k, &p) in b.perm[..total].iter().enumerate() {
-            let p = p as usize;
-            let (src, q, tag) = if p < n {
-                (f, p, 0)
-            } else {
-                (g, p - n, b.tag[p - n])
-            };
-            s.x[k] = src.x[q];
-            s.y[k] = src.y[q];
-            s.vx[k] = src.vx[q];
-            s.vy[k] = src.vy[q];
-            s.m[k] = src.m[q];
-            b.sorted_tag[k] = tag;
-        }
+        // Sorted copies: gathers (each sorted slot reads its own point), run in parallel.
+        let (perm, s) = (&b.perm[..total], &mut b.sorted);
+        gather(exec, &mut s.x[..total], perm, n, f.x, g.x);
+        gather(exec, &mut s.y[..total], perm, n, f.y, g.y);
+        gather(exec, &mut s.vx[..total], perm, n, f.vx, g.vx);
+        gather(exec, &mut s.vy[..total], perm, n, f.vy, g.vy);
+        gather(exec, &mut s.m[..total], perm, n, f.m, g.m);
+        let tag = &*b.tag;
+        exec.for_each_chunk(&mut b.sorted_tag[..total], &|start, out| {
+            for (o, &p) in out.iter_mut().zip(&perm[start..]) {
+                let p = p as usize;
+                *o = if p < n { 0 } else { tag[p - n] };
+            }
+        });
         Ok(())
     }
 
     /// Step 6: P of every fluid particle, rho and P of every ghost (with the hydrostatic
     /// correction below the bed and the plate), and their sorted copies.
-    fn fill_pressures(&mut self) {
+    fn fill_pressures<E: Executor>(&mut self, exec: &E) {
         let eos = self.scene.eos;
+        let (n, n_ghost) = (self.n, self.n_ghost);
         let b = &mut self.buf;
         let f = &mut b.fluid;
-        for i in 0..self.n {
-            f.p[i] = eos.pressure(f.rho[i]);
-        }
-        let g = self.scene.g.filter(|_| self.scene.hydrostatic_ghosts);
-        for k in 0..self.n_ghost {
-            let a = b.source[k] as usize;
-            let (rho_a, p_a) = (f.rho[a], f.p[a]);
-            let dy = f.y[a] - b.bnd.y[k];
-            match g {
-                Some(g) if dy > R::ZERO => {
-                    let p = p_a + rho_a * g * dy;
-                    b.bnd.p[k] = p;
-                    b.bnd.rho[k] = eos.density_near(p, rho_a);
-                }
-                _ => {
-                    b.bnd.p[k] = p_a;
-                    b.bnd.rho[k] = rho_a;
-                }
+        let rho_f = &*f.rho;
+        exec.for_each_chunk(&mut f.p[..n], &|start, out| {
+            for (p, &rho) in out.iter_mut().zip(&rho_f[start..]) {
+                *p = eos.pressure(rho);
             }
-        }
-        let n = self.n;
-        for (k, &p) in b.perm[..n + self.n_bnd].iter().enumerate() {
-            let p = p as usize;
-            let (rho, pr) = if p < n {
-                (f.rho[p], f.p[p])
-            } else {
-                (b.bnd.rho[p - n], b.bnd.p[p - n])
-            };
-            b.sorted.rho[k] = rho;
-            b.sorted.p[k] = pr;
-        }
+        });
+        let g = self.scene.g.filter(|_| self.scene.hydrostatic_ghosts);
+        let (p_f, y_f, source, y_g) = (&*f.p, &*f.y, &*b.source, &*b.bnd.y);
+        // Ghost k of fluid particle a: below a wall by dy, the hydrostatic pressure
+        // P_a + rho_a g dy and the density that gives it.
+        exec.for_each_chunk_pair(
+            &mut b.bnd.p[..n_ghost],
+            &mut b.bnd.rho[..n_ghost],
+            &|start, p_out, rho_out| {
+                for (i, (p_g, rho_g)) in p_out.iter_mut().zip(rho_out.iter_mut()).enumerate() {
+                    let k = start + i;
+                    let a = source[k] as usize;
+                    let (rho_a, p_a) = (rho_f[a], p_f[a]);
+                    let dy = y_f[a] - y_g[k];
+                    match g {
+                        Some(g) if dy > R::ZERO => {
+                            let p = p_a + rho_a * g * dy;
+                            *p_g = p;
+                            *rho_g = eos.density_near(p, rho_a);
+                        }
+                        _ => {
+                            *p_g = p_a;
+                            *rho_g = rho_a;
+                        }
+                    }
+                }
+            },
+        );
+        let total = n + self.n_bnd;
+        let perm = &b.perm[..total];
+        gather(
+            exec,
+            &mut b.sorted.rho[..total],
+            perm,
+            n,
+            rho_f,
+            &*b.bnd.rho,
+        );
+        gather(exec, &mut b.sorted.p[..total], perm, n, p_f, &*b.bnd.p);
     }
 
     fn neighbourhood(&self) -> Neighbourhood<'_, R> {
@@ -825,6 +838,24 @@ impl<'a, R: Real> Simulation<'a, R> {
         }
         GaugeSample { t: self.t, y }
     }
+}
+
+/// `out[k] = point perm[k]`'s value, from `fluid` (points below `n`) or `bnd` (the rest): a
+/// gather, so the executor may run it in chunks.
+fn gather<R: Real, E: Executor>(
+    exec: &E,
+    out: &mut [R],
+    perm: &[u32],
+    n: usize,
+    fluid: &[R],
+    bnd: &[R],
+) {
+    exec.for_each_chunk(out, &|start, out| {
+        for (o, &p) in out.iter_mut().zip(&perm[start..]) {
+            let p = p as usize;
+            *o = if p < n { fluid[p] } else { bnd[p - n] };
+        }
+    });
 }
 
 /// The read-only neighbourhood over the sorted buffers.
