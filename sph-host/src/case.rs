@@ -311,6 +311,20 @@ fn apply_override(
     Ok(())
 }
 
+/// A TOML syntax error in `text` (from `source`), naming the line where its span starts.
+pub fn toml_syntax_error(source: &str, text: &str, e: &toml::de::Error) -> InputError {
+    let line = e
+        .span()
+        .map(|s| {
+            format!(
+                "line {}",
+                text[..s.start.min(text.len())].matches('\n').count() + 1
+            )
+        })
+        .unwrap_or_default();
+    input_err(source, &line, format!("TOML syntax error: {}", e.message()))
+}
+
 /// Reads a case file's text, applies overrides (`KEY=VALUE`), reads the motion CSV.
 /// `base` is the folder relative to which the CSV is found.
 pub fn parse_case(
@@ -319,22 +333,16 @@ pub fn parse_case(
     base: Option<&Path>,
     overrides: &[String],
 ) -> Result<Case, InputError> {
-    let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-        let line = e
-            .span()
-            .map(|s| {
-                format!(
-                    "line {}",
-                    text[..s.start.min(text.len())].matches('\n').count() + 1
-                )
-            })
-            .unwrap_or_default();
-        input_err(source, &line, format!("TOML syntax error: {}", e.message()))
-    })?;
+    let mut table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| toml_syntax_error(source, text, &e))?;
     for o in overrides {
         let (k, v) = o
             .split_once('=')
             .ok_or_else(|| input_err("--set", o, "expected KEY=VALUE"))?;
+        if k.trim().is_empty() {
+            return Err(input_err("--set", o, "expected KEY=VALUE with a key"));
+        }
         apply_override(&mut table, k.trim(), parse_value(v.trim()))?;
     }
     let src = if overrides.is_empty() {
@@ -351,6 +359,20 @@ pub fn parse_case(
                 e.inner().to_string(),
             )
         })?;
+    // The name is the default output folder (out/NAME/) and a cell of summary.csv.
+    let n = cfg.name.as_str();
+    if n.is_empty()
+        || n == "."
+        || n == ".."
+        || n.contains(['/', '\\', ','])
+        || n.chars().any(char::is_control)
+    {
+        return Err(input_err(
+            &src,
+            "name",
+            "expected a non-empty folder name without /, \\, commas or control characters (not . or ..)",
+        ));
+    }
     let kind = match cfg.kind.as_deref() {
         Some("still_water") => CaseKind::StillWater,
         Some("fault_rupture") => CaseKind::FaultRupture,

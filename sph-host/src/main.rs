@@ -69,16 +69,16 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
         /// Particle spacing \[m\] (overrides the case's dx).
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         dx: Option<f64>,
         /// End time \[s\] (overrides run.t_end).
-        #[arg(long = "t-end")]
+        #[arg(long = "t-end", allow_negative_numbers = true)]
         t_end: Option<f64>,
         /// Override a case key: --set KEY=VALUE (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
         /// Worker threads (default: all cores). Results are bit-identical for any count.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         threads: Option<usize>,
         /// No progress bar.
         #[arg(long)]
@@ -87,7 +87,11 @@ enum Command {
         #[arg(long)]
         force: bool,
         /// Write DIR/checkpoint.bin (atomically) every N steps.
-        #[arg(long = "checkpoint-every", value_name = "STEPS")]
+        #[arg(
+            long = "checkpoint-every",
+            value_name = "STEPS",
+            allow_negative_numbers = true
+        )]
         checkpoint_every: Option<u64>,
         /// Continue from a checkpoint written by --checkpoint-every (same case and settings;
         /// --t-end may be later). The result equals the uninterrupted run bit for bit.
@@ -108,7 +112,7 @@ struct SweepArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Simulations at a time (default: all cores). Results do not depend on it.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     jobs: Option<usize>,
     /// Run only every N-th point, starting at point I-1 (1 <= I <= N), e.g. from a Slurm
     /// job array: --shard $((SLURM_ARRAY_TASK_ID+1))/$SLURM_ARRAY_TASK_COUNT.

@@ -20,7 +20,7 @@
 //! `sph sweep merge DIR` joins the shards into `sweep.csv`. A point whose folder already holds
 //! a `summary.csv` with `status,ok` is not run again, so an interrupted sweep resumes.
 
-use crate::case::{load_case, read_text, InputError};
+use crate::case::{load_case, read_text, toml_syntax_error, InputError};
 use crate::io::write_atomic;
 use crate::run::{run_case, RunError, RunOptions};
 use rayon::prelude::*;
@@ -51,9 +51,9 @@ fn err(file: &str, key: &str, m: impl Into<String>) -> InputError {
 pub fn load(path: &Path) -> Result<Sweep, InputError> {
     let name = path.display().to_string();
     let text = read_text(path).map_err(|m| err(&name, "", m))?;
-    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
-        err(&name, "", format!("TOML syntax error: {}", e.message()))
-    })?;
+    let table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| toml_syntax_error(&name, &text, &e))?;
     let mut base = None;
     let mut set = Vec::new();
     let mut grid = Vec::new();
@@ -113,6 +113,32 @@ pub fn load(path: &Path) -> Result<Sweep, InputError> {
 }
 
 impl Sweep {
+    /// The error of point `k` (grid values `p`), every point being refused: charged to the
+    /// sweep file's `grid.KEY` or `set` when the refused key is one the sweep sets, else left
+    /// as it is (the base case is at fault).
+    fn blame(&self, k: usize, p: &[String], e: InputError) -> InputError {
+        let hit = |key: &str| {
+            e.key == key
+                || e.key.starts_with(&format!("{key}["))
+                || e.key.starts_with(&format!("{key}."))
+        };
+        fn set_key(s: &str) -> &str {
+            s.split_once('=').map_or(s, |(a, _)| a).trim()
+        }
+        let (key, point) = match self.grid.iter().zip(p).find(|((gk, _), _)| hit(gk)) {
+            Some(((gk, _), v)) => (format!("grid.{gk}"), format!("point {k} ({gk} = {v})")),
+            None if self.set.iter().any(|s| hit(set_key(s))) => {
+                ("set".into(), format!("point {k}"))
+            }
+            None => return e,
+        };
+        InputError {
+            file: self.source.clone(),
+            key,
+            message: format!("every point is refused; {point}: {e}"),
+        }
+    }
+
     /// The points: for each, the grid values (as `--set` strings) in key order.
     pub fn points(&self) -> Vec<Vec<String>> {
         let mut pts: Vec<Vec<String>> = vec![Vec::new()];
@@ -153,7 +179,7 @@ pub fn run(
     // the sweep itself is bad input (exit 2, nothing run).
     let mut cases = Vec::new();
     let mut refused: Vec<(usize, Vec<(String, String)>)> = Vec::new();
-    let mut first_err = None;
+    let mut first_err: Option<(usize, InputError)> = None;
     for (k, p) in points.iter().enumerate() {
         if let Some((i, n)) = shard {
             if k % n != i - 1 {
@@ -176,13 +202,13 @@ pub fn run(
                     k,
                     vec![("status".into(), format!("refused: {e}").replace(',', ";"))],
                 ));
-                first_err.get_or_insert(e);
+                first_err.get_or_insert((k, e));
             }
         }
     }
     if cases.is_empty() {
-        if let Some(e) = first_err {
-            return Err(e.into());
+        if let Some((k, e)) = first_err {
+            return Err(sweep.blame(k, &points[k], e).into());
         }
     }
     std::fs::create_dir_all(out.join("points"))

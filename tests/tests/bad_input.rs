@@ -46,21 +46,29 @@ struct Refusal {
     elapsed: Duration,
 }
 
-/// Runs `sph run ARGS... --out DIR/out --quiet` and checks the contract of a refusal: status 2,
-/// no panic, nothing on stdout, no output folder, and a message `error: FILE...: KEY: ...` on
-/// stderr that names `file` and (unless empty) `key`, and holds every string of `extra`.
-fn refused(dir: &Path, args: &[&str], file: &str, key: &str, extra: &[&str]) -> Refusal {
+/// What a run of `sph` that should be refused did: its exit status, stdout and stderr, and a
+/// description for failure messages. Checks the part of the contract common to every refusal:
+/// no panic, status 2, nothing on stdout, no output folder `DIR/out`.
+struct Outcome {
+    stderr: String,
+    elapsed: Duration,
+    ctx: String,
+}
+
+/// Runs `sph SUB ARGS... --out DIR/out [EXTRA_ARGS]` with a guard against a hang and checks the
+/// common contract (see [`Outcome`]).
+fn refused_by(dir: &Path, sub: &str, args: &[&str], tail: &[&str]) -> Outcome {
     let out = dir.join("out");
     let (so, se) = (dir.join("stdout.txt"), dir.join("stderr.txt"));
     // Build (once) before the clock starts: the guard below is against a hang, not a timing.
     let bin = sph();
     let start = Instant::now();
     let mut child = Command::new(bin)
-        .arg("run")
+        .arg(sub)
         .args(args)
         .arg("--out")
         .arg(&out)
-        .arg("--quiet")
+        .args(tail)
         .stdin(Stdio::null())
         .stdout(fs::File::create(&so).unwrap())
         .stderr(fs::File::create(&se).unwrap())
@@ -73,16 +81,33 @@ fn refused(dir: &Path, args: &[&str], file: &str, key: &str, extra: &[&str]) -> 
         if start.elapsed() > TIMEOUT {
             let _ = child.kill();
             let _ = child.wait();
-            panic!("sph run {args:?} still running after {TIMEOUT:?}: not refused");
+            panic!("sph {sub} {args:?} still running after {TIMEOUT:?}: not refused");
         }
         std::thread::sleep(Duration::from_millis(5));
     };
     let elapsed = start.elapsed();
     let stdout = fs::read_to_string(&so).unwrap();
     let stderr = fs::read_to_string(&se).unwrap();
-    let ctx = format!("sph run {args:?}\nstatus {status}\nstderr:\n{stderr}\nstdout:\n{stdout}");
+    let ctx = format!("sph {sub} {args:?}\nstatus {status}\nstderr:\n{stderr}\nstdout:\n{stdout}");
     assert!(!stderr.contains("panicked"), "panic: {ctx}");
     assert_eq!(status.code(), Some(2), "exit status: {ctx}");
+    assert!(stdout.trim().is_empty(), "something on stdout: {ctx}");
+    assert!(!out.exists(), "{} was created: {ctx}", out.display());
+    Outcome {
+        stderr,
+        elapsed,
+        ctx,
+    }
+}
+
+/// Checks that a refusal's message is `error: FILE...: KEY: ...`, naming `file` and (unless
+/// empty) `key`, and holds every string of `extra`.
+fn names(o: Outcome, file: &str, key: &str, extra: &[&str]) -> Refusal {
+    let Outcome {
+        stderr,
+        elapsed,
+        ctx,
+    } = o;
     assert!(
         stderr.starts_with(&format!("error: {file}")),
         "stderr does not name the file `{file}`: {ctx}"
@@ -94,9 +119,31 @@ fn refused(dir: &Path, args: &[&str], file: &str, key: &str, extra: &[&str]) -> 
     for n in extra {
         assert!(stderr.contains(n), "stderr does not say `{n}`: {ctx}");
     }
-    assert!(stdout.trim().is_empty(), "something on stdout: {ctx}");
-    assert!(!out.exists(), "{} was created: {ctx}", out.display());
     Refusal { stderr, elapsed }
+}
+
+/// Runs `sph run ARGS... --out DIR/out --quiet` and checks the contract of a refusal: status 2,
+/// no panic, nothing on stdout, no output folder, and a message `error: FILE...: KEY: ...` on
+/// stderr that names `file` and (unless empty) `key`, and holds every string of `extra`.
+fn refused(dir: &Path, args: &[&str], file: &str, key: &str, extra: &[&str]) -> Refusal {
+    names(refused_by(dir, "run", args, &["--quiet"]), file, key, extra)
+}
+
+/// As [`refused`] for `sph sweep ARGS... --out DIR/out`.
+fn sweep_refused(dir: &Path, args: &[&str], file: &str, key: &str, extra: &[&str]) -> Refusal {
+    names(refused_by(dir, "sweep", args, &[]), file, key, extra)
+}
+
+/// A command-line usage error caught by clap (`sph run ARGS... --out DIR/out --quiet`): the
+/// same contract, with clap's message `error: invalid value 'V' for '--OPT <OPT>'` naming
+/// `option`.
+fn usage_refused(dir: &Path, args: &[&str], option: &str) {
+    let o = refused_by(dir, "run", args, &["--quiet"]);
+    assert!(
+        o.stderr.starts_with("error: ") && o.stderr.contains(&format!("'{option} <")),
+        "stderr does not name the option `{option}`: {}",
+        o.ctx
+    );
 }
 
 /// The shipped case file's text.
@@ -489,4 +536,552 @@ fn an_output_path_that_is_a_file_is_refused_and_left_alone() {
         "{stderr}"
     );
     assert_eq!(fs::read_to_string(&file).unwrap(), "keep me");
+}
+
+#[test]
+fn an_array_where_a_number_is_expected_is_refused() {
+    let (dir, case, _) = edited_case("cfl", "cfl = [0.2]");
+    refused(dir.path(), &[&case], &case, "cfl", &["sequence"]);
+    let (dir, case) = folder(&shipped_case(), Some(&shipped_csv()));
+    refused(
+        dir.path(),
+        &[&case, "--set", "tank.length=[5.5]"],
+        &case,
+        "tank.length",
+        &[],
+    );
+}
+
+#[test]
+fn a_number_where_an_array_is_expected_is_refused() {
+    let (dir, case, _) = edited_case("x", "x = 0.7");
+    refused(dir.path(), &[&case], &case, "gauges.x", &["sequence"]);
+    let (dir, case, _) = edited_case("snapshots", "snapshots = 1.0");
+    refused(dir.path(), &[&case], &case, "run.snapshots", &["sequence"]);
+}
+
+#[test]
+fn a_string_in_an_array_of_numbers_is_refused_naming_the_element() {
+    let (dir, case, _) = edited_case("x", "x = [0.6, \"0.7\"]");
+    refused(dir.path(), &[&case], &case, "gauges.x[1]", &[]);
+    let (dir, case, _) = edited_case("snapshots", "snapshots = [\"1.0\"]");
+    refused(dir.path(), &[&case], &case, "run.snapshots[0]", &[]);
+}
+
+#[test]
+fn a_wrong_type_for_a_boolean_or_a_file_name_is_refused() {
+    let (dir, case, _) = edited_case("hydrostatic_correction", "hydrostatic_correction = \"yes\"");
+    refused(
+        dir.path(),
+        &[&case],
+        &case,
+        "walls.hydrostatic_correction",
+        &["boolean"],
+    );
+    let (dir, case, _) = edited_case("motion", "motion = 3");
+    refused(dir.path(), &[&case], &case, "plate.motion", &["string"]);
+}
+
+#[test]
+fn a_zero_or_negative_viscosity_is_refused() {
+    for nu in ["0.0", "-1.0e-6"] {
+        let (dir, case, _) = edited_case("nu", &format!("nu = {nu}"));
+        refused(dir.path(), &[&case], &case, "viscosity.nu", &[]);
+    }
+    let (dir, case) = folder(&shipped_case(), Some(&shipped_csv()));
+    for alpha in ["0", "-0.05"] {
+        let a = format!("viscosity.alpha={alpha}");
+        refused(
+            dir.path(),
+            &[&case, "--set", "viscosity.model=artificial", "--set", &a],
+            &case,
+            "viscosity.alpha",
+            &[],
+        );
+    }
+}
+
+#[test]
+fn artificial_viscosity_without_alpha_is_refused() {
+    let (dir, case, _) = edited_case("model", "model = \"artificial\"");
+    refused(
+        dir.path(),
+        &[&case],
+        &case,
+        "viscosity.alpha",
+        &["required"],
+    );
+}
+
+#[test]
+fn an_unknown_precision_is_refused() {
+    let (dir, case, _) = edited_case("precision", "precision = \"f16\"");
+    refused(dir.path(), &[&case], &case, "precision", &["f16"]);
+}
+
+#[test]
+fn an_unknown_viscosity_model_is_refused() {
+    let (dir, case, _) = edited_case("model", "model = \"turbulent\"");
+    refused(dir.path(), &[&case], &case, "viscosity.model", &["laminar"]);
+}
+
+#[test]
+fn an_unknown_wall_method_is_refused() {
+    let (dir, case, _) = edited_case("method", "method = \"magic\"");
+    refused(dir.path(), &[&case], &case, "walls.method", &["ghost"]);
+}
+
+#[test]
+fn an_unknown_integrator_scheme_is_refused() {
+    let (dir, case, _) = edited_case("scheme", "scheme = \"rk4\"");
+    refused(
+        dir.path(),
+        &[&case],
+        &case,
+        "integrator.scheme",
+        &["verlet"],
+    );
+    let (dir, case, _) = edited_case("euler_every", "euler_every = 0");
+    refused(dir.path(), &[&case], &case, "integrator.euler_every", &[]);
+}
+
+#[test]
+fn an_unknown_kind_is_refused() {
+    let (dir, case, _) = edited_case("kind", "kind = \"tsunami\"");
+    refused(dir.path(), &[&case], &case, "kind", &["fault_rupture"]);
+}
+
+#[test]
+fn an_unusable_case_name_is_refused() {
+    // The name is the default output folder out/NAME/ and a cell of summary.csv: an empty
+    // name would write into out/ itself, `../x` outside it.
+    for name in ["\"\"", "\"..\"", "\"../elsewhere\"", "\"a,b\""] {
+        let (dir, case, _) = edited_case("name", &format!("name = {name}"));
+        refused(dir.path(), &[&case], &case, "name", &[]);
+    }
+}
+
+#[test]
+fn a_set_without_an_equals_sign_or_a_key_is_refused() {
+    let (dir, case) = folder(&shipped_case(), Some(&shipped_csv()));
+    refused(
+        dir.path(),
+        &[&case, "--set", "dx"],
+        "--set",
+        "dx",
+        &["KEY=VALUE"],
+    );
+    refused(
+        dir.path(),
+        &[&case, "--set", "=0.01"],
+        "--set",
+        "=0.01",
+        &[],
+    );
+    refused(
+        dir.path(),
+        &[&case, "--set", "tank.=3"],
+        "--set",
+        "tank.",
+        &[],
+    );
+}
+
+#[test]
+fn a_set_below_a_key_that_is_not_a_table_is_refused() {
+    let (dir, case) = folder(&shipped_case(), Some(&shipped_csv()));
+    refused(
+        dir.path(),
+        &[&case, "--set", "dx.fine=0.01"],
+        "--set",
+        "dx.fine",
+        &["not a table"],
+    );
+}
+
+#[test]
+fn a_set_with_an_unparsable_value_is_refused() {
+    // Not TOML: taken as a string, which a number key refuses.
+    let (dir, case) = folder(&shipped_case(), Some(&shipped_csv()));
+    for v in ["dx=[0.01", "dx=", "dx=0.01.5", "cfl=0,2"] {
+        let key = v.split('=').next().unwrap();
+        refused(dir.path(), &[&case, "--set", v], &case, key, &[]);
+    }
+}
+
+#[test]
+fn a_non_numeric_option_value_is_a_usage_error_naming_the_option() {
+    let (dir, case) = folder(&shipped_case(), Some(&shipped_csv()));
+    usage_refused(dir.path(), &[&case, "--dx", "abc"], "--dx");
+    usage_refused(dir.path(), &[&case, "--dx", ""], "--dx");
+    usage_refused(dir.path(), &[&case, "--t-end", "soon"], "--t-end");
+    usage_refused(dir.path(), &[&case, "--threads", "two"], "--threads");
+    usage_refused(dir.path(), &[&case, "--threads", "1.5"], "--threads");
+    usage_refused(
+        dir.path(),
+        &[&case, "--checkpoint-every", "often"],
+        "--checkpoint-every",
+    );
+}
+
+#[test]
+fn a_negative_option_value_as_a_separate_word_names_the_option() {
+    // `--dx -0.01` (not `--dx=-0.01`): clap took `-0` for a flag and never named --dx.
+    let (dir, case) = folder(&shipped_case(), Some(&shipped_csv()));
+    refused(
+        dir.path(),
+        &[&case, "--dx", "-0.01"],
+        "command line",
+        "--dx",
+        &["-0.01"],
+    );
+    refused(
+        dir.path(),
+        &[&case, "--t-end", "-1"],
+        "command line",
+        "--t-end",
+        &[],
+    );
+    usage_refused(dir.path(), &[&case, "--threads", "-1"], "--threads");
+    usage_refused(
+        dir.path(),
+        &[&case, "--checkpoint-every", "-5"],
+        "--checkpoint-every",
+    );
+}
+
+#[test]
+fn zero_threads_or_a_zero_checkpoint_period_is_refused() {
+    let (dir, case) = folder(&shipped_case(), Some(&shipped_csv()));
+    refused(
+        dir.path(),
+        &[&case, "--threads", "0"],
+        "command line",
+        "--threads",
+        &[],
+    );
+    refused(
+        dir.path(),
+        &[&case, "--checkpoint-every", "0"],
+        "command line",
+        "--checkpoint-every",
+        &[],
+    );
+}
+
+#[test]
+fn a_float_too_large_for_f64_is_refused_naming_the_line() {
+    // TOML refuses 1e400 (it overflows f64) as a syntax error of its line.
+    let (dir, case, line) = edited_case("dx", "dx = 1e400");
+    refused(
+        dir.path(),
+        &[&case],
+        &case,
+        &format!("line {line}"),
+        &["overflow"],
+    );
+    let (dir, case, line) = edited_case("t_end", "t_end = 1e400");
+    refused(dir.path(), &[&case], &case, &format!("line {line}"), &[]);
+    // From --set it is not TOML, so it is a string, which dx refuses.
+    let (dir, case) = folder(&shipped_case(), Some(&shipped_csv()));
+    refused(dir.path(), &[&case, "--set", "dx=1e400"], &case, "dx", &[]);
+}
+
+#[test]
+fn an_integer_too_large_is_refused() {
+    // Beyond i64: a TOML error of the line; beyond u32: the key's range.
+    let (dir, case, line) = edited_case("euler_every", "euler_every = 99999999999999999999999");
+    refused(dir.path(), &[&case], &case, &format!("line {line}"), &[]);
+    let (dir, case, _) = edited_case("period", "period = 99999999999");
+    refused(dir.path(), &[&case], &case, "shepard.period", &["u32"]);
+    let (dir, case) = folder(&shipped_case(), Some(&shipped_csv()));
+    refused(
+        dir.path(),
+        &[&case, "--set", "run.max_steps=99999999999999999999999"],
+        &case,
+        "run.max_steps",
+        &[],
+    );
+}
+
+#[test]
+fn a_huge_tank_is_refused_by_the_size_check() {
+    for length in ["1e30", "1e308"] {
+        let (dir, case, _) = edited_case("length", &format!("length = {length}"));
+        refused(dir.path(), &[&case], &case, "dx", &["5e7 cells"]);
+    }
+}
+
+#[test]
+fn a_nan_or_inf_in_the_csv_is_refused_naming_the_line() {
+    for (col, v) in [
+        (1, "nan"),
+        (1, "inf"),
+        (1, "1e400"),
+        (0, "NaN"),
+        (0, "-inf"),
+    ] {
+        let (csv, line) = csv_with_row(3, |_, this| {
+            let mut cells: Vec<&str> = this.split(',').collect();
+            cells[col] = v;
+            cells.join(",")
+        });
+        let (dir, case) = folder(&shipped_case(), Some(&csv));
+        let name = dir.path().join("plate_displacement.csv");
+        refused(
+            dir.path(),
+            &[&case],
+            name.to_str().unwrap(),
+            &format!("line {line}"),
+            &["finite"],
+        );
+    }
+}
+
+#[test]
+fn binary_garbage_in_the_csv_is_refused() {
+    // Not UTF-8: the case names the CSV through plate.motion.
+    let mut bytes = b"t,displacement\n0.0,0.0\n".to_vec();
+    bytes.extend((0..2048u32).map(|k| (k.wrapping_mul(2_654_435_761) >> 24) as u8 | 0x80));
+    let dir = tempfile::tempdir().unwrap();
+    let case = dir.path().join("case.toml");
+    fs::write(&case, shipped_case()).unwrap();
+    fs::write(dir.path().join("plate_displacement.csv"), &bytes).unwrap();
+    let case = case.to_str().unwrap();
+    refused(
+        dir.path(),
+        &[case],
+        case,
+        "plate.motion",
+        &["plate_displacement.csv", "UTF-8"],
+    );
+    // UTF-8 with control bytes in a cell: the line of the cell.
+    let (dir, case) = folder(
+        &shipped_case(),
+        Some("t,displacement\n0.0,0.0\n1.0,\u{0}\u{1}\u{7f}\n"),
+    );
+    let name = dir.path().join("plate_displacement.csv");
+    refused(dir.path(), &[&case], name.to_str().unwrap(), "line 3", &[]);
+}
+
+#[test]
+fn a_directory_as_the_csv_is_refused() {
+    let (dir, case) = folder(&shipped_case(), None);
+    fs::create_dir(dir.path().join("plate_displacement.csv")).unwrap();
+    refused(
+        dir.path(),
+        &[&case],
+        &case,
+        "plate.motion",
+        &["plate_displacement.csv", "directory"],
+    );
+}
+
+#[test]
+fn a_csv_with_a_wrong_header_or_column_count_is_refused_naming_the_line() {
+    for (csv, line) in [
+        ("time,disp\n0,0\n1,0\n", 1),
+        ("t,displacement\n0,0,0\n1,0\n", 2),
+        ("t,displacement\n0,0\n1\n", 3),
+    ] {
+        let (dir, case) = folder(&shipped_case(), Some(csv));
+        let name = dir.path().join("plate_displacement.csv");
+        refused(
+            dir.path(),
+            &[&case],
+            name.to_str().unwrap(),
+            &format!("line {line}"),
+            &[],
+        );
+    }
+}
+
+#[test]
+fn a_csv_displacement_out_of_range_is_refused() {
+    // Negative (the plate would sink into the bed), and a rise through the water surface.
+    for csv in [
+        "t,displacement\n0,0\n1,-0.01\n",
+        "t,displacement\n0,0\n1,0.5\n",
+    ] {
+        let (dir, case) = folder(&shipped_case(), Some(csv));
+        refused(dir.path(), &[&case], &case, "plate.motion", &[]);
+    }
+}
+
+#[test]
+fn a_negative_shepard_period_is_refused() {
+    let (dir, case, _) = edited_case("period", "period = -10");
+    refused(dir.path(), &[&case], &case, "shepard.period", &[]);
+    let (dir, case, _) = edited_case("period", "period = 2.5");
+    refused(dir.path(), &[&case], &case, "shepard.period", &[]);
+}
+
+#[test]
+fn a_cfl_of_zero_or_above_one_is_refused() {
+    for cfl in ["0.0", "-0.2", "1.01", "5"] {
+        let (dir, case, _) = edited_case("cfl", &format!("cfl = {cfl}"));
+        refused(dir.path(), &[&case], &case, "cfl", &["(0, 1]"]);
+    }
+}
+
+#[test]
+fn h_over_dx_out_of_range_is_refused() {
+    for h in ["0.0", "0.5", "3.5", "-1.5"] {
+        let (dir, case, _) = edited_case("h_over_dx", &format!("h_over_dx = {h}"));
+        refused(dir.path(), &[&case], &case, "h_over_dx", &[]);
+    }
+}
+
+#[test]
+fn inverted_or_malformed_density_bounds_are_refused() {
+    for b in ["[1.25, 0.8]", "[0.8, 0.9]", "[0.0, 1.25]", "[0.8]", "0.8"] {
+        let (dir, case, _) =
+            edited_case("gravity", &format!("gravity = 9.81\ndensity_bounds = {b}"));
+        refused(dir.path(), &[&case], &case, "density_bounds", &[]);
+    }
+}
+
+#[test]
+fn a_plate_with_x1_not_above_x0_is_refused() {
+    let (dir, case, _) = edited_case("x1", "x1 = 0.0");
+    refused(dir.path(), &[&case], &case, "plate.x1", &[]);
+    let (dir, case) = folder(&shipped_case(), Some(&shipped_csv()));
+    refused(
+        dir.path(),
+        &[&case, "--set", "plate.x0=0.4", "--set", "plate.x1=0.3"],
+        &case,
+        "plate.x1",
+        &[],
+    );
+}
+
+#[test]
+fn a_zero_tank_is_refused() {
+    let (dir, case, _) = edited_case("length", "length = 0.0");
+    refused(dir.path(), &[&case], &case, "tank.length", &[]);
+    let (dir, case, _) = edited_case("height", "height = 0.0");
+    refused(dir.path(), &[&case], &case, "tank.height", &[]);
+    let (dir, case, _) = edited_case("length", "length = -5.5");
+    refused(dir.path(), &[&case], &case, "tank.length", &[]);
+}
+
+#[test]
+fn a_zero_gauge_interval_is_refused() {
+    for i in ["0.0", "-0.01", "1e-9"] {
+        let (dir, case, _) = edited_case("interval", &format!("interval = {i}"));
+        refused(dir.path(), &[&case], &case, "gauges.interval", &[]);
+    }
+}
+
+#[test]
+fn a_zero_or_negative_end_time_is_refused() {
+    for t in ["0.0", "-1.0"] {
+        let (dir, case, _) = edited_case("t_end", &format!("t_end = {t}"));
+        refused(dir.path(), &[&case], &case, "run.t_end", &[]);
+    }
+}
+
+#[test]
+fn a_negative_snapshot_time_is_refused() {
+    let (dir, case, _) = edited_case("snapshots", "snapshots = [1.0, -0.5]");
+    refused(dir.path(), &[&case], &case, "run.snapshots", &[]);
+    let (dir, case, _) = edited_case("snapshots", "snapshots = [nan]");
+    refused(dir.path(), &[&case], &case, "run.snapshots", &[]);
+}
+
+/// A temporary folder with a copy of `cases/still_water.toml` and the sweep file `sweep.toml`
+/// holding `text`. Returns the folder and the sweep path as a string.
+fn sweep_folder(text: &str) -> (TempDir, String) {
+    let dir = tempfile::tempdir().unwrap();
+    fs::copy(
+        cases_dir().join("still_water.toml"),
+        dir.path().join("still_water.toml"),
+    )
+    .unwrap();
+    let sweep = dir.path().join("sweep.toml");
+    fs::write(&sweep, text).unwrap();
+    let sweep = sweep.to_str().expect("UTF-8 temp path").to_string();
+    (dir, sweep)
+}
+
+const SWEEP_HEAD: &str = "base = \"still_water.toml\"\nset = [\"run.t_end=0.01\"]\n";
+
+#[test]
+fn a_sweep_with_an_unknown_key_is_refused() {
+    let (dir, sweep) = sweep_folder(&format!("{SWEEP_HEAD}jobs = 2\n[grid]\ndx = [0.03]\n"));
+    sweep_refused(
+        dir.path(),
+        &[&sweep],
+        &sweep,
+        "jobs",
+        &["base, set or grid"],
+    );
+    // A grid key the case does not know: charged to the grid key of the sweep file.
+    let (dir, sweep) = sweep_folder(&format!("{SWEEP_HEAD}[grid]\n\"tank.lenght\" = [1.0]\n"));
+    sweep_refused(
+        dir.path(),
+        &[&sweep],
+        &sweep,
+        "grid.tank.lenght",
+        &["lenght"],
+    );
+}
+
+#[test]
+fn a_sweep_grid_value_of_the_wrong_type_is_refused() {
+    for (grid, key) in [
+        ("dx = [\"fine\"]", "grid.dx"),
+        ("dx = [[0.03]]", "grid.dx"),
+        ("\"shepard.period\" = [-1]", "grid.shepard.period"),
+        ("dx = 0.03", "grid.dx"),
+        ("dx = []", "grid.dx"),
+    ] {
+        let (dir, sweep) = sweep_folder(&format!("{SWEEP_HEAD}[grid]\n{grid}\n"));
+        sweep_refused(dir.path(), &[&sweep], &sweep, key, &[]);
+    }
+    let (dir, sweep) = sweep_folder(&format!("{SWEEP_HEAD}grid = 3\n"));
+    sweep_refused(dir.path(), &[&sweep], &sweep, "grid", &[]);
+}
+
+#[test]
+fn a_sweep_with_a_bad_set_or_base_is_refused() {
+    for (text, key) in [
+        (
+            "base = \"still_water.toml\"\nset = \"run.t_end=0.01\"\n[grid]\ndx = [0.03]\n",
+            "set",
+        ),
+        (
+            "base = \"still_water.toml\"\nset = [\"run.t_end=-1\"]\n[grid]\ndx = [0.03]\n",
+            "set",
+        ),
+        ("base = 3\n[grid]\ndx = [0.03]\n", "base"),
+        ("[grid]\ndx = [0.03]\n", "base"),
+    ] {
+        let (dir, sweep) = sweep_folder(text);
+        sweep_refused(dir.path(), &[&sweep], &sweep, key, &[]);
+    }
+}
+
+#[test]
+fn a_sweep_syntax_error_is_refused_naming_the_line() {
+    let (dir, sweep) = sweep_folder(&format!("{SWEEP_HEAD}[grid\ndx = [0.03]\n"));
+    sweep_refused(dir.path(), &[&sweep], &sweep, "line 3", &["TOML"]);
+    let (dir, sweep) = sweep_folder(&format!("{SWEEP_HEAD}[grid]\ndx = [0.03,\n"));
+    sweep_refused(dir.path(), &[&sweep], &sweep, "line 4", &[]);
+}
+
+#[test]
+fn an_empty_or_binary_sweep_file_is_refused() {
+    let (dir, sweep) = sweep_folder("");
+    sweep_refused(dir.path(), &[&sweep], &sweep, "base", &["missing"]);
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = dir.path().join("sweep.toml");
+    fs::write(&sweep, [0xffu8, 0xfe, 0x00, 0x80, 0x81]).unwrap();
+    let sweep = sweep.to_str().unwrap();
+    sweep_refused(dir.path(), &[sweep], sweep, "", &["UTF-8"]);
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = dir.path().join("sweep.toml");
+    fs::create_dir(&sweep).unwrap();
+    let sweep = sweep.to_str().unwrap();
+    sweep_refused(dir.path(), &[sweep], sweep, "", &["directory"]);
 }
