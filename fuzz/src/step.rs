@@ -43,7 +43,8 @@ pub struct Input {
     pub shepard: Option<u8>,
     /// Courant number.
     pub cfl: u32,
-    /// Integrator: None = Euler, else Verlet with this Euler period (2..).
+    /// Integrator: None = Euler; 200 and above = symplectic; else Verlet with this Euler
+    /// period (2..).
     pub verlet: Option<u8>,
     /// Hydrostatic ghost correction.
     pub hydrostatic: bool,
@@ -211,6 +212,7 @@ impl Input {
             cfl: range(self.cfl, 0.01, 1.0),
             integrator: match self.verlet {
                 None => Integrator::Euler,
+                Some(n) if n >= 200 => Integrator::Symplectic,
                 Some(n) => Integrator::Verlet {
                     euler_every: 2 + (n % 40) as u32,
                 },

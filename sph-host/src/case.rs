@@ -636,11 +636,12 @@ impl Case {
                 "verlet" => Integrator::Verlet {
                     euler_every: i.euler_every.unwrap_or(40),
                 },
+                "symplectic" => Integrator::Symplectic,
                 _ => {
                     return Err(input_err(
                         src,
                         "integrator.scheme",
-                        "expected euler or verlet",
+                        "expected euler, verlet or symplectic",
                     ))
                 }
             },

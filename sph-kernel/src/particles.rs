@@ -20,6 +20,9 @@ use crate::scene::Sizes;
 pub const REAL_FIELDS_FLUID: usize = 11;
 /// Real-valued fields per boundary or sorted point (x, y, vx, vy, rho, p, m).
 pub const REAL_FIELDS_POINT: usize = 7;
+/// Real-valued fields per fluid particle kept by the symplectic integrator while the fluid
+/// arrays hold its predicted half step (x, y, vx, vy, rho at the start of the step).
+pub const REAL_FIELDS_START: usize = 5;
 
 /// Rates of one fluid particle from the pair loop, stored in sorted order.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -77,12 +80,30 @@ pub struct Prev<'a, R> {
     pub rho_unfiltered: &'a mut [R],
 }
 
+/// The fluid state at the start of the step, kept by the symplectic integrator while the
+/// fluid arrays hold the predicted state at t + dt/2 (the corrector starts from it, and a
+/// failed step puts it back). Empty for the other integrators ([`Sizes::start`]).
+pub struct Start<'a, R> {
+    /// Position x \[m\] at t.
+    pub x: &'a mut [R],
+    /// Position y \[m\] at t.
+    pub y: &'a mut [R],
+    /// Velocity x \[m/s\] at t.
+    pub vx: &'a mut [R],
+    /// Velocity y \[m/s\] at t.
+    pub vy: &'a mut [R],
+    /// Density \[kg/m^3\] at t.
+    pub rho: &'a mut [R],
+}
+
 /// All buffers of a simulation, carved from four flat slices.
 pub struct Buffers<'a, R> {
     /// Fluid particles, by particle number.
     pub fluid: Fields<'a, R>,
     /// Previous step's fluid velocity and density (Verlet, SPEC 1.6).
     pub prev: Prev<'a, R>,
+    /// The state at the start of the step (symplectic integrator only, else empty).
+    pub start: Start<'a, R>,
     /// Region of each fluid particle near the plate's edge (SPEC 2.2); 0 elsewhere.
     pub region: &'a mut [u8],
     /// Boundary points (ghosts, then dummies).
@@ -159,6 +180,13 @@ impl<'a, R: Real> Buffers<'a, R> {
                 vy: take(&mut r, nf),
                 rho: take(&mut r, nf),
                 rho_unfiltered: take(&mut r, nf),
+            },
+            start: Start {
+                x: take(&mut r, sizes.start),
+                y: take(&mut r, sizes.start),
+                vx: take(&mut r, sizes.start),
+                vy: take(&mut r, sizes.start),
+                rho: take(&mut r, sizes.start),
             },
             region: take(&mut b, nf),
             bnd: fields(&mut r, nb),

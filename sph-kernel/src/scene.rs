@@ -47,6 +47,13 @@ pub enum Integrator {
         /// Period of the Euler step (DualSPHysics uses 40).
         euler_every: u32,
     },
+    /// Symplectic position Verlet (DualSPHysics style), second order, predictor-corrector:
+    /// `r* = r + dt/2 u_hat`, `u* = u + dt/2 F`, `rho* = rho + dt/2 D` (the half step); the
+    /// rates again at the half step (ghosts, grid and pair loop rebuilt there); then
+    /// `u' = u + dt F*`, `r' = r* + dt/2 (u' + eps xsph*)`,
+    /// `rho' = rho (2 - e)/(2 + e)` with `e = -(D*/rho*) dt`. Two rate evaluations per step,
+    /// no state carried between steps.
+    Symplectic,
 }
 
 /// How walls are represented (SPEC 2.1, 2.3).
@@ -168,6 +175,9 @@ pub struct Sizes {
     pub boundary: usize,
     /// Cells of the neighbour grid.
     pub cells: usize,
+    /// Fluid particles whose step-start state is kept ([`crate::particles::Start`]): the
+    /// fluid count with the symplectic integrator, 0 with the others.
+    pub start: usize,
 }
 
 impl Sizes {
@@ -178,6 +188,7 @@ impl Sizes {
     /// Entries of the real-number buffer.
     pub const fn reals(&self) -> usize {
         crate::particles::REAL_FIELDS_FLUID * self.fluid
+            + crate::particles::REAL_FIELDS_START * self.start
             + crate::particles::REAL_FIELDS_POINT * (self.boundary + self.points())
     }
     /// Entries of the u32 buffer.
@@ -575,6 +586,10 @@ impl<R: Real> Scene<R> {
                 c.ramp.map(|r| (r.height, r.length)),
             ),
             cells: grid.cells(),
+            start: match c.integrator {
+                Integrator::Symplectic => fluid,
+                Integrator::Euler | Integrator::Verlet { .. } => 0,
+            },
         };
         Ok(Scene {
             length: R::from_f64(c.tank_length),

@@ -11,7 +11,10 @@
 //!    correction \[1.4, 2.1\];
 //! 7. pair loop: continuity, momentum, viscosity, XSPH \[1.2, 1.3, 1.6\];
 //! 8. time step from the CFL bound \[1.6\];
-//! 9. update (explicit Euler with XSPH, or Verlet), checked before it is written \[1.6\].
+//! 9. update (explicit Euler with XSPH, or Verlet), checked before it is written \[1.6\];
+//!    the symplectic integrator instead moves to a predicted half step (9a), runs steps 1-3,
+//!    6 and 7 again there (9b: plate, ghosts, grid, equation of state and pair loop at
+//!    t + dt/2) and corrects from the state at t (9c).
 //!
 //! A step that fails (non-finite value, density out of bounds, particle outside the fluid
 //! domain) returns an error and leaves the state as it was before the step: the last good
@@ -25,7 +28,7 @@ use crate::forces::{rates, Neighbourhood};
 use crate::gauge::{surface_height, SURFACE_DENSITY};
 use crate::grid;
 use crate::parallel::Executor;
-use crate::particles::{Buffers, Deriv, Prev};
+use crate::particles::{Buffers, Deriv};
 use crate::real::Real;
 use crate::scene::{Integrator, Scene, WallMethod, MAX_GAUGES};
 use heapless::Vec;
@@ -389,7 +392,11 @@ impl<'a, R: Real> Simulation<'a, R> {
         self.dummy_fields(exec);
         self.pair_loop(exec); // 7. pair loop
         let dt = self.time_step()?; // 8. time step
-        self.integrate(dt, filtered)?; // 9. update
+                                    // 9. update (symplectic: 9a predictor, 9b rates at the half step, 9c corrector)
+        match self.scene.integrator {
+            Integrator::Euler | Integrator::Verlet { .. } => self.integrate(dt, filtered)?,
+            Integrator::Symplectic => self.symplectic(exec, dt)?,
+        }
         Ok(StepInfo {
             dt,
             boundary_points: self.n_bnd,
@@ -535,7 +542,10 @@ impl<'a, R: Real> Simulation<'a, R> {
         }
     }
 
-    fn neighbourhood(&self) -> Neighbourhood<'_, R> {
+    /// The sorted points and the grid exactly as the last pair loop read them (for symplectic,
+    /// the predicted half step): for benchmarks and embedders that run their own neighbour
+    /// loops (`sph-host/examples/effects.rs` runs a hand-written pair loop over it).
+    pub fn neighbourhood(&self) -> Neighbourhood<'_, R> {
         let b = &self.buf;
         view(
             &b.sorted,
@@ -673,120 +683,226 @@ impl<'a, R: Real> Simulation<'a, R> {
         }
     }
 
-    /// Step 9: explicit Euler with XSPH (SPEC 1.6), in two passes: check every new value,
-    /// then write. A failed check leaves the state untouched.
+    /// The limits a new state must respect, for an update to time `t_new`.
+    fn limits(&self, t_new: R) -> Limits<R> {
+        Limits {
+            rho_min: self.scene.rho_min,
+            rho_max: self.scene.rho_max,
+            length: self.scene.length,
+            height: self.scene.height,
+            step: self.step,
+            time: t_new.to_f64(),
+        }
+    }
+
+    /// Step 9, explicit Euler or Verlet with XSPH (SPEC 1.6), checked before it is written: a
+    /// failed check leaves the state untouched.
     ///
-    /// `u' = u + dt F`, `rho' = rho + dt D`, `r' = r + dt u_hat + dt^2/2 F`,
-    /// `u_hat = u + eps sum_b (m_b/rho_bar)(u_b - u_a) W_ab`.
+    /// Euler: `u' = u + dt F`, `rho' = rho + dt D`, `r' = r + dt u_hat + dt^2/2 F`,
+    /// `u_hat = u + eps sum_b (m_b/rho_bar)(u_b - u_a) W_ab`. Verlet: `u' = u_prev + 2 dt F`,
+    /// `rho' = rho_prev + 2 dt D`, the same position update.
     fn integrate(&mut self, dt: R, filtered: bool) -> Result<(), Error> {
         let t_new = self.t + dt;
         let walls = self.walls_at(t_new);
+        let lim = self.limits(t_new);
         let half_dt2 = dt * dt * R::from_f64(0.5);
         let eps = self.scene.xsph_eps.unwrap_or(R::ZERO);
         let g = self.scene.g.unwrap_or(R::ZERO);
-        let total = self.n + self.n_bnd;
-        let (lo, hi) = (self.scene.rho_min, self.scene.rho_max);
-        let (length, height) = (self.scene.length, self.scene.height);
         let xsph = self.scene.xsph_eps.is_some();
-        let n = self.n;
         // Leapfrog from the previous step, except on Euler steps: the first, every N-th, and
         // those that just filtered the density (the previous density was not filtered).
         let leapfrog = match self.scene.integrator {
-            Integrator::Euler => false,
             Integrator::Verlet { euler_every } => {
                 !filtered && !self.step.is_multiple_of(euler_every as u64)
             }
+            Integrator::Euler | Integrator::Symplectic => false,
         };
         let two_dt = dt + dt;
-        let b = &mut self.buf;
-        let new_state =
-            |f: &crate::particles::Fields<'_, R>, prev: &Prev<'_, R>, p: usize, d: &Deriv<R>| {
-                let (ax, ay) = (d.ax, d.ay - g);
-                let (ux, uy) = if xsph {
-                    (f.vx[p] + eps * d.ux, f.vy[p] + eps * d.uy)
-                } else {
-                    (f.vx[p], f.vy[p])
-                };
-                let (vx, vy, rho) = if leapfrog {
-                    (
-                        prev.vx[p] + two_dt * ax,
-                        prev.vy[p] + two_dt * ay,
-                        prev.rho[p] + two_dt * d.drho,
-                    )
-                } else {
-                    (f.vx[p] + dt * ax, f.vy[p] + dt * ay, f.rho[p] + dt * d.drho)
-                };
-                let mut q = (
-                    f.x[p] + dt * ux + half_dt2 * ax,
-                    f.y[p] + dt * uy + half_dt2 * ay,
-                    vx,
-                    vy,
-                );
-                let hit = walls.contain(f.x[p], &mut q);
-                (q.0, q.1, q.2, q.3, rho, hit)
-            };
-        // Pass 1: check, first failing particle in index order.
-        let mut bad: Option<(usize, Error)> = None;
-        for s in 0..total {
-            let p = b.perm[s] as usize;
-            if p >= n || bad.as_ref().is_some_and(|(q, _)| *q < p) {
-                continue;
-            }
-            let (x, y, vx, vy, rho, _) = new_state(&b.fluid, &b.prev, p, &b.deriv[s]);
-            let err = |quantity, value| Error::Numerical {
-                step: self.step,
-                time: t_new.to_f64(),
-                particle: p,
-                quantity,
-                value,
-            };
-            let e = if !(x.is_finite() && y.is_finite()) {
-                Some(err(Quantity::Position, x.to_f64()))
-            } else if !(vx.is_finite() && vy.is_finite()) {
-                Some(err(Quantity::Velocity, vx.to_f64()))
-            } else if !(rho.is_finite() && rho >= lo && rho <= hi) {
-                Some(err(Quantity::Density, rho.to_f64()))
-            } else if x < R::ZERO || x > length || y > height || y < walls.floor(x) {
-                Some(Error::LeftDomain {
-                    step: self.step,
-                    time: t_new.to_f64(),
-                    particle: p,
-                    x: x.to_f64(),
-                    y: y.to_f64(),
-                })
+        let new_state = |b: &Buffers<'_, R>, p: usize, d: &Deriv<R>| {
+            let (f, prev) = (&b.fluid, &b.prev);
+            let (ax, ay) = (d.ax, d.ay - g);
+            let (ux, uy) = if xsph {
+                (f.vx[p] + eps * d.ux, f.vy[p] + eps * d.uy)
             } else {
-                None
+                (f.vx[p], f.vy[p])
             };
-            if let Some(e) = e {
-                bad = Some((p, e));
-            }
-        }
-        if let Some((_, e)) = bad {
-            return Err(e);
-        }
-        // Pass 2: write.
-        let mut reflections = 0u64;
-        for s in 0..total {
-            let p = b.perm[s] as usize;
-            if p >= n {
-                continue;
-            }
-            let (x, y, vx, vy, rho, hit) = new_state(&b.fluid, &b.prev, p, &b.deriv[s]);
-            reflections += hit as u64;
-            let f = &mut b.fluid;
-            b.prev.vx[p] = f.vx[p];
-            b.prev.vy[p] = f.vy[p];
-            b.prev.rho[p] = f.rho[p];
-            f.x[p] = x;
-            f.y[p] = y;
-            f.vx[p] = vx;
-            f.vy[p] = vy;
-            f.rho[p] = rho;
-        }
+            let (vx, vy, rho) = if leapfrog {
+                (
+                    prev.vx[p] + two_dt * ax,
+                    prev.vy[p] + two_dt * ay,
+                    prev.rho[p] + two_dt * d.drho,
+                )
+            } else {
+                (f.vx[p] + dt * ax, f.vy[p] + dt * ay, f.rho[p] + dt * d.drho)
+            };
+            let mut q = (
+                f.x[p] + dt * ux + half_dt2 * ax,
+                f.y[p] + dt * uy + half_dt2 * ay,
+                vx,
+                vy,
+            );
+            let hit = walls.contain(f.x[p], &mut q);
+            (q.0, q.1, q.2, q.3, rho, hit)
+        };
+        let keep_prev = |b: &mut Buffers<'_, R>, p: usize| {
+            b.prev.vx[p] = b.fluid.vx[p];
+            b.prev.vy[p] = b.fluid.vy[p];
+            b.prev.rho[p] = b.fluid.rho[p];
+        };
+        let total = self.n + self.n_bnd;
+        let reflections = update(
+            &mut self.buf,
+            self.n,
+            total,
+            &lim,
+            &walls,
+            new_state,
+            keep_prev,
+        )?;
         self.t = t_new;
         self.step += 1;
         self.reflections += reflections;
         Ok(())
+    }
+
+    /// Step 9, symplectic position Verlet (DualSPHysics style, second order): 9a predictor
+    /// to t + dt/2; steps 1-3, 6 and 7 again at the predicted state (the plate at t + dt/2,
+    /// its ghosts, grid, equation of state and pair loop); 9c corrector to t + dt. The state
+    /// at t is kept in `buf.start` and put back if anything after the predictor fails, so a
+    /// failed step leaves the state untouched. The time step is the one of step 8 (from the
+    /// rates at t), as in DualSPHysics.
+    fn symplectic<E: Executor>(&mut self, exec: &E, dt: R) -> Result<(), Error> {
+        let half = dt * R::from_f64(0.5);
+        let t_half = self.t + half;
+        let predicted = self.predict(half)?; // 9a. predictor (checked before written)
+        let result = self
+            .rates_at(exec, t_half) // 9b. rates at the half step
+            .and_then(|()| self.correct(dt)); // 9c. corrector
+        match result {
+            Ok(corrected) => {
+                self.t += dt;
+                self.step += 1;
+                self.reflections += predicted + corrected;
+                Ok(())
+            }
+            Err(e) => {
+                self.restore_start();
+                Err(e)
+            }
+        }
+    }
+
+    /// 9a: `r* = r + dt/2 u_hat`, `u* = u + dt/2 F`, `rho* = rho + dt/2 D` with the rates at
+    /// t (`u_hat` as in Euler: XSPH moves the particles); the state at t goes to `buf.start`.
+    /// Returns the wall reflections.
+    fn predict(&mut self, half: R) -> Result<u64, Error> {
+        let t_half = self.t + half;
+        let walls = self.walls_at(t_half);
+        let lim = self.limits(t_half);
+        let eps = self.scene.xsph_eps.unwrap_or(R::ZERO);
+        let g = self.scene.g.unwrap_or(R::ZERO);
+        let xsph = self.scene.xsph_eps.is_some();
+        let new_state = |b: &Buffers<'_, R>, p: usize, d: &Deriv<R>| {
+            let f = &b.fluid;
+            let (ax, ay) = (d.ax, d.ay - g);
+            let (ux, uy) = if xsph {
+                (f.vx[p] + eps * d.ux, f.vy[p] + eps * d.uy)
+            } else {
+                (f.vx[p], f.vy[p])
+            };
+            let mut q = (
+                f.x[p] + half * ux,
+                f.y[p] + half * uy,
+                f.vx[p] + half * ax,
+                f.vy[p] + half * ay,
+            );
+            let hit = walls.contain(f.x[p], &mut q);
+            (q.0, q.1, q.2, q.3, f.rho[p] + half * d.drho, hit)
+        };
+        let keep_start = |b: &mut Buffers<'_, R>, p: usize| {
+            b.start.x[p] = b.fluid.x[p];
+            b.start.y[p] = b.fluid.y[p];
+            b.start.vx[p] = b.fluid.vx[p];
+            b.start.vy[p] = b.fluid.vy[p];
+            b.start.rho[p] = b.fluid.rho[p];
+        };
+        let total = self.n + self.n_bnd;
+        update(
+            &mut self.buf,
+            self.n,
+            total,
+            &lim,
+            &walls,
+            new_state,
+            keep_start,
+        )
+    }
+
+    /// 9b: the rates at the predicted state (steps 1-3, 6 and 7 at t + dt/2). The gauges and
+    /// the Shepard filter are not repeated: they belong to the state at t.
+    fn rates_at<E: Executor>(&mut self, exec: &E, t_half: R) -> Result<(), Error> {
+        let walls = self.walls_at(t_half); // 1. plate motion at t + dt/2
+        self.ghosts(&walls)?; // 2. regions and ghosts of the predicted state
+        self.sort()?; // 3. neighbour grid
+        self.fill_pressures(); // 6. equation of state, ghost and dummy fields
+        self.dummy_fields(exec);
+        self.pair_loop(exec); // 7. pair loop
+        Ok(())
+    }
+
+    /// 9c: `u' = u + dt F*`, `r' = r* + dt/2 (u' + eps xsph*)`,
+    /// `rho' = rho (2 - e)/(2 + e)` with `e = -(D*/rho*) dt` (DualSPHysics's form: the
+    /// (1,1) Pade approximant of the exact `rho exp(-e)` of `d rho/dt = (D/rho) rho`, second
+    /// order like `rho + dt D*`, and positive for any |e| < 2), where `*` marks the half step.
+    /// Returns the wall reflections.
+    fn correct(&mut self, dt: R) -> Result<u64, Error> {
+        let t_new = self.t + dt;
+        let walls = self.walls_at(t_new);
+        let lim = self.limits(t_new);
+        let half = dt * R::from_f64(0.5);
+        let two = R::ONE + R::ONE;
+        let eps = self.scene.xsph_eps.unwrap_or(R::ZERO);
+        let g = self.scene.g.unwrap_or(R::ZERO);
+        let xsph = self.scene.xsph_eps.is_some();
+        let new_state = |b: &Buffers<'_, R>, p: usize, d: &Deriv<R>| {
+            let (s0, f) = (&b.start, &b.fluid);
+            let (ax, ay) = (d.ax, d.ay - g);
+            let (vx, vy) = (s0.vx[p] + dt * ax, s0.vy[p] + dt * ay);
+            let (ux, uy) = if xsph {
+                (vx + eps * d.ux, vy + eps * d.uy)
+            } else {
+                (vx, vy)
+            };
+            let e = -(d.drho / f.rho[p]) * dt;
+            let rho = s0.rho[p] * (two - e) / (two + e);
+            let mut q = (f.x[p] + half * ux, f.y[p] + half * uy, vx, vy);
+            let hit = walls.contain(f.x[p], &mut q);
+            (q.0, q.1, q.2, q.3, rho, hit)
+        };
+        let total = self.n + self.n_bnd;
+        update(
+            &mut self.buf,
+            self.n,
+            total,
+            &lim,
+            &walls,
+            new_state,
+            |_, _| {},
+        )
+    }
+
+    /// Puts back the state at the start of the step after a failed symplectic step.
+    fn restore_start(&mut self) {
+        let eos = self.scene.eos;
+        let (f, s0) = (&mut self.buf.fluid, &self.buf.start);
+        for i in 0..self.n {
+            f.x[i] = s0.x[i];
+            f.y[i] = s0.y[i];
+            f.vx[i] = s0.vx[i];
+            f.vy[i] = s0.vy[i];
+            f.rho[i] = s0.rho[i];
+            f.p[i] = eos.pressure(f.rho[i]);
+        }
     }
 
     /// Step 4: samples the gauges when `t` has reached the next sample time
@@ -825,6 +941,93 @@ impl<'a, R: Real> Simulation<'a, R> {
         }
         GaugeSample { t: self.t, y }
     }
+}
+
+/// What a new particle state must respect: finite, density within bounds, inside the tank
+/// and above the floor. `step` and `time` go into the error.
+struct Limits<R> {
+    rho_min: R,
+    rho_max: R,
+    length: R,
+    height: R,
+    step: u64,
+    time: f64,
+}
+
+/// A particle's new state: x, y, vx, vy, rho, and whether the wall safety net reflected it.
+type NewState<R> = (R, R, R, R, R, bool);
+
+/// The two passes of every update. Pass 1 computes each fluid particle's new state
+/// (`new_state(buffers, particle, its rates)`) and checks it against `lim`, keeping the first
+/// failure in particle-index order; on a failure nothing has been written. Pass 2 computes the
+/// states again, calls `keep(buffers, particle)` (to save what the integrator needs of the old
+/// state) and writes them. Returns the wall reflections.
+fn update<R: Real>(
+    b: &mut Buffers<'_, R>,
+    n: usize,
+    total: usize,
+    lim: &Limits<R>,
+    walls: &Walls<R>,
+    new_state: impl Fn(&Buffers<'_, R>, usize, &Deriv<R>) -> NewState<R>,
+    keep: impl Fn(&mut Buffers<'_, R>, usize),
+) -> Result<u64, Error> {
+    // Pass 1: check, first failing particle in index order.
+    let mut bad: Option<(usize, Error)> = None;
+    for s in 0..total {
+        let p = b.perm[s] as usize;
+        if p >= n || bad.as_ref().is_some_and(|(q, _)| *q < p) {
+            continue;
+        }
+        let (x, y, vx, vy, rho, _) = new_state(b, p, &b.deriv[s]);
+        let err = |quantity, value| Error::Numerical {
+            step: lim.step,
+            time: lim.time,
+            particle: p,
+            quantity,
+            value,
+        };
+        let e = if !(x.is_finite() && y.is_finite()) {
+            Some(err(Quantity::Position, x.to_f64()))
+        } else if !(vx.is_finite() && vy.is_finite()) {
+            Some(err(Quantity::Velocity, vx.to_f64()))
+        } else if !(rho.is_finite() && rho >= lim.rho_min && rho <= lim.rho_max) {
+            Some(err(Quantity::Density, rho.to_f64()))
+        } else if x < R::ZERO || x > lim.length || y > lim.height || y < walls.floor(x) {
+            Some(Error::LeftDomain {
+                step: lim.step,
+                time: lim.time,
+                particle: p,
+                x: x.to_f64(),
+                y: y.to_f64(),
+            })
+        } else {
+            None
+        };
+        if let Some(e) = e {
+            bad = Some((p, e));
+        }
+    }
+    if let Some((_, e)) = bad {
+        return Err(e);
+    }
+    // Pass 2: write.
+    let mut reflections = 0u64;
+    for s in 0..total {
+        let p = b.perm[s] as usize;
+        if p >= n {
+            continue;
+        }
+        let (x, y, vx, vy, rho, hit) = new_state(b, p, &b.deriv[s]);
+        reflections += hit as u64;
+        keep(b, p);
+        let f = &mut b.fluid;
+        f.x[p] = x;
+        f.y[p] = y;
+        f.vx[p] = vx;
+        f.vy[p] = vy;
+        f.rho[p] = rho;
+    }
+    Ok(reflections)
 }
 
 /// The read-only neighbourhood over the sorted buffers.

@@ -33,3 +33,28 @@ fn two_runs_give_the_same_bits() {
     let b = run::<f32, _>(&cfg, 10.0, 200, &Sequential, |_| {}).unwrap();
     assert_eq!(a, b);
 }
+
+#[test]
+fn symplectic_threads_1_2_4_give_the_same_bits() {
+    // A moving plate too: the half step evaluates the plate, ghosts and grid at t + dt/2.
+    let motion = [(0.0, 0.0), (0.01, 0.0), (0.05, 0.01), (1.0, 0.01)];
+    let cfg = sph_kernel::SceneConfig {
+        integrator: sph_kernel::Integrator::Symplectic,
+        plate: Some(sph_kernel::PlateConfig {
+            x0: 0.0,
+            x1: 0.4,
+            motion: &motion,
+        }),
+        ..still_water(0.02)
+    };
+    let (_, reference) = run::<f64, _>(&cfg, 10.0, 300, &Sequential, |_| {}).unwrap();
+    for n in [1, 2, 4] {
+        let (_, bytes) = pool(n)
+            .install(|| run::<f64, _>(&cfg, 10.0, 300, &Rayon, |_| {}))
+            .unwrap();
+        assert!(
+            bytes == reference,
+            "symplectic: {n} threads differ from the sequential run"
+        );
+    }
+}
