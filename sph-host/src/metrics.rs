@@ -13,6 +13,11 @@
 //!   linearly interpolated between the two samples.
 //! - `wave_speed_peaks = 0.4 m / (t_crest(WG8) - t_crest(WG4))`, and likewise from the zero
 //!   down-crossings; `phase_speed_wg4 = sqrt(g (D + A4))` (Truong 2012, SPEC 3.5).
+//! - Gauge RMS difference against a reference run (`gauge_rms_vs_finest` of `sph sweep`):
+//!   `sqrt(mean over gauges g and sample times t of (eta_g(t) - eta_ref_g(t))^2)` over the
+//!   run's sample times inside the reference's time range, with the reference series
+//!   interpolated linearly at each (two runs at different dx sample at slightly different
+//!   times: a sample is taken by the first step at or after each multiple of the interval).
 
 /// Closed-form weakly compressible equilibrium pressure \[Pa\] at height y \[m\] above the bed of
 /// a column of mass `mass` per unit area \[kg/m^2\], Tait stiffness `b` \[Pa\], `rho0`, `g`.
@@ -74,6 +79,45 @@ pub fn zero_down_crossing(t: &[f64], eta: &[f64], t_after: f64) -> Option<f64> {
     None
 }
 
+/// Linear interpolation of the series `(t, v)` (times increasing) at `x`, `None` outside
+/// `[t[0], t[last]]`. Exact at the sample times.
+pub fn interpolate(t: &[f64], v: &[f64], x: f64) -> Option<f64> {
+    let last = t.len().checked_sub(1)?;
+    if !(x >= t[0] && x <= t[last]) {
+        return None;
+    }
+    let k = t.partition_point(|&ti| ti <= x);
+    if k == 0 || k > last {
+        return Some(v[k.min(last)]);
+    }
+    let (t0, t1) = (t[k - 1], t[k]);
+    Some(v[k - 1] + (v[k] - v[k - 1]) * (x - t0) / (t1 - t0))
+}
+
+/// RMS over all gauges and the sample times of `t` inside the reference's time range of
+/// `eta - eta_ref` (the reference interpolated linearly at those times). `eta[g]` is gauge g's
+/// series. `None` when the gauge counts differ or no sample time is common.
+pub fn gauge_rms_difference(
+    t: &[f64],
+    eta: &[Vec<f64>],
+    t_ref: &[f64],
+    eta_ref: &[Vec<f64>],
+) -> Option<f64> {
+    if eta.len() != eta_ref.len() || eta.is_empty() {
+        return None;
+    }
+    let (mut sum, mut count) = (0.0, 0usize);
+    for (e, r) in eta.iter().zip(eta_ref) {
+        for (&ti, &ei) in t.iter().zip(e) {
+            if let Some(ri) = interpolate(t_ref, r, ti) {
+                sum += (ei - ri) * (ei - ri);
+                count += 1;
+            }
+        }
+    }
+    (count > 0).then(|| (sum / count as f64).sqrt())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -120,5 +164,21 @@ mod tests {
         let exact = 0.423 + (2.0_f64.ln() / 50.0).sqrt();
         assert!((tz - exact).abs() < 1e-3, "{tz} {exact}");
         assert_eq!(crest(&[], &[]), None);
+    }
+
+    #[test]
+    fn gauge_rms_against_a_reference() {
+        let t = [0.0, 0.01, 0.02, 0.03];
+        let a = vec![vec![0.0, 1.0, 2.0, 3.0], vec![0.0, 0.0, 0.0, 0.0]];
+        assert_eq!(gauge_rms_difference(&t, &a, &t, &a), Some(0.0));
+        // Shifted sample times: the reference line is interpolated exactly.
+        let t2 = [0.005, 0.015, 0.025, 0.035];
+        let b = vec![vec![0.5, 1.5, 2.5, 9.0], vec![1.0, 1.0, 1.0, 1.0]];
+        // Three common times (0.035 is outside the reference); gauge 1 differs by 0, gauge 2 by 1.
+        let r = gauge_rms_difference(&t2, &b, &t, &a).unwrap();
+        assert!((r - (0.5_f64).sqrt()).abs() < 1e-12, "{r}");
+        assert_eq!(gauge_rms_difference(&t, &a[..1], &t, &a), None);
+        assert_eq!(interpolate(&t, &a[0], 0.03), Some(3.0));
+        assert_eq!(interpolate(&t, &a[0], 0.031), None);
     }
 }

@@ -19,6 +19,17 @@
 //! `sweep.shard-I-of-N.csv`, so a grid can be spread over a Slurm job array or GNU parallel;
 //! `sph sweep merge DIR` joins the shards into `sweep.csv`. A point whose folder already holds
 //! a `summary.csv` with `status,ok` is not run again, so an interrupted sweep resumes.
+//!
+//! When the points record gauges (the fault-rupture scene), `sweep.csv` ends with the column
+//! `gauge_rms_vs_finest` [m]: for each successful point, the RMS over all gauges and the common
+//! sample times of `eta - eta_finest` ([`crate::metrics::gauge_rms_difference`]), where the
+//! finest run is the successful point with the smallest `dx` in the whole sweep (the lowest
+//! point index among equal spacings, i.e. the first in grid order). One reference for every
+//! point, so points that differ in other keys (integrator, walls, backend) are measured against
+//! the same run and can share one accuracy-against-time plot. It is computed from the points'
+//! folders (`summary.csv` for dx, `gauges.csv`) after all points have finished, so it does not
+//! depend on `--jobs`; a shard's table leaves it out (it sees only its own points) and
+//! `sph sweep merge` adds it, from `DIR/points/`, once the shards are joined.
 
 use crate::case::{load_case, read_text, InputError};
 use crate::io::write_atomic;
@@ -228,7 +239,10 @@ pub fn run(
         None => "sweep.csv".to_string(),
     };
     let path = out.join(name);
-    let text = render(sweep, &points, &results);
+    let mut text = render(sweep, &points, &results);
+    if shard.is_none() {
+        text = with_gauge_rms_vs_finest(out, &text);
+    }
     write_atomic(&path, text.as_bytes())
         .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
     Ok(path)
@@ -349,7 +363,105 @@ pub fn merge(dir: &Path) -> Result<PathBuf, InputError> {
         text.push_str(&l);
         text.push('\n');
     }
+    let text = with_gauge_rms_vs_finest(dir, &text);
     let path = dir.join("sweep.csv");
     write_atomic(&path, text.as_bytes()).map_err(|e| err(&name, "", e.to_string()))?;
     Ok(path)
+}
+
+/// The name of the column added by [`with_gauge_rms_vs_finest`].
+pub const GAUGE_RMS_VS_FINEST: &str = "gauge_rms_vs_finest";
+
+/// A point's gauge record: times and one eta series per gauge, from `gauges.csv`.
+type GaugeRecord = (Vec<f64>, Vec<Vec<f64>>);
+
+fn read_gauges(dir: &Path) -> Option<GaugeRecord> {
+    let text = std::fs::read_to_string(dir.join("gauges.csv")).ok()?;
+    let mut lines = text.lines();
+    let gauges = lines.next()?.split(',').count().checked_sub(1)?;
+    if gauges == 0 {
+        return None;
+    }
+    let (mut t, mut eta) = (Vec::new(), vec![Vec::new(); gauges]);
+    for l in lines {
+        let v: Vec<f64> = l
+            .split(',')
+            .map(|c| c.parse().unwrap_or(f64::NAN))
+            .collect();
+        if v.len() != gauges + 1 {
+            return None;
+        }
+        t.push(v[0]);
+        for (e, &x) in eta.iter_mut().zip(&v[1..]) {
+            e.push(x);
+        }
+    }
+    Some((t, eta))
+}
+
+/// Appends (or recomputes) the `gauge_rms_vs_finest` column of a sweep table (see the module
+/// docs) from the point folders under `dir`. The table is returned unchanged when no
+/// successful point has a gauge record.
+pub fn with_gauge_rms_vs_finest(dir: &Path, text: &str) -> String {
+    let mut lines = text.lines();
+    let Some(header) = lines.next() else {
+        return text.to_string();
+    };
+    let mut cols: Vec<&str> = header.split(',').collect();
+    let existing = cols.iter().position(|c| *c == GAUGE_RMS_VS_FINEST);
+    let Some(status) = cols.iter().position(|c| *c == "status") else {
+        return text.to_string();
+    };
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    // (row, dx, gauge record) of every successful point with gauges.
+    let mut runs: Vec<(usize, f64, GaugeRecord)> = Vec::new();
+    for (i, r) in rows.iter().enumerate() {
+        if r.get(status) != Some(&"ok") {
+            continue;
+        }
+        let Some(k) = r.first().and_then(|k| k.parse::<usize>().ok()) else {
+            continue;
+        };
+        let folder = dir.join("points").join(format!("{k:04}"));
+        let dx = read_summary(&folder).and_then(|s| {
+            s.iter()
+                .find(|(a, _)| a == "dx")
+                .and_then(|(_, v)| v.parse::<f64>().ok())
+        });
+        if let (Some(dx), Some(g)) = (dx, read_gauges(&folder)) {
+            runs.push((i, dx, g));
+        }
+    }
+    // The finest: smallest dx, then the first row (rows are in point order).
+    let Some(finest) = runs
+        .iter()
+        .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+    else {
+        return text.to_string();
+    };
+    let (t_ref, eta_ref) = &finest.2;
+    let mut value = vec![String::new(); rows.len()];
+    for (i, _, (t, eta)) in &runs {
+        if let Some(v) = crate::metrics::gauge_rms_difference(t, eta, t_ref, eta_ref) {
+            value[*i] = format!("{v:.6e}");
+        }
+    }
+    let col = match existing {
+        Some(c) => c,
+        None => {
+            cols.push(GAUGE_RMS_VS_FINEST);
+            cols.len() - 1
+        }
+    };
+    let mut out = cols.join(",") + "\n";
+    for (i, r) in rows.iter().enumerate() {
+        let mut r: Vec<&str> = r.clone();
+        while r.len() <= col {
+            r.push("");
+        }
+        r[col] = &value[i];
+        out.push_str(&r.join(","));
+        out.push('\n');
+    }
+    out
 }
