@@ -1,23 +1,42 @@
 #!/usr/bin/env bash
-# Effects benchmark by instruction counts (callgrind counts instructions, not seconds, so the
-# figures are exact and repeatable on a shared machine). For each variant of the still-water
-# tank (750 particles, 100 steps): total instructions, and those of the pair loop alone
-# (sph_kernel::forces::Neighbourhood::rates_chunk, inlined into Simulation::pair_loop).
-# Usage: studies/effects_callgrind.sh   (needs valgrind)
+# Effects benchmark. Instruction counts (callgrind counts instructions, not seconds, so the
+# figures are exact and repeatable on a shared machine) for each variant of the still-water
+# tank (750 particles, 100 steps): total instructions, and the inclusive count of the pair loop
+# (Simulation::pair_loop: the generic loop with the variant's terms). The `baseline` row is
+# the hand-written loop (continuity and pressure, no generic terms; examples/effects.rs
+# baseline_rates) run over the neighbourhood of each of the `off` run's 100 steps, and
+# `structured` the kernel loop's structure with the term calls deleted (structured_rates);
+# both are compared with the generic `off` loop run on the same neighbourhoods in the same
+# process (generic_off_rates). Then wall times from one `effects time` run (every variant
+# interleaved, medians over ROUNDS rounds): the whole run and one pair loop, as ratios to `off`.
+# Usage: studies/effects_callgrind.sh [ROUNDS]   (needs valgrind; ROUNDS default 31)
 set -eu
 cd "$(dirname "$0")/.."
+rounds=${1:-31}
 cargo build --release -p sph-host --example effects >/dev/null 2>&1
 bin=target/release/examples/effects
-printf '| variant | instructions (whole run) | pair loop | pair loop vs off |\n|---|---|---|---|\n'
+times=$(mktemp)
+"$bin" time "$rounds" >"$times"
+incl() { callgrind_annotate --inclusive=yes "$1" 2>/dev/null | grep -F "$2 [" | head -1 | awk '{gsub(",","",$1); print $1}'; }
+printf '| variant | instructions (whole run) | pair loop | pair loop vs off | wall time, whole run vs off | wall time, pair loop vs off |\n|---|---|---|---|---|---|\n'
 base=""
-for v in off laminar artificial xsph shepard hydrostatic gravity all; do
+for v in off baseline structured laminar artificial xsph shepard hydrostatic gravity all; do
   out=$(mktemp)
-  valgrind --tool=callgrind --callgrind-out-file="$out" "$bin" "$v" >/dev/null 2>&1
+  run=$v; [ "$v" = structured ] && run=baseline
+  valgrind --tool=callgrind --callgrind-out-file="$out" "$bin" "$run" >/dev/null 2>&1
   total=$(callgrind_annotate "$out" 2>/dev/null | awk '/PROGRAM TOTALS/ {gsub(",","",$1); print $1}')
-  # The pair loop is inlined into Simulation::pair_loop's closure: sum its lines.
-  pair=$(callgrind_annotate "$out" 2>/dev/null | grep 'pair_loop::{{closure}}' | awk '{gsub(",","",$1); s+=$1} END {print s}')
-  [ -z "$base" ] && base=$pair
-  ratio=$(awk -v a="$pair" -v b="$base" 'BEGIN { printf "%.3f", a / b }')
-  printf '| %s | %s | %s | %s |\n' "$v" "$total" "$pair" "$ratio"
+  case $v in
+    baseline) pair=$(incl "$out" "effects::baseline_rates"); ref=$(incl "$out" "effects::generic_off_rates"); total="(off + checks)" ;;
+    structured) pair=$(incl "$out" "effects::structured_rates"); ref=$(incl "$out" "effects::generic_off_rates"); total="(off + checks)" ;;
+    *) pair=$(incl "$out" "Simulation<R>::pair_loop"); ref=$base ;;
+  esac
+  [ -z "$base" ] && base=$pair && ref=$pair
+  ratio=$(awk -v a="$pair" -v b="$ref" 'BEGIN { printf "%.4f", a / b }')
+  [ "$v" = baseline ] || [ "$v" = structured ] && ratio="$ratio (vs generic off, same neighbourhoods: $ref)"
+  wt=$(awk -F'|' -v v=" $v " '$2 == v { gsub(/ /, "", $4); gsub(/ /, "", $6); print $4 "|" $6 }' "$times")
+  printf '| %s | %s | %s | %s | %s | %s |\n' "$v" "$total" "$pair" "$ratio" "${wt%%|*}" "${wt##*|}"
   rm -f "$out"
 done
+echo
+cat "$times"
+rm -f "$times"

@@ -1,14 +1,48 @@
 //! One still-water run with a chosen set of effects, for the effects benchmark
 //! (`studies/effects_callgrind.sh` counts its instructions under callgrind).
+//!
 //! Usage: `cargo run --release -p sph-host --example effects -- VARIANT` with VARIANT one of
-//! `off`, `laminar`, `artificial`, `xsph`, `shepard`, `hydrostatic`, `gravity`, `all`.
+//! `off`, `laminar`, `artificial`, `xsph`, `shepard`, `hydrostatic`, `gravity`, `all`,
+//! `baseline` or `structured`; or `-- time [ROUNDS]` for wall-time figures of every variant.
+//!
 //! `off` is the bare scheme: continuity and pressure only, no gravity (the tank is then at
-//! uniform pressure), every optional effect absent.
+//! uniform pressure), every optional effect absent. `baseline` runs `off` and, after each
+//! step, two pair loops over the neighbourhood that step's pair loop read: [`baseline_rates`],
+//! written by hand with continuity and pressure and no generic terms at all, and
+//! [`generic_off_rates`], the kernel's generic loop with its "off" terms, and
+//! [`structured_rates`], the kernel loop's own structure with the two term calls deleted; it
+//! checks that all three give the same bits. Callgrind's inclusive counts of the three
+//! functions are the "an effect switched off costs the same as code without it" evidence
+//! (`structured` is the same run). In `time`, `baseline` and `structured` time those loops on
+//! the `off` state.
+//!
+//! `time` runs every variant interleaved over ROUNDS rounds (default 15) and prints, per
+//! variant, the median wall time of the whole run (100 steps) and of one pair loop on the
+//! state after them (the generic loop with the variant's terms; for `baseline` the
+//! hand-written loop on the `off` state), with ratios to `off` from the same run.
 
-use sph_kernel::{Scene, SceneConfig, Sequential, Viscosity};
+use sph_kernel::forces::{rates, Neighbourhood};
+use sph_kernel::scene::ViscosityModel;
+use sph_kernel::terms::{continuity, pressure, Own, Pair};
+use sph_kernel::{Buffers, Deriv, Scene, SceneConfig, Sequential, Simulation, Viscosity};
+use std::hint::black_box;
+use std::time::Instant;
 
-fn main() {
-    let v = std::env::args().nth(1).unwrap_or_else(|| "off".into());
+const VARIANTS: [&str; 10] = [
+    "off",
+    "baseline",
+    "structured",
+    "laminar",
+    "artificial",
+    "xsph",
+    "shepard",
+    "hydrostatic",
+    "gravity",
+    "all",
+];
+const STEPS: usize = 100;
+
+fn config(v: &str) -> SceneConfig<'static> {
     let mut c = SceneConfig {
         dx: 0.02,
         h_over_dx: 1.5,
@@ -40,22 +74,277 @@ fn main() {
     if on("gravity") {
         c.g = 9.81;
     }
-    let scene = Scene::<f64>::new(&c).expect("scene");
-    let s = scene.sizes;
-    let (mut r, mut u, mut b) = (
-        vec![0.0; s.reals()],
-        vec![0u32; s.u32s()],
-        vec![0u8; s.u8s()],
-    );
-    let mut d = vec![sph_kernel::Deriv::ZERO; s.derivs()];
-    let buffers = sph_kernel::Buffers::split(&mut r, &mut u, &mut b, &mut d, s).unwrap();
-    let mut sim = sph_kernel::Simulation::new(scene, buffers).unwrap();
-    for _ in 0..100 {
+    c
+}
+
+/// Heap buffers for a scene.
+struct Store {
+    r: Vec<f64>,
+    u: Vec<u32>,
+    b: Vec<u8>,
+    d: Vec<Deriv<f64>>,
+}
+
+impl Store {
+    fn new(scene: &Scene<f64>) -> Self {
+        let s = scene.sizes;
+        Store {
+            r: vec![0.0; s.reals()],
+            u: vec![0; s.u32s()],
+            b: vec![0; s.u8s()],
+            d: vec![Deriv::ZERO; s.derivs()],
+        }
+    }
+    fn simulation(&mut self, scene: Scene<f64>) -> Simulation<'_, f64> {
+        let s = scene.sizes;
+        let buffers = Buffers::split(&mut self.r, &mut self.u, &mut self.b, &mut self.d, s)
+            .expect("buffers sized for the scene");
+        Simulation::new(scene, buffers).expect("initial state")
+    }
+}
+
+/// The pair loop written by hand: continuity and the pressure gradient (SPEC 1.2, 1.3), the
+/// same arithmetic in the same order as the kernel's `continuity` and `pressure` terms, and
+/// nothing else: no term types, no dispatch.
+#[inline(never)]
+pub fn baseline_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
+    let k = &nb.kernel;
+    for (s, d) in out.iter_mut().enumerate() {
+        let p = nb.perm[s] as usize;
+        if p >= nb.n_fluid {
+            *d = Deriv::ZERO;
+            continue;
+        }
+        let reg = nb.region[p];
+        let (xa, ya, vxa, vya) = (nb.x[s], nb.y[s], nb.vx[s], nb.vy[s]);
+        let (rho_a, p_a) = (nb.rho[s], nb.p[s]);
+        let mut drho = 0.0;
+        let (mut ax, mut ay) = (0.0, 0.0);
+        for (lo, hi) in nb.geo.stencil(nb.cell_of[p], nb.cell_start) {
+            for b in lo..hi {
+                let rx = xa - nb.x[b];
+                let ry = ya - nb.y[b];
+                let r2 = rx * rx + ry * ry;
+                if r2 < k.support2 {
+                    let t = nb.tag[b];
+                    if t == 0 || t == reg {
+                        let q = k.q(r2.sqrt());
+                        let (_, f) = k.t_and_f(q);
+                        let m_b = nb.m[b];
+                        let (ux, uy) = (vxa - nb.vx[b], vya - nb.vy[b]);
+                        drho += m_b * f * (ux * rx + uy * ry);
+                        let c = m_b * (p_a + nb.p[b]) / (rho_a * nb.rho[b]) * f;
+                        ax -= c * rx;
+                        ay -= c * ry;
+                    }
+                }
+            }
+        }
+        *d = Deriv {
+            drho,
+            ax,
+            ay,
+            ux: 0.0,
+            uy: 0.0,
+        };
+    }
+}
+
+/// The kernel's loop structure (`rates_chunk`: the neighbour visitor closure, the `Own` and
+/// `Pair` records, the `continuity` and `pressure` term functions) with the two generic term
+/// calls deleted from the source: what the generic loop's "off" combination should compile to.
+#[inline(never)]
+pub fn structured_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
+    let k = &nb.kernel;
+    for (s, d) in out.iter_mut().enumerate() {
+        let p = nb.perm[s] as usize;
+        let reg = if p < nb.n_fluid {
+            nb.region[p]
+        } else {
+            *d = Deriv::ZERO;
+            continue;
+        };
+        let a = Own {
+            rho: nb.rho[s],
+            p: nb.p[s],
+            vx: nb.vx[s],
+            vy: nb.vy[s],
+        };
+        let mut drho = 0.0;
+        let mut acc = (0.0, 0.0);
+        let xs = (0.0, 0.0);
+        let mut visit = |b: usize, rx: f64, ry: f64, r2: f64| {
+            let q = k.q(r2.sqrt());
+            let (t, f) = k.t_and_f(q);
+            let pr = Pair {
+                rx,
+                ry,
+                r2,
+                q,
+                t,
+                f,
+                m_b: nb.m[b],
+                rho_b: nb.rho[b],
+                p_b: nb.p[b],
+                ux: a.vx - nb.vx[b],
+                uy: a.vy - nb.vy[b],
+            };
+            drho += continuity(&pr);
+            pressure(&a, &pr, &mut acc);
+        };
+        let (xa, ya) = (nb.x[s], nb.y[s]);
+        for (lo, hi) in nb.geo.stencil(nb.cell_of[p], nb.cell_start) {
+            for b in lo..hi {
+                let rx = xa - nb.x[b];
+                let ry = ya - nb.y[b];
+                let r2 = rx * rx + ry * ry;
+                if r2 < k.support2 {
+                    let t = nb.tag[b];
+                    if t == 0 || t == reg {
+                        visit(b, rx, ry, r2);
+                    }
+                }
+            }
+        }
+        *d = Deriv {
+            drho,
+            ax: acc.0,
+            ay: acc.1,
+            ux: xs.0,
+            uy: xs.1,
+        };
+    }
+}
+
+/// The kernel's generic pair loop with no viscosity and no XSPH (the `off` combination).
+#[inline(never)]
+pub fn generic_off_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
+    rates(nb, ViscosityModel::None, false, 0, out);
+}
+
+/// The variant's pair loop on the current neighbourhood.
+fn pair_loop(v: &str, sim: &Simulation<'_, f64>, out: &mut [Deriv<f64>]) {
+    let nb = sim.neighbourhood();
+    if v == "baseline" {
+        baseline_rates(&nb, out);
+    } else if v == "structured" {
+        structured_rates(&nb, out);
+    } else {
+        let sc = sim.scene();
+        rates(&nb, sc.viscosity, sc.xsph_eps.is_some(), 0, out);
+    }
+}
+
+fn points(sim: &Simulation<'_, f64>) -> usize {
+    sim.n_fluid() + sim.boundary().x.len()
+}
+
+/// Both loops gave the same bits.
+fn check(a: &[Deriv<f64>], b: &[Deriv<f64>]) {
+    let same = a.iter().zip(b).all(|(x, y)| {
+        [x.drho, x.ax, x.ay, x.ux, x.uy]
+            .iter()
+            .zip([y.drho, y.ax, y.ay, y.ux, y.uy])
+            .all(|(p, q)| p.to_bits() == q.to_bits())
+    });
+    assert!(same, "a hand-written loop differs from the generic one");
+}
+
+fn run(v: &str) {
+    let scene = Scene::<f64>::new(&config(v)).expect("scene");
+    let mut store = Store::new(&scene);
+    let mut sim = store.simulation(scene);
+    let mut a = Vec::new();
+    let mut b = Vec::new();
+    for _ in 0..STEPS {
         sim.step(&Sequential).unwrap();
+        if v == "baseline" || v == "structured" {
+            let nb = sim.neighbourhood();
+            let n = points(&sim);
+            a.resize(n, Deriv::ZERO);
+            b.resize(n, Deriv::ZERO);
+            baseline_rates(&nb, &mut a);
+            generic_off_rates(&nb, &mut b);
+            check(&a, &b);
+            structured_rates(&nb, &mut a);
+            check(&a, &b);
+        }
     }
     println!(
-        "{v}: {} particles, 100 steps, fnv {:016x}",
+        "{v}: {} particles, {STEPS} steps, fnv {:016x}",
         sim.n_fluid(),
         sim.state_hash_fnv()
     );
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn time(rounds: usize) {
+    const LOOPS: usize = 50;
+    let mut whole = vec![Vec::new(); VARIANTS.len()];
+    let mut pair = vec![Vec::new(); VARIANTS.len()];
+    let mut out = Vec::new();
+    for _ in 0..rounds {
+        for (i, v) in VARIANTS.iter().enumerate() {
+            let scene = Scene::<f64>::new(&config(v)).expect("scene");
+            let mut store = Store::new(&scene);
+            let t0 = Instant::now();
+            let mut sim = store.simulation(scene);
+            for _ in 0..STEPS {
+                sim.step(&Sequential).unwrap();
+            }
+            whole[i].push(t0.elapsed().as_secs_f64());
+            out.resize(points(&sim), Deriv::ZERO);
+            let t0 = Instant::now();
+            for _ in 0..LOOPS {
+                pair_loop(v, black_box(&sim), &mut out);
+                black_box(&out);
+            }
+            pair[i].push(t0.elapsed().as_secs_f64() / LOOPS as f64);
+        }
+    }
+    let w: Vec<f64> = whole.iter_mut().map(|x| median(x)).collect();
+    let p: Vec<f64> = pair.iter_mut().map(|x| median(x)).collect();
+    println!(
+        "| variant | whole run (median of {rounds}) | vs off | one pair loop (median) | vs off |"
+    );
+    println!("|---|---|---|---|---|");
+    for (i, v) in VARIANTS.iter().enumerate() {
+        let hand = *v == "baseline" || *v == "structured";
+        let whole = if hand {
+            "(= off)".to_string()
+        } else {
+            format!("{:.2} ms", w[i] * 1e3)
+        };
+        let wr = if hand {
+            String::new()
+        } else {
+            format!("{:.3}", w[i] / w[0])
+        };
+        println!(
+            "| {v} | {whole} | {wr} | {:.1} us | {:.3} |",
+            p[i] * 1e6,
+            p[i] / p[0]
+        );
+    }
+}
+
+fn main() {
+    let v = std::env::args().nth(1).unwrap_or_else(|| "off".into());
+    if v == "time" {
+        let rounds = std::env::args()
+            .nth(2)
+            .and_then(|r| r.parse().ok())
+            .unwrap_or(15);
+        time(rounds);
+        return;
+    }
+    assert!(
+        VARIANTS.contains(&v.as_str()),
+        "unknown variant {v}: expected one of {VARIANTS:?} or time"
+    );
+    run(&v);
 }
