@@ -54,11 +54,14 @@ enum Command {
     /// (dx = 0.012 m, 3 m tank), about a minute on 2 cores.
     #[command(
         after_help = "Keys for --set (dotted paths, documented in cases/README.md):\n  \
-        name, kind, dx, h_over_dx, cfl, precision (f64|f32), rho0, gravity, c_s, density_bounds,\n  \
+        name, kind (still_water|fault_rupture|dam_break|generic), dx, h_over_dx, cfl,\n  \
+        precision (f64|f32|fixed), rho0, gravity, c_s, density_bounds,\n  \
+        integrator.scheme (verlet|symplectic|euler), integrator.euler_every,\n  \
         tank.length, tank.height, fluid.x0, fluid.x1, fluid.depth,\n  \
         viscosity.model (none|laminar|artificial), viscosity.nu, viscosity.alpha, xsph.eps,\n  \
-        shepard.period (0 = off), walls.method (ghost), walls.hydrostatic_correction,\n  \
-        plate.enabled, plate.x0, plate.x1, plate.motion (CSV t,displacement), gauges.x, gauges.interval,\n  \
+        shepard.period (0 = off), walls.method (ghost|dummy), walls.hydrostatic_correction,\n  \
+        plate.enabled, plate.x0, plate.x1, plate.motion (CSV t,displacement),\n  \
+        ramp.enabled, ramp.x0, ramp.height, ramp.length, gauges.x, gauges.interval,\n  \
         run.t_end, run.snapshots, run.max_steps\n\
         Example: sph run cases/fault_rupture.toml --set tank.length=7.5 --dx 0.003"
     )]
