@@ -116,6 +116,9 @@ pub struct Buffers<'a, R> {
     pub sorted: Fields<'a, R>,
     /// Tag of each sorted point (0 for fluid particles).
     pub sorted_tag: &'a mut [u8],
+    /// Per sorted point, scratch of the update: bit 0 the wall safety net reflected the
+    /// particle, bit 1 its new state failed the check.
+    pub flags: &'a mut [u8],
     /// Sorted index -> point index (fluid `i`, or `n_fluid + k` for boundary point `k`).
     pub perm: &'a mut [u32],
     /// Cell of each point (unsorted order).
@@ -194,6 +197,7 @@ impl<'a, R: Real> Buffers<'a, R> {
             tag: take(&mut b, nb),
             sorted: fields(&mut r, np),
             sorted_tag: take(&mut b, np),
+            flags: take(&mut b, np),
             perm: take(&mut u, np),
             cell_of: take(&mut u, np),
             cell_start: take(&mut u, sizes.cells + 1),

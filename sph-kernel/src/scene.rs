@@ -213,7 +213,7 @@ impl Sizes {
     }
     /// Entries of the u8 buffer.
     pub const fn u8s(&self) -> usize {
-        self.fluid + self.boundary + self.points()
+        self.fluid + self.boundary + 2 * self.points()
     }
     /// Entries of the derivative buffer.
     pub const fn derivs(&self) -> usize {

@@ -394,7 +394,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         let dt = self.time_step()?; // 8. time step
                                     // 9. update (symplectic: 9a predictor, 9b rates at the half step, 9c corrector)
         match self.scene.integrator {
-            Integrator::Euler | Integrator::Verlet { .. } => self.integrate(dt, filtered)?,
+            Integrator::Euler | Integrator::Verlet { .. } => self.integrate(exec, dt, filtered)?,
             Integrator::Symplectic => self.symplectic(exec, dt)?,
         }
         Ok(StepInfo {
@@ -714,7 +714,7 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// Euler: `u' = u + dt F`, `rho' = rho + dt D`, `r' = r + dt u_hat + dt^2/2 F`,
     /// `u_hat = u + eps sum_b (m_b/rho_bar)(u_b - u_a) W_ab`. Verlet: `u' = u_prev + 2 dt F`,
     /// `rho' = rho_prev + 2 dt D`, the same position update.
-    fn integrate(&mut self, dt: R, filtered: bool) -> Result<(), Error> {
+    fn integrate<E: Executor>(&mut self, exec: &E, dt: R, filtered: bool) -> Result<(), Error> {
         let t_new = self.t + dt;
         let walls = self.walls_at(t_new);
         let lim = self.limits(t_new);
@@ -731,8 +731,8 @@ impl<'a, R: Real> Simulation<'a, R> {
             Integrator::Euler | Integrator::Symplectic => false,
         };
         let two_dt = dt + dt;
-        let new_state = |b: &Buffers<'_, R>, p: usize, d: &Deriv<R>| {
-            let (f, prev) = (&b.fluid, &b.prev);
+        let new_state = |o: &Old<'_, '_, R>, p: usize, d: &Deriv<R>| {
+            let (f, prev) = (o.fluid, o.prev);
             let (ax, ay) = (d.ax, d.ay - g);
             let (ux, uy) = if xsph {
                 (f.vx[p] + eps * d.ux, f.vy[p] + eps * d.uy)
@@ -764,6 +764,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         };
         let total = self.n + self.n_bnd;
         let reflections = update(
+            exec,
             &mut self.buf,
             self.n,
             total,
@@ -787,10 +788,10 @@ impl<'a, R: Real> Simulation<'a, R> {
     fn symplectic<E: Executor>(&mut self, exec: &E, dt: R) -> Result<(), Error> {
         let half = dt * R::from_f64(0.5);
         let t_half = self.t + half;
-        let predicted = self.predict(half)?; // 9a. predictor (checked before written)
+        let predicted = self.predict(exec, half)?; // 9a. predictor (checked before written)
         let result = self
             .rates_at(exec, t_half) // 9b. rates at the half step
-            .and_then(|()| self.correct(dt)); // 9c. corrector
+            .and_then(|()| self.correct(exec, dt)); // 9c. corrector
         match result {
             Ok(corrected) => {
                 self.t += dt;
@@ -808,15 +809,15 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// 9a: `r* = r + dt/2 u_hat`, `u* = u + dt/2 F`, `rho* = rho + dt/2 D` with the rates at
     /// t (`u_hat` as in Euler: XSPH moves the particles); the state at t goes to `buf.start`.
     /// Returns the wall reflections.
-    fn predict(&mut self, half: R) -> Result<u64, Error> {
+    fn predict<E: Executor>(&mut self, exec: &E, half: R) -> Result<u64, Error> {
         let t_half = self.t + half;
         let walls = self.walls_at(t_half);
         let lim = self.limits(t_half);
         let eps = self.scene.xsph_eps.unwrap_or(R::ZERO);
         let g = self.scene.g.unwrap_or(R::ZERO);
         let xsph = self.scene.xsph_eps.is_some();
-        let new_state = |b: &Buffers<'_, R>, p: usize, d: &Deriv<R>| {
-            let f = &b.fluid;
+        let new_state = |o: &Old<'_, '_, R>, p: usize, d: &Deriv<R>| {
+            let f = o.fluid;
             let (ax, ay) = (d.ax, d.ay - g);
             let (ux, uy) = if xsph {
                 (f.vx[p] + eps * d.ux, f.vy[p] + eps * d.uy)
@@ -841,6 +842,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         };
         let total = self.n + self.n_bnd;
         update(
+            exec,
             &mut self.buf,
             self.n,
             total,
@@ -868,7 +870,7 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// (1,1) Pade approximant of the exact `rho exp(-e)` of `d rho/dt = (D/rho) rho`, second
     /// order like `rho + dt D*`, and positive for any |e| < 2), where `*` marks the half step.
     /// Returns the wall reflections.
-    fn correct(&mut self, dt: R) -> Result<u64, Error> {
+    fn correct<E: Executor>(&mut self, exec: &E, dt: R) -> Result<u64, Error> {
         let t_new = self.t + dt;
         let walls = self.walls_at(t_new);
         let lim = self.limits(t_new);
@@ -877,8 +879,8 @@ impl<'a, R: Real> Simulation<'a, R> {
         let eps = self.scene.xsph_eps.unwrap_or(R::ZERO);
         let g = self.scene.g.unwrap_or(R::ZERO);
         let xsph = self.scene.xsph_eps.is_some();
-        let new_state = |b: &Buffers<'_, R>, p: usize, d: &Deriv<R>| {
-            let (s0, f) = (&b.start, &b.fluid);
+        let new_state = |o: &Old<'_, '_, R>, p: usize, d: &Deriv<R>| {
+            let (s0, f) = (o.start, o.fluid);
             let (ax, ay) = (d.ax, d.ay - g);
             let (vx, vy) = (s0.vx[p] + dt * ax, s0.vy[p] + dt * ay);
             let (ux, uy) = if xsph {
@@ -894,6 +896,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         };
         let total = self.n + self.n_bnd;
         update(
+            exec,
             &mut self.buf,
             self.n,
             total,
@@ -988,58 +991,118 @@ struct Limits<R> {
 /// A particle's new state: x, y, vx, vy, rho, and whether the wall safety net reflected it.
 type NewState<R> = (R, R, R, R, R, bool);
 
-/// The two passes of every update. Pass 1 computes each fluid particle's new state
-/// (`new_state(buffers, particle, its rates)`) and checks it against `lim`, keeping the first
-/// failure in particle-index order; on a failure nothing has been written. Pass 2 computes the
-/// states again, calls `keep(buffers, particle)` (to save what the integrator needs of the old
-/// state) and writes them. Returns the wall reflections.
-fn update<R: Real>(
+/// What an integrator's `new_state` reads: the state at the start of the update.
+struct Old<'s, 'a, R> {
+    fluid: &'s crate::particles::Fields<'a, R>,
+    prev: &'s crate::particles::Prev<'a, R>,
+    start: &'s crate::particles::Start<'a, R>,
+}
+
+/// Flag bits of `Buffers::flags`.
+const REFLECTED: u8 = 1;
+const FAILED: u8 = 2;
+
+/// The error for particle `p` whose new state is `(x, y, vx, vy, rho)`, if it breaks `lim`.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn check<R: Real>(
+    lim: &Limits<R>,
+    walls: &Walls<R>,
+    p: usize,
+    x: R,
+    y: R,
+    vx: R,
+    vy: R,
+    rho: R,
+) -> Option<Error> {
+    let err = |quantity, value| Error::Numerical {
+        step: lim.step,
+        time: lim.time,
+        particle: p,
+        quantity,
+        value,
+    };
+    if !(x.is_finite() && y.is_finite()) {
+        Some(err(Quantity::Position, x.to_f64()))
+    } else if !(vx.is_finite() && vy.is_finite()) {
+        Some(err(Quantity::Velocity, vx.to_f64()))
+    } else if !(rho.is_finite() && rho >= lim.rho_min && rho <= lim.rho_max) {
+        Some(err(Quantity::Density, rho.to_f64()))
+    } else if x < R::ZERO || x > lim.length || y > lim.height || y < walls.floor(x) {
+        Some(Error::LeftDomain {
+            step: lim.step,
+            time: lim.time,
+            particle: p,
+            x: x.to_f64(),
+            y: y.to_f64(),
+        })
+    } else {
+        None
+    }
+}
+
+/// The two passes of every update. Pass 1, in parallel chunks: each fluid particle's new
+/// state (`new_state(old state, particle, its rates)`) replaces its rates in `deriv` (a gather:
+/// each sorted slot from its own rates and particle), with its flags. Then the first failure
+/// in particle-index order (a min-reduction, exact in any order) is returned, with nothing of
+/// the state written. Pass 2 calls `keep(buffers, particle)` (to save what the integrator
+/// needs of the old state) and writes the new states. Returns the wall reflections.
+#[allow(clippy::too_many_arguments)]
+fn update<R: Real, E: Executor>(
+    exec: &E,
     b: &mut Buffers<'_, R>,
     n: usize,
     total: usize,
     lim: &Limits<R>,
     walls: &Walls<R>,
-    new_state: impl Fn(&Buffers<'_, R>, usize, &Deriv<R>) -> NewState<R>,
+    new_state: impl Fn(&Old<'_, '_, R>, usize, &Deriv<R>) -> NewState<R> + Sync,
     keep: impl Fn(&mut Buffers<'_, R>, usize),
 ) -> Result<u64, Error> {
-    // Pass 1: check, first failing particle in index order.
-    let mut bad: Option<(usize, Error)> = None;
-    for s in 0..total {
-        let p = b.perm[s] as usize;
-        if p >= n || bad.as_ref().is_some_and(|(q, _)| *q < p) {
-            continue;
-        }
-        let (x, y, vx, vy, rho, _) = new_state(b, p, &b.deriv[s]);
-        let err = |quantity, value| Error::Numerical {
-            step: lim.step,
-            time: lim.time,
-            particle: p,
-            quantity,
-            value,
+    // Pass 1: new states and checks.
+    {
+        let old = Old {
+            fluid: &b.fluid,
+            prev: &b.prev,
+            start: &b.start,
         };
-        let e = if !(x.is_finite() && y.is_finite()) {
-            Some(err(Quantity::Position, x.to_f64()))
-        } else if !(vx.is_finite() && vy.is_finite()) {
-            Some(err(Quantity::Velocity, vx.to_f64()))
-        } else if !(rho.is_finite() && rho >= lim.rho_min && rho <= lim.rho_max) {
-            Some(err(Quantity::Density, rho.to_f64()))
-        } else if x < R::ZERO || x > lim.length || y > lim.height || y < walls.floor(x) {
-            Some(Error::LeftDomain {
-                step: lim.step,
-                time: lim.time,
-                particle: p,
-                x: x.to_f64(),
-                y: y.to_f64(),
-            })
-        } else {
-            None
-        };
-        if let Some(e) = e {
-            bad = Some((p, e));
+        let perm = &b.perm[..total];
+        exec.for_each_chunk_pair(
+            &mut b.deriv[..total],
+            &mut b.flags[..total],
+            &|start, derivs, flags| {
+                for (i, (d, fl)) in derivs.iter_mut().zip(flags.iter_mut()).enumerate() {
+                    let p = perm[start + i] as usize;
+                    if p >= n {
+                        *fl = 0;
+                        continue;
+                    }
+                    let (x, y, vx, vy, rho, hit) = new_state(&old, p, d);
+                    let bad = check(lim, walls, p, x, y, vx, vy, rho).is_some();
+                    *d = Deriv {
+                        drho: rho,
+                        ax: x,
+                        ay: y,
+                        ux: vx,
+                        uy: vy,
+                    };
+                    *fl = (hit as u8 * REFLECTED) | (bad as u8 * FAILED);
+                }
+            },
+        );
+    }
+    let (perm, flags, deriv) = (&b.perm[..total], &b.flags[..total], &b.deriv[..total]);
+    let mut first: Option<(usize, usize)> = None;
+    for (s, (&p, &fl)) in perm.iter().zip(flags).enumerate() {
+        let p = p as usize;
+        if fl & FAILED != 0 && first.is_none_or(|(q, _)| p < q) {
+            first = Some((p, s));
         }
     }
-    if let Some((_, e)) = bad {
-        return Err(e);
+    if let Some((p, s)) = first {
+        let d = &deriv[s];
+        if let Some(e) = check(lim, walls, p, d.ax, d.ay, d.ux, d.uy, d.drho) {
+            return Err(e);
+        }
     }
     // Pass 2: write.
     let mut reflections = 0u64;
@@ -1048,15 +1111,15 @@ fn update<R: Real>(
         if p >= n {
             continue;
         }
-        let (x, y, vx, vy, rho, hit) = new_state(b, p, &b.deriv[s]);
-        reflections += hit as u64;
+        reflections += (b.flags[s] & REFLECTED) as u64;
         keep(b, p);
+        let d = b.deriv[s];
         let f = &mut b.fluid;
-        f.x[p] = x;
-        f.y[p] = y;
-        f.vx[p] = vx;
-        f.vy[p] = vy;
-        f.rho[p] = rho;
+        f.x[p] = d.ax;
+        f.y[p] = d.ay;
+        f.vx[p] = d.ux;
+        f.vy[p] = d.uy;
+        f.rho[p] = d.drho;
     }
     Ok(reflections)
 }
