@@ -1,15 +1,15 @@
 //! Benchmark of the kernel step (divan): `cargo bench -p sph-host --bench step`.
 //!
-//! Scenes: the still-water tank at about 50,000 particles (dx = 0.0025 m in the 1 m x 0.3 m
-//! block, 48,000 particles), and the fault-rupture scene at dx = 0.006 in the 5.5 m tank
-//! (45,833 particles), on 1 and 2 threads. Each sample is one step after 100 warm-up steps;
+//! Scenes: the dam break at DualSPHysics's resolution and smoothing length (dx = 0.01,
+//! h/dx = 1.414, 20,000 particles: the case of ../shared/peers/README.md), and the
+//! fault-rupture scene at dx = 0.006 in the 5.5 m tank (45,850 particles), on 1 and 2 threads. Each sample is one step after 100 warm-up steps;
 //! divan prints the time per step, and the bench prints particle-steps per second and ns per
 //! pair from the mean (pairs counted once per step from the state).
 
 use sph_host::case::{parse_case, DEFAULT_CASE};
 use sph_host::exec::Threads;
 use sph_host::run::HostStore;
-use sph_kernel::{Scene, SceneConfig, Sequential, Simulation};
+use sph_kernel::{Scene, Sequential, Simulation};
 use std::path::Path;
 use std::time::Instant;
 
@@ -18,32 +18,20 @@ fn main() {
     report();
 }
 
-fn still_water() -> Scene<f64> {
-    Scene::new(&SceneConfig {
-        dx: 0.0025,
-        h_over_dx: 1.5,
-        ..SceneConfig::default()
-    })
-    .unwrap()
-}
-
 fn with_scene<F: FnOnce(Scene<f64>)>(name: &str, f: F) {
-    match name {
-        "still_water" => f(still_water()),
-        _ => {
-            let case = parse_case(
-                "fault_rupture",
-                DEFAULT_CASE,
-                Some(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../cases"))),
-                &[],
-            )
-            .unwrap();
-            f(Scene::new(&case.scene_config().unwrap()).unwrap())
+    let cases = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../cases"));
+    let case = match name {
+        "dam_break" => {
+            let text = std::fs::read_to_string(cases.join("dam_break.toml")).unwrap();
+            let set = ["dx=0.01".to_string(), "h_over_dx=1.414".to_string()];
+            parse_case("dam_break", &text, Some(cases), &set).unwrap()
         }
-    }
+        _ => parse_case("fault_rupture", DEFAULT_CASE, Some(cases), &[]).unwrap(),
+    };
+    f(Scene::new(&case.scene_config().unwrap()).unwrap())
 }
 
-#[divan::bench(args = ["still_water", "fault_rupture"], consts = [1, 2], sample_count = 20, sample_size = 5)]
+#[divan::bench(args = ["dam_break", "fault_rupture"], consts = [1, 2], sample_count = 20, sample_size = 5)]
 fn step<const THREADS: usize>(bencher: divan::Bencher, scene: &str) {
     with_scene(scene, |scene| {
         let mut heap = HostStore::for_scene(&scene);
@@ -58,7 +46,7 @@ fn step<const THREADS: usize>(bencher: divan::Bencher, scene: &str) {
 
 /// Particle-steps per second and ns per pair, measured over 200 steps after warm-up.
 fn report() {
-    for name in ["still_water", "fault_rupture"] {
+    for name in ["dam_break", "fault_rupture"] {
         for threads in [1usize, 2] {
             with_scene(name, |scene| {
                 let mut heap = HostStore::for_scene(&scene);
