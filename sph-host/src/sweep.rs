@@ -21,7 +21,7 @@
 //! a `summary.csv` with `status,ok` is not run again, so an interrupted sweep resumes.
 //!
 //! When the points record gauges (the fault-rupture scene), `sweep.csv` ends with the column
-//! `gauge_rms_vs_finest` [m]: for each successful point, the RMS over all gauges and the common
+//! `gauge_rms_vs_finest` \[m\]: for each successful point, the RMS over all gauges and the common
 //! sample times of `eta - eta_finest` ([`crate::metrics::gauge_rms_difference`]), where the
 //! finest run is the successful point with the smallest `dx` in the whole sweep (the lowest
 //! point index among equal spacings, i.e. the first in grid order). One reference for every
