@@ -1,0 +1,181 @@
+//! The mirrored ramp's ghost geometry (SPEC 3.3, `ramp.walls = "mirror"`), through
+//! `Walls::ghosts`: mirror of a mirror across the slope, ghosts inside the solid, every particle
+//! near the slope with its mirror, and the kernel sum next to the ramp. (Moved out of the
+//! no_std kernel crate: these tests collect points in growable vectors.)
+
+use sph_kernel::boundary::{Ghost, Walls};
+use sph_kernel::dummies::Ramp;
+use sph_kernel::motion::PlateState;
+use sph_kernel::wendland::WendlandC2;
+
+const DX: f64 = 0.01;
+const H: f64 = 1.5 * DX;
+
+/// The paper's ramp against a plate 0-0.6 m whose top is at `top`, in a 2 m tank.
+fn walls(top: f64) -> Walls<f64> {
+    Walls {
+        length: 2.0,
+        reach: 2.0 * H,
+        plate: Some((0.0, 0.6, PlateState { top, v: 0.0 })),
+        ramp: Some(Ramp {
+            x0: 0.6,
+            height: 0.06,
+            length: 0.224,
+        }),
+    }
+}
+
+/// All ghosts of a fluid particle at (x, y).
+fn ghosts_of(w: &Walls<f64>, x: f64, y: f64, vx: f64, vy: f64) -> Vec<Ghost<f64>> {
+    let mut g = Vec::new();
+    w.ghosts(x, y, vx, vy, w.region(x, y), |gh| g.push(gh));
+    g
+}
+
+/// A lattice of fluid positions at spacing `dx` over the ramp's neighbourhood (0.4-1.0 m),
+/// above the floor by at least `dx/2` (as the initial state), jittered by `jitter`.
+fn fluid(w: &Walls<f64>, dx: f64, jitter: f64) -> Vec<(f64, f64)> {
+    let mut v = Vec::new();
+    let (nx, ny, _) = w.ramp.unwrap().normal();
+    for i in 0..(0.6 / dx) as usize {
+        for j in 0..(0.2 / dx) as usize {
+            // A deterministic jitter, different for each point.
+            let k = (i * 7919 + j * 104_729) % 1000;
+            let e = jitter * (k as f64 / 1000.0 - 0.5);
+            let (x, y) = (0.4 + (i as f64 + 0.5) * dx + e, (j as f64 + 0.5) * dx - e);
+            let r = w.ramp.unwrap();
+            let (d, _) = r.slope_coordinates(nx, ny, x, y);
+            let over = x >= r.x0 && x <= r.x0 + r.length;
+            if y >= w.floor(x) + 0.5 * dx && (!over || d >= 0.5 * dx) {
+                v.push((x, y));
+            }
+        }
+    }
+    v
+}
+
+#[test]
+fn a_mirror_across_the_slope_of_a_mirror_is_the_particle() {
+    let r = walls(0.0).ramp.unwrap();
+    let (nx, ny, _) = r.normal();
+    for &(x, y, vx, vy) in &[
+        (0.7, 0.05, 0.3, -0.2),
+        (0.61, 0.09, -1.0, 0.5),
+        (0.83, 0.001, 0.0, 0.0),
+        (0.75, 0.04, 2.0, 2.0),
+    ] {
+        let (gx, gy, gvx, gvy) = r.reflect(nx, ny, x, y, vx, vy);
+        let (d, s) = r.slope_coordinates(nx, ny, x, y);
+        let (gd, gs) = r.slope_coordinates(nx, ny, gx, gy);
+        assert!((gd + d).abs() < 1e-15 && (gs - s).abs() < 1e-15, "{x} {y}");
+        // Normal velocity reversed, tangential kept.
+        let (un, gun) = (vx * nx + vy * ny, gvx * nx + gvy * ny);
+        let (ut, gut) = (vx * ny - vy * nx, gvx * ny - gvy * nx);
+        assert!((gun + un).abs() < 1e-14 && (gut - ut).abs() < 1e-14);
+        let back = r.reflect(nx, ny, gx, gy, gvx, gvy);
+        for (a, b) in [(back.0, x), (back.1, y), (back.2, vx), (back.3, vy)] {
+            assert!((a - b).abs() < 1e-14, "{a} != {b}");
+        }
+    }
+}
+
+#[test]
+fn ramp_ghosts_lie_inside_the_solid() {
+    for top in [0.0, 0.02, 0.045, 0.06] {
+        let w = walls(top);
+        for &(x, y) in &fluid(&w, 0.004, 0.003) {
+            for g in ghosts_of(&w, x, y, 0.1, -0.3) {
+                assert!(
+                    g.y < w.floor(g.x) || g.x <= 0.0,
+                    "top {top}: ghost {g:?} of ({x}, {y}) is in the fluid"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn every_particle_near_the_slope_has_its_mirror() {
+    for top in [0.0, 0.03, 0.06] {
+        let w = walls(top);
+        let r = w.ramp.unwrap();
+        let (nx, ny, len) = r.normal();
+        let mut checked = 0;
+        for &(x, y) in &fluid(&w, 0.005, 0.004) {
+            let (d, s) = r.slope_coordinates(nx, ny, x, y);
+            if !(d >= 0.0 && d < w.reach && (0.0..=len).contains(&s)) {
+                continue;
+            }
+            let (gx, gy, gvx, gvy) = r.reflect(nx, ny, x, y, 0.1, -0.3);
+            // Near the face the solid belongs to the face's ghosts: the slope's ghost only
+            // where it is farther from the face than from the slope (and right of it).
+            let face_gap = gx - r.x0;
+            if face_gap <= d && top < r.height {
+                continue;
+            }
+            if gx < r.x0 {
+                continue;
+            }
+            checked += 1;
+            let g = ghosts_of(&w, x, y, 0.1, -0.3);
+            assert!(
+                g.iter()
+                    .any(|g| (g.x, g.y, g.vx, g.vy) == (gx, gy, gvx, gvy)),
+                "top {top}: ({x}, {y}) has no slope ghost: {g:?}"
+            );
+        }
+        assert!(checked > 100, "{checked}");
+    }
+}
+
+#[test]
+fn the_ghosts_fill_the_ramp_without_holes_or_overlaps() {
+    // The kernel sum sum_b (ds^2) W_ab over fluid and ghosts is about 1 for a particle in the
+    // bulk; next to the ramp a hole would make it smaller and an overlap larger. The fluid
+    // is a lattice four times finer than the kernel's dx, so that the staircase of a lattice
+    // along the slope does not hide the result; checked for every particle within 2h of the
+    // ramp, with the plate's top at the bed, half way up and at the ramp's top.
+    let (dx, ds) = (0.01, 0.0025);
+    let k = WendlandC2::<f64>::new(1.5 * dx);
+    let reach = 3.0 * dx;
+    for top in [0.0, 0.03, 0.06] {
+        let w = Walls {
+            reach,
+            ..walls(top)
+        };
+        let f = fluid(&w, ds, 0.0);
+        let mut pts = f.clone();
+        for &(x, y) in &f {
+            for g in ghosts_of(&w, x, y, 0.0, 0.0) {
+                pts.push((g.x, g.y));
+            }
+        }
+        let (mut lo, mut hi) = (f64::MAX, 0.0_f64);
+        let r = w.ramp.unwrap();
+        let (nx, ny, _) = r.normal();
+        for &(x, y) in f.iter().step_by(3) {
+            let (d, _) = r.slope_coordinates(nx, ny, x, y);
+            let near = (x > 0.6 && x < 0.824 + reach && d < reach)
+                || (x <= 0.6 && x > 0.6 - reach && y < 0.06 + reach);
+            // Away from the free surface of this block (y < 0.2) and the tank's bed.
+            if !near || y > 0.15 || (x > 0.824 && y < reach) {
+                continue;
+            }
+            let sum: f64 = pts
+                .iter()
+                .filter(|&&(px, py)| (px - x).abs() < reach && (py - y).abs() < reach)
+                .map(|&(px, py)| k.w(((px - x) * (px - x) + (py - y) * (py - y)).sqrt()))
+                .sum::<f64>()
+                * ds
+                * ds;
+            lo = lo.min(sum);
+            hi = hi.max(sum);
+        }
+        println!("top {top}: kernel sum next to the ramp in [{lo:.3}, {hi:.3}]");
+        // The lattice's staircase along the slope leaves gaps up to 3 ds wide next to it
+        // (measured: the sum dips to 0.87 there); a missing or doubled wall is far
+        // outside this band (measured: 0.51 without the slope's ghosts, 1.61
+        // without the zone rule that keeps each ghost in its own wall's part of the solid).
+        assert!(lo > 0.8 && hi < 1.1, "top {top}: [{lo}, {hi}]");
+    }
+}
