@@ -696,16 +696,35 @@ impl<'a, R: Real> Simulation<'a, R> {
         }
     }
 
-    /// The limits a new state must respect, for an update to time `t_new`.
-    fn limits(&self, t_new: R) -> Limits<R> {
-        Limits {
+    /// Moves the fluid to its new state at `t_new` (`update_fluid`, with the limits of this
+    /// scene); returns the wall reflections.
+    fn update<E: Executor>(
+        &mut self,
+        exec: &E,
+        t_new: R,
+        walls: &Walls<R>,
+        new_state: impl Fn(&Old<'_, '_, R>, usize, &Deriv<R>) -> NewState<R> + Sync,
+        keep: impl Fn(&mut Buffers<'_, R>, usize),
+    ) -> Result<u64, Error> {
+        let lim = Limits {
             rho_min: self.scene.rho_min,
             rho_max: self.scene.rho_max,
             length: self.scene.length,
             height: self.scene.height,
             step: self.step,
             time: t_new.to_f64(),
-        }
+        };
+        let total = self.n + self.n_bnd;
+        update_fluid(
+            exec,
+            &mut self.buf,
+            self.n,
+            total,
+            &lim,
+            walls,
+            new_state,
+            keep,
+        )
     }
 
     /// Step 9, explicit Euler or Verlet with XSPH (SPEC 1.6), checked before it is written: a
@@ -717,7 +736,6 @@ impl<'a, R: Real> Simulation<'a, R> {
     fn integrate<E: Executor>(&mut self, exec: &E, dt: R, filtered: bool) -> Result<(), Error> {
         let t_new = self.t + dt;
         let walls = self.walls_at(t_new);
-        let lim = self.limits(t_new);
         let half_dt2 = dt * dt * R::from_f64(0.5);
         let eps = self.scene.xsph_eps.unwrap_or(R::ZERO);
         let g = self.scene.g.unwrap_or(R::ZERO);
@@ -762,17 +780,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             b.prev.vy[p] = b.fluid.vy[p];
             b.prev.rho[p] = b.fluid.rho[p];
         };
-        let total = self.n + self.n_bnd;
-        let reflections = update(
-            exec,
-            &mut self.buf,
-            self.n,
-            total,
-            &lim,
-            &walls,
-            new_state,
-            keep_prev,
-        )?;
+        let reflections = self.update(exec, t_new, &walls, new_state, keep_prev)?;
         self.t = t_new;
         self.step += 1;
         self.reflections += reflections;
@@ -812,7 +820,6 @@ impl<'a, R: Real> Simulation<'a, R> {
     fn predict<E: Executor>(&mut self, exec: &E, half: R) -> Result<u64, Error> {
         let t_half = self.t + half;
         let walls = self.walls_at(t_half);
-        let lim = self.limits(t_half);
         let eps = self.scene.xsph_eps.unwrap_or(R::ZERO);
         let g = self.scene.g.unwrap_or(R::ZERO);
         let xsph = self.scene.xsph_eps.is_some();
@@ -840,17 +847,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             b.start.vy[p] = b.fluid.vy[p];
             b.start.rho[p] = b.fluid.rho[p];
         };
-        let total = self.n + self.n_bnd;
-        update(
-            exec,
-            &mut self.buf,
-            self.n,
-            total,
-            &lim,
-            &walls,
-            new_state,
-            keep_start,
-        )
+        self.update(exec, t_half, &walls, new_state, keep_start)
     }
 
     /// 9b: the rates at the predicted state (steps 1-3, 6 and 7 at t + dt/2). The gauges and
@@ -873,7 +870,6 @@ impl<'a, R: Real> Simulation<'a, R> {
     fn correct<E: Executor>(&mut self, exec: &E, dt: R) -> Result<u64, Error> {
         let t_new = self.t + dt;
         let walls = self.walls_at(t_new);
-        let lim = self.limits(t_new);
         let half = dt * R::from_f64(0.5);
         let two = R::ONE + R::ONE;
         let eps = self.scene.xsph_eps.unwrap_or(R::ZERO);
@@ -894,17 +890,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             let hit = walls.contain(f.x[p], &mut q);
             (q.0, q.1, q.2, q.3, rho, hit)
         };
-        let total = self.n + self.n_bnd;
-        update(
-            exec,
-            &mut self.buf,
-            self.n,
-            total,
-            &lim,
-            &walls,
-            new_state,
-            |_, _| {},
-        )
+        self.update(exec, t_new, &walls, new_state, |_, _| {})
     }
 
     /// Puts back the state at the start of the step after a failed symplectic step.
@@ -1048,7 +1034,7 @@ fn check<R: Real>(
 /// the state written. Pass 2 calls `keep(buffers, particle)` (to save what the integrator
 /// needs of the old state) and writes the new states. Returns the wall reflections.
 #[allow(clippy::too_many_arguments)]
-fn update<R: Real, E: Executor>(
+fn update_fluid<R: Real, E: Executor>(
     exec: &E,
     b: &mut Buffers<'_, R>,
     n: usize,
