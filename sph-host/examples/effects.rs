@@ -21,7 +21,7 @@
 //! state after them (the generic loop with the variant's terms; for `baseline` the
 //! hand-written loop on the `off` state), with ratios to `off` from the same run.
 
-use sph_kernel::forces::{rates, Neighbourhood};
+use sph_kernel::forces::{rates, Neighbourhood, Points};
 use sph_kernel::scene::ViscosityModel;
 use sph_kernel::terms::{continuity, pressure, Own, Pair};
 use sph_kernel::{Buffers, Deriv, Scene, SceneConfig, Sequential, Simulation, Viscosity};
@@ -104,49 +104,49 @@ impl Store {
 }
 
 /// The pair loop written by hand: continuity and the pressure gradient (SPEC 1.2, 1.3), the
-/// same arithmetic in the same order as the kernel's `continuity` and `pressure` terms, and
-/// nothing else: no term types, no dispatch.
+/// same arithmetic in the same order as the kernel's `continuity` and `pressure` terms
+/// (the fluid runs of the three stencil rows, then the boundary runs), and nothing else: no
+/// term types, no dispatch.
 #[inline(never)]
 pub fn baseline_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
     let k = &nb.kernel;
+    let (f, g) = (&nb.fluid, &nb.bnd);
     for (s, d) in out.iter_mut().enumerate() {
-        let p = nb.perm[s] as usize;
-        if p >= nb.n_fluid {
-            *d = Deriv::ZERO;
-            continue;
-        }
-        let reg = nb.region[p];
-        let (xa, ya, vxa, vya) = (nb.x[s], nb.y[s], nb.vx[s], nb.vy[s]);
-        let (rho_a, p_a) = (nb.rho[s], nb.p[s]);
+        let reg = nb.region[s];
+        let (xa, ya, vxa, vya) = (f.x[s], f.y[s], f.vx[s], f.vy[s]);
+        let (rho_a, p_a) = (f.rho[s], f.p[s]);
         let mut drho = 0.0;
         let (mut ax, mut ay) = (0.0, 0.0);
-        for (lo, hi) in nb.geo.stencil(nb.cell_of[p], nb.cell_start) {
-            for b in lo..hi {
-                let rx = xa - nb.x[b];
-                let ry = ya - nb.y[b];
-                let r2 = rx * rx + ry * ry;
-                if r2 < k.support2 {
-                    let t = nb.tag[b];
-                    if t == 0 || t == reg {
-                        let q = k.q(r2.sqrt());
-                        let (_, f) = k.t_and_f(q);
-                        let m_b = nb.m[b];
-                        let (ux, uy) = (vxa - nb.vx[b], vya - nb.vy[b]);
-                        drho += m_b * f * (ux * rx + uy * ry);
-                        let c = m_b * (p_a + nb.p[b]) / (rho_a * nb.rho[b]) * f;
-                        ax -= c * rx;
-                        ay -= c * ry;
+        let cell = nb
+            .geo
+            .cell(xa, ya)
+            .expect("a sorted particle is in the grid");
+        for (pts, starts, tags) in [
+            (f, nb.cell_start, None),
+            (g, nb.bnd_cell_start, Some(nb.bnd_tag)),
+        ] {
+            for (lo, hi) in nb.geo.stencil(cell, starts) {
+                for b in lo..hi {
+                    let rx = xa - pts.x[b];
+                    let ry = ya - pts.y[b];
+                    let r2 = rx * rx + ry * ry;
+                    if r2 < k.support2 {
+                        let t = tags.map_or(0, |t| t[b]);
+                        if t == 0 || t == reg {
+                            let q = k.q(r2.sqrt());
+                            let (_, fk) = k.t_and_f(q);
+                            let m_b = nb.m;
+                            let (ux, uy) = (vxa - pts.vx[b], vya - pts.vy[b]);
+                            drho += m_b * fk * (ux * rx + uy * ry);
+                            let c = m_b * (p_a + pts.p[b]) / (rho_a * pts.rho[b]) * fk;
+                            ax -= c * rx;
+                            ay -= c * ry;
+                        }
                     }
                 }
             }
         }
-        *d = Deriv {
-            drho,
-            ax,
-            ay,
-            ux: 0.0,
-            uy: 0.0,
-        };
+        *d = Deriv { drho, ax, ay };
     }
 }
 
@@ -156,52 +156,55 @@ pub fn baseline_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
 #[inline(never)]
 pub fn structured_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
     let k = &nb.kernel;
+    let (f, g) = (&nb.fluid, &nb.bnd);
     for (s, d) in out.iter_mut().enumerate() {
-        let p = nb.perm[s] as usize;
-        let reg = if p < nb.n_fluid {
-            nb.region[p]
-        } else {
-            *d = Deriv::ZERO;
-            continue;
-        };
+        let reg = nb.region[s];
         let a = Own {
-            rho: nb.rho[s],
-            p: nb.p[s],
-            vx: nb.vx[s],
-            vy: nb.vy[s],
+            rho: f.rho[s],
+            p: f.p[s],
+            vx: f.vx[s],
+            vy: f.vy[s],
         };
         let mut drho = 0.0;
         let mut acc = (0.0, 0.0);
-        let xs = (0.0, 0.0);
-        let mut visit = |b: usize, rx: f64, ry: f64, r2: f64| {
+        let mut visit = |pts: &Points<'_, f64>, b: usize, rx: f64, ry: f64, r2: f64| {
             let q = k.q(r2.sqrt());
-            let (t, f) = k.t_and_f(q);
+            let (t, fk) = k.t_and_f(q);
             let pr = Pair {
                 rx,
                 ry,
                 r2,
                 q,
                 t,
-                f,
-                m_b: nb.m[b],
-                rho_b: nb.rho[b],
-                p_b: nb.p[b],
-                ux: a.vx - nb.vx[b],
-                uy: a.vy - nb.vy[b],
+                f: fk,
+                m_b: nb.m,
+                rho_b: pts.rho[b],
+                p_b: pts.p[b],
+                ux: a.vx - pts.vx[b],
+                uy: a.vy - pts.vy[b],
             };
             drho += continuity(&pr);
             pressure(&a, &pr, &mut acc);
         };
-        let (xa, ya) = (nb.x[s], nb.y[s]);
-        for (lo, hi) in nb.geo.stencil(nb.cell_of[p], nb.cell_start) {
-            for b in lo..hi {
-                let rx = xa - nb.x[b];
-                let ry = ya - nb.y[b];
-                let r2 = rx * rx + ry * ry;
-                if r2 < k.support2 {
-                    let t = nb.tag[b];
-                    if t == 0 || t == reg {
-                        visit(b, rx, ry, r2);
+        let (xa, ya) = (f.x[s], f.y[s]);
+        let cell = nb
+            .geo
+            .cell(xa, ya)
+            .expect("a sorted particle is in the grid");
+        for (pts, starts, tags) in [
+            (f, nb.cell_start, None),
+            (g, nb.bnd_cell_start, Some(nb.bnd_tag)),
+        ] {
+            for (lo, hi) in nb.geo.stencil(cell, starts) {
+                for b in lo..hi {
+                    let rx = xa - pts.x[b];
+                    let ry = ya - pts.y[b];
+                    let r2 = rx * rx + ry * ry;
+                    if r2 < k.support2 {
+                        let t = tags.map_or(0, |t| t[b]);
+                        if t == 0 || t == reg {
+                            visit(pts, b, rx, ry, r2);
+                        }
                     }
                 }
             }
@@ -210,8 +213,6 @@ pub fn structured_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
             drho,
             ax: acc.0,
             ay: acc.1,
-            ux: xs.0,
-            uy: xs.1,
         };
     }
 }
@@ -219,7 +220,7 @@ pub fn structured_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
 /// The kernel's generic pair loop with no viscosity and no XSPH (the `off` combination).
 #[inline(never)]
 pub fn generic_off_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
-    rates(nb, ViscosityModel::None, false, 0, out);
+    rates(nb, ViscosityModel::None, false, 0, out, (&mut [], &mut []));
 }
 
 /// The variant's pair loop on the current neighbourhood.
@@ -231,20 +232,27 @@ fn pair_loop(v: &str, sim: &Simulation<'_, f64>, out: &mut [Deriv<f64>]) {
         structured_rates(&nb, out);
     } else {
         let sc = sim.scene();
-        rates(&nb, sc.viscosity, sc.xsph_eps.is_some(), 0, out);
+        // XSPH sums are not compared: a scratch pair for the variants with XSPH.
+        let mut xs = (vec![0.0; out.len()], vec![0.0; out.len()]);
+        let xs = if sc.xsph_eps.is_some() {
+            (&mut xs.0[..], &mut xs.1[..])
+        } else {
+            (&mut [][..], &mut [][..])
+        };
+        rates(&nb, sc.viscosity, sc.xsph_eps.is_some(), 0, out, xs);
     }
 }
 
 fn points(sim: &Simulation<'_, f64>) -> usize {
-    sim.n_fluid() + sim.boundary().x.len()
+    sim.n_fluid()
 }
 
 /// Both loops gave the same bits.
 fn check(a: &[Deriv<f64>], b: &[Deriv<f64>]) {
     let same = a.iter().zip(b).all(|(x, y)| {
-        [x.drho, x.ax, x.ay, x.ux, x.uy]
+        [x.drho, x.ax, x.ay]
             .iter()
-            .zip([y.drho, y.ax, y.ay, y.ux, y.uy])
+            .zip([y.drho, y.ax, y.ay])
             .all(|(p, q)| p.to_bits() == q.to_bits())
     });
     assert!(same, "a hand-written loop differs from the generic one");

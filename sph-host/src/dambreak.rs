@@ -295,6 +295,12 @@ impl DamBreakProbe {
         Self::new(a, cfg.depth / a, cfg.g, cfg.dx)
     }
 
+    /// Points farther than this from both the floor and the back wall \[m\] play no part in a
+    /// sample (a caller may leave them out, which keeps a large run's copies small).
+    pub fn reach(&self) -> f64 {
+        (CONTACT_BAND_DX + SPRAY_RADIUS_DX) * self.dx
+    }
+
     /// Records the front and the wall height of the fluid positions `x`, `y` \[m\] at time `t`
     /// \[s\] (samples must come in increasing time; a quantity not found is stored as NaN).
     pub fn sample(&mut self, t: f64, x: &[f64], y: &[f64]) {

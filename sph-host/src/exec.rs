@@ -6,7 +6,7 @@
 //! bits for any thread count (tested in `tests/`).
 
 use rayon::prelude::*;
-use sph_kernel::parallel::PairChunkFn;
+use sph_kernel::parallel::{Chunks, PairChunkFn};
 use sph_kernel::{Error, Executor, Real, Sequential, Simulation, StepInfo, CHUNK};
 
 /// Runs chunks on the current rayon pool.
@@ -30,6 +30,20 @@ impl Executor for Rayon {
             .zip(b.par_chunks_mut(CHUNK))
             .enumerate()
             .for_each(|(k, (ca, cb))| f(k * CHUNK, ca, cb));
+    }
+
+    fn for_each_split<C: Chunks>(&self, data: C, f: &(dyn Fn(usize, C) + Sync)) {
+        // The same CHUNK-sized partition as the sequential default, handed to the pool.
+        let mut pieces = Vec::with_capacity(data.len() / CHUNK + 1);
+        let mut rest = data;
+        let mut start = 0;
+        while !rest.is_empty() {
+            let (head, tail) = rest.split_at(CHUNK);
+            pieces.push((start, head));
+            start += CHUNK;
+            rest = tail;
+        }
+        pieces.into_par_iter().for_each(|(start, c)| f(start, c));
     }
 }
 

@@ -288,9 +288,15 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
         while dam_next as f64 * dam_interval <= t {
             dam_next += 1;
         }
+        // Only the points near the floor or the back wall matter (`DamProbe::reach`).
         let f = sim.fluid();
-        let x: Vec<f64> = f.x.iter().map(|v| v.to_f64()).collect();
-        let y: Vec<f64> = f.y.iter().map(|v| v.to_f64()).collect();
+        let reach = probe.reach();
+        let (x, y): (Vec<f64>, Vec<f64>) =
+            f.x.iter()
+                .zip(f.y)
+                .map(|(a, b)| (a.to_f64(), b.to_f64()))
+                .filter(|&(a, b)| !(a >= reach && b >= reach))
+                .unzip();
         probe.sample(t, &x, &y);
     };
     dam_sample(&sim, &mut rec);
@@ -408,6 +414,18 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
     })
 }
 
+/// The storage slots of a fluid view in order of particle number: `order[i]` is the slot of
+/// particle `i` (the kernel keeps the fluid in cell order; output lists particles by number).
+pub fn id_order(id: &[u32]) -> Vec<usize> {
+    let mut order = vec![0usize; id.len()];
+    for (s, &i) in id.iter().enumerate() {
+        if let Some(o) = order.get_mut(i as usize) {
+            *o = s;
+        }
+    }
+    order
+}
+
 fn still_water_metrics<R: Real>(
     case: &Case,
     sim: &Simulation<'_, R>,
@@ -437,7 +455,7 @@ fn still_water_metrics<R: Real>(
     let x_min = f.x.iter().map(|v| v.to_f64()).fold(f64::MAX, f64::min);
     let x_max = f.x.iter().map(|v| v.to_f64()).fold(f64::MIN, f64::max);
     let y_min = y.iter().cloned().fold(f64::MAX, f64::min);
-    let mass: f64 = f.m.iter().map(|v| v.to_f64()).sum();
+    let mass: f64 = f.m.to_f64() * f.x.len() as f64;
     summary.push(("pressure_rms_error_rel".into(), format!("{err:.6e}")));
     summary.push(("pressure_rms_error_rel_wc".into(), format!("{err_wc:.6e}")));
     summary.push(("max_speed".into(), format!("{max_speed:.6e}")));
@@ -568,9 +586,14 @@ fn write_snapshot<R: Real>(
     let mut s = String::with_capacity(f.x.len() * 80);
     let _ = writeln!(s, "# t = {t} s, step {}", sim.steps());
     s.push_str("x,y,vx,vy,rho,p\n");
-    let to64 = |v: &[R]| v.iter().map(|x| x.to_f64()).collect::<Vec<f64>>();
+    // Rows by particle number (the kernel stores the fluid in cell order).
+    let order = id_order(f.id);
+    let to64 = |v: &[R]| order.iter().map(|&s| v[s].to_f64()).collect::<Vec<f64>>();
     let (x, y, vx, vy, rho) = (to64(f.x), to64(f.y), to64(f.vx), to64(f.vy), to64(f.rho));
-    let p: Vec<f64> = f.rho.iter().map(|&r| eos.pressure(r).to_f64()).collect();
+    let p: Vec<f64> = order
+        .iter()
+        .map(|&s| eos.pressure(f.rho[s]).to_f64())
+        .collect();
     for i in 0..x.len() {
         let _ = writeln!(
             s,

@@ -1,8 +1,9 @@
 //! The neighbour loops: rates (continuity, momentum, XSPH), the Shepard filter, interpolation.
 //!
-//! Gather formulation: the loop runs over particles `a` in sorted order and sums over the
-//! neighbours `b` found in the 3x3 cell stencil, in sorted order; each `a` writes only its own
-//! output slot. The sums therefore have one fixed order whatever the executor does.
+//! Gather formulation: the loop runs over the fluid particles `a` in cell order and sums over
+//! the neighbours `b` found in the 3x3 cell stencil: the fluid runs of the three rows, then the
+//! boundary runs of the three rows, each in cell order; each `a` writes only its own output
+//! slot. The sums therefore have one fixed order whatever the executor does.
 //!
 //! A boundary point `b` with tag `k != 0` is seen only by fluid particles of region `k`
 //! (SPEC 2.2). Fluid particles and untagged boundary points are seen by all.
@@ -20,37 +21,55 @@ use crate::terms::{
 };
 use crate::wendland::WendlandC2;
 
-/// Read-only view of the sorted points and the grid, shared by all threads.
+/// The fields of a set of points in cell order, read-only.
+#[derive(Clone, Copy)]
+pub struct Points<'s, R> {
+    /// Positions \[m\].
+    pub x: &'s [R],
+    /// Positions \[m\].
+    pub y: &'s [R],
+    /// Velocities \[m/s\].
+    pub vx: &'s [R],
+    /// Velocities \[m/s\].
+    pub vy: &'s [R],
+    /// Densities \[kg/m^3\].
+    pub rho: &'s [R],
+    /// Pressures \[Pa\].
+    pub p: &'s [R],
+}
+
+impl<'s, R> Points<'s, R> {
+    /// The first `n` points of `f`.
+    pub fn of(f: &'s crate::particles::Fields<'_, R>, n: usize) -> Self {
+        Points {
+            x: &f.x[..n],
+            y: &f.y[..n],
+            vx: &f.vx[..n],
+            vy: &f.vy[..n],
+            rho: &f.rho[..n],
+            p: &f.p[..n],
+        }
+    }
+}
+
+/// Read-only view of the fluid and the boundary points in cell order, each with its cell
+/// table, shared by all threads.
 #[derive(Clone, Copy)]
 pub struct Neighbourhood<'s, R> {
-    /// Sorted positions \[m\].
-    pub x: &'s [R],
-    /// Sorted positions \[m\].
-    pub y: &'s [R],
-    /// Sorted velocities \[m/s\].
-    pub vx: &'s [R],
-    /// Sorted velocities \[m/s\].
-    pub vy: &'s [R],
-    /// Sorted densities \[kg/m^3\].
-    pub rho: &'s [R],
-    /// Sorted pressures \[Pa\].
-    pub p: &'s [R],
-    /// Sorted masses \[kg/m\].
-    pub m: &'s [R],
-    /// Sorted tags.
-    pub tag: &'s [u8],
-    /// Sorted index -> point index.
-    pub perm: &'s [u32],
-    /// Cell of each point (point order).
-    pub cell_of: &'s [u32],
-    /// Cell starts.
+    /// The fluid particles, in cell order.
+    pub fluid: Points<'s, R>,
+    /// Start of each cell's run of fluid particles.
     pub cell_start: &'s [u32],
     /// Region of each fluid particle.
     pub region: &'s [u8],
-    /// Number of fluid particles (points below this index are fluid).
-    pub n_fluid: usize,
-    /// First dummy point (points from here on are dummies).
-    pub dummy_start: usize,
+    /// The boundary points (ghosts and dummies), in cell order.
+    pub bnd: Points<'s, R>,
+    /// Tag of each boundary point.
+    pub bnd_tag: &'s [u8],
+    /// Start of each cell's run of boundary points.
+    pub bnd_cell_start: &'s [u32],
+    /// The mass of every particle and point \[kg/m\].
+    pub m: R,
     /// Grid geometry.
     pub geo: GridGeometry<R>,
     /// Kernel.
@@ -58,26 +77,55 @@ pub struct Neighbourhood<'s, R> {
 }
 
 impl<R: Real> Neighbourhood<'_, R> {
-    /// Calls `visit` with every point b within 2h of sorted point `s` that `s` may see, in
-    /// the fixed order (stencil rows, then sorted index).
+    /// Calls `visit` with every point b within 2h of fluid particle `s` that `s` may see, in
+    /// the fixed order: the fluid runs of the three stencil rows, then the boundary runs of
+    /// the three rows, each in cell order.
     ///
-    /// Each stencil row is a contiguous run of sorted points: the fields are sliced to the run
-    /// once, so the loop body indexes them without bounds checks.
+    /// Each stencil row is a contiguous run: the fields are sliced to the run once, so the
+    /// loop body indexes them without bounds checks; fluid runs need no visibility test.
     #[inline(always)]
-    fn for_neighbours(&self, s: usize, reg: u8, mut visit: impl FnMut(&Neighbour<R>)) {
-        let p = self.perm[s] as usize;
-        let (xa, ya) = (self.x[s], self.y[s]);
+    fn for_neighbours(
+        &self,
+        s: usize,
+        reg: u8,
+        rows: &StencilRows,
+        mut visit: impl FnMut(&Neighbour<R>),
+    ) {
+        let (xa, ya) = (self.fluid.x[s], self.fluid.y[s]);
         let support2 = self.kernel.support2;
-        for (lo, hi) in self.geo.stencil(self.cell_of[p], self.cell_start) {
-            let x = &self.x[lo..hi];
+        let m = self.m;
+        for &(lo, hi) in &rows.fluid {
+            let f = &self.fluid;
+            let x = &f.x[lo..hi];
             let n = x.len();
-            let (y, tag) = (&self.y[lo..hi][..n], &self.tag[lo..hi][..n]);
-            let (m, rho, pr) = (
-                &self.m[lo..hi][..n],
-                &self.rho[lo..hi][..n],
-                &self.p[lo..hi][..n],
-            );
-            let (vx, vy) = (&self.vx[lo..hi][..n], &self.vy[lo..hi][..n]);
+            let y = &f.y[lo..hi][..n];
+            let (rho, pr) = (&f.rho[lo..hi][..n], &f.p[lo..hi][..n]);
+            let (vx, vy) = (&f.vx[lo..hi][..n], &f.vy[lo..hi][..n]);
+            for j in 0..n {
+                let rx = xa - x[j];
+                let ry = ya - y[j];
+                let r2 = rx * rx + ry * ry;
+                if r2 < support2 {
+                    visit(&Neighbour {
+                        rx,
+                        ry,
+                        r2,
+                        m,
+                        rho: rho[j],
+                        p: pr[j],
+                        vx: vx[j],
+                        vy: vy[j],
+                    });
+                }
+            }
+        }
+        for &(lo, hi) in &rows.bnd {
+            let g = &self.bnd;
+            let x = &g.x[lo..hi];
+            let n = x.len();
+            let (y, tag) = (&g.y[lo..hi][..n], &self.bnd_tag[lo..hi][..n]);
+            let (rho, pr) = (&g.rho[lo..hi][..n], &g.p[lo..hi][..n]);
+            let (vx, vy) = (&g.vx[lo..hi][..n], &g.vy[lo..hi][..n]);
             for j in 0..n {
                 let rx = xa - x[j];
                 let ry = ya - y[j];
@@ -89,7 +137,7 @@ impl<R: Real> Neighbourhood<'_, R> {
                             rx,
                             ry,
                             r2,
-                            m: m[j],
+                            m,
                             rho: rho[j],
                             p: pr[j],
                             vx: vx[j],
@@ -101,42 +149,33 @@ impl<R: Real> Neighbourhood<'_, R> {
         }
     }
 
-    /// Whether sorted point `s` is a fluid particle; its region if so.
-    #[inline(always)]
-    fn fluid_region(&self, s: usize) -> Option<u8> {
-        let p = self.perm[s] as usize;
-        if p < self.n_fluid {
-            Some(self.region[p])
-        } else {
-            None
-        }
-    }
-
-    /// Rates of the fluid particles of `out` (sorted indices `start..start + out.len()`).
+    /// Rates of the fluid particles `start..start + out.len()`; the XSPH sums go to `xs`
+    /// (two slices of the same chunk, empty when XSPH is off).
     fn rates_chunk<V: ViscosityTerm<R>, X: XsphTerm<R>>(
         &self,
         visc: V,
         xsph: X,
         start: usize,
         out: &mut [Deriv<R>],
+        xs_out: (&mut [R], &mut [R]),
     ) {
         let k = &self.kernel;
+        let f = &self.fluid;
+        let mut rows = StencilRows::at(self, start);
         for (i, d) in out.iter_mut().enumerate() {
             let s = start + i;
-            let Some(reg) = self.fluid_region(s) else {
-                *d = Deriv::ZERO;
-                continue;
-            };
+            rows.advance(self, s);
+            let reg = self.region[s];
             let a = Own {
-                rho: self.rho[s],
-                p: self.p[s],
-                vx: self.vx[s],
-                vy: self.vy[s],
+                rho: f.rho[s],
+                p: f.p[s],
+                vx: f.vx[s],
+                vy: f.vy[s],
             };
             let mut drho = R::ZERO;
             let mut acc = (R::ZERO, R::ZERO);
             let mut xs = (R::ZERO, R::ZERO);
-            self.for_neighbours(s, reg, |nb| {
+            self.for_neighbours(s, reg, &rows, |nb| {
                 let q = k.q(nb.r2.sqrt());
                 let (t, f) = k.t_and_f(q);
                 let pr = Pair {
@@ -161,9 +200,11 @@ impl<R: Real> Neighbourhood<'_, R> {
                 drho,
                 ax: acc.0,
                 ay: acc.1,
-                ux: xs.0,
-                uy: xs.1,
             };
+            if let (Some(x), Some(y)) = (xs_out.0.get_mut(i), xs_out.1.get_mut(i)) {
+                *x = xs.0;
+                *y = xs.1;
+            }
         }
     }
 
@@ -171,14 +212,13 @@ impl<R: Real> Neighbourhood<'_, R> {
     /// `rho_a = sum_b m_b W_ab / sum_b (m_b/rho_b) W_ab`, b including a itself.
     pub fn shepard_chunk(&self, start: usize, out: &mut [Deriv<R>]) {
         let k = &self.kernel;
+        let mut rows = StencilRows::at(self, start);
         for (i, d) in out.iter_mut().enumerate() {
             let s = start + i;
-            let Some(reg) = self.fluid_region(s) else {
-                *d = Deriv::ZERO;
-                continue;
-            };
+            rows.advance(self, s);
+            let reg = self.region[s];
             let (mut num, mut den) = (R::ZERO, R::ZERO);
-            self.for_neighbours(s, reg, |nb| {
+            self.for_neighbours(s, reg, &rows, |nb| {
                 let q = k.q(nb.r2.sqrt());
                 let (t, _) = k.t_and_f(q);
                 let mw = nb.m * k.w_qt(q, t);
@@ -192,65 +232,101 @@ impl<R: Real> Neighbourhood<'_, R> {
         }
     }
 
-    /// Pressure of the dummy particles of `out` (SPEC 2.3), stored in `drho`:
-    /// `P_d = max(0, sum_f (P_f + rho_f g (y_f - y_d)) W_df / sum_f W_df)` over fluid f.
-    pub fn dummy_pressure_chunk(&self, g: R, start: usize, out: &mut [Deriv<R>]) {
+    /// Calls `visit(b, w)` for every fluid particle b within 2h of the point (x, y), with
+    /// the kernel value `W` there, in cell order; `false` if the point is outside the grid.
+    fn for_fluid_around(&self, x: R, y: R, mut visit: impl FnMut(usize, R)) -> bool {
+        let Some(cell) = self.geo.cell(x, y) else {
+            return false;
+        };
         let k = &self.kernel;
-        for (i, d) in out.iter_mut().enumerate() {
-            let s = start + i;
-            let p = self.perm[s] as usize;
-            if p < self.dummy_start {
-                continue;
-            }
-            let (xd, yd) = (self.x[s], self.y[s]);
-            let (mut num, mut den) = (R::ZERO, R::ZERO);
-            for (lo, hi) in self.geo.stencil(self.cell_of[p], self.cell_start) {
-                for b in lo..hi {
-                    if (self.perm[b] as usize) >= self.n_fluid {
-                        continue;
-                    }
-                    let rx = xd - self.x[b];
-                    let ry = yd - self.y[b];
-                    let r2 = rx * rx + ry * ry;
-                    if r2 < k.support2 {
-                        let q = k.q(r2.sqrt());
-                        let (t, _) = k.t_and_f(q);
-                        let w = k.w_qt(q, t);
-                        num += (self.p[b] + self.rho[b] * g * (self.y[b] - yd)) * w;
-                        den += w;
-                    }
+        let f = &self.fluid;
+        for (lo, hi) in self.geo.stencil(cell, self.cell_start) {
+            for b in lo..hi {
+                let rx = x - f.x[b];
+                let ry = y - f.y[b];
+                let r2 = rx * rx + ry * ry;
+                if r2 < k.support2 {
+                    let q = k.q(r2.sqrt());
+                    let (t, _) = k.t_and_f(q);
+                    visit(b, k.w_qt(q, t));
                 }
             }
-            let pd = if den > R::ZERO { num / den } else { R::ZERO };
-            *d = Deriv {
-                drho: pd.max(R::ZERO),
-                ..Deriv::ZERO
-            };
         }
+        true
+    }
+
+    /// Pressure of a dummy particle at (xd, yd) (SPEC 2.3):
+    /// `P_d = max(0, sum_f (P_f + rho_f g (y_f - y_d)) W_df / sum_f W_df)` over fluid f.
+    pub fn dummy_pressure(&self, g: R, xd: R, yd: R) -> R {
+        let f = &self.fluid;
+        let (mut num, mut den) = (R::ZERO, R::ZERO);
+        self.for_fluid_around(xd, yd, |b, w| {
+            num += (f.p[b] + f.rho[b] * g * (f.y[b] - yd)) * w;
+            den += w;
+        });
+        let pd = if den > R::ZERO { num / den } else { R::ZERO };
+        pd.max(R::ZERO)
     }
 
     /// SPH-interpolated density of the fluid alone at an arbitrary point (SPEC 3.4):
     /// `rho(x) = sum_b m_b W(x - x_b)` over fluid particles. `None` outside the grid.
     pub fn fluid_density_at(&self, x: R, y: R) -> Option<R> {
-        let cell = self.geo.cell(x, y)?;
-        let k = &self.kernel;
         let mut rho = R::ZERO;
-        for (lo, hi) in self.geo.stencil(cell, self.cell_start) {
-            for b in lo..hi {
-                if (self.perm[b] as usize) >= self.n_fluid {
-                    continue;
-                }
-                let rx = x - self.x[b];
-                let ry = y - self.y[b];
-                let r2 = rx * rx + ry * ry;
-                if r2 < k.support2 {
-                    let q = k.q(r2.sqrt());
-                    let (t, _) = k.t_and_f(q);
-                    rho += self.m[b] * k.w_qt(q, t);
-                }
-            }
+        let m = self.m;
+        self.for_fluid_around(x, y, |_, w| rho += m * w)
+            .then_some(rho)
+    }
+}
+
+/// The stencil runs of the cell a loop is in, kept while consecutive fluid particles share
+/// the cell (the fluid is in cell order: about eight particles a cell at h = 1.4 dx).
+struct StencilRows {
+    /// The cell holding the current particle.
+    cell: usize,
+    /// Fluid slots of the stencil's three rows.
+    fluid: [(usize, usize); 3],
+    /// Boundary slots of the stencil's three rows.
+    bnd: [(usize, usize); 3],
+}
+
+impl StencilRows {
+    /// The runs for the cell holding fluid slot `s` (found by bisection of the cell table).
+    fn at<R: Real>(nb: &Neighbourhood<'_, R>, s: usize) -> Self {
+        let cell = nb.cell_start.partition_point(|&v| v as usize <= s).max(1) - 1;
+        Self::of(nb, cell)
+    }
+
+    fn of<R: Real>(nb: &Neighbourhood<'_, R>, cell: usize) -> Self {
+        // A cell whose stencil would leave the grid holds no fluid (the grid has an empty
+        // border): no runs.
+        let inside =
+            cell > nb.geo.nx as usize && cell + nb.geo.nx as usize + 2 < nb.cell_start.len();
+        let c = cell as u32;
+        StencilRows {
+            cell,
+            fluid: if inside {
+                nb.geo.stencil(c, nb.cell_start)
+            } else {
+                [(0, 0); 3]
+            },
+            bnd: if inside {
+                nb.geo.stencil(c, nb.bnd_cell_start)
+            } else {
+                [(0, 0); 3]
+            },
         }
-        Some(rho)
+    }
+
+    /// Moves on to the cell holding slot `s` (at or after the current one).
+    #[inline(always)]
+    fn advance<R: Real>(&mut self, nb: &Neighbourhood<'_, R>, s: usize) {
+        let mut c = self.cell;
+        while c + 1 < nb.cell_start.len() && nb.cell_start[c + 1] as usize <= s {
+            c += 1;
+        }
+        if c != self.cell {
+            *self = Self::of(nb, c);
+        }
     }
 }
 
@@ -274,21 +350,30 @@ pub fn rates<R: Real>(
     xsph: bool,
     start: usize,
     out: &mut [Deriv<R>],
+    xs: (&mut [R], &mut [R]),
 ) {
     match (visc, xsph) {
-        (ViscosityModel::None, false) => nb.rates_chunk(NoViscosity, NoXsph, start, out),
-        (ViscosityModel::None, true) => nb.rates_chunk(NoViscosity, Xsph, start, out),
+        (ViscosityModel::None, false) => nb.rates_chunk(NoViscosity, NoXsph, start, out, xs),
+        (ViscosityModel::None, true) => nb.rates_chunk(NoViscosity, Xsph, start, out, xs),
         (ViscosityModel::Laminar { nu, eta2 }, false) => {
-            nb.rates_chunk(MorrisViscosity { nu, eta2 }, NoXsph, start, out)
+            nb.rates_chunk(MorrisViscosity { nu, eta2 }, NoXsph, start, out, xs)
         }
         (ViscosityModel::Laminar { nu, eta2 }, true) => {
-            nb.rates_chunk(MorrisViscosity { nu, eta2 }, Xsph, start, out)
+            nb.rates_chunk(MorrisViscosity { nu, eta2 }, Xsph, start, out, xs)
         }
-        (ViscosityModel::Artificial { alpha_c_h, eta2 }, false) => {
-            nb.rates_chunk(ArtificialViscosity { alpha_c_h, eta2 }, NoXsph, start, out)
-        }
-        (ViscosityModel::Artificial { alpha_c_h, eta2 }, true) => {
-            nb.rates_chunk(ArtificialViscosity { alpha_c_h, eta2 }, Xsph, start, out)
-        }
+        (ViscosityModel::Artificial { alpha_c_h, eta2 }, false) => nb.rates_chunk(
+            ArtificialViscosity { alpha_c_h, eta2 },
+            NoXsph,
+            start,
+            out,
+            xs,
+        ),
+        (ViscosityModel::Artificial { alpha_c_h, eta2 }, true) => nb.rates_chunk(
+            ArtificialViscosity { alpha_c_h, eta2 },
+            Xsph,
+            start,
+            out,
+            xs,
+        ),
     }
 }

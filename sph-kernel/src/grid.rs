@@ -121,6 +121,43 @@ pub fn build<R: Real>(
     Ok(())
 }
 
+/// Sorts `n` points by cell with a stable counting sort, without storing their cells: the
+/// cell of each point is computed twice (to count, then to place), the same function of the
+/// same position. Fills `cell_start[..=cells]` and `perm[..n]` (sorted index -> point). The
+/// first point outside the grid is an error, found before anything is placed.
+pub fn sort_by_cell<R: Real>(
+    geo: &GridGeometry<R>,
+    n: usize,
+    pos: impl Fn(usize) -> (R, R),
+    cell_start: &mut [u32],
+    perm: &mut [u32],
+) -> Result<(), usize> {
+    let cells = geo.cells();
+    let start = &mut cell_start[..=cells];
+    start.fill(0);
+    for p in 0..n {
+        let (x, y) = pos(p);
+        let c = geo.cell(x, y).ok_or(p)?;
+        start[c as usize + 1] += 1;
+    }
+    for c in 0..cells {
+        start[c + 1] += start[c];
+    }
+    for p in 0..n {
+        let (x, y) = pos(p);
+        // In the grid: checked by the first pass.
+        let c = geo.cell(x, y).unwrap_or(0) as usize;
+        let s = &mut start[c];
+        perm[*s as usize] = p as u32;
+        *s += 1;
+    }
+    for c in (1..=cells).rev() {
+        start[c] = start[c - 1];
+    }
+    start[0] = 0;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -198,6 +235,30 @@ mod tests {
             }
         }
         compare_with_brute_force(&pts, h);
+    }
+
+    #[test]
+    fn sort_by_cell_equals_build_without_stored_cells() {
+        let mut rng = Lcg(7);
+        let pts: heapless::Vec<(f64, f64), 2048> = (0..1500)
+            .map(|_| (rng.next() * 1.0, rng.next() * 0.5))
+            .collect();
+        let geo = GridGeometry::<f64>::new(1.0, 0.5, 0.013, 0.01);
+        let n = pts.len();
+        let (mut cell_of, mut start, mut perm) = ([0u32; 2048], [0u32; 8192], [0u32; 2048]);
+        build(&geo, n, |p| pts[p], &mut cell_of, &mut start, &mut perm).unwrap();
+        let (mut start2, mut perm2) = ([7u32; 8192], [7u32; 2048]);
+        sort_by_cell(&geo, n, |p| pts[p], &mut start2, &mut perm2).unwrap();
+        assert_eq!(perm[..n], perm2[..n]);
+        assert_eq!(start[..=geo.cells()], start2[..=geo.cells()]);
+        // An outside point is reported before anything is placed.
+        let bad = [(0.5, 0.2), (0.4, f64::NAN)];
+        let mut perm3 = [9u32; 2];
+        assert_eq!(
+            sort_by_cell(&geo, 2, |p| bad[p], &mut start2, &mut perm3),
+            Err(1)
+        );
+        assert_eq!(perm3, [9, 9]);
     }
 
     #[test]

@@ -13,6 +13,41 @@ pub const CHUNK: usize = 512;
 /// The work on one chunk of two slices: `f(start, a_chunk, b_chunk)`.
 pub type PairChunkFn<'f, A, B> = dyn Fn(usize, &mut [A], &mut [B]) + Sync + 'f;
 
+/// Several output slices of one length, cut into chunks alike (a tuple of slices, or a
+/// struct of them): what [`Executor::for_each_split`] hands out. An empty slice stands for
+/// an array a scene does not use and stays empty in every chunk.
+pub trait Chunks: Send + Sized {
+    /// Elements (of the first slice).
+    fn len(&self) -> usize;
+    /// Whether there are no elements.
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// The first `mid` elements of every slice, and the rest.
+    fn split_at(self, mid: usize) -> (Self, Self);
+}
+
+impl<T: Send> Chunks for &mut [T] {
+    fn len(&self) -> usize {
+        <[T]>::len(self)
+    }
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        let mid = mid.min(<[T]>::len(self));
+        self.split_at_mut(mid)
+    }
+}
+
+impl<A: Chunks, B: Chunks> Chunks for (A, B) {
+    fn len(&self) -> usize {
+        self.0.len()
+    }
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        let (a0, a1) = self.0.split_at(mid);
+        let (b0, b1) = self.1.split_at(mid);
+        ((a0, b0), (a1, b1))
+    }
+}
+
 /// Runs `f(start, chunk)` over consecutive chunks of `data` (`start` = index of the chunk's
 /// first element). Chunks may run in any order and concurrently.
 pub trait Executor {
@@ -30,6 +65,19 @@ pub trait Executor {
     ) {
         for (k, (ca, cb)) in a.chunks_mut(CHUNK).zip(b.chunks_mut(CHUNK)).enumerate() {
             f(k * CHUNK, ca, cb);
+        }
+    }
+
+    /// Calls `f(start, chunk)` over the [`CHUNK`]-sized chunks of several slices cut alike
+    /// ([`Chunks`]). The default runs them in order on the calling thread.
+    fn for_each_split<C: Chunks>(&self, data: C, f: &(dyn Fn(usize, C) + Sync)) {
+        let mut rest = data;
+        let mut start = 0;
+        while !rest.is_empty() {
+            let (head, tail) = rest.split_at(CHUNK);
+            f(start, head);
+            start += CHUNK;
+            rest = tail;
         }
     }
 }

@@ -7,24 +7,29 @@
 //! the stack (a 250,000-particle store overflows a 2 MiB thread stack): put it in a `static`,
 //! or allocate it zeroed on the heap.
 //!
-//! Layout: fluid particles (the state) in their own arrays, indexed by particle number `i`;
-//! boundary points (ghosts, dummies) in arrays of the same fields; then a copy of all points
-//! sorted by grid cell (see [`crate::grid`]), which is what the neighbour loops read.
+//! Layout: the fluid particles are stored **in cell order** (sorted by the neighbour-grid cell
+//! of their position, ties by their previous slot), re-sorted at the end of every step, so the
+//! pair loop reads its neighbours from contiguous runs of the fluid arrays themselves (no
+//! sorted copies, no index indirection). Each particle carries its number (`id`, its index in
+//! the initial lattice) so output and errors can name it. Boundary points (ghosts, dummies)
+//! are generated each step into raw arrays and gathered into cell order on a grid of their
+//! own. All particles have one mass (the scene's), so no mass is stored.
+//!
+//! Per fluid particle this is 6 reals of state and pressure, the rates (3 reals, 5 with XSPH),
+//! what the integrator keeps (3 reals for Verlet, 5 for symplectic, none for Euler), the
+//! unfiltered density when the Shepard filter is on, the id and a sort index (2 u32) and two
+//! bytes: 114 bytes for the dam break with Verlet and Shepard in f64.
 
 use crate::error::{Buffer, Error};
 use crate::real::Real;
 use crate::scene::Sizes;
 
-/// Real-valued fields per fluid particle (x, y, vx, vy, rho, p, m, and the previous step's
-/// vx, vy, rho for the Verlet integrator, and the density before the Shepard filter).
-pub const REAL_FIELDS_FLUID: usize = 11;
-/// Real-valued fields per boundary or sorted point (x, y, vx, vy, rho, p, m).
-pub const REAL_FIELDS_POINT: usize = 7;
-/// Real-valued fields per fluid particle kept by the symplectic integrator while the fluid
-/// arrays hold its predicted half step (x, y, vx, vy, rho at the start of the step).
-pub const REAL_FIELDS_START: usize = 5;
+/// Real-valued fields per fluid particle always present (x, y, vx, vy, rho, p).
+pub const REAL_FIELDS_FLUID: usize = 6;
+/// Real-valued fields per boundary point: raw (x, y, vx, vy) and sorted (x, y, vx, vy, rho, p).
+pub const REAL_FIELDS_POINT: usize = 10;
 
-/// Rates of one fluid particle from the pair loop, stored in sorted order.
+/// Rates of one fluid particle from the pair loop, in the fluid's (cell) order.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Deriv<R> {
     /// d rho / dt \[kg/m^3/s\] (SPEC 1.2); the Shepard pass stores the filtered density here.
@@ -33,10 +38,6 @@ pub struct Deriv<R> {
     pub ax: R,
     /// dv/dt \[m/s^2\].
     pub ay: R,
-    /// XSPH correction sum, x \[m/s\] (SPEC 1.6, without eps).
-    pub ux: R,
-    /// XSPH correction sum, y \[m/s\].
-    pub uy: R,
 }
 
 impl<R: Real> Deriv<R> {
@@ -45,12 +46,10 @@ impl<R: Real> Deriv<R> {
         drho: R::ZERO,
         ax: R::ZERO,
         ay: R::ZERO,
-        ux: R::ZERO,
-        uy: R::ZERO,
     };
 }
 
-/// The fields shared by fluid, boundary and sorted arrays.
+/// The fields shared by the fluid and the sorted boundary points.
 pub struct Fields<'a, R> {
     /// Position x \[m\].
     pub x: &'a mut [R],
@@ -64,69 +63,81 @@ pub struct Fields<'a, R> {
     pub rho: &'a mut [R],
     /// Pressure \[Pa\].
     pub p: &'a mut [R],
-    /// Mass \[kg/m\].
-    pub m: &'a mut [R],
 }
 
-/// The fluid state one step back, for the Verlet (leapfrog) integrator.
-pub struct Prev<'a, R> {
-    /// Velocity x \[m/s\] at step n-1.
-    pub vx: &'a mut [R],
-    /// Velocity y \[m/s\] at step n-1.
-    pub vy: &'a mut [R],
-    /// Density \[kg/m^3\] at step n-1.
-    pub rho: &'a mut [R],
-    /// Density before the Shepard filter of the current step, restored if the step fails.
-    pub rho_unfiltered: &'a mut [R],
-}
-
-/// The fluid state at the start of the step, kept by the symplectic integrator while the
-/// fluid arrays hold the predicted state at t + dt/2 (the corrector starts from it, and a
-/// failed step puts it back). Empty for the other integrators ([`Sizes::start`]).
-pub struct Start<'a, R> {
-    /// Position x \[m\] at t.
+/// What the integrator keeps of the fluid between or within steps: the previous step's
+/// velocity and density (Verlet, SPEC 1.6), or the state at the start of the step while the
+/// fluid arrays hold the predicted half step (symplectic: the corrector starts from it and a
+/// failed step puts it back). Arrays a scheme does not use are empty ([`Sizes`]).
+pub struct Saved<'a, R> {
+    /// Position x \[m\] at t (symplectic only).
     pub x: &'a mut [R],
-    /// Position y \[m\] at t.
+    /// Position y \[m\] at t (symplectic only).
     pub y: &'a mut [R],
-    /// Velocity x \[m/s\] at t.
+    /// Velocity x \[m/s\]: at step n-1 (Verlet) or at t (symplectic).
     pub vx: &'a mut [R],
-    /// Velocity y \[m/s\] at t.
+    /// Velocity y \[m/s\].
     pub vy: &'a mut [R],
-    /// Density \[kg/m^3\] at t.
+    /// Density \[kg/m^3\].
     pub rho: &'a mut [R],
+}
+
+/// Boundary points as generated (ghosts in fluid order, then dummies), before their sort.
+pub struct RawBoundary<'a, R> {
+    /// Position x \[m\].
+    pub x: &'a mut [R],
+    /// Position y \[m\].
+    pub y: &'a mut [R],
+    /// Velocity x \[m/s\].
+    pub vx: &'a mut [R],
+    /// Velocity y \[m/s\].
+    pub vy: &'a mut [R],
+    /// Visibility tag: 0 = seen by all, k = seen by region k only.
+    pub tag: &'a mut [u8],
+    /// Fluid slot a ghost mirrors (`u32::MAX` for a dummy).
+    pub source: &'a mut [u32],
 }
 
 /// All buffers of a simulation, carved from four flat slices.
 pub struct Buffers<'a, R> {
-    /// Fluid particles, by particle number.
+    /// Fluid particles in cell order (see the module docs).
     pub fluid: Fields<'a, R>,
-    /// Previous step's fluid velocity and density (Verlet, SPEC 1.6).
-    pub prev: Prev<'a, R>,
-    /// The state at the start of the step (symplectic integrator only, else empty).
-    pub start: Start<'a, R>,
+    /// Number of the particle in each fluid slot.
+    pub id: &'a mut [u32],
+    /// What the integrator keeps.
+    pub saved: Saved<'a, R>,
+    /// The density before the Shepard filter of the current step, restored if the step fails
+    /// (empty without the filter).
+    pub rho_unfiltered: &'a mut [R],
     /// Region of each fluid particle near the plate's edge (SPEC 2.2); 0 elsewhere.
     pub region: &'a mut [u8],
-    /// Boundary points (ghosts, then dummies).
-    pub bnd: Fields<'a, R>,
-    /// For each boundary point, the fluid particle it mirrors (ghosts).
-    pub source: &'a mut [u32],
-    /// Visibility tag of each boundary point: 0 = seen by all, k = seen by region k only.
-    pub tag: &'a mut [u8],
-    /// All points sorted by cell.
-    pub sorted: Fields<'a, R>,
-    /// Tag of each sorted point (0 for fluid particles).
-    pub sorted_tag: &'a mut [u8],
-    /// Per sorted point, scratch of the update: bit 0 the wall safety net reflected the
+    /// Per fluid slot, scratch of the update: bit 0 the wall safety net reflected the
     /// particle, bit 1 its new state failed the check.
     pub flags: &'a mut [u8],
-    /// Sorted index -> point index (fluid `i`, or `n_fluid + k` for boundary point `k`).
-    pub perm: &'a mut [u32],
-    /// Cell of each point (unsorted order).
-    pub cell_of: &'a mut [u32],
-    /// Start of each cell in sorted order (length cells + 1).
-    pub cell_start: &'a mut [u32],
-    /// Rates in sorted order.
+    /// Rates of the fluid (and scratch of the sort and the Shepard filter).
     pub deriv: &'a mut [Deriv<R>],
+    /// XSPH correction sums \[m/s\] (SPEC 1.6, without eps), x and y (empty without XSPH).
+    pub xsph_x: &'a mut [R],
+    /// XSPH correction sums, y.
+    pub xsph_y: &'a mut [R],
+    /// Fluid sort: new slot -> old slot.
+    pub perm: &'a mut [u32],
+    /// Start of each cell's fluid run (length cells + 1).
+    pub cell_start: &'a mut [u32],
+    /// Boundary points as generated.
+    pub raw: RawBoundary<'a, R>,
+    /// Boundary points in cell order.
+    pub bnd: Fields<'a, R>,
+    /// Tag of each sorted boundary point.
+    pub bnd_tag: &'a mut [u8],
+    /// Source fluid slot of each sorted boundary point (`u32::MAX` for a dummy).
+    pub bnd_source: &'a mut [u32],
+    /// Boundary sort: sorted index -> raw index.
+    pub bnd_perm: &'a mut [u32],
+    /// Cell of each raw boundary point.
+    pub bnd_cell_of: &'a mut [u32],
+    /// Start of each cell's boundary run (length cells + 1).
+    pub bnd_cell_start: &'a mut [u32],
 }
 
 fn take<'a, T>(buf: &mut &'a mut [T], n: usize) -> &'a mut [T] {
@@ -143,7 +154,6 @@ fn fields<'a, R>(buf: &mut &'a mut [R], n: usize) -> Fields<'a, R> {
         vy: take(buf, n),
         rho: take(buf, n),
         p: take(buf, n),
-        m: take(buf, n),
     }
 }
 
@@ -172,36 +182,43 @@ impl<'a, R: Real> Buffers<'a, R> {
         need(Buffer::Sorted, sizes.u32s(), u32s.len())?;
         need(Buffer::Boundary, sizes.u8s(), u8s.len())?;
         need(Buffer::Sorted, sizes.derivs(), deriv.len())?;
-        let (nf, nb, np) = (sizes.fluid, sizes.boundary, sizes.points());
+        let (nf, nb) = (sizes.fluid, sizes.boundary);
+        let (sp, sv) = (sizes.saved_positions, sizes.saved_velocities);
         let mut r = reals;
         let mut u = u32s;
         let mut b = u8s;
         Ok(Buffers {
             fluid: fields(&mut r, nf),
-            prev: Prev {
-                vx: take(&mut r, nf),
-                vy: take(&mut r, nf),
-                rho: take(&mut r, nf),
-                rho_unfiltered: take(&mut r, nf),
+            id: take(&mut u, nf),
+            saved: Saved {
+                x: take(&mut r, sp),
+                y: take(&mut r, sp),
+                vx: take(&mut r, sv),
+                vy: take(&mut r, sv),
+                rho: take(&mut r, sv),
             },
-            start: Start {
-                x: take(&mut r, sizes.start),
-                y: take(&mut r, sizes.start),
-                vx: take(&mut r, sizes.start),
-                vy: take(&mut r, sizes.start),
-                rho: take(&mut r, sizes.start),
-            },
+            rho_unfiltered: take(&mut r, sizes.unfiltered),
             region: take(&mut b, nf),
-            bnd: fields(&mut r, nb),
-            source: take(&mut u, nb),
-            tag: take(&mut b, nb),
-            sorted: fields(&mut r, np),
-            sorted_tag: take(&mut b, np),
-            flags: take(&mut b, np),
-            perm: take(&mut u, np),
-            cell_of: take(&mut u, np),
+            flags: take(&mut b, nf),
+            deriv: &mut deriv[..nf],
+            xsph_x: take(&mut r, sizes.xsph),
+            xsph_y: take(&mut r, sizes.xsph),
+            perm: take(&mut u, nf),
             cell_start: take(&mut u, sizes.cells + 1),
-            deriv: &mut deriv[..np],
+            raw: RawBoundary {
+                x: take(&mut r, nb),
+                y: take(&mut r, nb),
+                vx: take(&mut r, nb),
+                vy: take(&mut r, nb),
+                tag: take(&mut b, nb),
+                source: take(&mut u, nb),
+            },
+            bnd: fields(&mut r, nb),
+            bnd_tag: take(&mut b, nb),
+            bnd_source: take(&mut u, nb),
+            bnd_perm: take(&mut u, nb),
+            bnd_cell_of: take(&mut u, nb),
+            bnd_cell_start: take(&mut u, sizes.cells + 1),
         })
     }
 }

@@ -191,9 +191,17 @@ pub struct Sizes {
     pub boundary: usize,
     /// Cells of the neighbour grid.
     pub cells: usize,
-    /// Fluid particles whose step-start state is kept ([`crate::particles::Start`]): the
-    /// fluid count with the symplectic integrator, 0 with the others.
-    pub start: usize,
+    /// Fluid particles whose step-start position is kept ([`crate::particles::Saved`]): the
+    /// fluid count with the symplectic integrator, else 0.
+    pub saved_positions: usize,
+    /// Fluid particles whose velocity and density are kept: the fluid count with Verlet
+    /// (the previous step) and symplectic (the step's start), 0 with Euler.
+    pub saved_velocities: usize,
+    /// Fluid particles whose unfiltered density is kept: the fluid count with the Shepard
+    /// filter on, else 0.
+    pub unfiltered: usize,
+    /// Fluid particles with XSPH sums: the fluid count with XSPH on, else 0.
+    pub xsph: usize,
 }
 
 impl Sizes {
@@ -204,20 +212,24 @@ impl Sizes {
     /// Entries of the real-number buffer.
     pub const fn reals(&self) -> usize {
         crate::particles::REAL_FIELDS_FLUID * self.fluid
-            + crate::particles::REAL_FIELDS_START * self.start
-            + crate::particles::REAL_FIELDS_POINT * (self.boundary + self.points())
+            + 2 * self.saved_positions
+            + 3 * self.saved_velocities
+            + self.unfiltered
+            + 2 * self.xsph
+            + crate::particles::REAL_FIELDS_POINT * self.boundary
     }
-    /// Entries of the u32 buffer.
+    /// Entries of the u32 buffer (fluid id and sort index, two cell-start tables, boundary
+    /// sources raw and sorted, sort index and cells).
     pub const fn u32s(&self) -> usize {
-        self.boundary + 2 * self.points() + self.cells + 1
+        2 * self.fluid + 4 * self.boundary + 2 * (self.cells + 1)
     }
-    /// Entries of the u8 buffer.
+    /// Entries of the u8 buffer (fluid region and flags, boundary tags raw and sorted).
     pub const fn u8s(&self) -> usize {
-        self.fluid + self.boundary + 2 * self.points()
+        2 * self.fluid + 2 * self.boundary
     }
     /// Entries of the derivative buffer.
     pub const fn derivs(&self) -> usize {
-        self.points()
+        self.fluid
     }
 }
 
@@ -649,10 +661,16 @@ impl<R: Real> Scene<R> {
                     .map(|r| (r.height, r.length)),
             ),
             cells: grid.cells(),
-            start: match c.integrator {
+            saved_positions: match c.integrator {
                 Integrator::Symplectic => fluid,
                 Integrator::Euler | Integrator::Verlet { .. } => 0,
             },
+            saved_velocities: match c.integrator {
+                Integrator::Symplectic | Integrator::Verlet { .. } => fluid,
+                Integrator::Euler => 0,
+            },
+            unfiltered: if c.shepard_period.is_some() { fluid } else { 0 },
+            xsph: if c.xsph_eps.is_some() { fluid } else { 0 },
         };
         let ramp = c.ramp.map(|r| Ramp {
             x0: R::from_f64(r.x0),

@@ -2,40 +2,41 @@
 //!
 //! The step runs in this fixed order (SPEC sections in brackets):
 //! 1. plate motion: the plate's top and velocity at t \[3.2\];
-//! 2. regions and ghosts: each fluid particle's edge region, its mirror particles \[2.1, 2.2\];
-//! 3. neighbour grid: counting sort of all points by cell, sorted copy of positions,
-//!    velocities, masses and tags;
-//! 4. gauges, when a sample is due: free-surface height at each gauge \[3.4\];
-//! 5. Shepard filter, every N steps \[1.5\];
-//! 6. equation of state for the fluid, ghost density and pressure with the hydrostatic
-//!    correction \[1.4, 2.1\];
-//! 7. pair loop: continuity, momentum, viscosity, XSPH \[1.2, 1.3, 1.6\];
-//! 8. time step from the CFL bound \[1.6\];
-//! 9. update (explicit Euler with XSPH, or Verlet), checked before it is written \[1.6\];
-//!    the symplectic integrator instead moves to a predicted half step (9a), runs steps 1-3,
-//!    6 and 7 again there (9b: plate, ghosts, grid, equation of state and pair loop at
-//!    t + dt/2) and corrects from the state at t (9c).
+//! 2. regions and ghosts: each fluid particle's edge region, its mirror particles \[2.1, 2.2\],
+//!    and the dummies; the boundary points are sorted onto their own cell table;
+//! 3. gauges, when a sample is due: free-surface height at each gauge \[3.4\];
+//! 4. Shepard filter, every N steps \[1.5\];
+//! 5. equation of state for the fluid, ghost density and pressure with the hydrostatic
+//!    correction, dummy pressure \[1.4, 2.1, 2.3\];
+//! 6. pair loop: continuity, momentum, viscosity, XSPH \[1.2, 1.3, 1.6\];
+//! 7. time step from the CFL bound \[1.6\];
+//! 8. update (explicit Euler with XSPH, or Verlet), checked before it is written \[1.6\];
+//!    the symplectic integrator instead moves to a predicted half step (8a), sorts it, runs
+//!    steps 1, 2, 5 and 6 again there (8b) and corrects from the state at t (8c);
+//! 9. neighbour grid: the fluid is sorted by cell for the next step (a stable counting sort
+//!    applied in place), so it is in cell order whenever a step starts.
 //!
 //! A step that fails (non-finite value, density out of bounds, particle outside the fluid
-//! domain) returns an error and leaves the state as it was before the step: the last good
-//! state stays readable.
+//! domain) returns an error and leaves the state as it was before the step, storage order
+//! included: the last good state stays readable and a retry is bit for bit the same.
 
 use crate::boundary::Walls;
 use crate::checksum::Fnv1a;
 use crate::eos::Tait;
 use crate::error::{Buffer, CheckpointError, Error, Quantity};
-use crate::forces::{rates, Neighbourhood};
+use crate::forces::{rates, Neighbourhood, Points};
 use crate::gauge::{surface_height, SURFACE_DENSITY};
 use crate::grid;
+use crate::parallel::Chunks;
 use crate::parallel::Executor;
 use crate::particles::{Buffers, Deriv};
 use crate::real::Real;
 use crate::scene::{Integrator, Scene, WallMethod, MAX_GAUGES};
 use heapless::Vec;
 
-const CHECKPOINT_VERSION: u32 = 1;
+const CHECKPOINT_VERSION: u32 = 2;
 const CHECKPOINT_HEADER: usize = 4 + 4 + 4 + 4 * 8;
-const CHECKPOINT_FIELDS: usize = 9;
+const CHECKPOINT_FIELDS: usize = 8;
 
 /// What one step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -59,9 +60,12 @@ pub struct GaugeSample<R> {
     pub y: Vec<R, MAX_GAUGES>,
 }
 
-/// Read-only view of the fluid state.
+/// Read-only view of the fluid state, in storage (cell) order: slot `s` holds particle
+/// `id[s]`.
 #[derive(Clone, Copy)]
 pub struct FluidView<'s, R> {
+    /// Particle number of each slot (its index in the initial lattice).
+    pub id: &'s [u32],
     /// Position x \[m\].
     pub x: &'s [R],
     /// Position y \[m\].
@@ -74,8 +78,8 @@ pub struct FluidView<'s, R> {
     pub rho: &'s [R],
     /// Pressure \[Pa\] (from the equation of state at the start of the last step).
     pub p: &'s [R],
-    /// Mass \[kg/m\].
-    pub m: &'s [R],
+    /// Mass of every particle \[kg/m\].
+    pub m: R,
 }
 
 /// A running simulation over borrowed buffers.
@@ -90,6 +94,9 @@ pub struct Simulation<'a, R: Real> {
     next_sample: u64,
     sample: Option<GaugeSample<R>>,
     reflections: u64,
+    /// Whether the fluid is in the cell order of its positions (false after a restored
+    /// checkpoint or `set_particle`, until the next step sorts it).
+    sorted: bool,
 }
 
 impl<'a, R: Real> Simulation<'a, R> {
@@ -118,8 +125,8 @@ impl<'a, R: Real> Simulation<'a, R> {
             next_sample: 0,
             sample: None,
             reflections: 0,
+            sorted: false,
         };
-        let m = sim.scene.mass();
         let mut n = 0;
         for j in 0..ny {
             let y = (j as f64 + 0.5) * sy;
@@ -143,14 +150,23 @@ impl<'a, R: Real> Simulation<'a, R> {
                 f.vx[n] = R::ZERO;
                 f.vy[n] = R::ZERO;
                 f.rho[n] = R::from_f64(rho);
-                f.m[n] = m;
+                sim.buf.id[n] = n as u32;
                 n += 1;
             }
         }
         sim.n = n;
+        let eos = sim.scene.eos;
+        let (f, sv) = (&mut sim.buf.fluid, &mut sim.buf.saved);
         for i in 0..n {
-            sim.buf.fluid.p[i] = sim.scene.eos.pressure(sim.buf.fluid.rho[i]);
+            f.p[i] = eos.pressure(f.rho[i]);
         }
+        // Whatever the caller's buffers held: the kept velocity and density start as the state.
+        if !sv.vx.is_empty() {
+            sv.vx[..n].copy_from_slice(&f.vx[..n]);
+            sv.vy[..n].copy_from_slice(&f.vy[..n]);
+            sv.rho[..n].copy_from_slice(&f.rho[..n]);
+        }
+        sim.sort_fluid(&crate::parallel::Sequential)?;
         Ok(sim)
     }
 
@@ -170,52 +186,62 @@ impl<'a, R: Real> Simulation<'a, R> {
     pub fn steps(&self) -> u64 {
         self.step
     }
-    /// Sets particle `i`'s state (for tests and embedders that place particles themselves,
-    /// e.g. exactly on a wall or a region border). The previous-step values of the Verlet
-    /// integrator are set to the same velocity and density. `false` if `i` is out of range.
+    /// Sets particle `i`'s state (by particle number, for tests and embedders that place
+    /// particles themselves, e.g. exactly on a wall or a region border). The previous-step
+    /// values of the Verlet integrator are set to the same velocity and density. `false` if
+    /// there is no particle `i`.
     pub fn set_particle(&mut self, i: usize, x: R, y: R, vx: R, vy: R, rho: R) -> bool {
-        if i >= self.n {
+        let Some(s) = self.buf.id[..self.n]
+            .iter()
+            .position(|&id| id as usize == i)
+        else {
             return false;
+        };
+        let (f, sv) = (&mut self.buf.fluid, &mut self.buf.saved);
+        f.x[s] = x;
+        f.y[s] = y;
+        f.vx[s] = vx;
+        f.vy[s] = vy;
+        f.rho[s] = rho;
+        f.p[s] = self.scene.eos.pressure(rho);
+        if !sv.vx.is_empty() {
+            sv.vx[s] = vx;
+            sv.vy[s] = vy;
+            sv.rho[s] = rho;
         }
-        let (f, pr) = (&mut self.buf.fluid, &mut self.buf.prev);
-        f.x[i] = x;
-        f.y[i] = y;
-        f.vx[i] = vx;
-        f.vy[i] = vy;
-        f.rho[i] = rho;
-        f.p[i] = self.scene.eos.pressure(rho);
-        pr.vx[i] = vx;
-        pr.vy[i] = vy;
-        pr.rho[i] = rho;
+        self.sorted = false;
         true
     }
 
-    /// The fluid state.
+    /// The fluid state, in storage order (`id` names each slot's particle).
     pub fn fluid(&self) -> FluidView<'_, R> {
         let f = &self.buf.fluid;
         let n = self.n;
         FluidView {
+            id: &self.buf.id[..n],
             x: &f.x[..n],
             y: &f.y[..n],
             vx: &f.vx[..n],
             vy: &f.vy[..n],
             rho: &f.rho[..n],
             p: &f.p[..n],
-            m: &f.m[..n],
+            m: self.scene.mass(),
         }
     }
-    /// Ghost and dummy points of the last step (the same fields as the fluid).
+    /// Ghost and dummy points of the last step in cell order (the same fields as the fluid;
+    /// `id` is the particle a ghost mirrors, `u32::MAX` for a dummy).
     pub fn boundary(&self) -> FluidView<'_, R> {
         let b = &self.buf.bnd;
         let n = self.n_bnd;
         FluidView {
+            id: &self.buf.bnd_source[..n],
             x: &b.x[..n],
             y: &b.y[..n],
             vx: &b.vx[..n],
             vy: &b.vy[..n],
             rho: &b.rho[..n],
             p: &b.p[..n],
-            m: &b.m[..n],
+            m: self.scene.mass(),
         }
     }
     /// Particles reflected back from a wall they crossed, since the start
@@ -242,7 +268,10 @@ impl<'a, R: Real> Simulation<'a, R> {
         }
     }
 
-    /// Feeds the state's byte stream (see [`crate::checksum`]) to `sink`.
+    /// Feeds the state's byte stream (see [`crate::checksum`]) to `sink`: step, time,
+    /// particle count, then per slot in storage order the particle's number and
+    /// `x, y, vx, vy, rho` (the storage order is part of the state: it fixes the order of the
+    /// next step's sums).
     pub fn visit_state(&self, mut sink: impl FnMut(&[u8])) {
         let mut b = [0u8; 16];
         sink(&self.step.to_le_bytes());
@@ -251,6 +280,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         sink(&(self.n as u64).to_le_bytes());
         let f = self.fluid();
         for i in 0..self.n {
+            sink(&f.id[i].to_le_bytes());
             for v in [f.x[i], f.y[i], f.vx[i], f.vy[i], f.rho[i]] {
                 v.write_le_bytes(&mut b);
                 sink(&b[..R::BYTES]);
@@ -267,14 +297,15 @@ impl<'a, R: Real> Simulation<'a, R> {
 
     /// Length in bytes of [`Simulation::write_checkpoint`]'s output.
     pub fn checkpoint_len(&self) -> usize {
-        CHECKPOINT_HEADER + R::BYTES * (1 + CHECKPOINT_FIELDS * self.n)
+        CHECKPOINT_HEADER + R::BYTES * (1 + CHECKPOINT_FIELDS * self.n) + 4 * self.n
     }
 
     /// Writes everything the next steps depend on (little endian): a header (magic `SPHK`,
     /// format version, size of the real type, particle count, step, next gauge sample, wall
-    /// reflections), the time, then per particle `x, y, vx, vy, rho`, the previous step's
-    /// `vx, vy, rho` (Verlet) and `m`. Everything else is rebuilt at the start of a step, so a
-    /// run restored from a checkpoint continues bit for bit.
+    /// reflections), the time, then per slot in storage order the particle number (u32) and
+    /// `x, y, vx, vy, rho` and the previous step's `vx, vy, rho` (Verlet; zeros for the other
+    /// integrators). Everything else is rebuilt at the start of a step, so a run restored
+    /// from a checkpoint continues bit for bit.
     pub fn write_checkpoint(&self, mut sink: impl FnMut(&[u8])) {
         sink(b"SPHK");
         sink(&CHECKPOINT_VERSION.to_le_bytes());
@@ -283,23 +314,38 @@ impl<'a, R: Real> Simulation<'a, R> {
             sink(&v.to_le_bytes());
         }
         let mut b = [0u8; 16];
-        let mut put = |v: R| {
+        let mut put = |v: R, sink: &mut dyn FnMut(&[u8])| {
             v.write_le_bytes(&mut b);
             sink(&b[..R::BYTES]);
         };
-        put(self.t);
-        let (f, pr) = (&self.buf.fluid, &self.buf.prev);
+        put(self.t, &mut sink);
+        let (f, sv) = (&self.buf.fluid, &self.buf.saved);
+        // Only Verlet's previous step lives across steps (the symplectic copy is scratch).
+        let verlet = matches!(self.scene.integrator, Integrator::Verlet { .. });
+        let kept = |a: &[R], i: usize| match a.get(i) {
+            Some(&v) if verlet => v,
+            _ => R::ZERO,
+        };
         for i in 0..self.n {
+            sink(&self.buf.id[i].to_le_bytes());
             for v in [
-                f.x[i], f.y[i], f.vx[i], f.vy[i], f.rho[i], pr.vx[i], pr.vy[i], pr.rho[i], f.m[i],
+                f.x[i],
+                f.y[i],
+                f.vx[i],
+                f.vy[i],
+                f.rho[i],
+                kept(sv.vx, i),
+                kept(sv.vy, i),
+                kept(sv.rho, i),
             ] {
-                put(v);
+                put(v, &mut sink);
             }
         }
     }
 
     /// Restores a checkpoint written by [`Simulation::write_checkpoint`] for the same scene.
-    /// Nothing is changed unless the whole checkpoint is accepted.
+    /// Nothing is changed unless the whole checkpoint is accepted (the particle numbers must
+    /// be a permutation of `0..n`).
     pub fn restore_checkpoint(&mut self, bytes: &[u8]) -> Result<(), Error> {
         let bad = |e| Err(Error::Checkpoint(e));
         if bytes.len() < CHECKPOINT_HEADER {
@@ -324,38 +370,60 @@ impl<'a, R: Real> Simulation<'a, R> {
         if bytes.len() != self.checkpoint_len() {
             return bad(CheckpointError::Length);
         }
+        // The particle numbers, checked to be a permutation (the sort index as scratch).
+        let record = 4 + R::BYTES * CHECKPOINT_FIELDS;
+        let first = CHECKPOINT_HEADER + R::BYTES;
+        let seen = &mut self.buf.perm[..self.n];
+        seen.fill(0);
+        for i in 0..self.n {
+            let id = u32_at(first + i * record) as usize;
+            if id >= self.n || seen[id] != 0 {
+                return bad(CheckpointError::Format);
+            }
+            seen[id] = 1;
+        }
         self.step = u64_at(20);
         self.next_sample = u64_at(28);
         self.reflections = u64_at(36);
-        let mut o = CHECKPOINT_HEADER;
-        let mut get = || {
-            let v = R::read_le_bytes(&bytes[o..o + R::BYTES]);
-            o += R::BYTES;
-            v
-        };
-        self.t = get();
-        let (f, pr) = (&mut self.buf.fluid, &mut self.buf.prev);
+        self.t = R::read_le_bytes(&bytes[CHECKPOINT_HEADER..first]);
+        let (f, sv) = (&mut self.buf.fluid, &mut self.buf.saved);
+        let kept = matches!(self.scene.integrator, Integrator::Verlet { .. });
         for i in 0..self.n {
+            let at = first + i * record;
+            self.buf.id[i] = u32_at(at);
+            let mut o = at + 4;
+            let mut get = || {
+                let v = R::read_le_bytes(&bytes[o..o + R::BYTES]);
+                o += R::BYTES;
+                v
+            };
             f.x[i] = get();
             f.y[i] = get();
             f.vx[i] = get();
             f.vy[i] = get();
             f.rho[i] = get();
-            pr.vx[i] = get();
-            pr.vy[i] = get();
-            pr.rho[i] = get();
-            f.m[i] = get();
+            let (pvx, pvy, prho) = (get(), get(), get());
+            if kept {
+                sv.vx[i] = pvx;
+                sv.vy[i] = pvy;
+                sv.rho[i] = prho;
+            }
         }
         let eos = self.scene.eos;
         for i in 0..self.n {
             f.p[i] = eos.pressure(f.rho[i]);
         }
         self.sample = None;
+        // Saved in cell order: the next step's sort (stable) keeps that order.
+        self.sorted = false;
         Ok(())
     }
 
     /// Advances one time step (see the module docs for the order).
     pub fn step<E: Executor>(&mut self, exec: &E) -> Result<StepInfo<R>, Error> {
+        if !self.sorted {
+            self.sort_fluid(exec)?;
+        }
         let next_sample = self.next_sample;
         let filtered = match self.scene.shepard_period {
             Some(n) => self.step > 0 && self.step.is_multiple_of(n as u64),
@@ -368,9 +436,9 @@ impl<'a, R: Real> Simulation<'a, R> {
             self.next_sample = next_sample;
             self.sample = None;
             if filtered {
-                let (f, pr) = (&mut self.buf.fluid, &self.buf.prev);
+                let (f, un) = (&mut self.buf.fluid, &self.buf.rho_unfiltered);
                 for i in 0..self.n {
-                    f.rho[i] = pr.rho_unfiltered[i];
+                    f.rho[i] = un[i];
                     f.p[i] = self.scene.eos.pressure(f.rho[i]);
                 }
             }
@@ -380,19 +448,18 @@ impl<'a, R: Real> Simulation<'a, R> {
 
     fn advance<E: Executor>(&mut self, exec: &E, filtered: bool) -> Result<StepInfo<R>, Error> {
         let walls = self.walls_at(self.t); // 1. plate motion
-        self.ghosts(&walls)?; // 2. regions and ghosts
-        self.sort(exec)?; // 3. neighbour grid
-        let sampled = self.sample_gauges(&walls); // 4. gauges
+        self.boundary_points(exec, &walls)?; // 2. regions, ghosts, dummies
+        let sampled = self.sample_gauges(&walls); // 3. gauges
         if filtered {
-            self.fill_pressures(exec); // 5. Shepard filter
+            self.fill_pressures(exec); // 4. Shepard filter
             self.dummy_fields(exec);
             self.shepard(exec);
         }
-        self.fill_pressures(exec); // 6. equation of state, ghost and dummy fields
+        self.fill_pressures(exec); // 5. equation of state, ghost and dummy fields
         self.dummy_fields(exec);
-        self.pair_loop(exec); // 7. pair loop
-        let dt = self.time_step()?; // 8. time step
-                                    // 9. update (symplectic: 9a predictor, 9b rates at the half step, 9c corrector)
+        self.pair_loop(exec); // 6. pair loop
+        let dt = self.time_step()?; // 7. time step
+                                    // 8. update (symplectic: 8a predictor, 8b rates at the half step, 8c corrector)
         match self.scene.integrator {
             Integrator::Euler | Integrator::Verlet { .. } => self.integrate(exec, dt, filtered)?,
             Integrator::Symplectic => self.symplectic(exec, dt)?,
@@ -405,14 +472,75 @@ impl<'a, R: Real> Simulation<'a, R> {
         })
     }
 
-    /// Step 2: regions (SPEC 2.2) and ghost geometry (SPEC 2.1) for every fluid particle.
-    fn ghosts(&mut self, walls: &Walls<R>) -> Result<(), Error> {
+    /// Step 9 (and 8a): the fluid into the cell order of its positions, ties by particle
+    /// number. The order is a function of the positions alone (not of the previous order), so
+    /// putting a state back and sorting it again gives its slots back exactly. A stable
+    /// counting sort by cell, then each cell's short run ordered by particle number
+    /// (insertion sort: the runs are nearly in order), give the permutation (`buf.perm`: new
+    /// slot -> old slot); every per-particle array that lives across the phases of a step
+    /// is gathered through the rate buffer, three at a time, in parallel.
+    fn sort_fluid<E: Executor>(&mut self, exec: &E) -> Result<(), Error> {
+        let n = self.n;
+        let b = &mut self.buf;
+        let (x, y) = (&*b.fluid.x, &*b.fluid.y);
+        if let Err(s) =
+            grid::sort_by_cell(&self.scene.grid, n, |s| (x[s], y[s]), b.cell_start, b.perm)
+        {
+            return Err(Error::LeftDomain {
+                step: self.step,
+                time: self.t.to_f64(),
+                particle: b.id[s] as usize,
+                x: b.fluid.x[s].to_f64(),
+                y: b.fluid.y[s].to_f64(),
+            });
+        }
+        let (perm, id, starts) = (&mut b.perm[..n], &*b.id, &*b.cell_start);
+        for c in 0..self.scene.grid.cells() {
+            let run = &mut perm[starts[c] as usize..starts[c + 1] as usize];
+            for k in 1..run.len() {
+                let p = run[k];
+                let mut j = k;
+                while j > 0 && id[run[j - 1] as usize] > id[p as usize] {
+                    run[j] = run[j - 1];
+                    j -= 1;
+                }
+                run[j] = p;
+            }
+        }
+        let perm = &*perm;
+        let (f, sv) = (&mut b.fluid, &mut b.saved);
+        let scratch = &mut b.deriv[..n];
+        permute3(exec, perm, scratch, [&mut *f.x, &mut *f.y, &mut *f.vx]);
+        permute3(exec, perm, scratch, [&mut *f.vy, &mut *f.rho, &mut *f.p]);
+        permute3(
+            exec,
+            perm,
+            scratch,
+            [&mut *sv.vx, &mut *sv.vy, &mut *sv.rho],
+        );
+        permute3(exec, perm, scratch, [&mut *sv.x, &mut *sv.y, &mut []]);
+        // The particle numbers last, through the sort index itself (no longer needed).
+        let (perm, id) = (&mut b.perm[..n], &mut b.id[..n]);
+        {
+            let id = &*id;
+            exec.for_each_chunk(perm, &|_, chunk| {
+                for p in chunk.iter_mut() {
+                    *p = id[*p as usize];
+                }
+            });
+        }
+        id.copy_from_slice(perm);
+        self.sorted = true;
+        Ok(())
+    }
+
+    /// Step 2: regions (SPEC 2.2) and ghost geometry (SPEC 2.1) for every fluid particle, the
+    /// dummies, and their sort onto the boundary cell table with the gathered fields.
+    fn boundary_points<E: Executor>(&mut self, exec: &E, walls: &Walls<R>) -> Result<(), Error> {
         let mirror_walls = self.scene.walls == WallMethod::Ghost;
         let b = &mut self.buf;
         let mut out = BoundaryWriter {
-            bnd: &mut b.bnd,
-            tag: b.tag,
-            source: b.source,
+            raw: &mut b.raw,
             k: 0,
             overflow: false,
         };
@@ -424,17 +552,15 @@ impl<'a, R: Real> Simulation<'a, R> {
             }
             let reg = walls.region(x, y);
             b.region[i] = reg;
-            let m = b.fluid.m[i];
             walls.ghosts(x, y, b.fluid.vx[i], b.fluid.vy[i], reg, |g| {
-                out.push(g.x, g.y, g.vx, g.vy, m, g.tag, i as u32)
+                out.push(g.x, g.y, g.vx, g.vy, g.tag, i as u32)
             });
         }
         let n_ghost = out.k;
-        let m = self.scene.mass();
         crate::dummies::dummies(walls, &self.scene.dummies, |x, y, vx, vy| {
-            out.push(x, y, vx, vy, m, 0, u32::MAX)
+            out.push(x, y, vx, vy, 0, u32::MAX)
         });
-        let (k, cap) = (out.k, out.bnd.x.len());
+        let (k, cap) = (out.k, out.raw.x.len());
         if out.overflow {
             return Err(Error::Capacity {
                 buffer: Buffer::Boundary,
@@ -444,69 +570,44 @@ impl<'a, R: Real> Simulation<'a, R> {
         }
         self.n_ghost = n_ghost;
         self.n_bnd = k;
-        Ok(())
-    }
-
-    /// Step 3: counting sort of all points; sorted copies of the geometric fields.
-    fn sort<E: Executor>(&mut self, exec: &E) -> Result<(), Error> {
-        let n = self.n;
-        let total = n + self.n_bnd;
-        let b = &mut self.buf;
-        if b.perm.len() < total {
-            return Err(Error::Capacity {
-                buffer: Buffer::Sorted,
-                needed: total,
-                capacity: b.perm.len(),
-            });
-        }
-        let (f, g) = (&b.fluid, &b.bnd);
-        let pos = |p: usize| {
-            if p < n {
-                (f.x[p], f.y[p])
-            } else {
-                (g.x[p - n], g.y[p - n])
-            }
-        };
+        let nb = k;
+        let raw = &b.raw;
         if let Err(p) = grid::build(
             &self.scene.grid,
-            total,
-            pos,
-            b.cell_of,
-            b.cell_start,
-            b.perm,
+            nb,
+            |p| (raw.x[p], raw.y[p]),
+            b.bnd_cell_of,
+            b.bnd_cell_start,
+            b.bnd_perm,
         ) {
-            let (x, y) = pos(p);
-            let particle = if p < n { p } else { b.source[p - n] as usize };
+            let src = raw.source[p];
             return Err(Error::LeftDomain {
                 step: self.step,
                 time: self.t.to_f64(),
-                particle,
-                x: x.to_f64(),
-                y: y.to_f64(),
+                particle: b
+                    .id
+                    .get(src as usize)
+                    .map_or(src as usize, |&id| id as usize),
+                x: raw.x[p].to_f64(),
+                y: raw.y[p].to_f64(),
             });
         }
         // Sorted copies: gathers (each sorted slot reads its own point), run in parallel.
-        let (perm, s) = (&b.perm[..total], &mut b.sorted);
-        gather(exec, &mut s.x[..total], perm, n, f.x, g.x);
-        gather(exec, &mut s.y[..total], perm, n, f.y, g.y);
-        gather(exec, &mut s.vx[..total], perm, n, f.vx, g.vx);
-        gather(exec, &mut s.vy[..total], perm, n, f.vy, g.vy);
-        gather(exec, &mut s.m[..total], perm, n, f.m, g.m);
-        let tag = &*b.tag;
-        exec.for_each_chunk(&mut b.sorted_tag[..total], &|start, out| {
-            for (o, &p) in out.iter_mut().zip(&perm[start..]) {
-                let p = p as usize;
-                *o = if p < n { 0 } else { tag[p - n] };
-            }
-        });
+        let (perm, g) = (&b.bnd_perm[..nb], &mut b.bnd);
+        gather(exec, &mut g.x[..nb], perm, raw.x);
+        gather(exec, &mut g.y[..nb], perm, raw.y);
+        gather(exec, &mut g.vx[..nb], perm, raw.vx);
+        gather(exec, &mut g.vy[..nb], perm, raw.vy);
+        gather(exec, &mut b.bnd_tag[..nb], perm, raw.tag);
+        gather(exec, &mut b.bnd_source[..nb], perm, raw.source);
         Ok(())
     }
 
-    /// Step 6: P of every fluid particle, rho and P of every ghost (with the hydrostatic
-    /// correction below the bed and the plate), and their sorted copies.
+    /// Step 5: P of every fluid particle, rho and P of every ghost (with the hydrostatic
+    /// correction below the bed and the plate).
     fn fill_pressures<E: Executor>(&mut self, exec: &E) {
         let eos = self.scene.eos;
-        let (n, n_ghost) = (self.n, self.n_ghost);
+        let (n, nb) = (self.n, self.n_bnd);
         let b = &mut self.buf;
         let f = &mut b.fluid;
         let rho_f = &*f.rho;
@@ -516,17 +617,20 @@ impl<'a, R: Real> Simulation<'a, R> {
             }
         });
         let g = self.scene.g.filter(|_| self.scene.hydrostatic_ghosts);
-        let (p_f, y_f, source, y_g) = (&*f.p, &*f.y, &*b.source, &*b.bnd.y);
+        let (p_f, y_f, source, y_g) = (&*f.p, &*f.y, &*b.bnd_source, &*b.bnd.y);
         // Ghost k of fluid particle a: below a wall by dy, the hydrostatic pressure
-        // P_a + rho_a g dy and the density that gives it.
+        // P_a + rho_a g dy and the density that gives it. Dummies: `dummy_fields`.
         exec.for_each_chunk_pair(
-            &mut b.bnd.p[..n_ghost],
-            &mut b.bnd.rho[..n_ghost],
+            &mut b.bnd.p[..nb],
+            &mut b.bnd.rho[..nb],
             &|start, p_out, rho_out| {
                 for (i, (p_g, rho_g)) in p_out.iter_mut().zip(rho_out.iter_mut()).enumerate() {
                     let k = start + i;
+                    let Some(&rho_a) = rho_f.get(source[k] as usize) else {
+                        continue;
+                    };
                     let a = source[k] as usize;
-                    let (rho_a, p_a) = (rho_f[a], p_f[a]);
+                    let p_a = p_f[a];
                     let dy = y_f[a] - y_g[k];
                     match g {
                         Some(g) if dy > R::ZERO => {
@@ -542,57 +646,53 @@ impl<'a, R: Real> Simulation<'a, R> {
                 }
             },
         );
-        let total = n + self.n_bnd;
-        let perm = &b.perm[..total];
-        gather(
-            exec,
-            &mut b.sorted.rho[..total],
-            perm,
-            n,
-            rho_f,
-            &*b.bnd.rho,
-        );
-        gather(exec, &mut b.sorted.p[..total], perm, n, p_f, &*b.bnd.p);
     }
 
-    /// The sorted points and the grid exactly as the last pair loop read them (for symplectic,
-    /// the predicted half step): for benchmarks and embedders that run their own neighbour
-    /// loops (`sph-host/examples/effects.rs` runs a hand-written pair loop over it).
+    /// The fluid, the boundary points and their grids exactly as the last pair loop read them
+    /// (for symplectic, the predicted half step): for benchmarks and embedders that run their
+    /// own neighbour loops (`sph-host/examples/effects.rs` runs a hand-written pair loop over
+    /// it).
     pub fn neighbourhood(&self) -> Neighbourhood<'_, R> {
         let b = &self.buf;
-        view(
-            &b.sorted,
-            b.sorted_tag,
-            b.perm,
-            b.cell_of,
-            b.cell_start,
-            b.region,
-            self.n,
-            self.n + self.n_ghost,
-            &self.scene,
+        Neighbourhood {
+            fluid: Points::of(&b.fluid, self.n),
+            cell_start: b.cell_start,
+            region: &b.region[..self.n],
+            bnd: Points::of(&b.bnd, self.n_bnd),
+            bnd_tag: &b.bnd_tag[..self.n_bnd],
+            bnd_cell_start: b.bnd_cell_start,
+            m: self.scene.mass(),
+            geo: self.scene.grid,
+            kernel: self.scene.kernel,
+        }
+    }
+
+    /// Splits the buffers into the read-only neighbourhood and the rate outputs.
+    #[allow(clippy::type_complexity)]
+    fn split_for_loop(&mut self) -> (Neighbourhood<'_, R>, &mut [Deriv<R>], (&mut [R], &mut [R])) {
+        let (n, nb) = (self.n, self.n_bnd);
+        let b = &mut self.buf;
+        let view = Neighbourhood {
+            fluid: Points::of(&b.fluid, n),
+            cell_start: b.cell_start,
+            region: &b.region[..n],
+            bnd: Points::of(&b.bnd, nb),
+            bnd_tag: &b.bnd_tag[..nb],
+            bnd_cell_start: b.bnd_cell_start,
+            m: self.scene.mass(),
+            geo: self.scene.grid,
+            kernel: self.scene.kernel,
+        };
+        let nx = b.xsph_x.len().min(n);
+        (
+            view,
+            &mut b.deriv[..n],
+            (&mut b.xsph_x[..nx], &mut b.xsph_y[..nx]),
         )
     }
 
-    /// Splits the buffers into the read-only neighbourhood and the derivative output.
-    fn split_for_loop(&mut self) -> (Neighbourhood<'_, R>, &mut [Deriv<R>]) {
-        let total = self.n + self.n_bnd;
-        let b = &mut self.buf;
-        let nb = view(
-            &b.sorted,
-            b.sorted_tag,
-            b.perm,
-            b.cell_of,
-            b.cell_start,
-            b.region,
-            self.n,
-            self.n + self.n_ghost,
-            &self.scene,
-        );
-        (nb, &mut b.deriv[..total])
-    }
-
-    /// Dummy particles' pressure from the fluid around them (SPEC 2.3), into their sorted
-    /// copies; their density from the pressure.
+    /// Dummy particles' pressure from the fluid around them (SPEC 2.3); their density from
+    /// the pressure.
     fn dummy_fields<E: Executor>(&mut self, exec: &E) {
         if self.n_bnd == self.n_ghost {
             return;
@@ -602,72 +702,94 @@ impl<'a, R: Real> Simulation<'a, R> {
             .g
             .filter(|_| self.scene.hydrostatic_ghosts)
             .unwrap_or(R::ZERO);
-        let (nb, out) = self.split_for_loop();
-        exec.for_each_chunk(out, &|start, chunk| {
-            nb.dummy_pressure_chunk(g, start, chunk)
-        });
         let eos = self.scene.eos;
-        let (n, d0) = (self.n, self.n + self.n_ghost);
+        let (n, nb) = (self.n, self.n_bnd);
         let b = &mut self.buf;
-        for s in 0..n + self.n_bnd {
-            let p = b.perm[s] as usize;
-            if p >= d0 {
-                let pr = b.deriv[s].drho;
-                let rho = eos.density_near(pr, eos.density_near(pr, eos.rho0));
-                b.sorted.p[s] = pr;
-                b.sorted.rho[s] = rho;
-                b.bnd.p[p - n] = pr;
-                b.bnd.rho[p - n] = rho;
-            }
-        }
+        let view = Neighbourhood {
+            fluid: Points::of(&b.fluid, n),
+            cell_start: b.cell_start,
+            region: &b.region[..n],
+            bnd: Points {
+                x: &[],
+                y: &[],
+                vx: &[],
+                vy: &[],
+                rho: &[],
+                p: &[],
+            },
+            bnd_tag: &[],
+            bnd_cell_start: b.bnd_cell_start,
+            m: self.scene.mass(),
+            geo: self.scene.grid,
+            kernel: self.scene.kernel,
+        };
+        let (x, y, source) = (&*b.bnd.x, &*b.bnd.y, &*b.bnd_source);
+        exec.for_each_chunk_pair(
+            &mut b.bnd.p[..nb],
+            &mut b.bnd.rho[..nb],
+            &|start, p_out, rho_out| {
+                for (i, (p, rho)) in p_out.iter_mut().zip(rho_out.iter_mut()).enumerate() {
+                    let k = start + i;
+                    if source[k] != u32::MAX {
+                        continue;
+                    }
+                    let pr = view.dummy_pressure(g, x[k], y[k]);
+                    *p = pr;
+                    *rho = eos.density_near(pr, eos.density_near(pr, eos.rho0));
+                }
+            },
+        );
     }
 
-    /// Step 5: Shepard filter; the filtered densities replace the fluid's.
+    /// Step 4: Shepard filter; the filtered densities replace the fluid's (the unfiltered
+    /// ones are kept in case the step fails).
     fn shepard<E: Executor>(&mut self, exec: &E) {
-        let (nb, out) = self.split_for_loop();
+        let (nb, out, _) = self.split_for_loop();
         exec.for_each_chunk(out, &|start, chunk| nb.shepard_chunk(start, chunk));
-        let total = self.n + self.n_bnd;
+        let n = self.n;
         let b = &mut self.buf;
-        for s in 0..total {
-            let p = b.perm[s] as usize;
-            if p < self.n {
-                // The unfiltered density is kept in case the step fails.
-                b.prev.rho_unfiltered[p] = b.fluid.rho[p];
-                b.fluid.rho[p] = b.deriv[s].drho;
-            }
-        }
+        let deriv = &*b.deriv;
+        exec.for_each_chunk_pair(
+            &mut b.fluid.rho[..n],
+            &mut b.rho_unfiltered[..n],
+            &|start, rho, kept| {
+                for (i, (r, k)) in rho.iter_mut().zip(kept.iter_mut()).enumerate() {
+                    *k = *r;
+                    *r = deriv[start + i].drho;
+                }
+            },
+        );
     }
 
-    /// Step 7: the pair loop.
+    /// Step 6: the pair loop.
     fn pair_loop<E: Executor>(&mut self, exec: &E) {
         let visc = self.scene.viscosity;
         let xsph = self.scene.xsph_eps.is_some();
-        let (nb, out) = self.split_for_loop();
-        exec.for_each_chunk(out, &|start, chunk| rates(&nb, visc, xsph, start, chunk));
+        let (nb, out, xs) = self.split_for_loop();
+        exec.for_each_split((out, xs), &|start, (chunk, xs)| {
+            rates(&nb, visc, xsph, start, chunk, xs)
+        });
     }
 
-    /// Step 8: `dt = C min(h/(c_s + |u|max), sqrt(h/|F|max), 0.125 h^2/nu)` (SPEC 1.6).
+    /// Step 7: `dt = C min(h/(c_s + |u|max), sqrt(h/|F|max), 0.125 h^2/nu)` (SPEC 1.6).
     /// Max-reductions are exact in any order.
     fn time_step(&self) -> Result<R, Error> {
-        let total = self.n + self.n_bnd;
+        let n = self.n;
         let b = &self.buf;
         let g = self.scene.g.unwrap_or(R::ZERO);
+        let xsph = !b.xsph_x.is_empty();
         let mut f2max = R::ZERO;
-        for s in 0..total {
-            let p = b.perm[s] as usize;
-            if p >= self.n {
-                continue;
-            }
-            let d = &b.deriv[s];
+        for (s, d) in b.deriv[..n].iter().enumerate() {
             let ay = d.ay - g;
             let f2 = d.ax * d.ax + ay * ay;
-            if !(f2.is_finite() && d.drho.is_finite() && d.ux.is_finite() && d.uy.is_finite()) {
-                return Err(self.numerical(p, Quantity::Rate, f2.to_f64()));
+            let xs_ok = !xsph || (b.xsph_x[s].is_finite() && b.xsph_y[s].is_finite());
+            if !(f2.is_finite() && d.drho.is_finite() && xs_ok) {
+                return Err(self.numerical(b.id[s] as usize, Quantity::Rate, f2.to_f64()));
             }
             f2max = f2max.max(f2);
         }
         let mut u2max = R::ZERO;
-        for i in 0..self.n {
+        for i in 0..n {
             let (vx, vy) = (b.fluid.vx[i], b.fluid.vy[i]);
             u2max = u2max.max(vx * vx + vy * vy);
         }
@@ -703,8 +825,8 @@ impl<'a, R: Real> Simulation<'a, R> {
         exec: &E,
         t_new: R,
         walls: &Walls<R>,
-        new_state: impl Fn(&Old<'_, '_, R>, usize, &Deriv<R>) -> NewState<R> + Sync,
-        keep: impl Fn(&mut Buffers<'_, R>, usize),
+        new_state: impl Fn(&Old<R>, &Deriv<R>, (R, R)) -> NewState<R> + Sync,
+        keep: Keep,
     ) -> Result<u64, Error> {
         let lim = Limits {
             rho_min: self.scene.rho_min,
@@ -714,21 +836,11 @@ impl<'a, R: Real> Simulation<'a, R> {
             step: self.step,
             time: t_new.to_f64(),
         };
-        let total = self.n + self.n_bnd;
-        update_fluid(
-            exec,
-            &mut self.buf,
-            self.n,
-            total,
-            &lim,
-            walls,
-            new_state,
-            keep,
-        )
+        update_fluid(exec, &mut self.buf, self.n, &lim, walls, new_state, keep)
     }
 
-    /// Step 9, explicit Euler or Verlet with XSPH (SPEC 1.6), checked before it is written: a
-    /// failed check leaves the state untouched.
+    /// Step 8, explicit Euler or Verlet with XSPH (SPEC 1.6), checked before it is written: a
+    /// failed check leaves the state untouched. Then step 9, the sort.
     ///
     /// Euler: `u' = u + dt F`, `rho' = rho + dt D`, `r' = r + dt u_hat + dt^2/2 F`,
     /// `u_hat = u + eps sum_b (m_b/rho_bar)(u_b - u_a) W_ab`. Verlet: `u' = u_prev + 2 dt F`,
@@ -742,80 +854,84 @@ impl<'a, R: Real> Simulation<'a, R> {
         let xsph = self.scene.xsph_eps.is_some();
         // Leapfrog from the previous step, except on Euler steps: the first, every N-th, and
         // those that just filtered the density (the previous density was not filtered).
-        let leapfrog = match self.scene.integrator {
-            Integrator::Verlet { euler_every } => {
-                !filtered && !self.step.is_multiple_of(euler_every as u64)
-            }
-            Integrator::Euler | Integrator::Symplectic => false,
+        let (leapfrog, keep) = match self.scene.integrator {
+            Integrator::Verlet { euler_every } => (
+                !filtered && !self.step.is_multiple_of(euler_every as u64),
+                Keep::Previous,
+            ),
+            Integrator::Euler | Integrator::Symplectic => (false, Keep::Nothing),
         };
         let two_dt = dt + dt;
-        let new_state = |o: &Old<'_, '_, R>, p: usize, d: &Deriv<R>| {
-            let (f, prev) = (o.fluid, o.prev);
+        let new_state = |o: &Old<R>, d: &Deriv<R>, xs: (R, R)| {
             let (ax, ay) = (d.ax, d.ay - g);
             let (ux, uy) = if xsph {
-                (f.vx[p] + eps * d.ux, f.vy[p] + eps * d.uy)
+                (o.vx + eps * xs.0, o.vy + eps * xs.1)
             } else {
-                (f.vx[p], f.vy[p])
+                (o.vx, o.vy)
             };
             let (vx, vy, rho) = if leapfrog {
                 (
-                    prev.vx[p] + two_dt * ax,
-                    prev.vy[p] + two_dt * ay,
-                    prev.rho[p] + two_dt * d.drho,
+                    o.kept_vx + two_dt * ax,
+                    o.kept_vy + two_dt * ay,
+                    o.kept_rho + two_dt * d.drho,
                 )
             } else {
-                (f.vx[p] + dt * ax, f.vy[p] + dt * ay, f.rho[p] + dt * d.drho)
+                (o.vx + dt * ax, o.vy + dt * ay, o.rho + dt * d.drho)
             };
             let mut q = (
-                f.x[p] + dt * ux + half_dt2 * ax,
-                f.y[p] + dt * uy + half_dt2 * ay,
+                o.x + dt * ux + half_dt2 * ax,
+                o.y + dt * uy + half_dt2 * ay,
                 vx,
                 vy,
             );
-            let hit = walls.contain(f.x[p], &mut q);
+            let hit = walls.contain(o.x, &mut q);
             (q.0, q.1, q.2, q.3, rho, hit)
         };
-        let keep_prev = |b: &mut Buffers<'_, R>, p: usize| {
-            b.prev.vx[p] = b.fluid.vx[p];
-            b.prev.vy[p] = b.fluid.vy[p];
-            b.prev.rho[p] = b.fluid.rho[p];
-        };
-        let reflections = self.update(exec, t_new, &walls, new_state, keep_prev)?;
+        let reflections = self.update(exec, t_new, &walls, new_state, keep)?;
         self.t = t_new;
         self.step += 1;
         self.reflections += reflections;
-        Ok(())
+        self.sort_fluid(exec) // 9. neighbour grid for the next step
     }
 
-    /// Step 9, symplectic position Verlet (DualSPHysics style, second order): 9a predictor
-    /// to t + dt/2; steps 1-3, 6 and 7 again at the predicted state (the plate at t + dt/2,
-    /// its ghosts, grid, equation of state and pair loop); 9c corrector to t + dt. The state
-    /// at t is kept in `buf.start` and put back if anything after the predictor fails, so a
-    /// failed step leaves the state untouched. The time step is the one of step 8 (from the
-    /// rates at t), as in DualSPHysics.
+    /// Step 8, symplectic position Verlet (DualSPHysics style, second order): 8a predictor
+    /// to t + dt/2 and its sort; steps 1, 2, 5 and 6 again at the predicted state (the plate
+    /// at t + dt/2, its ghosts, equation of state and pair loop); 8c corrector to t + dt, then
+    /// step 9. The state at t is kept in `buf.saved` and put back (and the half step's sort
+    /// undone) if anything after the predictor fails, so a failed step leaves the state
+    /// untouched. The time step is the one of step 7 (from the rates at t), as in
+    /// DualSPHysics.
     fn symplectic<E: Executor>(&mut self, exec: &E, dt: R) -> Result<(), Error> {
         let half = dt * R::from_f64(0.5);
         let t_half = self.t + half;
-        let predicted = self.predict(exec, half)?; // 9a. predictor (checked before written)
+        let predicted = self.predict(exec, half)?; // 8a. predictor (checked before written)
+        if let Err(e) = self.sort_fluid(exec) {
+            self.restore_start();
+            self.sort_fluid(exec)?;
+            return Err(e);
+        }
         let result = self
-            .rates_at(exec, t_half) // 9b. rates at the half step
-            .and_then(|()| self.correct(exec, dt)); // 9c. corrector
+            .rates_at(exec, t_half) // 8b. rates at the half step
+            .and_then(|()| self.correct(exec, dt)); // 8c. corrector
         match result {
             Ok(corrected) => {
                 self.t += dt;
                 self.step += 1;
                 self.reflections += predicted + corrected;
-                Ok(())
+                self.sort_fluid(exec) // 9. neighbour grid for the next step
             }
             Err(e) => {
+                // The state at t, sorted again: the slots it had (the order is a function
+                // of the positions).
                 self.restore_start();
+                self.sort_fluid(exec)?;
                 Err(e)
             }
         }
     }
 
-    /// 9a: `r* = r + dt/2 u_hat`, `u* = u + dt/2 F`, `rho* = rho + dt/2 D` with the rates at
-    /// t (`u_hat` as in Euler: XSPH moves the particles); the state at t goes to `buf.start`.
+    /// 8a: `r* = r + dt/2 u_hat`, `u* = u + dt/2 F`, `rho* = rho + dt/2 D` with the rates at
+    /// t (`u_hat` as in Euler: XSPH moves the particles); the state at t goes to `buf.saved`.
     /// Returns the wall reflections.
     fn predict<E: Executor>(&mut self, exec: &E, half: R) -> Result<u64, Error> {
         let t_half = self.t + half;
@@ -823,46 +939,37 @@ impl<'a, R: Real> Simulation<'a, R> {
         let eps = self.scene.xsph_eps.unwrap_or(R::ZERO);
         let g = self.scene.g.unwrap_or(R::ZERO);
         let xsph = self.scene.xsph_eps.is_some();
-        let new_state = |o: &Old<'_, '_, R>, p: usize, d: &Deriv<R>| {
-            let f = o.fluid;
+        let new_state = |o: &Old<R>, d: &Deriv<R>, xs: (R, R)| {
             let (ax, ay) = (d.ax, d.ay - g);
             let (ux, uy) = if xsph {
-                (f.vx[p] + eps * d.ux, f.vy[p] + eps * d.uy)
+                (o.vx + eps * xs.0, o.vy + eps * xs.1)
             } else {
-                (f.vx[p], f.vy[p])
+                (o.vx, o.vy)
             };
             let mut q = (
-                f.x[p] + half * ux,
-                f.y[p] + half * uy,
-                f.vx[p] + half * ax,
-                f.vy[p] + half * ay,
+                o.x + half * ux,
+                o.y + half * uy,
+                o.vx + half * ax,
+                o.vy + half * ay,
             );
-            let hit = walls.contain(f.x[p], &mut q);
-            (q.0, q.1, q.2, q.3, f.rho[p] + half * d.drho, hit)
+            let hit = walls.contain(o.x, &mut q);
+            (q.0, q.1, q.2, q.3, o.rho + half * d.drho, hit)
         };
-        let keep_start = |b: &mut Buffers<'_, R>, p: usize| {
-            b.start.x[p] = b.fluid.x[p];
-            b.start.y[p] = b.fluid.y[p];
-            b.start.vx[p] = b.fluid.vx[p];
-            b.start.vy[p] = b.fluid.vy[p];
-            b.start.rho[p] = b.fluid.rho[p];
-        };
-        self.update(exec, t_half, &walls, new_state, keep_start)
+        self.update(exec, t_half, &walls, new_state, Keep::Start)
     }
 
-    /// 9b: the rates at the predicted state (steps 1-3, 6 and 7 at t + dt/2). The gauges and
-    /// the Shepard filter are not repeated: they belong to the state at t.
+    /// 8b: the rates at the predicted state (steps 1, 2, 5 and 6 at t + dt/2). The gauges
+    /// and the Shepard filter are not repeated: they belong to the state at t.
     fn rates_at<E: Executor>(&mut self, exec: &E, t_half: R) -> Result<(), Error> {
         let walls = self.walls_at(t_half); // 1. plate motion at t + dt/2
-        self.ghosts(&walls)?; // 2. regions and ghosts of the predicted state
-        self.sort(exec)?; // 3. neighbour grid
-        self.fill_pressures(exec); // 6. equation of state, ghost and dummy fields
+        self.boundary_points(exec, &walls)?; // 2. regions and ghosts of the predicted state
+        self.fill_pressures(exec); // 5. equation of state, ghost and dummy fields
         self.dummy_fields(exec);
-        self.pair_loop(exec); // 7. pair loop
+        self.pair_loop(exec); // 6. pair loop
         Ok(())
     }
 
-    /// 9c: `u' = u + dt F*`, `r' = r* + dt/2 (u' + eps xsph*)`,
+    /// 8c: `u' = u + dt F*`, `r' = r* + dt/2 (u' + eps xsph*)`,
     /// `rho' = rho (2 - e)/(2 + e)` with `e = -(D*/rho*) dt` (DualSPHysics's form: the
     /// (1,1) Pade approximant of the exact `rho exp(-e)` of `d rho/dt = (D/rho) rho`, second
     /// order like `rho + dt D*`, and positive for any |e| < 2), where `*` marks the half step.
@@ -875,28 +982,28 @@ impl<'a, R: Real> Simulation<'a, R> {
         let eps = self.scene.xsph_eps.unwrap_or(R::ZERO);
         let g = self.scene.g.unwrap_or(R::ZERO);
         let xsph = self.scene.xsph_eps.is_some();
-        let new_state = |o: &Old<'_, '_, R>, p: usize, d: &Deriv<R>| {
-            let (s0, f) = (o.start, o.fluid);
+        let new_state = |o: &Old<R>, d: &Deriv<R>, xs: (R, R)| {
             let (ax, ay) = (d.ax, d.ay - g);
-            let (vx, vy) = (s0.vx[p] + dt * ax, s0.vy[p] + dt * ay);
+            let (vx, vy) = (o.kept_vx + dt * ax, o.kept_vy + dt * ay);
             let (ux, uy) = if xsph {
-                (vx + eps * d.ux, vy + eps * d.uy)
+                (vx + eps * xs.0, vy + eps * xs.1)
             } else {
                 (vx, vy)
             };
-            let e = -(d.drho / f.rho[p]) * dt;
-            let rho = s0.rho[p] * (two - e) / (two + e);
-            let mut q = (f.x[p] + half * ux, f.y[p] + half * uy, vx, vy);
-            let hit = walls.contain(f.x[p], &mut q);
+            let e = -(d.drho / o.rho) * dt;
+            let rho = o.kept_rho * (two - e) / (two + e);
+            let mut q = (o.x + half * ux, o.y + half * uy, vx, vy);
+            let hit = walls.contain(o.x, &mut q);
             (q.0, q.1, q.2, q.3, rho, hit)
         };
-        self.update(exec, t_new, &walls, new_state, |_, _| {})
+        self.update(exec, t_new, &walls, new_state, Keep::Nothing)
     }
 
-    /// Puts back the state at the start of the step after a failed symplectic step.
+    /// Puts back the state at the start of the step after a failed symplectic step (in the
+    /// slots of the current order; the caller undoes the half step's sort).
     fn restore_start(&mut self) {
         let eos = self.scene.eos;
-        let (f, s0) = (&mut self.buf.fluid, &self.buf.start);
+        let (f, s0) = (&mut self.buf.fluid, &self.buf.saved);
         for i in 0..self.n {
             f.x[i] = s0.x[i];
             f.y[i] = s0.y[i];
@@ -907,8 +1014,8 @@ impl<'a, R: Real> Simulation<'a, R> {
         }
     }
 
-    /// Step 4: samples the gauges when `t` has reached the next sample time
-    /// (`k * interval`, k = 0, 1, ...). Uses the grid just built for the state at `t`.
+    /// Step 3: samples the gauges when `t` has reached the next sample time
+    /// (`k * interval`, k = 0, 1, ...). Uses the grid of the state at `t`.
     fn sample_gauges(&mut self, walls: &Walls<R>) -> bool {
         self.sample = None;
         if self.scene.gauges.is_empty() {
@@ -945,20 +1052,67 @@ impl<'a, R: Real> Simulation<'a, R> {
     }
 }
 
-/// `out[k] = point perm[k]`'s value, from `fluid` (points below `n`) or `bnd` (the rest): a
-/// gather, so the executor may run it in chunks.
-fn gather<R: Real, E: Executor>(
-    exec: &E,
-    out: &mut [R],
-    perm: &[u32],
-    n: usize,
-    fluid: &[R],
-    bnd: &[R],
-) {
+/// `out[k] = src[perm[k]]`: a gather, so the executor may run it in chunks.
+fn gather<T: Copy + Send + Sync, E: Executor>(exec: &E, out: &mut [T], perm: &[u32], src: &[T]) {
     exec.for_each_chunk(out, &|start, out| {
         for (o, &p) in out.iter_mut().zip(&perm[start..]) {
-            let p = p as usize;
-            *o = if p < n { fluid[p] } else { bnd[p - n] };
+            *o = src[p as usize];
+        }
+    });
+}
+
+/// `a[s] = a[perm[s]]` for each of three arrays (an empty one is skipped), gathered into
+/// the three fields of `scratch` and copied back, both in parallel chunks.
+fn permute3<R: Real, E: Executor>(
+    exec: &E,
+    perm: &[u32],
+    scratch: &mut [Deriv<R>],
+    arrays: [&mut [R]; 3],
+) {
+    let n = perm.len();
+    let [a0, a1, a2] = arrays;
+    if a0.len() < n {
+        return;
+    }
+    let present = |a: &[R]| a.len() >= n;
+    let (p1, p2) = (present(a1), present(a2));
+    {
+        let (a0, a1, a2) = (&*a0, &*a1, &*a2);
+        exec.for_each_chunk(scratch, &|start, out| {
+            for (d, &p) in out.iter_mut().zip(&perm[start..]) {
+                let p = p as usize;
+                d.drho = a0[p];
+                if p1 {
+                    d.ax = a1[p];
+                }
+                if p2 {
+                    d.ay = a2[p];
+                }
+            }
+        });
+    }
+    let scratch = &*scratch;
+    fn cut<R>(a: &mut [R], n: usize, on: bool) -> &mut [R] {
+        if on {
+            &mut a[..n]
+        } else {
+            &mut a[..0]
+        }
+    }
+    exec.for_each_split((&mut a0[..n], (cut(a1, n, p1), cut(a2, n, p2))), &|start,
+                                                                            (
+        c0,
+        (c1, c2),
+    )| {
+        for (i, v) in c0.iter_mut().enumerate() {
+            let d = &scratch[start + i];
+            *v = d.drho;
+            if let Some(v) = c1.get_mut(i) {
+                *v = d.ax;
+            }
+            if let Some(v) = c2.get_mut(i) {
+                *v = d.ay;
+            }
         }
     });
 }
@@ -977,11 +1131,50 @@ struct Limits<R> {
 /// A particle's new state: x, y, vx, vy, rho, and whether the wall safety net reflected it.
 type NewState<R> = (R, R, R, R, R, bool);
 
-/// What an integrator's `new_state` reads: the state at the start of the update.
-struct Old<'s, 'a, R> {
-    fluid: &'s crate::particles::Fields<'a, R>,
-    prev: &'s crate::particles::Prev<'a, R>,
-    start: &'s crate::particles::Start<'a, R>,
+/// What an integrator's `new_state` reads of one particle: its state at the start of the
+/// update and what the integrator kept (zero where it keeps nothing).
+struct Old<R> {
+    x: R,
+    y: R,
+    vx: R,
+    vy: R,
+    rho: R,
+    kept_vx: R,
+    kept_vy: R,
+    kept_rho: R,
+}
+
+impl<R: Real> Old<R> {
+    /// Slot `s` of the fluid and of what the integrator kept.
+    #[inline(always)]
+    fn at(
+        f: &crate::particles::Fields<'_, R>,
+        sv: &crate::particles::Saved<'_, R>,
+        s: usize,
+    ) -> Self {
+        let kept = |a: &[R]| a.get(s).copied().unwrap_or(R::ZERO);
+        Old {
+            x: f.x[s],
+            y: f.y[s],
+            vx: f.vx[s],
+            vy: f.vy[s],
+            rho: f.rho[s],
+            kept_vx: kept(sv.vx),
+            kept_vy: kept(sv.vy),
+            kept_rho: kept(sv.rho),
+        }
+    }
+}
+
+/// What the update saves of the old state before it writes the new one.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Keep {
+    /// Nothing (Euler, the symplectic corrector).
+    Nothing,
+    /// Velocity and density: Verlet's previous step.
+    Previous,
+    /// Position, velocity and density: the symplectic step's start.
+    Start,
 }
 
 /// Flag bits of `Buffers::flags`.
@@ -1027,145 +1220,200 @@ fn check<R: Real>(
     }
 }
 
-/// The two passes of every update. Pass 1, in parallel chunks: each fluid particle's new
-/// state (`new_state(old state, particle, its rates)`) replaces its rates in `deriv` (a gather:
-/// each sorted slot from its own rates and particle), with its flags. Then the first failure
-/// in particle-index order (a min-reduction, exact in any order) is returned, with nothing of
-/// the state written. Pass 2 calls `keep(buffers, particle)` (to save what the integrator
-/// needs of the old state) and writes the new states. Returns the wall reflections.
-#[allow(clippy::too_many_arguments)]
+/// The mutable per-particle arrays the update writes, cut into chunks alike.
+struct StateChunk<'c, R> {
+    x: &'c mut [R],
+    y: &'c mut [R],
+    vx: &'c mut [R],
+    vy: &'c mut [R],
+    rho: &'c mut [R],
+    kept_x: &'c mut [R],
+    kept_y: &'c mut [R],
+    kept_vx: &'c mut [R],
+    kept_vy: &'c mut [R],
+    kept_rho: &'c mut [R],
+}
+
+impl<R: Send> Chunks for StateChunk<'_, R> {
+    fn len(&self) -> usize {
+        self.x.len()
+    }
+    fn split_at(self, mid: usize) -> (Self, Self) {
+        let (x0, x1) = Chunks::split_at(self.x, mid);
+        let (y0, y1) = Chunks::split_at(self.y, mid);
+        let (vx0, vx1) = Chunks::split_at(self.vx, mid);
+        let (vy0, vy1) = Chunks::split_at(self.vy, mid);
+        let (r0, r1) = Chunks::split_at(self.rho, mid);
+        let (kx0, kx1) = Chunks::split_at(self.kept_x, mid);
+        let (ky0, ky1) = Chunks::split_at(self.kept_y, mid);
+        let (kvx0, kvx1) = Chunks::split_at(self.kept_vx, mid);
+        let (kvy0, kvy1) = Chunks::split_at(self.kept_vy, mid);
+        let (kr0, kr1) = Chunks::split_at(self.kept_rho, mid);
+        (
+            StateChunk {
+                x: x0,
+                y: y0,
+                vx: vx0,
+                vy: vy0,
+                rho: r0,
+                kept_x: kx0,
+                kept_y: ky0,
+                kept_vx: kvx0,
+                kept_vy: kvy0,
+                kept_rho: kr0,
+            },
+            StateChunk {
+                x: x1,
+                y: y1,
+                vx: vx1,
+                vy: vy1,
+                rho: r1,
+                kept_x: kx1,
+                kept_y: ky1,
+                kept_vx: kvx1,
+                kept_vy: kvy1,
+                kept_rho: kr1,
+            },
+        )
+    }
+}
+
+impl<R: Real> StateChunk<'_, R> {
+    /// Slot `i`'s old state (zeros for what is not kept).
+    #[inline(always)]
+    fn old(&self, i: usize) -> Old<R> {
+        let kept = |a: &[R]| a.get(i).copied().unwrap_or(R::ZERO);
+        Old {
+            x: self.x[i],
+            y: self.y[i],
+            vx: self.vx[i],
+            vy: self.vy[i],
+            rho: self.rho[i],
+            kept_vx: kept(self.kept_vx),
+            kept_vy: kept(self.kept_vy),
+            kept_rho: kept(self.kept_rho),
+        }
+    }
+}
+
+/// The two passes of every update, both in parallel chunks. Pass 1: each fluid particle's
+/// new state (`new_state(old state, rates, XSPH sums)`) and its check, into `flags`; nothing
+/// of the state is written. The first failure by particle number (a min-reduction, exact in
+/// any order) is returned as the error. Pass 2 computes the same new states again (the same
+/// function of the same inputs: the same bits), saves what `keep` asks of the old state and
+/// writes them, each slot its own. Returns the wall reflections.
 fn update_fluid<R: Real, E: Executor>(
     exec: &E,
     b: &mut Buffers<'_, R>,
     n: usize,
-    total: usize,
     lim: &Limits<R>,
     walls: &Walls<R>,
-    new_state: impl Fn(&Old<'_, '_, R>, usize, &Deriv<R>) -> NewState<R> + Sync,
-    keep: impl Fn(&mut Buffers<'_, R>, usize),
+    new_state: impl Fn(&Old<R>, &Deriv<R>, (R, R)) -> NewState<R> + Sync,
+    keep: Keep,
 ) -> Result<u64, Error> {
+    let deriv = &b.deriv[..n];
+    let (xs_x, xs_y) = (&*b.xsph_x, &*b.xsph_y);
+    let xs = |s: usize| {
+        (
+            xs_x.get(s).copied().unwrap_or(R::ZERO),
+            xs_y.get(s).copied().unwrap_or(R::ZERO),
+        )
+    };
+    let cut = |a: &[R]| a.len().min(n);
+    let kept_len = (cut(b.saved.x), cut(b.saved.vx));
     // Pass 1: new states and checks.
     {
-        let old = Old {
-            fluid: &b.fluid,
-            prev: &b.prev,
-            start: &b.start,
-        };
-        let perm = &b.perm[..total];
-        exec.for_each_chunk_pair(
-            &mut b.deriv[..total],
-            &mut b.flags[..total],
-            &|start, derivs, flags| {
-                for (i, (d, fl)) in derivs.iter_mut().zip(flags.iter_mut()).enumerate() {
-                    let p = perm[start + i] as usize;
-                    if p >= n {
-                        *fl = 0;
-                        continue;
-                    }
-                    let (x, y, vx, vy, rho, hit) = new_state(&old, p, d);
-                    let bad = check(lim, walls, p, x, y, vx, vy, rho).is_some();
-                    *d = Deriv {
-                        drho: rho,
-                        ax: x,
-                        ay: y,
-                        ux: vx,
-                        uy: vy,
-                    };
-                    *fl = (hit as u8 * REFLECTED) | (bad as u8 * FAILED);
-                }
-            },
-        );
+        let (f, sv) = (&b.fluid, &b.saved);
+        exec.for_each_chunk(&mut b.flags[..n], &|start, flags| {
+            for (i, fl) in flags.iter_mut().enumerate() {
+                let s = start + i;
+                let o = Old::at(f, sv, s);
+                let (x, y, vx, vy, rho, hit) = new_state(&o, &deriv[s], xs(s));
+                let bad = check(lim, walls, 0, x, y, vx, vy, rho).is_some();
+                *fl = (hit as u8 * REFLECTED) | (bad as u8 * FAILED);
+            }
+        });
     }
-    let (perm, flags, deriv) = (&b.perm[..total], &b.flags[..total], &b.deriv[..total]);
-    let mut first: Option<(usize, usize)> = None;
-    for (s, (&p, &fl)) in perm.iter().zip(flags).enumerate() {
-        let p = p as usize;
-        if fl & FAILED != 0 && first.is_none_or(|(q, _)| p < q) {
-            first = Some((p, s));
+    let mut first: Option<(u32, usize)> = None;
+    let mut reflections = 0u64;
+    for (s, &fl) in b.flags[..n].iter().enumerate() {
+        reflections += (fl & REFLECTED) as u64;
+        let id = b.id[s];
+        if fl & FAILED != 0 && first.is_none_or(|(q, _)| id < q) {
+            first = Some((id, s));
         }
     }
-    if let Some((p, s)) = first {
-        let d = &deriv[s];
-        if let Some(e) = check(lim, walls, p, d.ax, d.ay, d.ux, d.uy, d.drho) {
+    if let Some((id, s)) = first {
+        let (f, sv) = (&b.fluid, &b.saved);
+        let o = Old::at(f, sv, s);
+        let (x, y, vx, vy, rho, _) = new_state(&o, &deriv[s], xs(s));
+        if let Some(e) = check(lim, walls, id as usize, x, y, vx, vy, rho) {
             return Err(e);
         }
     }
     // Pass 2: write.
-    let mut reflections = 0u64;
-    for s in 0..total {
-        let p = b.perm[s] as usize;
-        if p >= n {
-            continue;
+    let (f, sv) = (&mut b.fluid, &mut b.saved);
+    let chunk = StateChunk {
+        x: &mut f.x[..n],
+        y: &mut f.y[..n],
+        vx: &mut f.vx[..n],
+        vy: &mut f.vy[..n],
+        rho: &mut f.rho[..n],
+        kept_x: &mut sv.x[..kept_len.0],
+        kept_y: &mut sv.y[..kept_len.0],
+        kept_vx: &mut sv.vx[..kept_len.1],
+        kept_vy: &mut sv.vy[..kept_len.1],
+        kept_rho: &mut sv.rho[..kept_len.1],
+    };
+    exec.for_each_split(chunk, &|start, c| {
+        for i in 0..c.x.len() {
+            let s = start + i;
+            let o = c.old(i);
+            let (x, y, vx, vy, rho, _) = new_state(&o, &deriv[s], xs(s));
+            match keep {
+                Keep::Nothing => {}
+                Keep::Previous => {
+                    c.kept_vx[i] = o.vx;
+                    c.kept_vy[i] = o.vy;
+                    c.kept_rho[i] = o.rho;
+                }
+                Keep::Start => {
+                    c.kept_x[i] = o.x;
+                    c.kept_y[i] = o.y;
+                    c.kept_vx[i] = o.vx;
+                    c.kept_vy[i] = o.vy;
+                    c.kept_rho[i] = o.rho;
+                }
+            }
+            c.x[i] = x;
+            c.y[i] = y;
+            c.vx[i] = vx;
+            c.vy[i] = vy;
+            c.rho[i] = rho;
         }
-        reflections += (b.flags[s] & REFLECTED) as u64;
-        keep(b, p);
-        let d = b.deriv[s];
-        let f = &mut b.fluid;
-        f.x[p] = d.ax;
-        f.y[p] = d.ay;
-        f.vx[p] = d.ux;
-        f.vy[p] = d.uy;
-        f.rho[p] = d.drho;
-    }
+    });
     Ok(reflections)
 }
 
-/// The read-only neighbourhood over the sorted buffers.
-#[allow(clippy::too_many_arguments)]
-fn view<'s, R: Real>(
-    sorted: &'s crate::particles::Fields<'_, R>,
-    tag: &'s [u8],
-    perm: &'s [u32],
-    cell_of: &'s [u32],
-    cell_start: &'s [u32],
-    region: &'s [u8],
-    n_fluid: usize,
-    dummy_start: usize,
-    scene: &Scene<R>,
-) -> Neighbourhood<'s, R> {
-    Neighbourhood {
-        x: &*sorted.x,
-        y: &*sorted.y,
-        vx: &*sorted.vx,
-        vy: &*sorted.vy,
-        rho: &*sorted.rho,
-        p: &*sorted.p,
-        m: &*sorted.m,
-        tag,
-        perm,
-        cell_of,
-        cell_start,
-        region,
-        n_fluid,
-        dummy_start,
-        geo: scene.grid,
-        kernel: scene.kernel,
-    }
-}
-
-/// Appends boundary points, counting past the capacity so the error can say how many were
-/// needed.
+/// Appends raw boundary points, counting past the capacity so the error can say how many
+/// were needed.
 struct BoundaryWriter<'w, 'a, R> {
-    bnd: &'w mut crate::particles::Fields<'a, R>,
-    tag: &'w mut [u8],
-    source: &'w mut [u32],
+    raw: &'w mut crate::particles::RawBoundary<'a, R>,
     k: usize,
     overflow: bool,
 }
 
 impl<R: Real> BoundaryWriter<'_, '_, R> {
-    #[allow(clippy::too_many_arguments)]
     #[inline]
-    fn push(&mut self, x: R, y: R, vx: R, vy: R, m: R, tag: u8, source: u32) {
+    fn push(&mut self, x: R, y: R, vx: R, vy: R, tag: u8, source: u32) {
         let k = self.k;
-        if k < self.bnd.x.len() {
-            self.bnd.x[k] = x;
-            self.bnd.y[k] = y;
-            self.bnd.vx[k] = vx;
-            self.bnd.vy[k] = vy;
-            self.bnd.m[k] = m;
-            self.tag[k] = tag;
-            self.source[k] = source;
+        if k < self.raw.x.len() {
+            self.raw.x[k] = x;
+            self.raw.y[k] = y;
+            self.raw.vx[k] = vx;
+            self.raw.vy[k] = vy;
+            self.raw.tag[k] = tag;
+            self.raw.source[k] = source;
         } else {
             self.overflow = true;
         }

@@ -59,15 +59,16 @@ fn render<R: Real>(name: &str, cfg: &SceneConfig<'_>, steps: u64) -> String {
     let _ = writeln!(out, "t {}", hex(sim.time()));
     let f = sim.fluid();
     let _ = writeln!(out, "particles {} fields x y vx vy rho", sim.n_fluid());
-    for i in 0..sim.n_fluid() {
+    // By particle number (the kernel stores the fluid in cell order).
+    for (i, s) in sph_host::run::id_order(f.id).into_iter().enumerate() {
         let _ = writeln!(
             out,
             "{i} {} {} {} {} {}",
-            hex(f.x[i]),
-            hex(f.y[i]),
-            hex(f.vx[i]),
-            hex(f.vy[i]),
-            hex(f.rho[i])
+            hex(f.x[s]),
+            hex(f.y[s]),
+            hex(f.vx[s]),
+            hex(f.vy[s]),
+            hex(f.rho[s])
         );
     }
     let _ = writeln!(out, "gauges t y...");

@@ -56,7 +56,7 @@ fn run_checked<R: Real>(
         Some(p) if !p.motion.is_empty() => PlateMotion::<f64>::new(p.motion).unwrap(),
         _ => PlateMotion::at_rest(),
     };
-    let m0: Vec<u64> = sim.fluid().m.iter().map(|m| m.to_f64().to_bits()).collect();
+    let m0 = (sim.fluid().m.to_f64().to_bits(), sim.n_fluid());
     let rho0 = cfg.rho0;
     let mut worst = 0.0_f64;
     let mut ke_quiet: Option<f64> = None;
@@ -121,7 +121,7 @@ fn run_checked<R: Real>(
             }
         }
     }
-    let m: Vec<u64> = sim.fluid().m.iter().map(|m| m.to_f64().to_bits()).collect();
+    let m = (sim.fluid().m.to_f64().to_bits(), sim.n_fluid());
     assert_eq!(m, m0, "{name}: mass changed");
     (sim.steps(), worst)
 }
@@ -277,7 +277,7 @@ fn particles_placed_exactly_on_walls_borders_and_the_edge() {
                 .unwrap();
             let _ = k;
             assert!(sim.set_particle(
-                i,
+                f.id[i] as usize,
                 Real::from_f64(x),
                 Real::from_f64(y),
                 Real::ZERO,
@@ -343,7 +343,9 @@ fn blow_up_is_an_error_with_the_last_good_state_kept() {
     for _ in 0..5 {
         sim.step(&Sequential).unwrap();
     }
-    let (x, y, rho) = (sim.fluid().x[7], sim.fluid().y[7], sim.fluid().rho[7]);
+    let f = sim.fluid();
+    let s7 = f.id.iter().position(|&i| i == 7).unwrap();
+    let (x, y, rho) = (f.x[s7], f.y[s7], f.rho[s7]);
     sim.set_particle(7, x, y, 1.0e6, 0.0, rho);
     let mut before = Vec::new();
     sim.visit_state(|b| before.extend_from_slice(b));

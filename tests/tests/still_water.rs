@@ -27,7 +27,7 @@ fn still_water_stays_hydrostatic_for_two_seconds() {
         final_state = Some((
             f.y.to_vec(),
             f.rho.to_vec(),
-            f.m.to_vec(),
+            f.m,
             sim.scene().eos,
             sim.wall_reflections(),
         ));
@@ -53,8 +53,7 @@ fn still_water_stays_hydrostatic_for_two_seconds() {
         y_max <= d + dx,
         "a particle rose to {y_max} m, more than dx above the surface"
     );
-    // Mass: every particle keeps its mass bit for bit, and none is lost.
-    assert_eq!(m.len(), 750);
-    let m0 = m[0];
-    assert!(m.iter().all(|&mi| mi.to_bits() == m0.to_bits()));
+    // Mass: no particle is lost, and the one mass is rho0 dx^2.
+    assert_eq!(y.len(), 750);
+    assert!((m - rho0 * dx * dx).abs() <= 1e-9 * m);
 }

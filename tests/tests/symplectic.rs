@@ -94,7 +94,9 @@ fn positions_at(integrator: Integrator, cfl: f64, t_end: f64) -> Vec<(f64, f64)>
     }
     assert_eq!(sim.wall_reflections(), 0);
     let (f, back) = (sim.fluid(), t_end - sim.time());
-    (0..sim.n_fluid())
+    // By particle number: runs with other time steps store the fluid in other orders.
+    sph_host::run::id_order(f.id)
+        .into_iter()
         .map(|i| (f.x[i] + back * f.vx[i], f.y[i] + back * f.vy[i]))
         .collect()
 }
