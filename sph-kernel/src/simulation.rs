@@ -592,14 +592,26 @@ impl<'a, R: Real> Simulation<'a, R> {
                 y: raw.y[p].to_f64(),
             });
         }
-        // Sorted copies: gathers (each sorted slot reads its own point), run in parallel.
+        // Sorted copies: gathers (each sorted slot reads its own point), in parallel chunks.
         let (perm, g) = (&b.bnd_perm[..nb], &mut b.bnd);
-        gather(exec, &mut g.x[..nb], perm, raw.x);
-        gather(exec, &mut g.y[..nb], perm, raw.y);
-        gather(exec, &mut g.vx[..nb], perm, raw.vx);
-        gather(exec, &mut g.vy[..nb], perm, raw.vy);
-        gather(exec, &mut b.bnd_tag[..nb], perm, raw.tag);
-        gather(exec, &mut b.bnd_source[..nb], perm, raw.source);
+        let out = (
+            (&mut g.x[..nb], &mut g.y[..nb]),
+            (
+                (&mut g.vx[..nb], &mut g.vy[..nb]),
+                (&mut b.bnd_tag[..nb], &mut b.bnd_source[..nb]),
+            ),
+        );
+        exec.for_each_split(out, &|start, ((x, y), ((vx, vy), (tag, source)))| {
+            for (i, &p) in perm[start..start + x.len()].iter().enumerate() {
+                let p = p as usize;
+                x[i] = raw.x[p];
+                y[i] = raw.y[p];
+                vx[i] = raw.vx[p];
+                vy[i] = raw.vy[p];
+                tag[i] = raw.tag[p];
+                source[i] = raw.source[p];
+            }
+        });
         Ok(())
     }
 
@@ -1050,15 +1062,6 @@ impl<'a, R: Real> Simulation<'a, R> {
         }
         GaugeSample { t: self.t, y }
     }
-}
-
-/// `out[k] = src[perm[k]]`: a gather, so the executor may run it in chunks.
-fn gather<T: Copy + Send + Sync, E: Executor>(exec: &E, out: &mut [T], perm: &[u32], src: &[T]) {
-    exec.for_each_chunk(out, &|start, out| {
-        for (o, &p) in out.iter_mut().zip(&perm[start..]) {
-            *o = src[p as usize];
-        }
-    });
 }
 
 /// `a[s] = a[perm[s]]` for each of three arrays (an empty one is skipped), gathered into
