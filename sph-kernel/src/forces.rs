@@ -149,61 +149,108 @@ impl<R: Real> Neighbourhood<'_, R> {
         }
     }
 
+    /// As [`Self::for_neighbours`] for two fluid particles `s` and `s + 1` of one cell (so
+    /// one stencil): each candidate is loaded once and tested against both; `visit0` and
+    /// `visit1` get each particle's neighbours in the same order as `for_neighbours` would,
+    /// so each sum has the same bits as the particle's sum alone.
+    #[inline(always)]
+    fn for_neighbours2(
+        &self,
+        s: usize,
+        reg: [u8; 2],
+        rows: &StencilRows,
+        mut visit0: impl FnMut(&Neighbour<R>),
+        mut visit1: impl FnMut(&Neighbour<R>),
+    ) {
+        let (xa0, ya0) = (self.fluid.x[s], self.fluid.y[s]);
+        let (xa1, ya1) = (self.fluid.x[s + 1], self.fluid.y[s + 1]);
+        let support2 = self.kernel.support2;
+        let m = self.m;
+        for (pts, starts, tags) in [
+            (&self.fluid, &rows.fluid, None),
+            (&self.bnd, &rows.bnd, Some(self.bnd_tag)),
+        ] {
+            for &(lo, hi) in starts {
+                let x = &pts.x[lo..hi];
+                let n = x.len();
+                let y = &pts.y[lo..hi][..n];
+                let (rho, pr) = (&pts.rho[lo..hi][..n], &pts.p[lo..hi][..n]);
+                let (vx, vy) = (&pts.vx[lo..hi][..n], &pts.vy[lo..hi][..n]);
+                let tag = tags.map(|t| &t[lo..hi][..n]);
+                for j in 0..n {
+                    let (xb, yb) = (x[j], y[j]);
+                    let (rx0, ry0) = (xa0 - xb, ya0 - yb);
+                    let (rx1, ry1) = (xa1 - xb, ya1 - yb);
+                    let r2_0 = rx0 * rx0 + ry0 * ry0;
+                    let r2_1 = rx1 * rx1 + ry1 * ry1;
+                    let in0 = r2_0 < support2;
+                    let in1 = r2_1 < support2;
+                    if !(in0 || in1) {
+                        continue;
+                    }
+                    let t = tag.map_or(0, |t| t[j]);
+                    let nb = |rx, ry, r2| Neighbour {
+                        rx,
+                        ry,
+                        r2,
+                        m,
+                        rho: rho[j],
+                        p: pr[j],
+                        vx: vx[j],
+                        vy: vy[j],
+                    };
+                    if in0 && (t == 0 || t == reg[0]) {
+                        visit0(&nb(rx0, ry0, r2_0));
+                    }
+                    if in1 && (t == 0 || t == reg[1]) {
+                        visit1(&nb(rx1, ry1, r2_1));
+                    }
+                }
+            }
+        }
+    }
+
     /// Rates of the fluid particles `start..start + out.len()`; the XSPH sums go to `xs`
-    /// (two slices of the same chunk, empty when XSPH is off).
+    /// (two slices of the same chunk, empty when XSPH is off). Consecutive particles of one
+    /// cell go through the stencil two at a time ([`Self::for_neighbours2`]).
     fn rates_chunk<V: ViscosityTerm<R>, X: XsphTerm<R>>(
         &self,
         visc: V,
         xsph: X,
         start: usize,
         out: &mut [Deriv<R>],
-        xs_out: (&mut [R], &mut [R]),
+        mut xs_out: (&mut [R], &mut [R]),
     ) {
         let k = &self.kernel;
-        let f = &self.fluid;
         let mut rows = StencilRows::at(self, start);
-        for (i, d) in out.iter_mut().enumerate() {
+        let len = out.len();
+        let mut i = 0;
+        while i < len {
             let s = start + i;
             rows.advance(self, s);
-            let reg = self.region[s];
-            let a = Own {
-                rho: f.rho[s],
-                p: f.p[s],
-                vx: f.vx[s],
-                vy: f.vy[s],
-            };
-            let mut drho = R::ZERO;
-            let mut acc = (R::ZERO, R::ZERO);
-            let mut xs = (R::ZERO, R::ZERO);
-            self.for_neighbours(s, reg, &rows, |nb| {
-                let q = k.q(nb.r2.sqrt());
-                let (t, f) = k.t_and_f(q);
-                let pr = Pair {
-                    rx: nb.rx,
-                    ry: nb.ry,
-                    r2: nb.r2,
-                    q,
-                    t,
-                    f,
-                    m_b: nb.m,
-                    rho_b: nb.rho,
-                    p_b: nb.p,
-                    ux: a.vx - nb.vx,
-                    uy: a.vy - nb.vy,
-                };
-                drho += continuity(&pr);
-                pressure(&a, &pr, &mut acc);
-                visc.add(&a, &pr, &mut acc);
-                xsph.add(k, &a, &pr, &mut xs);
-            });
-            *d = Deriv {
-                drho,
-                ax: acc.0,
-                ay: acc.1,
-            };
-            if let (Some(x), Some(y)) = (xs_out.0.get_mut(i), xs_out.1.get_mut(i)) {
-                *x = xs.0;
-                *y = xs.1;
+            let cell_end = self
+                .cell_start
+                .get(rows.cell + 1)
+                .map_or(0, |&e| e as usize);
+            if i + 1 < len && s + 1 < cell_end {
+                let mut r0 = Rates::new(self, s);
+                let mut r1 = Rates::new(self, s + 1);
+                let reg = [self.region[s], self.region[s + 1]];
+                self.for_neighbours2(
+                    s,
+                    reg,
+                    &rows,
+                    |nb| r0.add(k, visc, xsph, nb),
+                    |nb| r1.add(k, visc, xsph, nb),
+                );
+                r0.write(i, out, &mut xs_out);
+                r1.write(i + 1, out, &mut xs_out);
+                i += 2;
+            } else {
+                let mut r = Rates::new(self, s);
+                self.for_neighbours(s, self.region[s], &rows, |nb| r.add(k, visc, xsph, nb));
+                r.write(i, out, &mut xs_out);
+                i += 1;
             }
         }
     }
@@ -275,6 +322,76 @@ impl<R: Real> Neighbourhood<'_, R> {
         let m = self.m;
         self.for_fluid_around(x, y, |_, w| rho += m * w)
             .then_some(rho)
+    }
+}
+
+/// The sums of one particle's rates while its neighbours are visited.
+struct Rates<R> {
+    a: Own<R>,
+    drho: R,
+    acc: (R, R),
+    xs: (R, R),
+}
+
+impl<R: Real> Rates<R> {
+    #[inline(always)]
+    fn new(nb: &Neighbourhood<'_, R>, s: usize) -> Self {
+        let f = &nb.fluid;
+        Rates {
+            a: Own {
+                rho: f.rho[s],
+                p: f.p[s],
+                vx: f.vx[s],
+                vy: f.vy[s],
+            },
+            drho: R::ZERO,
+            acc: (R::ZERO, R::ZERO),
+            xs: (R::ZERO, R::ZERO),
+        }
+    }
+
+    /// Adds neighbour `nb`'s terms (SPEC 1.2, 1.3, 1.6).
+    #[inline(always)]
+    fn add<V: ViscosityTerm<R>, X: XsphTerm<R>>(
+        &mut self,
+        k: &WendlandC2<R>,
+        visc: V,
+        xsph: X,
+        nb: &Neighbour<R>,
+    ) {
+        let a = &self.a;
+        let q = k.q(nb.r2.sqrt());
+        let (t, f) = k.t_and_f(q);
+        let pr = Pair {
+            rx: nb.rx,
+            ry: nb.ry,
+            r2: nb.r2,
+            q,
+            t,
+            f,
+            m_b: nb.m,
+            rho_b: nb.rho,
+            p_b: nb.p,
+            ux: a.vx - nb.vx,
+            uy: a.vy - nb.vy,
+        };
+        self.drho += continuity(&pr);
+        pressure(a, &pr, &mut self.acc);
+        visc.add(a, &pr, &mut self.acc);
+        xsph.add(k, a, &pr, &mut self.xs);
+    }
+
+    #[inline(always)]
+    fn write(&self, i: usize, out: &mut [Deriv<R>], xs_out: &mut (&mut [R], &mut [R])) {
+        out[i] = Deriv {
+            drho: self.drho,
+            ax: self.acc.0,
+            ay: self.acc.1,
+        };
+        if let (Some(x), Some(y)) = (xs_out.0.get_mut(i), xs_out.1.get_mut(i)) {
+            *x = self.xs.0;
+            *y = self.xs.1;
+        }
     }
 }
 

@@ -790,20 +790,35 @@ impl<'a, R: Real> Simulation<'a, R> {
         let b = &self.buf;
         let g = self.scene.g.unwrap_or(R::ZERO);
         let xsph = !b.xsph_x.is_empty();
-        let mut f2max = R::ZERO;
-        for (s, d) in b.deriv[..n].iter().enumerate() {
+        // One branch-free pass for the maxima (max ignores NaN; finiteness is tracked apart),
+        // and only if something is not finite a second pass to name the first such particle.
+        let f2_of = |d: &Deriv<R>| {
             let ay = d.ay - g;
-            let f2 = d.ax * d.ax + ay * ay;
-            let xs_ok = !xsph || (b.xsph_x[s].is_finite() && b.xsph_y[s].is_finite());
-            if !(f2.is_finite() && d.drho.is_finite() && xs_ok) {
-                return Err(self.numerical(b.id[s] as usize, Quantity::Rate, f2.to_f64()));
-            }
+            d.ax * d.ax + ay * ay
+        };
+        let (mut f2max, mut finite) = (R::ZERO, true);
+        for d in &b.deriv[..n] {
+            let f2 = f2_of(d);
+            finite &= f2.is_finite() & d.drho.is_finite();
             f2max = f2max.max(f2);
         }
+        if xsph {
+            for (x, y) in b.xsph_x[..n].iter().zip(&b.xsph_y[..n]) {
+                finite &= x.is_finite() & y.is_finite();
+            }
+        }
+        if !finite {
+            for (s, d) in b.deriv[..n].iter().enumerate() {
+                let f2 = f2_of(d);
+                let xs_ok = !xsph || (b.xsph_x[s].is_finite() && b.xsph_y[s].is_finite());
+                if !(f2.is_finite() && d.drho.is_finite() && xs_ok) {
+                    return Err(self.numerical(b.id[s] as usize, Quantity::Rate, f2.to_f64()));
+                }
+            }
+        }
         let mut u2max = R::ZERO;
-        for i in 0..n {
-            let (vx, vy) = (b.fluid.vx[i], b.fluid.vy[i]);
-            u2max = u2max.max(vx * vx + vy * vy);
+        for (vx, vy) in b.fluid.vx[..n].iter().zip(&b.fluid.vy[..n]) {
+            u2max = u2max.max(*vx * *vx + *vy * *vy);
         }
         let h = self.scene.kernel.h;
         let mut dt = h / (self.scene.eos.c_s + u2max.sqrt());
