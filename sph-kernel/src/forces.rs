@@ -149,21 +149,28 @@ impl<R: Real> Neighbourhood<'_, R> {
         }
     }
 
-    /// As [`Self::for_neighbours`] for two fluid particles `s` and `s + 1` of one cell (so
-    /// one stencil): each candidate is loaded once and tested against both; `visit0` and
-    /// `visit1` get each particle's neighbours in the same order as `for_neighbours` would,
-    /// so each sum has the same bits as the particle's sum alone.
+    /// The rates of `L` consecutive fluid particles `s..s + L` of one cell (so one stencil),
+    /// which go through the stencil together: each candidate is loaded once and tested
+    /// against all `L`; each particle gets its neighbours in the same order as
+    /// [`Self::for_neighbours`] would give them, so each sum has the same bits as alone.
     #[inline(always)]
-    fn for_neighbours2(
+    fn rates_lanes<const L: usize, V: ViscosityTerm<R>, X: XsphTerm<R>>(
         &self,
         s: usize,
-        reg: [u8; 2],
         rows: &StencilRows,
-        mut visit0: impl FnMut(&Neighbour<R>),
-        mut visit1: impl FnMut(&Neighbour<R>),
+        visc: V,
+        xsph: X,
+        rates: &mut [Rates<R>; L],
     ) {
-        let (xa0, ya0) = (self.fluid.x[s], self.fluid.y[s]);
-        let (xa1, ya1) = (self.fluid.x[s + 1], self.fluid.y[s + 1]);
+        let k = &self.kernel;
+        let mut xa = [R::ZERO; L];
+        let mut ya = [R::ZERO; L];
+        let mut reg = [0u8; L];
+        for l in 0..L {
+            xa[l] = self.fluid.x[s + l];
+            ya[l] = self.fluid.y[s + l];
+            reg[l] = self.region[s + l];
+        }
         let support2 = self.kernel.support2;
         let m = self.m;
         for (pts, starts, tags) in [
@@ -179,31 +186,34 @@ impl<R: Real> Neighbourhood<'_, R> {
                 let tag = tags.map(|t| &t[lo..hi][..n]);
                 for j in 0..n {
                     let (xb, yb) = (x[j], y[j]);
-                    let (rx0, ry0) = (xa0 - xb, ya0 - yb);
-                    let (rx1, ry1) = (xa1 - xb, ya1 - yb);
-                    let r2_0 = rx0 * rx0 + ry0 * ry0;
-                    let r2_1 = rx1 * rx1 + ry1 * ry1;
-                    let in0 = r2_0 < support2;
-                    let in1 = r2_1 < support2;
-                    if !(in0 || in1) {
+                    let mut rx = [R::ZERO; L];
+                    let mut ry = [R::ZERO; L];
+                    let mut r2 = [R::ZERO; L];
+                    let mut any = false;
+                    for l in 0..L {
+                        rx[l] = xa[l] - xb;
+                        ry[l] = ya[l] - yb;
+                        r2[l] = rx[l] * rx[l] + ry[l] * ry[l];
+                        any |= r2[l] < support2;
+                    }
+                    if !any {
                         continue;
                     }
                     let t = tag.map_or(0, |t| t[j]);
-                    let nb = |rx, ry, r2| Neighbour {
-                        rx,
-                        ry,
-                        r2,
-                        m,
-                        rho: rho[j],
-                        p: pr[j],
-                        vx: vx[j],
-                        vy: vy[j],
-                    };
-                    if in0 && (t == 0 || t == reg[0]) {
-                        visit0(&nb(rx0, ry0, r2_0));
-                    }
-                    if in1 && (t == 0 || t == reg[1]) {
-                        visit1(&nb(rx1, ry1, r2_1));
+                    for l in 0..L {
+                        if r2[l] < support2 && (t == 0 || t == reg[l]) {
+                            let nb = Neighbour {
+                                rx: rx[l],
+                                ry: ry[l],
+                                r2: r2[l],
+                                m,
+                                rho: rho[j],
+                                p: pr[j],
+                                vx: vx[j],
+                                vy: vy[j],
+                            };
+                            rates[l].add(k, visc, xsph, &nb);
+                        }
                     }
                 }
             }
@@ -212,7 +222,7 @@ impl<R: Real> Neighbourhood<'_, R> {
 
     /// Rates of the fluid particles `start..start + out.len()`; the XSPH sums go to `xs`
     /// (two slices of the same chunk, empty when XSPH is off). Consecutive particles of one
-    /// cell go through the stencil two at a time ([`Self::for_neighbours2`]).
+    /// cell go through the stencil four or two at a time ([`Self::rates_lanes`]).
     fn rates_chunk<V: ViscosityTerm<R>, X: XsphTerm<R>>(
         &self,
         visc: V,
@@ -221,37 +231,50 @@ impl<R: Real> Neighbourhood<'_, R> {
         out: &mut [Deriv<R>],
         mut xs_out: (&mut [R], &mut [R]),
     ) {
-        let k = &self.kernel;
         let mut rows = StencilRows::at(self, start);
         let len = out.len();
         let mut i = 0;
         while i < len {
             let s = start + i;
             rows.advance(self, s);
-            let cell_end = self
-                .cell_start
-                .get(rows.cell + 1)
-                .map_or(0, |&e| e as usize);
-            if i + 1 < len && s + 1 < cell_end {
-                let mut r0 = Rates::new(self, s);
-                let mut r1 = Rates::new(self, s + 1);
-                let reg = [self.region[s], self.region[s + 1]];
-                self.for_neighbours2(
-                    s,
-                    reg,
-                    &rows,
-                    |nb| r0.add(k, visc, xsph, nb),
-                    |nb| r1.add(k, visc, xsph, nb),
-                );
-                r0.write(i, out, &mut xs_out);
-                r1.write(i + 1, out, &mut xs_out);
-                i += 2;
-            } else {
-                let mut r = Rates::new(self, s);
-                self.for_neighbours(s, self.region[s], &rows, |nb| r.add(k, visc, xsph, nb));
-                r.write(i, out, &mut xs_out);
-                i += 1;
+            let cell_end = self.cell_start.get(rows.cell + 1).map_or(0, |&e| e as usize);
+            // Particles left in this cell and in this chunk.
+            let left = (cell_end.saturating_sub(s)).min(len - i);
+            let lanes = match left {
+                0 | 1 => 1,
+                2 | 3 => 2,
+                4..=7 => 4,
+                _ => 8,
+            };
+            match lanes {
+                8 => {
+                    let mut r = [0, 1, 2, 3, 4, 5, 6, 7].map(|l| Rates::new(self, s + l));
+                    self.rates_lanes(s, &rows, visc, xsph, &mut r);
+                    for (l, r) in r.iter().enumerate() {
+                        r.write(i + l, out, &mut xs_out);
+                    }
+                }
+                4 => {
+                    let mut r = [0, 1, 2, 3].map(|l| Rates::new(self, s + l));
+                    self.rates_lanes(s, &rows, visc, xsph, &mut r);
+                    for (l, r) in r.iter().enumerate() {
+                        r.write(i + l, out, &mut xs_out);
+                    }
+                }
+                2 => {
+                    let mut r = [0, 1].map(|l| Rates::new(self, s + l));
+                    self.rates_lanes(s, &rows, visc, xsph, &mut r);
+                    for (l, r) in r.iter().enumerate() {
+                        r.write(i + l, out, &mut xs_out);
+                    }
+                }
+                _ => {
+                    let mut r = [Rates::new(self, s)];
+                    self.rates_lanes(s, &rows, visc, xsph, &mut r);
+                    r[0].write(i, out, &mut xs_out);
+                }
             }
+            i += lanes;
         }
     }
 
