@@ -538,21 +538,44 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// dummies, and their sort onto the boundary cell table with the gathered fields.
     fn boundary_points<E: Executor>(&mut self, exec: &E, walls: &Walls<R>) -> Result<(), Error> {
         let mirror_walls = self.scene.walls == WallMethod::Ghost;
+        let n = self.n;
         let b = &mut self.buf;
+        // Pass 1, in parallel chunks: each particle's region and how many ghosts it has (in
+        // `flags`, free until the update). Most particles are far from every wall.
+        {
+            let f = &b.fluid;
+            exec.for_each_chunk_pair(
+                &mut b.region[..n],
+                &mut b.flags[..n],
+                &|start, reg, count| {
+                    for (i, (r, c)) in reg.iter_mut().zip(count.iter_mut()).enumerate() {
+                        let s = start + i;
+                        if !mirror_walls {
+                            *r = crate::boundary::region::NONE;
+                            *c = 0;
+                            continue;
+                        }
+                        let (x, y) = (f.x[s], f.y[s]);
+                        *r = walls.region(x, y);
+                        let mut k = 0u8;
+                        walls.ghosts(x, y, f.vx[s], f.vy[s], *r, |_| k += 1);
+                        *c = k;
+                    }
+                },
+            );
+        }
+        // Pass 2, in particle order: the ghosts of the particles that have some.
         let mut out = BoundaryWriter {
             raw: &mut b.raw,
             k: 0,
             overflow: false,
         };
-        for i in 0..self.n {
-            let (x, y) = (b.fluid.x[i], b.fluid.y[i]);
-            if !mirror_walls {
-                b.region[i] = crate::boundary::region::NONE;
+        for i in 0..n {
+            if b.flags[i] == 0 {
                 continue;
             }
-            let reg = walls.region(x, y);
-            b.region[i] = reg;
-            walls.ghosts(x, y, b.fluid.vx[i], b.fluid.vy[i], reg, |g| {
+            let (x, y) = (b.fluid.x[i], b.fluid.y[i]);
+            walls.ghosts(x, y, b.fluid.vx[i], b.fluid.vy[i], b.region[i], |g| {
                 out.push(g.x, g.y, g.vx, g.vy, g.tag, i as u32)
             });
         }
