@@ -77,100 +77,26 @@ pub struct Neighbourhood<'s, R> {
 }
 
 impl<R: Real> Neighbourhood<'_, R> {
-    /// Calls `visit` with every point b within 2h of fluid particle `s` that `s` may see, in
-    /// the fixed order: the fluid runs of the three stencil rows, then the boundary runs of
-    /// the three rows, each in cell order.
+    /// Calls `visit(l, b)` with every point b within 2h of fluid particle `s + l` that it may
+    /// see, for the `L` consecutive particles `s..s + L` of one cell (so one stencil), in the
+    /// fixed order of each particle: the fluid runs of the three stencil rows, then the
+    /// boundary runs of the three rows, each in cell order. The `L` particles go through the
+    /// stencil together (each candidate is loaded once and tested against all of them), but
+    /// each particle's neighbours come in the same order as they would alone, so each sum has
+    /// the same bits for any `L`.
     ///
     /// Each stencil row is a contiguous run: the fields are sliced to the run once, so the
     /// loop body indexes them without bounds checks; fluid runs need no visibility test.
     #[inline(always)]
-    fn for_neighbours(
-        &self,
-        s: usize,
-        reg: u8,
-        rows: &StencilRows,
-        mut visit: impl FnMut(&Neighbour<R>),
-    ) {
-        let (xa, ya) = (self.fluid.x[s], self.fluid.y[s]);
-        let support2 = self.kernel.support2;
-        let m = self.m;
-        for &(lo, hi) in &rows.fluid {
-            let f = &self.fluid;
-            let x = &f.x[lo..hi];
-            let n = x.len();
-            let y = &f.y[lo..hi][..n];
-            let (rho, pr) = (&f.rho[lo..hi][..n], &f.p[lo..hi][..n]);
-            let (vx, vy) = (&f.vx[lo..hi][..n], &f.vy[lo..hi][..n]);
-            for j in 0..n {
-                let rx = xa - x[j];
-                let ry = ya - y[j];
-                let r2 = rx * rx + ry * ry;
-                if r2 < support2 {
-                    visit(&Neighbour {
-                        rx,
-                        ry,
-                        r2,
-                        m,
-                        rho: rho[j],
-                        p: pr[j],
-                        vx: vx[j],
-                        vy: vy[j],
-                    });
-                }
-            }
-        }
-        for &(lo, hi) in &rows.bnd {
-            let g = &self.bnd;
-            let x = &g.x[lo..hi];
-            let n = x.len();
-            let (y, tag) = (&g.y[lo..hi][..n], &self.bnd_tag[lo..hi][..n]);
-            let (rho, pr) = (&g.rho[lo..hi][..n], &g.p[lo..hi][..n]);
-            let (vx, vy) = (&g.vx[lo..hi][..n], &g.vy[lo..hi][..n]);
-            for j in 0..n {
-                let rx = xa - x[j];
-                let ry = ya - y[j];
-                let r2 = rx * rx + ry * ry;
-                if r2 < support2 {
-                    let t = tag[j];
-                    if t == 0 || t == reg {
-                        visit(&Neighbour {
-                            rx,
-                            ry,
-                            r2,
-                            m,
-                            rho: rho[j],
-                            p: pr[j],
-                            vx: vx[j],
-                            vy: vy[j],
-                        });
-                    }
-                }
-            }
-        }
-    }
-
-    /// The rates of `L` consecutive fluid particles `s..s + L` of one cell (so one stencil),
-    /// which go through the stencil together: each candidate is loaded once and tested
-    /// against all `L`; each particle gets its neighbours in the same order as
-    /// [`Self::for_neighbours`] would give them, so each sum has the same bits as alone.
-    #[inline(always)]
-    fn rates_lanes<const L: usize, V: ViscosityTerm<R>, X: XsphTerm<R>>(
+    fn for_neighbours<const L: usize>(
         &self,
         s: usize,
         rows: &StencilRows,
-        visc: V,
-        xsph: X,
-        rates: &mut [Rates<R>; L],
+        mut visit: impl FnMut(usize, &Neighbour<R>),
     ) {
-        let k = &self.kernel;
-        let mut xa = [R::ZERO; L];
-        let mut ya = [R::ZERO; L];
-        let mut reg = [0u8; L];
-        for l in 0..L {
-            xa[l] = self.fluid.x[s + l];
-            ya[l] = self.fluid.y[s + l];
-            reg[l] = self.region[s + l];
-        }
+        let xa: [R; L] = core::array::from_fn(|l| self.fluid.x[s + l]);
+        let ya: [R; L] = core::array::from_fn(|l| self.fluid.y[s + l]);
+        let reg: [u8; L] = core::array::from_fn(|l| self.region[s + l]);
         let support2 = self.kernel.support2;
         let m = self.m;
         for (pts, starts, tags) in [
@@ -212,7 +138,7 @@ impl<R: Real> Neighbourhood<'_, R> {
                                 vx: vx[j],
                                 vy: vy[j],
                             };
-                            rates[l].add(k, visc, xsph, &nb);
+                            visit(l, &nb);
                         }
                     }
                 }
@@ -220,86 +146,102 @@ impl<R: Real> Neighbourhood<'_, R> {
         }
     }
 
+    /// Runs `group::<L>(i, s, rows)` over the fluid particles `start..start + len` in groups
+    /// of consecutive particles of one cell: eight at a time, then four, two and one for the
+    /// rest of a cell (`i` is the group's first index in the chunk, `s` its fluid slot).
+    #[inline(always)]
+    fn for_groups(&self, start: usize, len: usize, mut group: impl LaneGroups) {
+        let mut rows = StencilRows::at(self, start);
+        let mut i = 0;
+        while i < len {
+            let s = start + i;
+            rows.advance(self, s);
+            let cell_end = self
+                .cell_start
+                .get(rows.cell + 1)
+                .map_or(0, |&e| e as usize);
+            let left = cell_end.saturating_sub(s).min(len - i);
+            i += match left {
+                0 | 1 => group.run::<1>(i, s, &rows),
+                2 | 3 => group.run::<2>(i, s, &rows),
+                4..=7 => group.run::<4>(i, s, &rows),
+                _ => group.run::<8>(i, s, &rows),
+            };
+        }
+    }
+
     /// Rates of the fluid particles `start..start + out.len()`; the XSPH sums go to `xs`
-    /// (two slices of the same chunk, empty when XSPH is off). Consecutive particles of one
-    /// cell go through the stencil four or two at a time ([`Self::rates_lanes`]).
+    /// (two slices of the same chunk, empty when XSPH is off).
     fn rates_chunk<V: ViscosityTerm<R>, X: XsphTerm<R>>(
         &self,
         visc: V,
         xsph: X,
         start: usize,
         out: &mut [Deriv<R>],
-        mut xs_out: (&mut [R], &mut [R]),
+        xs_out: (&mut [R], &mut [R]),
     ) {
-        let mut rows = StencilRows::at(self, start);
-        let len = out.len();
-        let mut i = 0;
-        while i < len {
-            let s = start + i;
-            rows.advance(self, s);
-            let cell_end = self.cell_start.get(rows.cell + 1).map_or(0, |&e| e as usize);
-            // Particles left in this cell and in this chunk.
-            let left = (cell_end.saturating_sub(s)).min(len - i);
-            let lanes = match left {
-                0 | 1 => 1,
-                2 | 3 => 2,
-                4..=7 => 4,
-                _ => 8,
-            };
-            match lanes {
-                8 => {
-                    let mut r = [0, 1, 2, 3, 4, 5, 6, 7].map(|l| Rates::new(self, s + l));
-                    self.rates_lanes(s, &rows, visc, xsph, &mut r);
-                    for (l, r) in r.iter().enumerate() {
-                        r.write(i + l, out, &mut xs_out);
-                    }
-                }
-                4 => {
-                    let mut r = [0, 1, 2, 3].map(|l| Rates::new(self, s + l));
-                    self.rates_lanes(s, &rows, visc, xsph, &mut r);
-                    for (l, r) in r.iter().enumerate() {
-                        r.write(i + l, out, &mut xs_out);
-                    }
-                }
-                2 => {
-                    let mut r = [0, 1].map(|l| Rates::new(self, s + l));
-                    self.rates_lanes(s, &rows, visc, xsph, &mut r);
-                    for (l, r) in r.iter().enumerate() {
-                        r.write(i + l, out, &mut xs_out);
-                    }
-                }
-                _ => {
-                    let mut r = [Rates::new(self, s)];
-                    self.rates_lanes(s, &rows, visc, xsph, &mut r);
-                    r[0].write(i, out, &mut xs_out);
-                }
-            }
-            i += lanes;
+        struct Group<'g, 'n, 's, R: Real, V, X> {
+            nb: &'n Neighbourhood<'s, R>,
+            visc: V,
+            xsph: X,
+            out: &'g mut [Deriv<R>],
+            xs_out: (&'g mut [R], &'g mut [R]),
         }
+        impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>> LaneGroups for Group<'_, '_, '_, R, V, X> {
+            #[inline(always)]
+            fn run<const L: usize>(&mut self, i: usize, s: usize, rows: &StencilRows) -> usize {
+                let (nb, k) = (self.nb, &self.nb.kernel);
+                let mut r: [Rates<R>; L] = core::array::from_fn(|l| Rates::new(nb, s + l));
+                nb.for_neighbours::<L>(s, rows, |l, b| r[l].add(k, self.visc, self.xsph, b));
+                for (l, r) in r.iter().enumerate() {
+                    r.write(i + l, self.out, &mut self.xs_out);
+                }
+                L
+            }
+        }
+        let len = out.len();
+        self.for_groups(
+            start,
+            len,
+            Group {
+                nb: self,
+                visc,
+                xsph,
+                out,
+                xs_out,
+            },
+        );
     }
 
     /// Shepard-filtered density of the fluid particles of `out` (SPEC 1.5), stored in `drho`:
     /// `rho_a = sum_b m_b W_ab / sum_b (m_b/rho_b) W_ab`, b including a itself.
     pub fn shepard_chunk(&self, start: usize, out: &mut [Deriv<R>]) {
-        let k = &self.kernel;
-        let mut rows = StencilRows::at(self, start);
-        for (i, d) in out.iter_mut().enumerate() {
-            let s = start + i;
-            rows.advance(self, s);
-            let reg = self.region[s];
-            let (mut num, mut den) = (R::ZERO, R::ZERO);
-            self.for_neighbours(s, reg, &rows, |nb| {
-                let q = k.q(nb.r2.sqrt());
-                let (t, _) = k.t_and_f(q);
-                let mw = nb.m * k.w_qt(q, t);
-                num += mw;
-                den += mw / nb.rho;
-            });
-            *d = Deriv {
-                drho: num / den,
-                ..Deriv::ZERO
-            };
+        struct Group<'g, 'n, 's, R> {
+            nb: &'n Neighbourhood<'s, R>,
+            out: &'g mut [Deriv<R>],
         }
+        impl<R: Real> LaneGroups for Group<'_, '_, '_, R> {
+            #[inline(always)]
+            fn run<const L: usize>(&mut self, i: usize, s: usize, rows: &StencilRows) -> usize {
+                let k = &self.nb.kernel;
+                let (mut num, mut den) = ([R::ZERO; L], [R::ZERO; L]);
+                self.nb.for_neighbours::<L>(s, rows, |l, b| {
+                    let q = k.q(b.r2.sqrt());
+                    let (t, _) = k.t_and_f(q);
+                    let mw = b.m * k.w_qt(q, t);
+                    num[l] += mw;
+                    den[l] += mw / b.rho;
+                });
+                for l in 0..L {
+                    self.out[i + l] = Deriv {
+                        drho: num[l] / den[l],
+                        ..Deriv::ZERO
+                    };
+                }
+                L
+            }
+        }
+        self.for_groups(start, out.len(), Group { nb: self, out });
     }
 
     /// Calls `visit(b, w)` for every fluid particle b within 2h of the point (x, y), with
@@ -346,6 +288,12 @@ impl<R: Real> Neighbourhood<'_, R> {
         self.for_fluid_around(x, y, |_, w| rho += m * w)
             .then_some(rho)
     }
+}
+
+/// A loop body over groups of `L` particles of one cell ([`Neighbourhood::for_groups`]):
+/// computes and stores the group's results, returns `L`.
+trait LaneGroups {
+    fn run<const L: usize>(&mut self, i: usize, s: usize, rows: &StencilRows) -> usize;
 }
 
 /// The sums of one particle's rates while its neighbours are visited.
