@@ -5,6 +5,11 @@
 //! boundary runs of the three rows, each in cell order; each `a` writes only its own output
 //! slot. The sums therefore have one fixed order whatever the executor does.
 //!
+//! Lanes: consecutive particles of one cell share the stencil, so up to eight of them go
+//! through it together (each candidate's fields are loaded once and its distance to all of
+//! them tested at once). Each particle still gets its neighbours one at a time in its own fixed
+//! order, so a particle's sums have the same bits whatever group it was computed in.
+//!
 //! A boundary point `b` with tag `k != 0` is seen only by fluid particles of region `k`
 //! (SPEC 2.2). Fluid particles and untagged boundary points are seen by all.
 //!
