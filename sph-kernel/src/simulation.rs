@@ -875,7 +875,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         exec: &E,
         t_new: R,
         walls: &Walls<R>,
-        new_state: impl Fn(&Old<R>, &Deriv<R>, (R, R)) -> NewState<R> + Sync,
+        new_state: impl Fn(&Old<R>, &Deriv<R>, (R, R), bool) -> NewState<R> + Sync,
         keep: Keep,
     ) -> Result<u64, Error> {
         let lim = Limits {
@@ -912,7 +912,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             Integrator::Euler | Integrator::Symplectic => (false, Keep::Nothing),
         };
         let two_dt = dt + dt;
-        let new_state = |o: &Old<R>, d: &Deriv<R>, xs: (R, R)| {
+        let new_state = |o: &Old<R>, d: &Deriv<R>, xs: (R, R), may_hit: bool| {
             let (ax, ay) = (d.ax, d.ay - g);
             let (ux, uy) = if xsph {
                 (o.vx + eps * xs.0, o.vy + eps * xs.1)
@@ -934,7 +934,7 @@ impl<'a, R: Real> Simulation<'a, R> {
                 vx,
                 vy,
             );
-            let hit = walls.contain(o.x, &mut q);
+            let hit = may_hit && walls.contain(o.x, &mut q);
             (q.0, q.1, q.2, q.3, rho, hit)
         };
         let reflections = self.update(exec, t_new, &walls, new_state, keep)?;
@@ -989,7 +989,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         let eps = self.scene.xsph_eps.unwrap_or(R::ZERO);
         let g = self.scene.g.unwrap_or(R::ZERO);
         let xsph = self.scene.xsph_eps.is_some();
-        let new_state = |o: &Old<R>, d: &Deriv<R>, xs: (R, R)| {
+        let new_state = |o: &Old<R>, d: &Deriv<R>, xs: (R, R), may_hit: bool| {
             let (ax, ay) = (d.ax, d.ay - g);
             let (ux, uy) = if xsph {
                 (o.vx + eps * xs.0, o.vy + eps * xs.1)
@@ -1002,7 +1002,7 @@ impl<'a, R: Real> Simulation<'a, R> {
                 o.vx + half * ax,
                 o.vy + half * ay,
             );
-            let hit = walls.contain(o.x, &mut q);
+            let hit = may_hit && walls.contain(o.x, &mut q);
             (q.0, q.1, q.2, q.3, o.rho + half * d.drho, hit)
         };
         self.update(exec, t_half, &walls, new_state, Keep::Start)
@@ -1032,7 +1032,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         let eps = self.scene.xsph_eps.unwrap_or(R::ZERO);
         let g = self.scene.g.unwrap_or(R::ZERO);
         let xsph = self.scene.xsph_eps.is_some();
-        let new_state = |o: &Old<R>, d: &Deriv<R>, xs: (R, R)| {
+        let new_state = |o: &Old<R>, d: &Deriv<R>, xs: (R, R), may_hit: bool| {
             let (ax, ay) = (d.ax, d.ay - g);
             let (vx, vy) = (o.kept_vx + dt * ax, o.kept_vy + dt * ay);
             let (ux, uy) = if xsph {
@@ -1043,7 +1043,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             let e = -(d.drho / o.rho) * dt;
             let rho = o.kept_rho * (two - e) / (two + e);
             let mut q = (o.x + half * ux, o.y + half * uy, vx, vy);
-            let hit = walls.contain(o.x, &mut q);
+            let hit = may_hit && walls.contain(o.x, &mut q);
             (q.0, q.1, q.2, q.3, rho, hit)
         };
         self.update(exec, t_new, &walls, new_state, Keep::Nothing)
@@ -1349,7 +1349,7 @@ fn update_fluid<R: Real, E: Executor>(
     n: usize,
     lim: &Limits<R>,
     walls: &Walls<R>,
-    new_state: impl Fn(&Old<R>, &Deriv<R>, (R, R)) -> NewState<R> + Sync,
+    new_state: impl Fn(&Old<R>, &Deriv<R>, (R, R), bool) -> NewState<R> + Sync,
     keep: Keep,
 ) -> Result<u64, Error> {
     let deriv = &b.deriv[..n];
@@ -1369,7 +1369,7 @@ fn update_fluid<R: Real, E: Executor>(
             for (i, fl) in flags.iter_mut().enumerate() {
                 let s = start + i;
                 let o = Old::at(f, sv, s);
-                let (x, y, vx, vy, rho, hit) = new_state(&o, &deriv[s], xs(s));
+                let (x, y, vx, vy, rho, hit) = new_state(&o, &deriv[s], xs(s), true);
                 let bad = check(lim, walls, 0, x, y, vx, vy, rho).is_some();
                 *fl = (hit as u8 * REFLECTED) | (bad as u8 * FAILED);
             }
@@ -1387,12 +1387,13 @@ fn update_fluid<R: Real, E: Executor>(
     if let Some((id, s)) = first {
         let (f, sv) = (&b.fluid, &b.saved);
         let o = Old::at(f, sv, s);
-        let (x, y, vx, vy, rho, _) = new_state(&o, &deriv[s], xs(s));
+        let (x, y, vx, vy, rho, _) = new_state(&o, &deriv[s], xs(s), true);
         if let Some(e) = check(lim, walls, id as usize, x, y, vx, vy, rho) {
             return Err(e);
         }
     }
     // Pass 2: write.
+    let flags = &b.flags[..n];
     let (f, sv) = (&mut b.fluid, &mut b.saved);
     let chunk = StateChunk {
         x: &mut f.x[..n],
@@ -1410,7 +1411,10 @@ fn update_fluid<R: Real, E: Executor>(
         for i in 0..c.x.len() {
             let s = start + i;
             let o = c.old(i);
-            let (x, y, vx, vy, rho, _) = new_state(&o, &deriv[s], xs(s));
+            // The wall safety net changes a state only where pass 1 saw it hit (`contain`
+            // leaves a state it does not reflect untouched): the same bits without the call.
+            let may_hit = flags[s] & REFLECTED != 0;
+            let (x, y, vx, vy, rho, _) = new_state(&o, &deriv[s], xs(s), may_hit);
             match keep {
                 Keep::Nothing => {}
                 Keep::Previous => {
