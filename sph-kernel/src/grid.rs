@@ -158,6 +158,52 @@ pub fn sort_by_cell<R: Real>(
     Ok(())
 }
 
+/// The stable counting sort of [`sort_by_cell`] on cells already computed: `perm[..n]` holds
+/// each point's cell on entry (below 2^31; a caller computes them in parallel) and the sorted
+/// order (sorted index -> point) on return; fills `cell_start[..=cells]`. No scratch: the
+/// destination of each point is written over its cell, then that map is inverted in place
+/// (cycle by cycle, visited slots marked in the top bit).
+pub fn sort_cells_in_place(cells: usize, perm: &mut [u32], cell_start: &mut [u32]) {
+    let start = &mut cell_start[..=cells];
+    start.fill(0);
+    for &c in perm.iter() {
+        start[c as usize + 1] += 1;
+    }
+    for c in 0..cells {
+        start[c + 1] += start[c];
+    }
+    // Point p goes to the next free slot of its cell, in point order (stable).
+    for d in perm.iter_mut() {
+        let s = &mut start[*d as usize];
+        *d = *s;
+        *s += 1;
+    }
+    for c in (1..=cells).rev() {
+        start[c] = start[c - 1];
+    }
+    start[0] = 0;
+    // Invert: perm[p] = new slot of p  ->  perm[new slot] = p.
+    const MARK: u32 = 1 << 31;
+    for i in 0..perm.len() {
+        if perm[i] & MARK != 0 {
+            continue;
+        }
+        let (mut cur, mut to) = (i as u32, perm[i]);
+        loop {
+            let next = perm[to as usize];
+            perm[to as usize] = cur | MARK;
+            if to as usize == i {
+                break;
+            }
+            cur = to;
+            to = next;
+        }
+    }
+    for p in perm.iter_mut() {
+        *p &= !MARK;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -259,6 +305,25 @@ mod tests {
             Err(1)
         );
         assert_eq!(perm3, [9, 9]);
+    }
+
+    #[test]
+    fn sort_cells_in_place_equals_sort_by_cell() {
+        let mut rng = Lcg(11);
+        let pts: heapless::Vec<(f64, f64), 2048> = (0..1800)
+            .map(|_| (rng.next() * 1.0, rng.next() * 0.5))
+            .collect();
+        let geo = GridGeometry::<f64>::new(1.0, 0.5, 0.013, 0.01);
+        let n = pts.len();
+        let (mut start, mut perm) = ([0u32; 8192], [0u32; 2048]);
+        sort_by_cell(&geo, n, |p| pts[p], &mut start, &mut perm).unwrap();
+        let (mut start2, mut perm2) = ([5u32; 8192], [0u32; 2048]);
+        for (c, p) in perm2.iter_mut().zip(&pts) {
+            *c = geo.cell(p.0, p.1).unwrap();
+        }
+        sort_cells_in_place(geo.cells(), &mut perm2[..n], &mut start2);
+        assert_eq!(perm[..n], perm2[..n]);
+        assert_eq!(start[..=geo.cells()], start2[..=geo.cells()]);
     }
 
     #[test]

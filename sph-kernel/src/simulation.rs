@@ -482,10 +482,17 @@ impl<'a, R: Real> Simulation<'a, R> {
     fn sort_fluid<E: Executor>(&mut self, exec: &E) -> Result<(), Error> {
         let n = self.n;
         let b = &mut self.buf;
-        let (x, y) = (&*b.fluid.x, &*b.fluid.y);
-        if let Err(s) =
-            grid::sort_by_cell(&self.scene.grid, n, |s| (x[s], y[s]), b.cell_start, b.perm)
+        let geo = self.scene.grid;
+        // Each particle's cell, in parallel chunks (u32::MAX: outside the grid).
         {
+            let (x, y) = (&*b.fluid.x, &*b.fluid.y);
+            exec.for_each_chunk(&mut b.perm[..n], &|start, out| {
+                for (i, c) in out.iter_mut().enumerate() {
+                    *c = geo.cell(x[start + i], y[start + i]).unwrap_or(u32::MAX);
+                }
+            });
+        }
+        if let Some(s) = b.perm[..n].iter().position(|&c| c == u32::MAX) {
             return Err(Error::LeftDomain {
                 step: self.step,
                 time: self.t.to_f64(),
@@ -494,6 +501,7 @@ impl<'a, R: Real> Simulation<'a, R> {
                 y: b.fluid.y[s].to_f64(),
             });
         }
+        grid::sort_cells_in_place(geo.cells(), &mut b.perm[..n], b.cell_start);
         let (perm, id, starts) = (&mut b.perm[..n], &*b.id, &*b.cell_start);
         for c in 0..self.scene.grid.cells() {
             let run = &mut perm[starts[c] as usize..starts[c + 1] as usize];
