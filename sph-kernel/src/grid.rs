@@ -114,9 +114,7 @@ pub fn build<R: Real>(
         *s += 1;
     }
     // Shift back: start[c] = end of cell c - 1 = start of cell c.
-    for c in (1..=cells).rev() {
-        start[c] = start[c - 1];
-    }
+    start.copy_within(0..cells, 1);
     start[0] = 0;
     Ok(())
 }
@@ -151,9 +149,7 @@ pub fn sort_by_cell<R: Real>(
         perm[*s as usize] = p as u32;
         *s += 1;
     }
-    for c in (1..=cells).rev() {
-        start[c] = start[c - 1];
-    }
+    start.copy_within(0..cells, 1);
     start[0] = 0;
     Ok(())
 }
@@ -178,9 +174,7 @@ pub fn sort_cells_in_place(cells: usize, perm: &mut [u32], cell_start: &mut [u32
         *d = *s;
         *s += 1;
     }
-    for c in (1..=cells).rev() {
-        start[c] = start[c - 1];
-    }
+    start.copy_within(0..cells, 1);
     start[0] = 0;
     // Invert: perm[p] = new slot of p  ->  perm[new slot] = p.
     const MARK: u32 = 1 << 31;
