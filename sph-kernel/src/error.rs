@@ -5,11 +5,11 @@ use core::fmt;
 /// Which caller-provided buffer was too small.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Buffer {
-    /// Fluid particle arrays.
+    /// Fluid particle arrays (the real-number buffer).
     Fluid,
-    /// Ghost and dummy particle arrays.
+    /// Ghost and dummy particle arrays (the byte buffer, or too many boundary points).
     Boundary,
-    /// Sorted (all-point) arrays and derivatives.
+    /// Index arrays and rates (the u32 and derivative buffers).
     Sorted,
     /// Cell table of the neighbour grid.
     Cells,
