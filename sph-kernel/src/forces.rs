@@ -44,6 +44,16 @@ pub struct Points<'s, R> {
 }
 
 impl<'s, R> Points<'s, R> {
+    /// No points.
+    pub const EMPTY: Self = Points {
+        x: &[],
+        y: &[],
+        vx: &[],
+        vy: &[],
+        rho: &[],
+        p: &[],
+    };
+
     /// The first `n` points of `f`.
     pub fn of(f: &'s crate::particles::Fields<'_, R>, n: usize) -> Self {
         Points {

@@ -94,67 +94,16 @@ pub fn build<R: Real>(
     cell_start: &mut [u32],
     perm: &mut [u32],
 ) -> Result<(), usize> {
-    let cells = geo.cells();
-    let start = &mut cell_start[..=cells];
-    start.fill(0);
     for (p, c_out) in cell_of[..n].iter_mut().enumerate() {
         let (x, y) = pos(p);
-        let c = geo.cell(x, y).ok_or(p)?;
-        *c_out = c;
-        start[c as usize + 1] += 1;
+        *c_out = geo.cell(x, y).ok_or(p)?;
     }
-    // Exclusive prefix sum: start[c] = first sorted index of cell c.
-    for c in 0..cells {
-        start[c + 1] += start[c];
-    }
-    // Place points in index order; start[c] advances to the end of cell c.
-    for (p, &c) in cell_of[..n].iter().enumerate() {
-        let s = &mut start[c as usize];
-        perm[*s as usize] = p as u32;
-        *s += 1;
-    }
-    // Shift back: start[c] = end of cell c - 1 = start of cell c.
-    start.copy_within(0..cells, 1);
-    start[0] = 0;
+    perm[..n].copy_from_slice(&cell_of[..n]);
+    sort_cells_in_place(geo.cells(), &mut perm[..n], cell_start);
     Ok(())
 }
 
-/// Sorts `n` points by cell with a stable counting sort, without storing their cells: the
-/// cell of each point is computed twice (to count, then to place), the same function of the
-/// same position. Fills `cell_start[..=cells]` and `perm[..n]` (sorted index -> point). The
-/// first point outside the grid is an error, found before anything is placed.
-pub fn sort_by_cell<R: Real>(
-    geo: &GridGeometry<R>,
-    n: usize,
-    pos: impl Fn(usize) -> (R, R),
-    cell_start: &mut [u32],
-    perm: &mut [u32],
-) -> Result<(), usize> {
-    let cells = geo.cells();
-    let start = &mut cell_start[..=cells];
-    start.fill(0);
-    for p in 0..n {
-        let (x, y) = pos(p);
-        let c = geo.cell(x, y).ok_or(p)?;
-        start[c as usize + 1] += 1;
-    }
-    for c in 0..cells {
-        start[c + 1] += start[c];
-    }
-    for p in 0..n {
-        let (x, y) = pos(p);
-        // In the grid: checked by the first pass.
-        let c = geo.cell(x, y).unwrap_or(0) as usize;
-        let s = &mut start[c];
-        perm[*s as usize] = p as u32;
-        *s += 1;
-    }
-    start.copy_within(0..cells, 1);
-    start[0] = 0;
-    Ok(())
-}
-
-/// The stable counting sort of [`sort_by_cell`] on cells already computed: `perm[..n]` holds
+/// A stable counting sort by cell of points whose cells are already computed: `perm[..n]` holds
 /// each point's cell on entry (below 2^31; a caller computes them in parallel) and the sorted
 /// order (sorted index -> point) on return; fills `cell_start[..=cells]`. No scratch: the
 /// destination of each point is written over its cell, then that map is inverted in place
@@ -278,46 +227,28 @@ mod tests {
     }
 
     #[test]
-    fn sort_by_cell_equals_build_without_stored_cells() {
-        let mut rng = Lcg(7);
-        let pts: heapless::Vec<(f64, f64), 2048> = (0..1500)
-            .map(|_| (rng.next() * 1.0, rng.next() * 0.5))
-            .collect();
-        let geo = GridGeometry::<f64>::new(1.0, 0.5, 0.013, 0.01);
-        let n = pts.len();
-        let (mut cell_of, mut start, mut perm) = ([0u32; 2048], [0u32; 8192], [0u32; 2048]);
-        build(&geo, n, |p| pts[p], &mut cell_of, &mut start, &mut perm).unwrap();
-        let (mut start2, mut perm2) = ([7u32; 8192], [7u32; 2048]);
-        sort_by_cell(&geo, n, |p| pts[p], &mut start2, &mut perm2).unwrap();
-        assert_eq!(perm[..n], perm2[..n]);
-        assert_eq!(start[..=geo.cells()], start2[..=geo.cells()]);
-        // An outside point is reported before anything is placed.
-        let bad = [(0.5, 0.2), (0.4, f64::NAN)];
-        let mut perm3 = [9u32; 2];
-        assert_eq!(
-            sort_by_cell(&geo, 2, |p| bad[p], &mut start2, &mut perm3),
-            Err(1)
-        );
-        assert_eq!(perm3, [9, 9]);
-    }
-
-    #[test]
-    fn sort_cells_in_place_equals_sort_by_cell() {
+    fn sort_cells_in_place_orders_by_cell_then_point() {
         let mut rng = Lcg(11);
         let pts: heapless::Vec<(f64, f64), 2048> = (0..1800)
             .map(|_| (rng.next() * 1.0, rng.next() * 0.5))
             .collect();
         let geo = GridGeometry::<f64>::new(1.0, 0.5, 0.013, 0.01);
         let n = pts.len();
-        let (mut start, mut perm) = ([0u32; 8192], [0u32; 2048]);
-        sort_by_cell(&geo, n, |p| pts[p], &mut start, &mut perm).unwrap();
-        let (mut start2, mut perm2) = ([5u32; 8192], [0u32; 2048]);
-        for (c, p) in perm2.iter_mut().zip(&pts) {
-            *c = geo.cell(p.0, p.1).unwrap();
+        let cell = |p: usize| geo.cell(pts[p].0, pts[p].1).unwrap();
+        // Reference: the points sorted by (cell, point), and each cell's first sorted index.
+        let mut expected: heapless::Vec<u32, 2048> = (0..n as u32).collect();
+        expected.sort_unstable_by_key(|&p| (cell(p as usize), p));
+        let (mut start, mut perm) = ([5u32; 8192], [0u32; 2048]);
+        for (p, c) in perm[..n].iter_mut().enumerate() {
+            *c = cell(p);
         }
-        sort_cells_in_place(geo.cells(), &mut perm2[..n], &mut start2);
-        assert_eq!(perm[..n], perm2[..n]);
-        assert_eq!(start[..=geo.cells()], start2[..=geo.cells()]);
+        sort_cells_in_place(geo.cells(), &mut perm[..n], &mut start);
+        assert_eq!(perm[..n], expected[..]);
+        for (c, &st) in start[..geo.cells()].iter().enumerate() {
+            let first = expected.partition_point(|&p| cell(p as usize) < c as u32);
+            assert_eq!(st as usize, first, "cell {c}");
+        }
+        assert_eq!(start[geo.cells()] as usize, n);
     }
 
     #[test]

@@ -696,18 +696,17 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// own neighbour loops (`sph-host/examples/effects.rs` runs a hand-written pair loop over
     /// it).
     pub fn neighbourhood(&self) -> Neighbourhood<'_, R> {
-        let b = &self.buf;
-        Neighbourhood {
-            fluid: Points::of(&b.fluid, self.n),
-            cell_start: b.cell_start,
-            region: &b.region[..self.n],
-            bnd: Points::of(&b.bnd, self.n_bnd),
-            bnd_tag: &b.bnd_tag[..self.n_bnd],
-            bnd_cell_start: b.bnd_cell_start,
-            m: self.scene.mass(),
-            geo: self.scene.grid,
-            kernel: self.scene.kernel,
-        }
+        let (b, nb) = (&self.buf, self.n_bnd);
+        let bnd = (Points::of(&b.bnd, nb), &b.bnd_tag[..nb]);
+        view(
+            &b.fluid,
+            b.cell_start,
+            b.region,
+            bnd,
+            b.bnd_cell_start,
+            self.n,
+            &self.scene,
+        )
     }
 
     /// Splits the buffers into the read-only neighbourhood and the rate outputs.
@@ -715,20 +714,18 @@ impl<'a, R: Real> Simulation<'a, R> {
     fn split_for_loop(&mut self) -> (Neighbourhood<'_, R>, &mut [Deriv<R>], (&mut [R], &mut [R])) {
         let (n, nb) = (self.n, self.n_bnd);
         let b = &mut self.buf;
-        let view = Neighbourhood {
-            fluid: Points::of(&b.fluid, n),
-            cell_start: b.cell_start,
-            region: &b.region[..n],
-            bnd: Points::of(&b.bnd, nb),
-            bnd_tag: &b.bnd_tag[..nb],
-            bnd_cell_start: b.bnd_cell_start,
-            m: self.scene.mass(),
-            geo: self.scene.grid,
-            kernel: self.scene.kernel,
-        };
+        let bnd = (Points::of(&b.bnd, nb), &b.bnd_tag[..nb]);
         let nx = b.xsph_x.len().min(n);
         (
-            view,
+            view(
+                &b.fluid,
+                b.cell_start,
+                b.region,
+                bnd,
+                b.bnd_cell_start,
+                n,
+                &self.scene,
+            ),
             &mut b.deriv[..n],
             (&mut b.xsph_x[..nx], &mut b.xsph_y[..nx]),
         )
@@ -748,24 +745,17 @@ impl<'a, R: Real> Simulation<'a, R> {
         let eos = self.scene.eos;
         let (n, nb) = (self.n, self.n_bnd);
         let b = &mut self.buf;
-        let view = Neighbourhood {
-            fluid: Points::of(&b.fluid, n),
-            cell_start: b.cell_start,
-            region: &b.region[..n],
-            bnd: Points {
-                x: &[],
-                y: &[],
-                vx: &[],
-                vy: &[],
-                rho: &[],
-                p: &[],
-            },
-            bnd_tag: &[],
-            bnd_cell_start: b.bnd_cell_start,
-            m: self.scene.mass(),
-            geo: self.scene.grid,
-            kernel: self.scene.kernel,
-        };
+        // The dummies' own fields are written below: the view leaves the boundary out (the
+        // dummy pressure reads the fluid only).
+        let view = view(
+            &b.fluid,
+            b.cell_start,
+            b.region,
+            (Points::EMPTY, &[]),
+            b.bnd_cell_start,
+            n,
+            &self.scene,
+        );
         let (x, y, source) = (&*b.bnd.x, &*b.bnd.y, &*b.bnd_source);
         exec.for_each_chunk_pair(
             &mut b.bnd.p[..nb],
@@ -1107,6 +1097,30 @@ impl<'a, R: Real> Simulation<'a, R> {
             ));
         }
         GaugeSample { t: self.t, y }
+    }
+}
+
+/// The neighbourhood of the pair loops: the first `n` fluid slots with their cell table and
+/// regions, and the given boundary points (fields and tags) with theirs.
+fn view<'s, R: Real>(
+    fluid: &'s crate::particles::Fields<'_, R>,
+    cell_start: &'s [u32],
+    region: &'s [u8],
+    (bnd, bnd_tag): (Points<'s, R>, &'s [u8]),
+    bnd_cell_start: &'s [u32],
+    n: usize,
+    scene: &Scene<R>,
+) -> Neighbourhood<'s, R> {
+    Neighbourhood {
+        fluid: Points::of(fluid, n),
+        cell_start,
+        region: &region[..n],
+        bnd,
+        bnd_tag,
+        bnd_cell_start,
+        m: scene.mass(),
+        geo: scene.grid,
+        kernel: scene.kernel,
     }
 }
 
