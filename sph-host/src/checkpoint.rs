@@ -8,7 +8,7 @@
 //! status 2), never a silent restart.
 
 use crate::case::InputError;
-use crate::io::write_atomic;
+use crate::io::write_atomic_with;
 use crate::run::{Recorder, RunError};
 use sha2::{Digest, Sha256};
 use sph_kernel::{Real, Simulation};
@@ -27,7 +27,9 @@ pub(crate) fn write<R: Real>(
     sim: &Simulation<'_, R>,
     rec: &Recorder,
 ) -> Result<(), RunError> {
-    let mut out = Vec::with_capacity(sim.checkpoint_len() + 1024);
+    // The recorder's part is built in memory (small); the kernel's state, hashed on the way,
+    // streams to the file (17 MB at 250,000 particles).
+    let mut out = Vec::with_capacity(1024);
     out.extend_from_slice(MAGIC);
     put_u64(&mut out, fingerprint.len() as u64);
     out.extend_from_slice(fingerprint.as_bytes());
@@ -51,10 +53,23 @@ pub(crate) fn write<R: Real>(
         }
     }
     put_u64(&mut out, sim.checkpoint_len() as u64);
-    sim.write_checkpoint(|b| out.extend_from_slice(b));
-    let digest = Sha256::digest(&out);
-    out.extend_from_slice(&digest);
-    write_atomic(path, &out).map_err(|e| RunError::Io(format!("{}: {e}", path.display())))
+    write_atomic_with(path, |w| {
+        let mut hash = Sha256::new();
+        hash.update(&out);
+        w.write_all(&out)?;
+        let mut failed = None;
+        sim.write_checkpoint(|b| {
+            if failed.is_none() {
+                hash.update(b);
+                failed = w.write_all(b).err();
+            }
+        });
+        match failed {
+            Some(e) => Err(e),
+            None => w.write_all(&hash.finalize()),
+        }
+    })
+    .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))
 }
 
 struct Reader<'a> {

@@ -2,7 +2,7 @@
 
 use crate::case::{Case, CaseKind, InputError, Precision};
 use crate::exec::Threads;
-use crate::io::{key_value_csv, summary_case, write_atomic};
+use crate::io::{key_value_csv, summary_case, write_atomic, write_atomic_with};
 use crate::metrics;
 use sha2::{Digest, Sha256};
 use sph_kernel::{Buffers, Deriv, Error, Real, Scene, Simulation};
@@ -583,66 +583,75 @@ fn write_snapshot<R: Real>(
     let f = sim.fluid();
     let eos = sim.scene().eos;
     let t = sim.time().to_f64();
-    let mut s = String::with_capacity(f.x.len() * 80);
-    let _ = writeln!(s, "# t = {t} s, step {}", sim.steps());
-    s.push_str("x,y,vx,vy,rho,p\n");
-    // Rows by particle number (the kernel stores the fluid in cell order).
+    // Rows by particle number (the kernel stores the fluid in cell order), then the boundary
+    // points: one f64 copy of each field, shared by the CSV, the VTK file and the pictures;
+    // the files stream to disk (the text of a 250,000-particle snapshot is about 65 MB).
     let order = id_order(f.id);
-    let to64 = |v: &[R]| order.iter().map(|&s| v[s].to_f64()).collect::<Vec<f64>>();
-    let (x, y, vx, vy, rho) = (to64(f.x), to64(f.y), to64(f.vx), to64(f.vy), to64(f.rho));
+    let b = sim.boundary();
+    let field = |fluid: &[R], bnd: &[R]| {
+        order
+            .iter()
+            .map(|&s| fluid[s].to_f64())
+            .chain(bnd.iter().map(|v| v.to_f64()))
+            .collect::<Vec<f64>>()
+    };
+    let (x, y, vx, vy, rho) = (
+        field(f.x, b.x),
+        field(f.y, b.y),
+        field(f.vx, b.vx),
+        field(f.vy, b.vy),
+        field(f.rho, b.rho),
+    );
     let p: Vec<f64> = order
         .iter()
         .map(|&s| eos.pressure(f.rho[s]).to_f64())
+        .chain(b.p.iter().map(|v| v.to_f64()))
         .collect();
-    for i in 0..x.len() {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{}",
-            x[i], y[i], vx[i], vy[i], rho[i], p[i]
-        );
-    }
-    write_atomic(&out.join(format!("{stem}.csv")), s.as_bytes()).map_err(io_err)?;
+    let n = order.len();
+    write_atomic_with(&out.join(format!("{stem}.csv")), |w| {
+        writeln!(w, "# t = {t} s, step {}", sim.steps())?;
+        w.write_all(b"x,y,vx,vy,rho,p\n")?;
+        for i in 0..n {
+            writeln!(
+                w,
+                "{},{},{},{},{},{}",
+                x[i], y[i], vx[i], vy[i], rho[i], p[i]
+            )?;
+        }
+        Ok(())
+    })
+    .map_err(io_err)?;
 
     // VTK: fluid then boundary points.
-    let b = sim.boundary();
-    let cat = |a: &[f64], g: &[R]| {
-        a.iter()
-            .copied()
-            .chain(g.iter().map(|v| v.to_f64()))
-            .collect::<Vec<f64>>()
-    };
-    let (ax, ay, avx, avy, arho, ap) = (
-        cat(&x, b.x),
-        cat(&y, b.y),
-        cat(&vx, b.vx),
-        cat(&vy, b.vy),
-        cat(&rho, b.rho),
-        cat(&p, b.p),
-    );
-    let mut kinds = vec![0u8; x.len()];
-    kinds.resize(ax.len(), 1);
-    let vtk = crate::vtk::polydata(
-        &format!("sph snapshot t = {t} s"),
-        &ax,
-        &ay,
-        &[
-            crate::vtk::PointField {
-                name: "pressure",
-                values: &ap,
-            },
-            crate::vtk::PointField {
-                name: "density",
-                values: &arho,
-            },
-        ],
-        &[crate::vtk::VectorField {
-            name: "velocity",
-            x: &avx,
-            y: &avy,
-        }],
-        &kinds,
-    );
-    write_atomic(&out.join(format!("{stem}.vtk")), vtk.as_bytes()).map_err(io_err)?;
+    let mut kinds = vec![0u8; n];
+    kinds.resize(x.len(), 1);
+    write_atomic_with(&out.join(format!("{stem}.vtk")), |w| {
+        crate::vtk::polydata_to(
+            w,
+            &format!("sph snapshot t = {t} s"),
+            &x,
+            &y,
+            &[
+                crate::vtk::PointField {
+                    name: "pressure",
+                    values: &p,
+                },
+                crate::vtk::PointField {
+                    name: "density",
+                    values: &rho,
+                },
+            ],
+            &[crate::vtk::VectorField {
+                name: "velocity",
+                x: &vx,
+                y: &vy,
+            }],
+            &kinds,
+        )
+    })
+    .map_err(io_err)?;
+    drop(kinds);
+    let (x, y, vy, p) = (&x[..n], &y[..n], &vy[..n], &p[..n]);
 
     if let Some(plate) = &sim.scene().plate {
         let x1 = plate.x1.to_f64();
@@ -653,10 +662,10 @@ fn write_snapshot<R: Real>(
             "pressure [Pa], t = {t:.3} s (plate top {:.1} mm)",
             top * 1000.0
         );
-        let svg = crate::plot::field_svg(&title, &x, &y, &p, "P [Pa]", bounds, 0.5 * dx, None);
+        let svg = crate::plot::field_svg(&title, x, y, p, "P [Pa]", bounds, 0.5 * dx, None);
         write_atomic(&out.join(format!("{stem}_pressure.svg")), svg.as_bytes()).map_err(io_err)?;
         let title = format!("vertical velocity [m/s], t = {t:.3} s");
-        let svg = crate::plot::field_svg(&title, &x, &y, &vy, "v [m/s]", bounds, 0.5 * dx, None);
+        let svg = crate::plot::field_svg(&title, x, y, vy, "v [m/s]", bounds, 0.5 * dx, None);
         write_atomic(&out.join(format!("{stem}_vy.svg")), svg.as_bytes()).map_err(io_err)?;
     }
     Ok(())

@@ -6,7 +6,7 @@
 //! fields as POINT_DATA. Floats are written with Rust's `{}` Display, the
 //! shortest text that reads back to the same `f64`.
 
-use std::fmt::Write as _;
+use std::io::{self, Write};
 
 /// A scalar field with one value per point.
 pub struct PointField<'a> {
@@ -50,6 +50,26 @@ pub fn polydata(
     kinds: &[u8],
 ) -> String {
     let n = x.len();
+    let mut out = Vec::with_capacity(64 + n * (48 + 24 * (scalars.len() + 2 * vectors.len())));
+    polydata_to(&mut out, title, x, y, scalars, vectors, kinds).expect("writing to a Vec");
+    String::from_utf8(out).expect("the VTK text is ASCII and UTF-8 titles")
+}
+
+/// [`polydata`] written to `out` as it is made (for files: no copy of the text in memory).
+///
+/// # Panics
+///
+/// As [`polydata`].
+pub fn polydata_to(
+    out: &mut dyn Write,
+    title: &str,
+    x: &[f64],
+    y: &[f64],
+    scalars: &[PointField],
+    vectors: &[VectorField],
+    kinds: &[u8],
+) -> io::Result<()> {
+    let n = x.len();
     assert_eq!(y.len(), n, "vtk: y has {} values for {n} points", y.len());
     for s in scalars {
         assert_eq!(
@@ -79,43 +99,41 @@ pub fn polydata(
         );
     }
 
-    let mut out = String::with_capacity(64 + n * (48 + 24 * (scalars.len() + 2 * vectors.len())));
-    out.push_str("# vtk DataFile Version 3.0\n");
-    out.push_str(&title_line(title));
-    out.push_str("\nASCII\nDATASET POLYDATA\n");
-    let _ = writeln!(out, "POINTS {n} double");
+    out.write_all(b"# vtk DataFile Version 3.0\n")?;
+    out.write_all(title_line(title).as_bytes())?;
+    out.write_all(b"\nASCII\nDATASET POLYDATA\n")?;
+    writeln!(out, "POINTS {n} double")?;
     for (&px, &py) in x.iter().zip(y) {
-        let _ = writeln!(out, "{} {} 0", fnum(px), fnum(py));
+        writeln!(out, "{} {} 0", fnum(px), fnum(py))?;
     }
-    let _ = writeln!(out, "VERTICES {n} {}", 2 * n);
+    writeln!(out, "VERTICES {n} {}", 2 * n)?;
     for i in 0..n {
-        let _ = writeln!(out, "1 {i}");
+        writeln!(out, "1 {i}")?;
     }
-    let _ = writeln!(out, "POINT_DATA {n}");
+    writeln!(out, "POINT_DATA {n}")?;
     for s in scalars {
-        let _ = writeln!(
+        writeln!(
             out,
             "SCALARS {} double 1\nLOOKUP_TABLE default",
             field_name(s.name)
-        );
+        )?;
         for &v in s.values {
-            out.push_str(&fnum(v));
-            out.push('\n');
+            writeln!(out, "{}", fnum(v))?;
         }
     }
     for v in vectors {
-        let _ = writeln!(out, "VECTORS {} double", field_name(v.name));
+        writeln!(out, "VECTORS {} double", field_name(v.name))?;
         for (&vx, &vy) in v.x.iter().zip(v.y) {
-            let _ = writeln!(out, "{} {} 0", fnum(vx), fnum(vy));
+            writeln!(out, "{} {} 0", fnum(vx), fnum(vy))?;
         }
     }
     if with_kinds {
-        out.push_str("SCALARS kind int 1\nLOOKUP_TABLE default\n");
+        out.write_all(b"SCALARS kind int 1\nLOOKUP_TABLE default\n")?;
         for &k in kinds {
-            let _ = writeln!(out, "{k}");
+            writeln!(out, "{k}")?;
         }
     }
-    out
+    Ok(())
 }
 
 /// A float as the shortest round-trip text, with non-finite values in the
