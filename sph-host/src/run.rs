@@ -626,7 +626,7 @@ fn write_snapshot<R: Real>(
     let mut kinds = vec![0u8; n];
     kinds.resize(x.len(), 1);
     write_atomic_with(&out.join(format!("{stem}.vtk")), |w| {
-        crate::vtk::polydata_to(
+        crate::vtk::polydata(
             w,
             &format!("sph snapshot t = {t} s"),
             &x,

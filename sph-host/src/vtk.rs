@@ -29,7 +29,8 @@ pub struct VectorField<'a> {
 /// Legacy VTK POLYDATA: POINTS (z = 0), one VERTICES cell per point,
 /// POINT_DATA with SCALARS (float64, LOOKUP_TABLE default) for each scalar
 /// field, VECTORS (z = 0) for each vector field, and an int SCALARS field
-/// "kind" from `kinds`.
+/// "kind" from `kinds`, written to `out` as it is made (a snapshot file streams to disk, no
+/// copy of its text is held in memory).
 ///
 /// Format version 3.0, which every ParaView reads; the float64 type is
 /// spelled `double` as the legacy format requires. The title is made one line
@@ -42,25 +43,6 @@ pub struct VectorField<'a> {
 ///
 /// If `y`, a field, or a non-empty `kinds` has a different length from `x`.
 pub fn polydata(
-    title: &str,
-    x: &[f64],
-    y: &[f64],
-    scalars: &[PointField],
-    vectors: &[VectorField],
-    kinds: &[u8],
-) -> String {
-    let n = x.len();
-    let mut out = Vec::with_capacity(64 + n * (48 + 24 * (scalars.len() + 2 * vectors.len())));
-    polydata_to(&mut out, title, x, y, scalars, vectors, kinds).expect("writing to a Vec");
-    String::from_utf8(out).expect("the VTK text is ASCII and UTF-8 titles")
-}
-
-/// [`polydata`] written to `out` as it is made (for files: no copy of the text in memory).
-///
-/// # Panics
-///
-/// As [`polydata`].
-pub fn polydata_to(
     out: &mut dyn Write,
     title: &str,
     x: &[f64],
@@ -188,6 +170,13 @@ fn field_name(name: &str) -> String {
 mod tests {
     use super::*;
 
+    /// What `write` writes, as text.
+    fn text(write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> String {
+        let mut out = Vec::new();
+        write(&mut out).unwrap();
+        String::from_utf8(out).unwrap()
+    }
+
     fn sample() -> String {
         let x = [0.0, 0.1 + 0.2, -1.5e-7];
         let y = [1.0, 2.0, 1e300];
@@ -195,27 +184,30 @@ mod tests {
         let rho = [1000.0, 999.5, 1000.25];
         let vx = [0.5, -0.25, 0.0];
         let vy = [1.0 / 3.0, 0.0, f64::INFINITY];
-        polydata(
-            "dam break\nt = 0.5 s",
-            &x,
-            &y,
-            &[
-                PointField {
-                    name: "pressure",
-                    values: &p,
-                },
-                PointField {
-                    name: "density rho",
-                    values: &rho,
-                },
-            ],
-            &[VectorField {
-                name: "velocity",
-                x: &vx,
-                y: &vy,
-            }],
-            &[0, 1, 2],
-        )
+        text(|w| {
+            polydata(
+                w,
+                "dam break\nt = 0.5 s",
+                &x,
+                &y,
+                &[
+                    PointField {
+                        name: "pressure",
+                        values: &p,
+                    },
+                    PointField {
+                        name: "density rho",
+                        values: &rho,
+                    },
+                ],
+                &[VectorField {
+                    name: "velocity",
+                    x: &vx,
+                    y: &vy,
+                }],
+                &[0, 1, 2],
+            )
+        })
     }
 
     /// The lines after the header line that starts with `key`.
@@ -286,7 +278,7 @@ mod tests {
     #[test]
     fn title_is_one_bounded_line() {
         let long = "é".repeat(300);
-        let t = polydata(&format!("a\r\n{long}"), &[], &[], &[], &[], &[]);
+        let t = text(|w| polydata(w, &format!("a\r\n{long}"), &[], &[], &[], &[], &[]));
         let title = t.lines().nth(1).unwrap();
         assert!(title.len() <= 255 && title.starts_with("a  é"));
         assert!(t.contains("POINTS 0 double\nVERTICES 0 0\nPOINT_DATA 0\n"));
@@ -294,17 +286,20 @@ mod tests {
 
     #[test]
     fn kinds_may_be_omitted() {
-        let t = polydata(
-            "",
-            &[1.0],
-            &[2.0],
-            &[PointField {
-                name: "",
-                values: &[3.0],
-            }],
-            &[],
-            &[],
-        );
+        let t = text(|w| {
+            polydata(
+                w,
+                "",
+                &[1.0],
+                &[2.0],
+                &[PointField {
+                    name: "",
+                    values: &[3.0],
+                }],
+                &[],
+                &[],
+            )
+        });
         assert!(t.contains("SCALARS field double 1"));
         assert!(!t.contains("kind"));
     }
@@ -312,16 +307,19 @@ mod tests {
     #[test]
     #[should_panic(expected = "scalar field")]
     fn length_mismatch_panics() {
-        polydata(
-            "",
-            &[1.0, 2.0],
-            &[1.0, 2.0],
-            &[PointField {
-                name: "p",
-                values: &[1.0],
-            }],
-            &[],
-            &[0, 0],
-        );
+        text(|w| {
+            polydata(
+                w,
+                "",
+                &[1.0, 2.0],
+                &[1.0, 2.0],
+                &[PointField {
+                    name: "p",
+                    values: &[1.0],
+                }],
+                &[],
+                &[0, 0],
+            )
+        });
     }
 }
