@@ -10,7 +10,7 @@ use crate::real::Real;
 use heapless::Vec;
 
 /// Most points a displacement series can hold (fixed capacity: no allocation).
-pub const MAX_MOTION_POINTS: usize = 4096;
+pub const MAX_MOTION_POINTS: usize = 1024;
 
 /// The plate's state at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,7 +42,7 @@ impl<R: Real> PlateMotion<R> {
             return Err(err("at least two (t, displacement) points"));
         }
         if points.len() > MAX_MOTION_POINTS {
-            return Err(err("at most 4096 points"));
+            return Err(err("at most 1024 points"));
         }
         let mut m = PlateMotion {
             t: Vec::new(),

@@ -15,17 +15,27 @@
 //! are generated each step into raw arrays and gathered into cell order on a grid of their
 //! own. All particles have one mass (the scene's), so no mass is stored.
 //!
-//! Per fluid particle this is 6 reals of state and pressure, the rates (3 reals, 5 with XSPH),
-//! what the integrator keeps (3 reals for Verlet, 5 for symplectic, none for Euler), the
-//! unfiltered density when the Shepard filter is on, the id and a sort index (2 u32) and two
-//! bytes: 114 bytes for the dam break with Verlet and Shepard in f64.
+//! Per fluid particle this is 5 reals of state, the rates (3 reals, 5 with XSPH), what the
+//! integrator keeps (3 reals for Verlet, 5 for symplectic, none for Euler), the unfiltered
+//! density when the Shepard filter is on with Euler or symplectic, the id and a sort index
+//! (2 u32) and its region byte: 97 bytes for the dam break with Verlet and Shepard in f64.
+//!
+//! Three things are not stored apart because they cost less to recompute or can share a slot:
+//! - The fluid's pressure is the equation of state's of its density (SPEC 1.4): the loops
+//!   evaluate it where they need it (once per candidate neighbour in the pair loop's lanes),
+//!   with the same operations, so the same bits as a stored array, 8 bytes per particle less.
+//!   Boundary points keep theirs (a ghost's carries the hydrostatic correction).
+//! - With Verlet, a filtered step is an Euler step (SPEC 1.6), so the previous step's density
+//!   is dead during it: the Shepard filter keeps the unfiltered density there (8 bytes).
+//! - The sort index is dead between sorts: it holds each particle's ghost count and the
+//!   update's flags (1 byte).
 
 use crate::error::{Buffer, Error};
 use crate::real::Real;
 use crate::scene::Sizes;
 
-/// Real-valued fields per fluid particle always present (x, y, vx, vy, rho, p).
-pub const REAL_FIELDS_FLUID: usize = 6;
+/// Real-valued fields per fluid particle always present (x, y, vx, vy, rho).
+pub const REAL_FIELDS_FLUID: usize = 5;
 /// Real-valued fields per boundary point: raw (x, y, vx, vy) and sorted (x, y, vx, vy, rho, p).
 pub const REAL_FIELDS_POINT: usize = 10;
 
@@ -49,7 +59,21 @@ impl<R: Real> Deriv<R> {
     };
 }
 
-/// The fields shared by the fluid and the sorted boundary points.
+/// The state of the fluid particles (their pressure is not stored: see the module docs).
+pub struct Fluid<'a, R> {
+    /// Position x \[m\].
+    pub x: &'a mut [R],
+    /// Position y \[m\].
+    pub y: &'a mut [R],
+    /// Velocity x \[m/s\].
+    pub vx: &'a mut [R],
+    /// Velocity y \[m/s\].
+    pub vy: &'a mut [R],
+    /// Density \[kg/m^3\].
+    pub rho: &'a mut [R],
+}
+
+/// The fields of the sorted boundary points.
 pub struct Fields<'a, R> {
     /// Position x \[m\].
     pub x: &'a mut [R],
@@ -101,26 +125,24 @@ pub struct RawBoundary<'a, R> {
 /// All buffers of a simulation, carved from four flat slices.
 pub struct Buffers<'a, R> {
     /// Fluid particles in cell order (see the module docs).
-    pub fluid: Fields<'a, R>,
+    pub fluid: Fluid<'a, R>,
     /// Number of the particle in each fluid slot.
     pub id: &'a mut [u32],
     /// What the integrator keeps.
     pub saved: Saved<'a, R>,
     /// The density before the Shepard filter of the current step, restored if the step fails
-    /// (empty without the filter).
+    /// (empty without the filter, and with Verlet, which keeps it in `saved.rho`).
     pub rho_unfiltered: &'a mut [R],
     /// Region of each fluid particle near the plate's edge (SPEC 2.2); 0 elsewhere.
     pub region: &'a mut [u8],
-    /// Per fluid slot, scratch of the update: bit 0 the wall safety net reflected the
-    /// particle, bit 1 its new state failed the check.
-    pub flags: &'a mut [u8],
     /// Rates of the fluid (and scratch of the sort and the Shepard filter).
     pub deriv: &'a mut [Deriv<R>],
     /// XSPH correction sums \[m/s\] (SPEC 1.6, without eps), x and y (empty without XSPH).
     pub xsph_x: &'a mut [R],
     /// XSPH correction sums, y.
     pub xsph_y: &'a mut [R],
-    /// Fluid sort: new slot -> old slot.
+    /// Fluid sort: new slot -> old slot. Free between sorts, it is the per-slot scratch of
+    /// the step: each particle's ghost count, then the update's flags (reflected, failed).
     pub perm: &'a mut [u32],
     /// Start of each cell's fluid run (length cells + 1).
     pub cell_start: &'a mut [u32],
@@ -188,7 +210,13 @@ impl<'a, R: Real> Buffers<'a, R> {
         let mut u = u32s;
         let mut b = u8s;
         Ok(Buffers {
-            fluid: fields(&mut r, nf),
+            fluid: Fluid {
+                x: take(&mut r, nf),
+                y: take(&mut r, nf),
+                vx: take(&mut r, nf),
+                vy: take(&mut r, nf),
+                rho: take(&mut r, nf),
+            },
             id: take(&mut u, nf),
             saved: Saved {
                 x: take(&mut r, sp),
@@ -199,7 +227,6 @@ impl<'a, R: Real> Buffers<'a, R> {
             },
             rho_unfiltered: take(&mut r, sizes.unfiltered),
             region: take(&mut b, nf),
-            flags: take(&mut b, nf),
             deriv: &mut deriv[..nf],
             xsph_x: take(&mut r, sizes.xsph),
             xsph_y: take(&mut r, sizes.xsph),

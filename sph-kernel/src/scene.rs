@@ -197,8 +197,9 @@ pub struct Sizes {
     /// Fluid particles whose velocity and density are kept: the fluid count with Verlet
     /// (the previous step) and symplectic (the step's start), 0 with Euler.
     pub saved_velocities: usize,
-    /// Fluid particles whose unfiltered density is kept: the fluid count with the Shepard
-    /// filter on, else 0.
+    /// Fluid particles whose unfiltered density is kept apart: the fluid count with the
+    /// Shepard filter on and the Euler or symplectic integrator, else 0 (Verlet keeps it in
+    /// its previous step's density, see [`crate::particles`]).
     pub unfiltered: usize,
     /// Fluid particles with XSPH sums: the fluid count with XSPH on, else 0.
     pub xsph: usize,
@@ -223,9 +224,9 @@ impl Sizes {
     pub const fn u32s(&self) -> usize {
         2 * self.fluid + 4 * self.boundary + 2 * (self.cells + 1)
     }
-    /// Entries of the u8 buffer (fluid region and flags, boundary tags raw and sorted).
+    /// Entries of the u8 buffer (fluid region, boundary tags raw and sorted).
     pub const fn u8s(&self) -> usize {
-        2 * self.fluid + 2 * self.boundary
+        self.fluid + 2 * self.boundary
     }
     /// Entries of the derivative buffer.
     pub const fn derivs(&self) -> usize {
@@ -669,7 +670,11 @@ impl<R: Real> Scene<R> {
                 Integrator::Symplectic | Integrator::Verlet { .. } => fluid,
                 Integrator::Euler => 0,
             },
-            unfiltered: if c.shepard_period.is_some() { fluid } else { 0 },
+            // Verlet keeps it in its previous density, dead on a filtered (Euler) step.
+            unfiltered: match (c.shepard_period, c.integrator) {
+                (None, _) | (Some(_), Integrator::Verlet { .. }) => 0,
+                (Some(_), Integrator::Euler | Integrator::Symplectic) => fluid,
+            },
             xsph: if c.xsph_eps.is_some() { fluid } else { 0 },
         };
         let ramp = c.ramp.map(|r| Ramp {

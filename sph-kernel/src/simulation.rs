@@ -6,8 +6,8 @@
 //!    and the dummies; the boundary points are sorted onto their own cell table;
 //! 3. gauges, when a sample is due: free-surface height at each gauge \[3.4\];
 //! 4. Shepard filter, every N steps \[1.5\];
-//! 5. equation of state for the fluid, ghost density and pressure with the hydrostatic
-//!    correction, dummy pressure \[1.4, 2.1, 2.3\];
+//! 5. ghost density and pressure with the hydrostatic correction, dummy pressure \[2.1, 2.3\]
+//!    (the fluid's pressure is its equation of state's, evaluated where it is read \[1.4\]);
 //! 6. pair loop: continuity, momentum, viscosity, XSPH \[1.2, 1.3, 1.6\];
 //! 7. time step from the CFL bound \[1.6\];
 //! 8. update (explicit Euler with XSPH, or Verlet), checked before it is written \[1.6\];
@@ -76,9 +76,38 @@ pub struct FluidView<'s, R> {
     pub vy: &'s [R],
     /// Density \[kg/m^3\].
     pub rho: &'s [R],
-    /// Pressure \[Pa\] (from the equation of state at the start of the last step).
-    pub p: &'s [R],
     /// Mass of every particle \[kg/m\].
+    pub m: R,
+    /// The equation of state (the fluid's pressure is not stored: [`FluidView::p`]).
+    pub eos: Tait<R>,
+}
+
+impl<R: Real> FluidView<'_, R> {
+    /// Pressure \[Pa\] of slot `s`: the equation of state's of its density (SPEC 1.4), the
+    /// same bits as the loops use.
+    pub fn p(&self, s: usize) -> R {
+        self.eos.pressure(self.rho[s])
+    }
+}
+
+/// Read-only view of the boundary points of the last step, in cell order.
+#[derive(Clone, Copy)]
+pub struct BoundaryView<'s, R> {
+    /// Fluid slot each ghost mirrors (`u32::MAX` for a dummy).
+    pub source: &'s [u32],
+    /// Position x \[m\].
+    pub x: &'s [R],
+    /// Position y \[m\].
+    pub y: &'s [R],
+    /// Velocity \[m/s\].
+    pub vx: &'s [R],
+    /// Velocity \[m/s\].
+    pub vy: &'s [R],
+    /// Density \[kg/m^3\].
+    pub rho: &'s [R],
+    /// Pressure \[Pa\] (a ghost's with the hydrostatic correction, a dummy's interpolated).
+    pub p: &'s [R],
+    /// Mass of every point \[kg/m\].
     pub m: R,
 }
 
@@ -155,11 +184,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             }
         }
         sim.n = n;
-        let eos = sim.scene.eos;
-        let (f, sv) = (&mut sim.buf.fluid, &mut sim.buf.saved);
-        for i in 0..n {
-            f.p[i] = eos.pressure(f.rho[i]);
-        }
+        let (f, sv) = (&sim.buf.fluid, &mut sim.buf.saved);
         // Whatever the caller's buffers held: the kept velocity and density start as the state.
         if !sv.vx.is_empty() {
             sv.vx[..n].copy_from_slice(&f.vx[..n]);
@@ -203,7 +228,6 @@ impl<'a, R: Real> Simulation<'a, R> {
         f.vx[s] = vx;
         f.vy[s] = vy;
         f.rho[s] = rho;
-        f.p[s] = self.scene.eos.pressure(rho);
         if !sv.vx.is_empty() {
             sv.vx[s] = vx;
             sv.vy[s] = vy;
@@ -224,17 +248,16 @@ impl<'a, R: Real> Simulation<'a, R> {
             vx: &f.vx[..n],
             vy: &f.vy[..n],
             rho: &f.rho[..n],
-            p: &f.p[..n],
             m: self.scene.mass(),
+            eos: self.scene.eos,
         }
     }
-    /// Ghost and dummy points of the last step in cell order (the same fields as the fluid;
-    /// `id` is the particle a ghost mirrors, `u32::MAX` for a dummy).
-    pub fn boundary(&self) -> FluidView<'_, R> {
+    /// Ghost and dummy points of the last step in cell order.
+    pub fn boundary(&self) -> BoundaryView<'_, R> {
         let b = &self.buf.bnd;
         let n = self.n_bnd;
-        FluidView {
-            id: &self.buf.bnd_source[..n],
+        BoundaryView {
+            source: &self.buf.bnd_source[..n],
             x: &b.x[..n],
             y: &b.y[..n],
             vx: &b.vx[..n],
@@ -326,6 +349,16 @@ impl<'a, R: Real> Simulation<'a, R> {
             Some(&v) if verlet => v,
             _ => R::ZERO,
         };
+        // Before a filtered step (an Euler step) the previous density is dead, and a failed
+        // filtered step leaves the unfiltered density there: written as the density, so the
+        // bytes are the same either way.
+        let kept_rho = |i: usize| {
+            if self.filters_next() {
+                f.rho[i]
+            } else {
+                kept(sv.rho, i)
+            }
+        };
         for i in 0..self.n {
             sink(&self.buf.id[i].to_le_bytes());
             for v in [
@@ -336,7 +369,7 @@ impl<'a, R: Real> Simulation<'a, R> {
                 f.rho[i],
                 kept(sv.vx, i),
                 kept(sv.vy, i),
-                kept(sv.rho, i),
+                kept_rho(i),
             ] {
                 put(v, &mut sink);
             }
@@ -409,14 +442,18 @@ impl<'a, R: Real> Simulation<'a, R> {
                 sv.rho[i] = prho;
             }
         }
-        let eos = self.scene.eos;
-        for i in 0..self.n {
-            f.p[i] = eos.pressure(f.rho[i]);
-        }
         self.sample = None;
         // Saved in cell order: the next step's sort (stable) keeps that order.
         self.sorted = false;
         Ok(())
+    }
+
+    /// Whether the next step runs the Shepard filter (every N-th step, not the first).
+    fn filters_next(&self) -> bool {
+        match self.scene.shepard_period {
+            Some(n) => self.step > 0 && self.step.is_multiple_of(n as u64),
+            None => false,
+        }
     }
 
     /// Advances one time step (see the module docs for the order).
@@ -425,10 +462,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             self.sort_fluid(exec)?;
         }
         let next_sample = self.next_sample;
-        let filtered = match self.scene.shepard_period {
-            Some(n) => self.step > 0 && self.step.is_multiple_of(n as u64),
-            None => false,
-        };
+        let filtered = self.filters_next();
         let result = self.advance(exec, filtered);
         if result.is_err() {
             // A failed step leaves the state as it was: the gauge schedule, and the density
@@ -436,11 +470,10 @@ impl<'a, R: Real> Simulation<'a, R> {
             self.next_sample = next_sample;
             self.sample = None;
             if filtered {
-                let (f, un) = (&mut self.buf.fluid, &self.buf.rho_unfiltered);
-                for i in 0..self.n {
-                    f.rho[i] = un[i];
-                    f.p[i] = self.scene.eos.pressure(f.rho[i]);
-                }
+                let n = self.n;
+                let b = &mut self.buf;
+                b.fluid.rho[..n]
+                    .copy_from_slice(&unfiltered(&mut b.rho_unfiltered, &mut b.saved)[..n]);
             }
         }
         result
@@ -451,11 +484,11 @@ impl<'a, R: Real> Simulation<'a, R> {
         self.boundary_points(exec, &walls)?; // 2. regions, ghosts, dummies
         let sampled = self.sample_gauges(&walls); // 3. gauges
         if filtered {
-            self.fill_pressures(exec); // 4. Shepard filter
+            self.ghost_fields(exec); // 4. Shepard filter
             self.dummy_fields(exec);
             self.shepard(exec);
         }
-        self.fill_pressures(exec); // 5. equation of state, ghost and dummy fields
+        self.ghost_fields(exec); // 5. ghost and dummy fields
         self.dummy_fields(exec);
         self.pair_loop(exec); // 6. pair loop
         let dt = self.time_step()?; // 7. time step
@@ -518,15 +551,13 @@ impl<'a, R: Real> Simulation<'a, R> {
         let perm = &*perm;
         let (f, sv) = (&mut b.fluid, &mut b.saved);
         let scratch = &mut b.deriv[..n];
+        // Three arrays a pass; an absent (empty) array is skipped, and a pass whose first
+        // array is absent does nothing (the kept arrays: none with Euler, no positions with
+        // Verlet).
         permute3(exec, perm, scratch, [&mut *f.x, &mut *f.y, &mut *f.vx]);
-        permute3(exec, perm, scratch, [&mut *f.vy, &mut *f.rho, &mut *f.p]);
-        permute3(
-            exec,
-            perm,
-            scratch,
-            [&mut *sv.vx, &mut *sv.vy, &mut *sv.rho],
-        );
-        permute3(exec, perm, scratch, [&mut *sv.x, &mut *sv.y, &mut []]);
+        permute3(exec, perm, scratch, [&mut *f.vy, &mut *f.rho, &mut *sv.vx]);
+        permute3(exec, perm, scratch, [&mut *sv.vy, &mut *sv.rho, &mut *sv.x]);
+        permute3(exec, perm, scratch, [&mut *sv.y, &mut [], &mut []]);
         // The particle numbers last, through the sort index itself (no longer needed).
         let (perm, id) = (&mut b.perm[..n], &mut b.id[..n]);
         {
@@ -549,12 +580,12 @@ impl<'a, R: Real> Simulation<'a, R> {
         let n = self.n;
         let b = &mut self.buf;
         // Pass 1, in parallel chunks: each particle's region and how many ghosts it has (in
-        // `flags`, free until the update). Most particles are far from every wall.
+        // the sort index, free between sorts). Most particles are far from every wall.
         {
             let f = &b.fluid;
             exec.for_each_chunk_pair(
                 &mut b.region[..n],
-                &mut b.flags[..n],
+                &mut b.perm[..n],
                 &|start, reg, count| {
                     for (i, (r, c)) in reg.iter_mut().zip(count.iter_mut()).enumerate() {
                         let s = start + i;
@@ -565,7 +596,7 @@ impl<'a, R: Real> Simulation<'a, R> {
                         }
                         let (x, y) = (f.x[s], f.y[s]);
                         *r = walls.region(x, y);
-                        let mut k = 0u8;
+                        let mut k = 0u32;
                         walls.ghosts(x, y, f.vx[s], f.vy[s], *r, |_| k += 1);
                         *c = k;
                     }
@@ -579,7 +610,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             overflow: false,
         };
         for i in 0..n {
-            if b.flags[i] == 0 {
+            if b.perm[i] == 0 {
                 continue;
             }
             let (x, y) = (b.fluid.x[i], b.fluid.y[i]);
@@ -646,21 +677,15 @@ impl<'a, R: Real> Simulation<'a, R> {
         Ok(())
     }
 
-    /// Step 5: P of every fluid particle, rho and P of every ghost (with the hydrostatic
-    /// correction below the bed and the plate).
-    fn fill_pressures<E: Executor>(&mut self, exec: &E) {
+    /// Step 5: rho and P of every ghost, from its fluid particle's density and equation of
+    /// state, with the hydrostatic correction below the bed and the plate.
+    fn ghost_fields<E: Executor>(&mut self, exec: &E) {
         let eos = self.scene.eos;
-        let (n, nb) = (self.n, self.n_bnd);
+        let nb = self.n_bnd;
         let b = &mut self.buf;
-        let f = &mut b.fluid;
-        let rho_f = &*f.rho;
-        exec.for_each_chunk(&mut f.p[..n], &|start, out| {
-            for (p, &rho) in out.iter_mut().zip(&rho_f[start..]) {
-                *p = eos.pressure(rho);
-            }
-        });
+        let f = &b.fluid;
         let g = self.scene.g.filter(|_| self.scene.hydrostatic_ghosts);
-        let (p_f, y_f, source, y_g) = (&*f.p, &*f.y, &*b.bnd_source, &*b.bnd.y);
+        let (rho_f, y_f, source, y_g) = (&*f.rho, &*f.y, &*b.bnd_source, &*b.bnd.y);
         // Ghost k of fluid particle a: below a wall by dy, the hydrostatic pressure
         // P_a + rho_a g dy and the density that gives it. Dummies: `dummy_fields`.
         exec.for_each_chunk_pair(
@@ -673,7 +698,7 @@ impl<'a, R: Real> Simulation<'a, R> {
                         continue;
                     };
                     let a = source[k] as usize;
-                    let p_a = p_f[a];
+                    let p_a = eos.pressure(rho_a);
                     let dy = y_f[a] - y_g[k];
                     match g {
                         Some(g) if dy > R::ZERO => {
@@ -784,7 +809,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         let deriv = &*b.deriv;
         exec.for_each_chunk_pair(
             &mut b.fluid.rho[..n],
-            &mut b.rho_unfiltered[..n],
+            &mut unfiltered(&mut b.rho_unfiltered, &mut b.saved)[..n],
             &|start, rho, kept| {
                 for (i, (r, k)) in rho.iter_mut().zip(kept.iter_mut()).enumerate() {
                     *k = *r;
@@ -1011,7 +1036,7 @@ impl<'a, R: Real> Simulation<'a, R> {
     fn rates_at<E: Executor>(&mut self, exec: &E, t_half: R) -> Result<(), Error> {
         let walls = self.walls_at(t_half); // 1. plate motion at t + dt/2
         self.boundary_points(exec, &walls)?; // 2. regions and ghosts of the predicted state
-        self.fill_pressures(exec); // 5. equation of state, ghost and dummy fields
+        self.ghost_fields(exec); // 5. ghost and dummy fields
         self.dummy_fields(exec);
         self.pair_loop(exec); // 6. pair loop
         Ok(())
@@ -1050,7 +1075,6 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// Puts back the state at the start of the step after a failed symplectic step (in the
     /// slots of the current order; the caller undoes the half step's sort).
     fn restore_start(&mut self) {
-        let eos = self.scene.eos;
         let (f, s0) = (&mut self.buf.fluid, &self.buf.saved);
         for i in 0..self.n {
             f.x[i] = s0.x[i];
@@ -1058,7 +1082,6 @@ impl<'a, R: Real> Simulation<'a, R> {
             f.vx[i] = s0.vx[i];
             f.vy[i] = s0.vy[i];
             f.rho[i] = s0.rho[i];
-            f.p[i] = eos.pressure(f.rho[i]);
         }
     }
 
@@ -1103,7 +1126,7 @@ impl<'a, R: Real> Simulation<'a, R> {
 /// The neighbourhood of the pair loops: the first `n` fluid slots with their cell table and
 /// regions, and the given boundary points (fields and tags) with theirs.
 fn view<'s, R: Real>(
-    fluid: &'s crate::particles::Fields<'_, R>,
+    fluid: &'s crate::particles::Fluid<'_, R>,
     cell_start: &'s [u32],
     region: &'s [u8],
     (bnd, bnd_tag): (Points<'s, R>, &'s [u8]),
@@ -1112,7 +1135,7 @@ fn view<'s, R: Real>(
     scene: &Scene<R>,
 ) -> Neighbourhood<'s, R> {
     Neighbourhood {
-        fluid: Points::of(fluid, n),
+        fluid: Points::fluid(fluid, n),
         cell_start,
         region: &region[..n],
         bnd,
@@ -1121,6 +1144,20 @@ fn view<'s, R: Real>(
         m: scene.mass(),
         geo: scene.grid,
         kernel: scene.kernel,
+        eos: scene.eos,
+    }
+}
+
+/// Where the Shepard filter keeps the unfiltered density: its own array, or with Verlet (whose
+/// filtered steps are Euler steps) the previous step's density, dead during such a step.
+fn unfiltered<'b, R>(
+    own: &'b mut [R],
+    saved: &'b mut crate::particles::Saved<'_, R>,
+) -> &'b mut [R] {
+    if own.is_empty() {
+        saved.rho
+    } else {
+        own
     }
 }
 
@@ -1211,7 +1248,7 @@ impl<R: Real> Old<R> {
     /// Slot `s` of the fluid and of what the integrator kept.
     #[inline(always)]
     fn at(
-        f: &crate::particles::Fields<'_, R>,
+        f: &crate::particles::Fluid<'_, R>,
         sv: &crate::particles::Saved<'_, R>,
         s: usize,
     ) -> Self {
@@ -1240,9 +1277,9 @@ enum Keep {
     Start,
 }
 
-/// Flag bits of `Buffers::flags`.
-const REFLECTED: u8 = 1;
-const FAILED: u8 = 2;
+/// Flag bits of the update, per slot in `Buffers::perm` (the sort index, free between sorts).
+const REFLECTED: u32 = 1;
+const FAILED: u32 = 2;
 
 /// The error for particle `p` whose new state is `(x, y, vx, vy, rho)`, if it breaks `lim`.
 #[allow(clippy::too_many_arguments)]
@@ -1360,7 +1397,7 @@ impl<R: Real> StateChunk<'_, R> {
 }
 
 /// The two passes of every update, both in parallel chunks. Pass 1: each fluid particle's
-/// new state (`new_state(old state, rates, XSPH sums)`) and its check, into `flags`; nothing
+/// new state (`new_state(old state, rates, XSPH sums)`) and its check, into flags; nothing
 /// of the state is written. The first failure by particle number (a min-reduction, exact in
 /// any order) is returned as the error. Pass 2 computes the same new states again (the same
 /// function of the same inputs: the same bits), saves what `keep` asks of the old state and
@@ -1387,19 +1424,19 @@ fn update_fluid<R: Real, E: Executor>(
     // Pass 1: new states and checks.
     {
         let (f, sv) = (&b.fluid, &b.saved);
-        exec.for_each_chunk(&mut b.flags[..n], &|start, flags| {
+        exec.for_each_chunk(&mut b.perm[..n], &|start, flags| {
             for (i, fl) in flags.iter_mut().enumerate() {
                 let s = start + i;
                 let o = Old::at(f, sv, s);
                 let (x, y, vx, vy, rho, hit) = new_state(&o, &deriv[s], xs(s), true);
                 let bad = check(lim, walls, 0, x, y, vx, vy, rho).is_some();
-                *fl = (hit as u8 * REFLECTED) | (bad as u8 * FAILED);
+                *fl = (hit as u32 * REFLECTED) | (bad as u32 * FAILED);
             }
         });
     }
     let mut first: Option<(u32, usize)> = None;
     let mut reflections = 0u64;
-    for (s, &fl) in b.flags[..n].iter().enumerate() {
+    for (s, &fl) in b.perm[..n].iter().enumerate() {
         reflections += (fl & REFLECTED) as u64;
         let id = b.id[s];
         if fl & FAILED != 0 && first.is_none_or(|(q, _)| id < q) {
@@ -1415,7 +1452,7 @@ fn update_fluid<R: Real, E: Executor>(
         }
     }
     // Pass 2: write.
-    let flags = &b.flags[..n];
+    let flags = &b.perm[..n];
     let (f, sv) = (&mut b.fluid, &mut b.saved);
     let chunk = StateChunk {
         x: &mut f.x[..n],
