@@ -472,8 +472,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             if filtered {
                 let n = self.n;
                 let b = &mut self.buf;
-                b.fluid.rho[..n]
-                    .copy_from_slice(&unfiltered(&mut b.rho_unfiltered, &mut b.saved)[..n]);
+                b.fluid.rho[..n].copy_from_slice(&unfiltered(b.rho_unfiltered, &mut b.saved)[..n]);
             }
         }
         result
@@ -809,7 +808,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         let deriv = &*b.deriv;
         exec.for_each_chunk_pair(
             &mut b.fluid.rho[..n],
-            &mut unfiltered(&mut b.rho_unfiltered, &mut b.saved)[..n],
+            &mut unfiltered(b.rho_unfiltered, &mut b.saved)[..n],
             &|start, rho, kept| {
                 for (i, (r, k)) in rho.iter_mut().zip(kept.iter_mut()).enumerate() {
                     *k = *r;
