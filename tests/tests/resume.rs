@@ -27,32 +27,40 @@ fn kernel_checkpoint_resumes_bit_for_bit() {
         gauges: &[0.6, 1.0],
         ..still_water(0.03)
     };
-    let (n_total, k) = (600, 257);
+    let n_total = 600;
     let scene = Scene::<f64>::new(&cfg).unwrap();
+    assert_eq!(scene.shepard_period, Some(10));
     let mut heap = Heap::for_scene(&scene);
     let mut full = heap.simulation(scene.clone());
     for _ in 0..n_total {
         full.step(&Sequential).unwrap();
     }
-    let mut heap2 = Heap::for_scene(&scene);
-    let mut first = heap2.simulation(scene.clone());
-    for _ in 0..k {
-        first.step(&Sequential).unwrap();
-    }
-    let mut ckpt = Vec::new();
-    first.write_checkpoint(|b| ckpt.extend_from_slice(b));
-    assert_eq!(ckpt.len(), first.checkpoint_len());
+    // 260: the next step filters, so the checkpoint holds Verlet's previous density as the
+    // density (dead on that Euler step, see `write_checkpoint`).
+    let (mut resumed, mut ckpt) = (None, Vec::new());
     let mut heap3 = Heap::for_scene(&scene);
-    let mut resumed = heap3.simulation(scene.clone());
-    resumed.restore_checkpoint(&ckpt).unwrap();
-    assert_eq!(resumed.steps(), k);
-    while resumed.steps() < n_total {
-        resumed.step(&Sequential).unwrap();
+    for k in [260, 257] {
+        let mut heap2 = Heap::for_scene(&scene);
+        let mut first = heap2.simulation(scene.clone());
+        for _ in 0..k {
+            first.step(&Sequential).unwrap();
+        }
+        ckpt.clear();
+        first.write_checkpoint(|b| ckpt.extend_from_slice(b));
+        assert_eq!(ckpt.len(), first.checkpoint_len());
+        let mut sim = heap3.simulation(scene.clone());
+        sim.restore_checkpoint(&ckpt).unwrap();
+        assert_eq!(sim.steps(), k);
+        while sim.steps() < n_total {
+            sim.step(&Sequential).unwrap();
+        }
+        assert!(
+            state(&sim) == state(&full),
+            "run resumed at step {k} differs from the uninterrupted one"
+        );
+        resumed = Some(sim);
     }
-    assert!(
-        state(&resumed) == state(&full),
-        "resumed run differs from the uninterrupted one"
-    );
+    let mut resumed = resumed.expect("resumed above");
 
     // Rejections leave the state alone.
     let before = state(&resumed);
