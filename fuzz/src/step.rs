@@ -450,7 +450,7 @@ pub fn check_fluid<R: Real>(sim: &Simulation<'_, R>, check_rho: bool) -> Result<
     let s = sim.scene();
     let w = walls_now(sim);
     for i in 0..sim.n_fluid() {
-        let vals = [f.x[i], f.y[i], f.vx[i], f.vy[i], f.rho[i], f.p(i), f.m];
+        let vals = [f.x[i], f.y[i], f.vx[i], f.vy[i], f.rho[i], f.p[i], f.m];
         ensure!(
             vals.iter().all(|v| v.is_finite()),
             "step {}: particle {i} has a non-finite value {vals:?}",

@@ -114,7 +114,7 @@ pub fn baseline_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
     for (s, d) in out.iter_mut().enumerate() {
         let reg = nb.region[s];
         let (xa, ya, vxa, vya) = (f.x[s], f.y[s], f.vx[s], f.vy[s]);
-        let (rho_a, p_a) = (f.rho[s], nb.eos.pressure(f.rho[s]));
+        let (rho_a, p_a) = (f.rho[s], f.p[s]);
         let mut drho = 0.0;
         let (mut ax, mut ay) = (0.0, 0.0);
         let cell = nb
@@ -138,12 +138,7 @@ pub fn baseline_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
                             let m_b = nb.m;
                             let (ux, uy) = (vxa - pts.vx[b], vya - pts.vy[b]);
                             drho += m_b * fk * (ux * rx + uy * ry);
-                            // The fluid's pressure is not stored: its equation of state's.
-                            let p_b = match tags {
-                                Some(_) => pts.p[b],
-                                None => nb.eos.pressure(pts.rho[b]),
-                            };
-                            let c = m_b * (p_a + p_b) / (rho_a * pts.rho[b]) * fk;
+                            let c = m_b * (p_a + pts.p[b]) / (rho_a * pts.rho[b]) * fk;
                             ax -= c * rx;
                             ay -= c * ry;
                         }
@@ -166,13 +161,13 @@ pub fn structured_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
         let reg = nb.region[s];
         let a = Own {
             rho: f.rho[s],
-            p: nb.eos.pressure(f.rho[s]),
+            p: f.p[s],
             vx: f.vx[s],
             vy: f.vy[s],
         };
         let mut drho = 0.0;
         let mut acc = (0.0, 0.0);
-        let mut visit = |pts: &Points<'_, f64>, bnd: bool, b: usize, rx: f64, ry: f64, r2: f64| {
+        let mut visit = |pts: &Points<'_, f64>, b: usize, rx: f64, ry: f64, r2: f64| {
             let q = k.q(r2.sqrt());
             let (t, fk) = k.t_and_f(q);
             let pr = Pair {
@@ -184,11 +179,7 @@ pub fn structured_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
                 f: fk,
                 m_b: nb.m,
                 rho_b: pts.rho[b],
-                p_b: if bnd {
-                    pts.p[b]
-                } else {
-                    nb.eos.pressure(pts.rho[b])
-                },
+                p_b: pts.p[b],
                 ux: a.vx - pts.vx[b],
                 uy: a.vy - pts.vy[b],
             };
@@ -212,7 +203,7 @@ pub fn structured_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
                     if r2 < k.support2 {
                         let t = tags.map_or(0, |t| t[b]);
                         if t == 0 || t == reg {
-                            visit(pts, tags.is_some(), b, rx, ry, r2);
+                            visit(pts, b, rx, ry, r2);
                         }
                     }
                 }

@@ -13,16 +13,9 @@
 //! A boundary point `b` with tag `k != 0` is seen only by fluid particles of region `k`
 //! (SPEC 2.2). Fluid particles and untagged boundary points are seen by all.
 //!
-//! A fluid neighbour's pressure is not stored: it is the equation of state's of its density
-//! (SPEC 1.4), computed once per candidate that is in range of one of the lanes (so once for
-//! up to eight particles), with the operations that would have filled an array: the same bits,
-//! 8 bytes per particle less. A boundary point's pressure is stored (a ghost's carries the
-//! hydrostatic correction, a dummy's is interpolated).
-//!
 //! Dispatch: [`rates`] matches the scene's viscosity and XSPH choice once and calls a loop
 //! monomorphised for that combination, so an effect that is off is absent from the loop.
 
-use crate::eos::Tait;
 use crate::grid::GridGeometry;
 use crate::particles::Deriv;
 use crate::real::Real;
@@ -46,8 +39,7 @@ pub struct Points<'s, R> {
     pub vy: &'s [R],
     /// Densities \[kg/m^3\].
     pub rho: &'s [R],
-    /// Pressures \[Pa\] (boundary points; empty for the fluid, whose pressure is
-    /// [`Neighbourhood::eos`]'s of its density).
+    /// Pressures \[Pa\].
     pub p: &'s [R],
 }
 
@@ -61,18 +53,6 @@ impl<'s, R> Points<'s, R> {
         rho: &[],
         p: &[],
     };
-
-    /// The first `n` fluid particles of `f` (no pressures).
-    pub fn fluid(f: &'s crate::particles::Fluid<'_, R>, n: usize) -> Self {
-        Points {
-            x: &f.x[..n],
-            y: &f.y[..n],
-            vx: &f.vx[..n],
-            vy: &f.vy[..n],
-            rho: &f.rho[..n],
-            p: &[],
-        }
-    }
 
     /// The first `n` points of `f`.
     pub fn of(f: &'s crate::particles::Fields<'_, R>, n: usize) -> Self {
@@ -109,8 +89,6 @@ pub struct Neighbourhood<'s, R> {
     pub geo: GridGeometry<R>,
     /// Kernel.
     pub kernel: WendlandC2<R>,
-    /// The equation of state: the fluid's pressures.
-    pub eos: Tait<R>,
 }
 
 impl<R: Real> Neighbourhood<'_, R> {
@@ -134,68 +112,49 @@ impl<R: Real> Neighbourhood<'_, R> {
         let xa: [R; L] = core::array::from_fn(|l| self.fluid.x[s + l]);
         let ya: [R; L] = core::array::from_fn(|l| self.fluid.y[s + l]);
         let reg: [u8; L] = core::array::from_fn(|l| self.region[s + l]);
-        let lanes = (&xa, &ya, &reg);
-        self.runs::<L, false>(lanes, &rows.fluid, &mut visit);
-        self.runs::<L, true>(lanes, &rows.bnd, &mut visit);
-    }
-
-    /// The candidates of three stencil runs of the fluid (`BOUNDARY = false`: no tags, the
-    /// pressure from the equation of state) or of the boundary points (tags, stored
-    /// pressures), for the lanes at `xa, ya` of regions `reg` (see [`Self::for_neighbours`]).
-    #[inline(always)]
-    fn runs<const L: usize, const BOUNDARY: bool>(
-        &self,
-        (xa, ya, reg): (&[R; L], &[R; L], &[u8; L]),
-        runs: &[(usize, usize); 3],
-        visit: &mut impl FnMut(usize, &Neighbour<R>),
-    ) {
         let support2 = self.kernel.support2;
-        let (m, eos) = (self.m, self.eos);
-        let pts = if BOUNDARY { &self.bnd } else { &self.fluid };
-        for &(lo, hi) in runs {
-            let x = &pts.x[lo..hi];
-            let n = x.len();
-            let y = &pts.y[lo..hi][..n];
-            let rho = &pts.rho[lo..hi][..n];
-            let (vx, vy) = (&pts.vx[lo..hi][..n], &pts.vy[lo..hi][..n]);
-            let (pr, tag): (&[R], &[u8]) = if BOUNDARY {
-                (&pts.p[lo..hi][..n], &self.bnd_tag[lo..hi][..n])
-            } else {
-                (&[], &[])
-            };
-            for j in 0..n {
-                let (xb, yb) = (x[j], y[j]);
-                let mut rx = [R::ZERO; L];
-                let mut ry = [R::ZERO; L];
-                let mut r2 = [R::ZERO; L];
-                let mut any = false;
-                for l in 0..L {
-                    rx[l] = xa[l] - xb;
-                    ry[l] = ya[l] - yb;
-                    r2[l] = rx[l] * rx[l] + ry[l] * ry[l];
-                    any |= r2[l] < support2;
-                }
-                if !any {
-                    continue;
-                }
-                let (t, p) = if BOUNDARY {
-                    (tag[j], pr[j])
-                } else {
-                    (0, eos.pressure(rho[j]))
-                };
-                for l in 0..L {
-                    if r2[l] < support2 && (t == 0 || t == reg[l]) {
-                        let nb = Neighbour {
-                            rx: rx[l],
-                            ry: ry[l],
-                            r2: r2[l],
-                            m,
-                            rho: rho[j],
-                            p,
-                            vx: vx[j],
-                            vy: vy[j],
-                        };
-                        visit(l, &nb);
+        let m = self.m;
+        for (pts, starts, tags) in [
+            (&self.fluid, &rows.fluid, None),
+            (&self.bnd, &rows.bnd, Some(self.bnd_tag)),
+        ] {
+            for &(lo, hi) in starts {
+                let x = &pts.x[lo..hi];
+                let n = x.len();
+                let y = &pts.y[lo..hi][..n];
+                let (rho, pr) = (&pts.rho[lo..hi][..n], &pts.p[lo..hi][..n]);
+                let (vx, vy) = (&pts.vx[lo..hi][..n], &pts.vy[lo..hi][..n]);
+                let tag = tags.map(|t| &t[lo..hi][..n]);
+                for j in 0..n {
+                    let (xb, yb) = (x[j], y[j]);
+                    let mut rx = [R::ZERO; L];
+                    let mut ry = [R::ZERO; L];
+                    let mut r2 = [R::ZERO; L];
+                    let mut any = false;
+                    for l in 0..L {
+                        rx[l] = xa[l] - xb;
+                        ry[l] = ya[l] - yb;
+                        r2[l] = rx[l] * rx[l] + ry[l] * ry[l];
+                        any |= r2[l] < support2;
+                    }
+                    if !any {
+                        continue;
+                    }
+                    let t = tag.map_or(0, |t| t[j]);
+                    for l in 0..L {
+                        if r2[l] < support2 && (t == 0 || t == reg[l]) {
+                            let nb = Neighbour {
+                                rx: rx[l],
+                                ry: ry[l],
+                                r2: r2[l],
+                                m,
+                                rho: rho[j],
+                                p: pr[j],
+                                vx: vx[j],
+                                vy: vy[j],
+                            };
+                            visit(l, &nb);
+                        }
                     }
                 }
             }
@@ -329,7 +288,7 @@ impl<R: Real> Neighbourhood<'_, R> {
         let f = &self.fluid;
         let (mut num, mut den) = (R::ZERO, R::ZERO);
         self.for_fluid_around(xd, yd, |b, w| {
-            num += (self.eos.pressure(f.rho[b]) + f.rho[b] * g * (f.y[b] - yd)) * w;
+            num += (f.p[b] + f.rho[b] * g * (f.y[b] - yd)) * w;
             den += w;
         });
         let pd = if den > R::ZERO { num / den } else { R::ZERO };
@@ -367,7 +326,7 @@ impl<R: Real> Rates<R> {
         Rates {
             a: Own {
                 rho: f.rho[s],
-                p: nb.eos.pressure(f.rho[s]),
+                p: f.p[s],
                 vx: f.vx[s],
                 vy: f.vy[s],
             },

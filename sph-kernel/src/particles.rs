@@ -15,27 +15,26 @@
 //! are generated each step into raw arrays and gathered into cell order on a grid of their
 //! own. All particles have one mass (the scene's), so no mass is stored.
 //!
-//! Per fluid particle this is 5 reals of state, the rates (3 reals, 5 with XSPH), what the
-//! integrator keeps (3 reals for Verlet, 5 for symplectic, none for Euler), the unfiltered
-//! density when the Shepard filter is on with Euler or symplectic, the id and a sort index
-//! (2 u32) and its region byte: 97 bytes for the dam break with Verlet and Shepard in f64.
-//!
-//! Three things are not stored apart because they cost less to recompute or can share a slot:
-//! - The fluid's pressure is the equation of state's of its density (SPEC 1.4): the loops
-//!   evaluate it where they need it (once per candidate neighbour in the pair loop's lanes),
-//!   with the same operations, so the same bits as a stored array, 8 bytes per particle less.
-//!   Boundary points keep theirs (a ghost's carries the hydrostatic correction).
-//! - With Verlet, a filtered step is an Euler step (SPEC 1.6), so the previous step's density
+//! Per fluid particle this is 6 reals of state and pressure, the rates (3 reals, 5 with XSPH),
+//! what the integrator keeps (3 reals for Verlet, 5 for symplectic, none for Euler), the
+//! unfiltered density when the Shepard filter is on with Euler or symplectic, the id and a
+//! sort index (2 u32) and the region byte: 105 bytes for the dam break with Verlet and Shepard
+//! in f64. Two arrays share a slot with one that is dead while they live:
+//! - With Verlet a filtered step is an Euler step (SPEC 1.6), so the previous step's density
 //!   is dead during it: the Shepard filter keeps the unfiltered density there (8 bytes).
 //! - The sort index is dead between sorts: it holds each particle's ghost count and the
 //!   update's flags (1 byte).
+//!
+//! The fluid's pressure is stored although it is a function of the density: computed per
+//! candidate in the pair loop instead (8 bytes less) the loop ran 5-10 % slower (README,
+//! "Performance").
 
 use crate::error::{Buffer, Error};
 use crate::real::Real;
 use crate::scene::Sizes;
 
-/// Real-valued fields per fluid particle always present (x, y, vx, vy, rho).
-pub const REAL_FIELDS_FLUID: usize = 5;
+/// Real-valued fields per fluid particle always present (x, y, vx, vy, rho, p).
+pub const REAL_FIELDS_FLUID: usize = 6;
 /// Real-valued fields per boundary point: raw (x, y, vx, vy) and sorted (x, y, vx, vy, rho, p).
 pub const REAL_FIELDS_POINT: usize = 10;
 
@@ -59,21 +58,7 @@ impl<R: Real> Deriv<R> {
     };
 }
 
-/// The state of the fluid particles (their pressure is not stored: see the module docs).
-pub struct Fluid<'a, R> {
-    /// Position x \[m\].
-    pub x: &'a mut [R],
-    /// Position y \[m\].
-    pub y: &'a mut [R],
-    /// Velocity x \[m/s\].
-    pub vx: &'a mut [R],
-    /// Velocity y \[m/s\].
-    pub vy: &'a mut [R],
-    /// Density \[kg/m^3\].
-    pub rho: &'a mut [R],
-}
-
-/// The fields of the sorted boundary points.
+/// The fields shared by the fluid and the sorted boundary points.
 pub struct Fields<'a, R> {
     /// Position x \[m\].
     pub x: &'a mut [R],
@@ -125,7 +110,7 @@ pub struct RawBoundary<'a, R> {
 /// All buffers of a simulation, carved from four flat slices.
 pub struct Buffers<'a, R> {
     /// Fluid particles in cell order (see the module docs).
-    pub fluid: Fluid<'a, R>,
+    pub fluid: Fields<'a, R>,
     /// Number of the particle in each fluid slot.
     pub id: &'a mut [u32],
     /// What the integrator keeps.
@@ -210,13 +195,7 @@ impl<'a, R: Real> Buffers<'a, R> {
         let mut u = u32s;
         let mut b = u8s;
         Ok(Buffers {
-            fluid: Fluid {
-                x: take(&mut r, nf),
-                y: take(&mut r, nf),
-                vx: take(&mut r, nf),
-                vy: take(&mut r, nf),
-                rho: take(&mut r, nf),
-            },
+            fluid: fields(&mut r, nf),
             id: take(&mut u, nf),
             saved: Saved {
                 x: take(&mut r, sp),

@@ -6,8 +6,8 @@
 //!    and the dummies; the boundary points are sorted onto their own cell table;
 //! 3. gauges, when a sample is due: free-surface height at each gauge \[3.4\];
 //! 4. Shepard filter, every N steps \[1.5\];
-//! 5. ghost density and pressure with the hydrostatic correction, dummy pressure \[2.1, 2.3\]
-//!    (the fluid's pressure is its equation of state's, evaluated where it is read \[1.4\]);
+//! 5. equation of state for the fluid, ghost density and pressure with the hydrostatic
+//!    correction, dummy pressure \[1.4, 2.1, 2.3\];
 //! 6. pair loop: continuity, momentum, viscosity, XSPH \[1.2, 1.3, 1.6\];
 //! 7. time step from the CFL bound \[1.6\];
 //! 8. update (explicit Euler with XSPH, or Verlet), checked before it is written \[1.6\];
@@ -76,38 +76,9 @@ pub struct FluidView<'s, R> {
     pub vy: &'s [R],
     /// Density \[kg/m^3\].
     pub rho: &'s [R],
-    /// Mass of every particle \[kg/m\].
-    pub m: R,
-    /// The equation of state (the fluid's pressure is not stored: [`FluidView::p`]).
-    pub eos: Tait<R>,
-}
-
-impl<R: Real> FluidView<'_, R> {
-    /// Pressure \[Pa\] of slot `s`: the equation of state's of its density (SPEC 1.4), the
-    /// same bits as the loops use.
-    pub fn p(&self, s: usize) -> R {
-        self.eos.pressure(self.rho[s])
-    }
-}
-
-/// Read-only view of the boundary points of the last step, in cell order.
-#[derive(Clone, Copy)]
-pub struct BoundaryView<'s, R> {
-    /// Fluid slot each ghost mirrors (`u32::MAX` for a dummy).
-    pub source: &'s [u32],
-    /// Position x \[m\].
-    pub x: &'s [R],
-    /// Position y \[m\].
-    pub y: &'s [R],
-    /// Velocity \[m/s\].
-    pub vx: &'s [R],
-    /// Velocity \[m/s\].
-    pub vy: &'s [R],
-    /// Density \[kg/m^3\].
-    pub rho: &'s [R],
-    /// Pressure \[Pa\] (a ghost's with the hydrostatic correction, a dummy's interpolated).
+    /// Pressure \[Pa\] (from the equation of state at the start of the last step).
     pub p: &'s [R],
-    /// Mass of every point \[kg/m\].
+    /// Mass of every particle \[kg/m\].
     pub m: R,
 }
 
@@ -184,7 +155,11 @@ impl<'a, R: Real> Simulation<'a, R> {
             }
         }
         sim.n = n;
-        let (f, sv) = (&sim.buf.fluid, &mut sim.buf.saved);
+        let eos = sim.scene.eos;
+        let (f, sv) = (&mut sim.buf.fluid, &mut sim.buf.saved);
+        for i in 0..n {
+            f.p[i] = eos.pressure(f.rho[i]);
+        }
         // Whatever the caller's buffers held: the kept velocity and density start as the state.
         if !sv.vx.is_empty() {
             sv.vx[..n].copy_from_slice(&f.vx[..n]);
@@ -228,6 +203,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         f.vx[s] = vx;
         f.vy[s] = vy;
         f.rho[s] = rho;
+        f.p[s] = self.scene.eos.pressure(rho);
         if !sv.vx.is_empty() {
             sv.vx[s] = vx;
             sv.vy[s] = vy;
@@ -248,16 +224,17 @@ impl<'a, R: Real> Simulation<'a, R> {
             vx: &f.vx[..n],
             vy: &f.vy[..n],
             rho: &f.rho[..n],
+            p: &f.p[..n],
             m: self.scene.mass(),
-            eos: self.scene.eos,
         }
     }
-    /// Ghost and dummy points of the last step in cell order.
-    pub fn boundary(&self) -> BoundaryView<'_, R> {
+    /// Ghost and dummy points of the last step in cell order (the same fields as the fluid;
+    /// `id` is the particle a ghost mirrors, `u32::MAX` for a dummy).
+    pub fn boundary(&self) -> FluidView<'_, R> {
         let b = &self.buf.bnd;
         let n = self.n_bnd;
-        BoundaryView {
-            source: &self.buf.bnd_source[..n],
+        FluidView {
+            id: &self.buf.bnd_source[..n],
             x: &b.x[..n],
             y: &b.y[..n],
             vx: &b.vx[..n],
@@ -442,6 +419,10 @@ impl<'a, R: Real> Simulation<'a, R> {
                 sv.rho[i] = prho;
             }
         }
+        let eos = self.scene.eos;
+        for i in 0..self.n {
+            f.p[i] = eos.pressure(f.rho[i]);
+        }
         self.sample = None;
         // Saved in cell order: the next step's sort (stable) keeps that order.
         self.sorted = false;
@@ -470,9 +451,12 @@ impl<'a, R: Real> Simulation<'a, R> {
             self.next_sample = next_sample;
             self.sample = None;
             if filtered {
-                let n = self.n;
                 let b = &mut self.buf;
-                b.fluid.rho[..n].copy_from_slice(&unfiltered(b.rho_unfiltered, &mut b.saved)[..n]);
+                let (f, un) = (&mut b.fluid, unfiltered(b.rho_unfiltered, &mut b.saved));
+                for i in 0..self.n {
+                    f.rho[i] = un[i];
+                    f.p[i] = self.scene.eos.pressure(f.rho[i]);
+                }
             }
         }
         result
@@ -483,11 +467,11 @@ impl<'a, R: Real> Simulation<'a, R> {
         self.boundary_points(exec, &walls)?; // 2. regions, ghosts, dummies
         let sampled = self.sample_gauges(&walls); // 3. gauges
         if filtered {
-            self.ghost_fields(exec); // 4. Shepard filter
+            self.fill_pressures(exec); // 4. Shepard filter
             self.dummy_fields(exec);
             self.shepard(exec);
         }
-        self.ghost_fields(exec); // 5. ghost and dummy fields
+        self.fill_pressures(exec); // 5. equation of state, ghost and dummy fields
         self.dummy_fields(exec);
         self.pair_loop(exec); // 6. pair loop
         let dt = self.time_step()?; // 7. time step
@@ -550,13 +534,15 @@ impl<'a, R: Real> Simulation<'a, R> {
         let perm = &*perm;
         let (f, sv) = (&mut b.fluid, &mut b.saved);
         let scratch = &mut b.deriv[..n];
-        // Three arrays a pass; an absent (empty) array is skipped, and a pass whose first
-        // array is absent does nothing (the kept arrays: none with Euler, no positions with
-        // Verlet).
         permute3(exec, perm, scratch, [&mut *f.x, &mut *f.y, &mut *f.vx]);
-        permute3(exec, perm, scratch, [&mut *f.vy, &mut *f.rho, &mut *sv.vx]);
-        permute3(exec, perm, scratch, [&mut *sv.vy, &mut *sv.rho, &mut *sv.x]);
-        permute3(exec, perm, scratch, [&mut *sv.y, &mut [], &mut []]);
+        permute3(exec, perm, scratch, [&mut *f.vy, &mut *f.rho, &mut *f.p]);
+        permute3(
+            exec,
+            perm,
+            scratch,
+            [&mut *sv.vx, &mut *sv.vy, &mut *sv.rho],
+        );
+        permute3(exec, perm, scratch, [&mut *sv.x, &mut *sv.y, &mut []]);
         // The particle numbers last, through the sort index itself (no longer needed).
         let (perm, id) = (&mut b.perm[..n], &mut b.id[..n]);
         {
@@ -676,15 +662,21 @@ impl<'a, R: Real> Simulation<'a, R> {
         Ok(())
     }
 
-    /// Step 5: rho and P of every ghost, from its fluid particle's density and equation of
-    /// state, with the hydrostatic correction below the bed and the plate.
-    fn ghost_fields<E: Executor>(&mut self, exec: &E) {
+    /// Step 5: P of every fluid particle, rho and P of every ghost (with the hydrostatic
+    /// correction below the bed and the plate).
+    fn fill_pressures<E: Executor>(&mut self, exec: &E) {
         let eos = self.scene.eos;
-        let nb = self.n_bnd;
+        let (n, nb) = (self.n, self.n_bnd);
         let b = &mut self.buf;
-        let f = &b.fluid;
+        let f = &mut b.fluid;
+        let rho_f = &*f.rho;
+        exec.for_each_chunk(&mut f.p[..n], &|start, out| {
+            for (p, &rho) in out.iter_mut().zip(&rho_f[start..]) {
+                *p = eos.pressure(rho);
+            }
+        });
         let g = self.scene.g.filter(|_| self.scene.hydrostatic_ghosts);
-        let (rho_f, y_f, source, y_g) = (&*f.rho, &*f.y, &*b.bnd_source, &*b.bnd.y);
+        let (p_f, y_f, source, y_g) = (&*f.p, &*f.y, &*b.bnd_source, &*b.bnd.y);
         // Ghost k of fluid particle a: below a wall by dy, the hydrostatic pressure
         // P_a + rho_a g dy and the density that gives it. Dummies: `dummy_fields`.
         exec.for_each_chunk_pair(
@@ -697,7 +689,7 @@ impl<'a, R: Real> Simulation<'a, R> {
                         continue;
                     };
                     let a = source[k] as usize;
-                    let p_a = eos.pressure(rho_a);
+                    let p_a = p_f[a];
                     let dy = y_f[a] - y_g[k];
                     match g {
                         Some(g) if dy > R::ZERO => {
@@ -1035,7 +1027,7 @@ impl<'a, R: Real> Simulation<'a, R> {
     fn rates_at<E: Executor>(&mut self, exec: &E, t_half: R) -> Result<(), Error> {
         let walls = self.walls_at(t_half); // 1. plate motion at t + dt/2
         self.boundary_points(exec, &walls)?; // 2. regions and ghosts of the predicted state
-        self.ghost_fields(exec); // 5. ghost and dummy fields
+        self.fill_pressures(exec); // 5. equation of state, ghost and dummy fields
         self.dummy_fields(exec);
         self.pair_loop(exec); // 6. pair loop
         Ok(())
@@ -1074,6 +1066,7 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// Puts back the state at the start of the step after a failed symplectic step (in the
     /// slots of the current order; the caller undoes the half step's sort).
     fn restore_start(&mut self) {
+        let eos = self.scene.eos;
         let (f, s0) = (&mut self.buf.fluid, &self.buf.saved);
         for i in 0..self.n {
             f.x[i] = s0.x[i];
@@ -1081,6 +1074,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             f.vx[i] = s0.vx[i];
             f.vy[i] = s0.vy[i];
             f.rho[i] = s0.rho[i];
+            f.p[i] = eos.pressure(f.rho[i]);
         }
     }
 
@@ -1125,7 +1119,7 @@ impl<'a, R: Real> Simulation<'a, R> {
 /// The neighbourhood of the pair loops: the first `n` fluid slots with their cell table and
 /// regions, and the given boundary points (fields and tags) with theirs.
 fn view<'s, R: Real>(
-    fluid: &'s crate::particles::Fluid<'_, R>,
+    fluid: &'s crate::particles::Fields<'_, R>,
     cell_start: &'s [u32],
     region: &'s [u8],
     (bnd, bnd_tag): (Points<'s, R>, &'s [u8]),
@@ -1134,7 +1128,7 @@ fn view<'s, R: Real>(
     scene: &Scene<R>,
 ) -> Neighbourhood<'s, R> {
     Neighbourhood {
-        fluid: Points::fluid(fluid, n),
+        fluid: Points::of(fluid, n),
         cell_start,
         region: &region[..n],
         bnd,
@@ -1143,7 +1137,6 @@ fn view<'s, R: Real>(
         m: scene.mass(),
         geo: scene.grid,
         kernel: scene.kernel,
-        eos: scene.eos,
     }
 }
 
@@ -1247,7 +1240,7 @@ impl<R: Real> Old<R> {
     /// Slot `s` of the fluid and of what the integrator kept.
     #[inline(always)]
     fn at(
-        f: &crate::particles::Fluid<'_, R>,
+        f: &crate::particles::Fields<'_, R>,
         sv: &crate::particles::Saved<'_, R>,
         s: usize,
     ) -> Self {

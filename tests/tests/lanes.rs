@@ -14,9 +14,7 @@ use sph_tests::{still_water, Heap};
 /// at a time, the same arithmetic as `terms::continuity` and `terms::pressure`.
 fn one_at_a_time(nb: &Neighbourhood<'_, f64>, s: usize) -> Deriv<f64> {
     let (k, f) = (&nb.kernel, &nb.fluid);
-    let (xa, ya, vxa, vya, rho_a) = (f.x[s], f.y[s], f.vx[s], f.vy[s], f.rho[s]);
-    // The fluid's pressure is its equation of state's (not stored); the boundary's is stored.
-    let p_a = nb.eos.pressure(rho_a);
+    let (xa, ya, vxa, vya, rho_a, p_a) = (f.x[s], f.y[s], f.vx[s], f.vy[s], f.rho[s], f.p[s]);
     let reg = nb.region[s];
     let cell = nb
         .geo
@@ -37,11 +35,7 @@ fn one_at_a_time(nb: &Neighbourhood<'_, f64>, s: usize) -> Deriv<f64> {
                     let (_, fk) = k.t_and_f(q);
                     let (ux, uy) = (vxa - pts.vx[b], vya - pts.vy[b]);
                     drho += nb.m * fk * (ux * rx + uy * ry);
-                    let p_b = match tags {
-                        Some(_) => pts.p[b],
-                        None => nb.eos.pressure(pts.rho[b]),
-                    };
-                    let c = nb.m * (p_a + p_b) / (rho_a * pts.rho[b]) * fk;
+                    let c = nb.m * (p_a + pts.p[b]) / (rho_a * pts.rho[b]) * fk;
                     ax -= c * rx;
                     ay -= c * ry;
                 }

@@ -81,10 +81,10 @@ fn slope_pressure_noise(sim: &Simulation<'_, f64>) -> (f64, usize) {
         for b in 0..sim.n_fluid() {
             let (rx, ry) = (f.x[a] - f.x[b], f.y[a] - f.y[b]);
             let wab = k.w((rx * rx + ry * ry).sqrt());
-            pw += f.p(b) * wab;
+            pw += f.p[b] * wab;
             w += wab;
         }
-        let dev = f.p(a) - pw / w;
+        let dev = f.p[a] - pw / w;
         sum2 += dev * dev;
         count += 1;
     }
