@@ -451,11 +451,11 @@ impl<'a, R: Real> Simulation<'a, R> {
             self.next_sample = next_sample;
             self.sample = None;
             if filtered {
-                let b = &mut self.buf;
+                let (b, n, eos) = (&mut self.buf, self.n, self.scene.eos);
                 let (f, un) = (&mut b.fluid, unfiltered(b.rho_unfiltered, &mut b.saved));
-                for i in 0..self.n {
-                    f.rho[i] = un[i];
-                    f.p[i] = self.scene.eos.pressure(f.rho[i]);
+                f.rho[..n].copy_from_slice(&un[..n]);
+                for (p, &rho) in f.p[..n].iter_mut().zip(&f.rho[..n]) {
+                    *p = eos.pressure(rho);
                 }
             }
         }
