@@ -97,6 +97,9 @@ pub struct Simulation<'a, R: Real> {
     /// Whether the fluid is in the cell order of its positions (false after a restored
     /// checkpoint or `set_particle`, until the next step sorts it).
     sorted: bool,
+    /// The Shepard filter of the current step has replaced the density (the unfiltered one is
+    /// kept; see `unfiltered`).
+    filtered_now: bool,
 }
 
 impl<'a, R: Real> Simulation<'a, R> {
@@ -110,6 +113,20 @@ impl<'a, R: Real> Simulation<'a, R> {
                 buffer: Buffer::Fluid,
                 needed: need,
                 capacity: buf.fluid.x.len(),
+            });
+        }
+        // Where the Shepard filter keeps the unfiltered density (`unfiltered`).
+        let verlet = matches!(scene.integrator, Integrator::Verlet { .. });
+        let kept = if verlet {
+            buf.saved.rho.len()
+        } else {
+            buf.rho_unfiltered.len()
+        };
+        if scene.shepard_period.is_some() && kept < need {
+            return Err(Error::Capacity {
+                buffer: Buffer::Fluid,
+                needed: need,
+                capacity: kept,
             });
         }
         let (nx, ny) = crate::scene::lattice_counts(ib.x1 - ib.x0, ib.depth, ib.dx);
@@ -126,6 +143,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             sample: None,
             reflections: 0,
             sorted: false,
+            filtered_now: false,
         };
         let mut n = 0;
         for j in 0..ny {
@@ -304,7 +322,8 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// format version, size of the real type, particle count, step, next gauge sample, wall
     /// reflections), the time, then per slot in storage order the particle number (u32) and
     /// `x, y, vx, vy, rho` and the previous step's `vx, vy, rho` (Verlet; zeros for the other
-    /// integrators). Everything else is rebuilt at the start of a step, so a run restored
+    /// integrators). Before a filtered step, which is an Euler step, Verlet's previous density
+    /// is dead and written as the density (see [`crate::particles`]). Everything else is rebuilt at the start of a step, so a run restored
     /// from a checkpoint continues bit for bit.
     pub fn write_checkpoint(&self, mut sink: impl FnMut(&[u8])) {
         sink(b"SPHK");
@@ -329,13 +348,8 @@ impl<'a, R: Real> Simulation<'a, R> {
         // Before a filtered step (an Euler step) the previous density is dead, and a failed
         // filtered step leaves the unfiltered density there: written as the density, so the
         // bytes are the same either way.
-        let kept_rho = |i: usize| {
-            if self.filters_next() {
-                f.rho[i]
-            } else {
-                kept(sv.rho, i)
-            }
-        };
+        let dead_rho = verlet && self.filters_next();
+        let kept_rho = |i: usize| if dead_rho { f.rho[i] } else { kept(sv.rho, i) };
         for i in 0..self.n {
             sink(&self.buf.id[i].to_le_bytes());
             for v in [
@@ -442,17 +456,22 @@ impl<'a, R: Real> Simulation<'a, R> {
         if !self.sorted {
             self.sort_fluid(exec)?;
         }
-        let next_sample = self.next_sample;
+        let (next_sample, start) = (self.next_sample, self.step);
         let filtered = self.filters_next();
+        self.filtered_now = false;
         let result = self.advance(exec, filtered);
         if result.is_err() {
             // A failed step leaves the state as it was: the gauge schedule, and the density
             // if the Shepard filter had replaced it.
             self.next_sample = next_sample;
             self.sample = None;
-            if filtered {
+            // Only if the filter ran (a step can fail before it) and the step was not
+            // committed (the sort after the update can fail).
+            if self.filtered_now && self.step == start {
                 let (b, n, eos) = (&mut self.buf, self.n, self.scene.eos);
-                let (f, un) = (&mut b.fluid, unfiltered(b.rho_unfiltered, &mut b.saved));
+                let verlet = matches!(self.scene.integrator, Integrator::Verlet { .. });
+                let un = unfiltered(verlet, b.rho_unfiltered, &mut b.saved);
+                let f = &mut b.fluid;
                 f.rho[..n].copy_from_slice(&un[..n]);
                 for (p, &rho) in f.p[..n].iter_mut().zip(&f.rho[..n]) {
                     *p = eos.pressure(rho);
@@ -796,11 +815,12 @@ impl<'a, R: Real> Simulation<'a, R> {
         let (nb, out, _) = self.split_for_loop();
         exec.for_each_chunk(out, &|start, chunk| nb.shepard_chunk(start, chunk));
         let n = self.n;
+        let verlet = matches!(self.scene.integrator, Integrator::Verlet { .. });
         let b = &mut self.buf;
         let deriv = &*b.deriv;
         exec.for_each_chunk_pair(
             &mut b.fluid.rho[..n],
-            &mut unfiltered(b.rho_unfiltered, &mut b.saved)[..n],
+            &mut unfiltered(verlet, b.rho_unfiltered, &mut b.saved)[..n],
             &|start, rho, kept| {
                 for (i, (r, k)) in rho.iter_mut().zip(kept.iter_mut()).enumerate() {
                     *k = *r;
@@ -808,6 +828,7 @@ impl<'a, R: Real> Simulation<'a, R> {
                 }
             },
         );
+        self.filtered_now = true;
     }
 
     /// Step 6: the pair loop.
@@ -1140,13 +1161,14 @@ fn view<'s, R: Real>(
     }
 }
 
-/// Where the Shepard filter keeps the unfiltered density: its own array, or with Verlet (whose
-/// filtered steps are Euler steps) the previous step's density, dead during such a step.
+/// Where the Shepard filter keeps the unfiltered density: with Verlet (whose filtered steps
+/// are Euler steps) the previous step's density, dead during such a step; else its own array.
 fn unfiltered<'b, R>(
+    verlet: bool,
     own: &'b mut [R],
     saved: &'b mut crate::particles::Saved<'_, R>,
 ) -> &'b mut [R] {
-    if own.is_empty() {
+    if verlet {
         saved.rho
     } else {
         own

@@ -106,9 +106,10 @@ fn failed_shepard_step_changes_state() {
 }
 
 /// The stricter form: the whole checkpoint (which also holds the Verlet history `prev.rho`)
-/// is unchanged by a failed Shepard step. A fix that parks the unfiltered density in
-/// `prev.rho` restores `fluid.rho` but leaves `prev.rho` changed (harmless for the next step,
-/// a filtered step being an Euler step, but the checkpoint bytes differ).
+/// is unchanged by a failed Shepard step. The kernel parks the unfiltered density in
+/// `prev.rho` (dead on a filtered step, an Euler step), so a failed filtered step leaves
+/// `prev.rho` changed; the checkpoint writes that dead field as the density before a filtered
+/// step, so its bytes are the same (this test fails if it writes `prev.rho` as it is).
 #[test]
 fn failed_shepard_step_keeps_checkpoint() {
     // At step 1 the densities have not changed yet (all velocities are zero at step 0), so

@@ -35,11 +35,12 @@ fn kernel_checkpoint_resumes_bit_for_bit() {
     for _ in 0..n_total {
         full.step(&Sequential).unwrap();
     }
-    // 260: the next step filters, so the checkpoint holds Verlet's previous density as the
-    // density (dead on that Euler step, see `write_checkpoint`).
+    // 260 and 280: the next step filters (280 is also a periodic Euler step), so the
+    // checkpoint writes the density in place of Verlet's previous density (dead on that Euler
+    // step, see `write_checkpoint`); 257: an ordinary Verlet step follows.
     let (mut resumed, mut ckpt) = (None, Vec::new());
     let mut heap3 = Heap::for_scene(&scene);
-    for k in [260, 257] {
+    for k in [260, 280, 257] {
         let mut heap2 = Heap::for_scene(&scene);
         let mut first = heap2.simulation(scene.clone());
         for _ in 0..k {
