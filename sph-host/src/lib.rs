@@ -7,6 +7,7 @@
 
 pub mod case;
 pub mod checkpoint;
+pub mod column;
 pub mod compare;
 pub mod dambreak;
 pub mod exec;

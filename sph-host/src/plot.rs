@@ -11,6 +11,7 @@
 //! code (ticks, colormap, layout); numbers are written with limited precision
 //! and never as NaN or infinity.
 
+use crate::column::Column;
 use std::fmt::Write as _;
 
 /// One line (or scatter) series of a [`Panel`].
@@ -1050,9 +1051,9 @@ pub fn panels_svg(title: &str, panels: &[Panel], columns: usize) -> String {
 #[allow(clippy::too_many_arguments)]
 pub fn field_svg(
     title: &str,
-    x: &[f64],
-    y: &[f64],
-    value: &[f64],
+    x: &dyn Column,
+    y: &dyn Column,
+    value: &dyn Column,
     value_label: &str,
     bounds: (f64, f64, f64, f64),
     radius: f64,
@@ -1068,7 +1069,7 @@ pub fn field_svg(
     let n = x.len().min(y.len()).min(value.len());
     let pts: Vec<(f64, f64, f64)> = (0..n)
         .filter(|&i| {
-            let (px, py) = (x[i], y[i]);
+            let (px, py) = (x.at(i), y.at(i));
             px.is_finite()
                 && py.is_finite()
                 && px >= ax.lo
@@ -1076,7 +1077,7 @@ pub fn field_svg(
                 && py >= ay.lo
                 && py <= ay.hi
         })
-        .map(|i| (x[i], y[i], value[i]))
+        .map(|i| (x.at(i), y.at(i), value.at(i)))
         .collect();
     let (vlo, vhi) = color_range(&pts, range);
 

@@ -570,6 +570,26 @@ fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError>
         .map_err(|e| RunError::Io(format!("{}: {e}", out.display())))
 }
 
+/// One field of a snapshot: the fluid's values by particle number (`order[i]` is the slot of
+/// particle `i`), then the boundary points'.
+struct Rows<'a, R> {
+    order: &'a [usize],
+    fluid: &'a [R],
+    bnd: &'a [R],
+}
+
+impl<R: Real> crate::column::Column for Rows<'_, R> {
+    fn len(&self) -> usize {
+        self.order.len() + self.bnd.len()
+    }
+    fn at(&self, i: usize) -> f64 {
+        match self.order.get(i) {
+            Some(&s) => self.fluid[s].to_f64(),
+            None => self.bnd[i - self.order.len()].to_f64(),
+        }
+    }
+}
+
 /// Writes the fluid state as CSV (`x,y,vx,vy,rho,p`, shortest round-trip decimals), as legacy
 /// VTK with the ghost points of the last step (kind 0 = fluid, 1 = ghost or dummy), and, for a
 /// scene with a plate, pictures of the pressure and the vertical velocity near the plate
@@ -584,16 +604,15 @@ fn write_snapshot<R: Real>(
     let eos = sim.scene().eos;
     let t = sim.time().to_f64();
     // Rows by particle number (the kernel stores the fluid in cell order), then the boundary
-    // points: one f64 copy of each field, shared by the CSV, the VTK file and the pictures;
-    // the files stream to disk (the text of a 250,000-particle snapshot is about 65 MB).
+    // points. The files stream to disk (the text of a 250,000-particle snapshot is about
+    // 65 MB), each value read from the kernel's arrays through the order: no copy of a field.
     let order = id_order(f.id);
     let b = sim.boundary();
-    let field = |fluid: &[R], bnd: &[R]| {
-        order
-            .iter()
-            .map(|&s| fluid[s].to_f64())
-            .chain(bnd.iter().map(|v| v.to_f64()))
-            .collect::<Vec<f64>>()
+    let n = order.len();
+    let field = |fluid, bnd| Rows {
+        order: &order,
+        fluid,
+        bnd,
     };
     let (x, y, vx, vy, rho) = (
         field(f.x, b.x),
@@ -602,12 +621,11 @@ fn write_snapshot<R: Real>(
         field(f.vy, b.vy),
         field(f.rho, b.rho),
     );
-    let p: Vec<f64> = order
-        .iter()
-        .map(|&s| eos.pressure(f.rho[s]).to_f64())
-        .chain(b.p.iter().map(|v| v.to_f64()))
-        .collect();
-    let n = order.len();
+    let p = crate::column::Indexed(n + b.p.len(), |i: usize| match order.get(i) {
+        Some(&s) => eos.pressure(f.rho[s]).to_f64(),
+        None => b.p[i - n].to_f64(),
+    });
+    use crate::column::Column;
     write_atomic_with(&out.join(format!("{stem}.csv")), |w| {
         writeln!(w, "# t = {t} s, step {}", sim.steps())?;
         w.write_all(b"x,y,vx,vy,rho,p\n")?;
@@ -615,7 +633,12 @@ fn write_snapshot<R: Real>(
             writeln!(
                 w,
                 "{},{},{},{},{},{}",
-                x[i], y[i], vx[i], vy[i], rho[i], p[i]
+                x.at(i),
+                y.at(i),
+                vx.at(i),
+                vy.at(i),
+                rho.at(i),
+                p.at(i)
             )?;
         }
         Ok(())
@@ -651,12 +674,15 @@ fn write_snapshot<R: Real>(
     })
     .map_err(io_err)?;
     drop(kinds);
-    let (x, y, vy, p) = (&x[..n], &y[..n], &vy[..n], &p[..n]);
 
     if let Some(plate) = &sim.scene().plate {
         let x1 = plate.x1.to_f64();
         let dx = sim.scene().dx.to_f64();
         let bounds = (0.0, (2.5 * x1).min(sim.scene().length.to_f64()), 0.0, 0.45);
+        // The fluid rows only (the pictures read their window from the kernel's arrays).
+        let (x, y, vy) = (field(f.x, &[]), field(f.y, &[]), field(f.vy, &[]));
+        let p = crate::column::Indexed(n, |i: usize| p.at(i));
+        let (x, y, vy, p) = (&x, &y, &vy, &p);
         let top = plate.motion.state(sim.time()).top.to_f64();
         let title = format!(
             "pressure [Pa], t = {t:.3} s (plate top {:.1} mm)",

@@ -6,6 +6,7 @@
 //! fields as POINT_DATA. Floats are written with Rust's `{}` Display, the
 //! shortest text that reads back to the same `f64`.
 
+use crate::column::Column;
 use std::io::{self, Write};
 
 /// A scalar field with one value per point.
@@ -13,7 +14,7 @@ pub struct PointField<'a> {
     /// Field name as ParaView shows it (whitespace becomes `_`).
     pub name: &'a str,
     /// One value per point.
-    pub values: &'a [f64],
+    pub values: &'a dyn Column,
 }
 
 /// A 2-D vector field with one vector per point (written with z = 0).
@@ -21,9 +22,9 @@ pub struct VectorField<'a> {
     /// Field name as ParaView shows it (whitespace becomes `_`).
     pub name: &'a str,
     /// x components, one per point.
-    pub x: &'a [f64],
+    pub x: &'a dyn Column,
     /// y components, one per point.
-    pub y: &'a [f64],
+    pub y: &'a dyn Column,
 }
 
 /// Legacy VTK POLYDATA: POINTS (z = 0), one VERTICES cell per point,
@@ -45,8 +46,8 @@ pub struct VectorField<'a> {
 pub fn polydata(
     out: &mut dyn Write,
     title: &str,
-    x: &[f64],
-    y: &[f64],
+    x: &dyn Column,
+    y: &dyn Column,
     scalars: &[PointField],
     vectors: &[VectorField],
     kinds: &[u8],
@@ -85,8 +86,8 @@ pub fn polydata(
     out.write_all(title_line(title).as_bytes())?;
     out.write_all(b"\nASCII\nDATASET POLYDATA\n")?;
     writeln!(out, "POINTS {n} double")?;
-    for (&px, &py) in x.iter().zip(y) {
-        writeln!(out, "{} {} 0", fnum(px), fnum(py))?;
+    for i in 0..n {
+        writeln!(out, "{} {} 0", fnum(x.at(i)), fnum(y.at(i)))?;
     }
     writeln!(out, "VERTICES {n} {}", 2 * n)?;
     for i in 0..n {
@@ -99,14 +100,14 @@ pub fn polydata(
             "SCALARS {} double 1\nLOOKUP_TABLE default",
             field_name(s.name)
         )?;
-        for &v in s.values {
-            writeln!(out, "{}", fnum(v))?;
+        for i in 0..n {
+            writeln!(out, "{}", fnum(s.values.at(i)))?;
         }
     }
     for v in vectors {
         writeln!(out, "VECTORS {} double", field_name(v.name))?;
-        for (&vx, &vy) in v.x.iter().zip(v.y) {
-            writeln!(out, "{} {} 0", fnum(vx), fnum(vy))?;
+        for i in 0..n {
+            writeln!(out, "{} {} 0", fnum(v.x.at(i)), fnum(v.y.at(i)))?;
         }
     }
     if with_kinds {
