@@ -1048,8 +1048,12 @@ pub fn panels_svg(title: &str, panels: &[Panel], columns: usize) -> String {
 /// colours; particles whose value is not finite are drawn grey, and those
 /// with a non-finite position are skipped. Only the first
 /// `min(x.len(), y.len(), value.len())` particles are used.
+///
+/// The SVG is written to `w` as it is made: a snapshot's picture holds one circle per particle
+/// in the window (about 2 MB of text at 250,000 particles), which is never held whole.
 #[allow(clippy::too_many_arguments)]
 pub fn field_svg(
+    w: &mut dyn std::io::Write,
     title: &str,
     x: &dyn Column,
     y: &dyn Column,
@@ -1058,7 +1062,7 @@ pub fn field_svg(
     bounds: (f64, f64, f64, f64),
     radius: f64,
     range: Option<(f64, f64)>,
-) -> String {
+) -> std::io::Result<()> {
     let ax = Axis::padded_bounds(bounds.0, bounds.1);
     let ay = Axis::padded_bounds(bounds.2, bounds.3);
     let (dx, dy) = (ax.hi - ax.lo, ay.hi - ay.lo);
@@ -1189,6 +1193,14 @@ pub fn field_svg(
         bins[b].push((px(x), py(y)));
     }
     let _ = writeln!(out, "<g clip-path=\"url(#{id}c)\">");
+    // The circles go out in pieces of about 64 KB.
+    let mut flush = |out: &mut String, at_least: usize| -> std::io::Result<()> {
+        if out.len() >= at_least {
+            w.write_all(out.as_bytes())?;
+            out.clear();
+        }
+        Ok(())
+    };
     for (b, list) in bins.iter().enumerate() {
         if list.is_empty() {
             continue;
@@ -1206,10 +1218,12 @@ pub fn field_svg(
                 trim_zeros(format!("{cx:.1}")),
                 trim_zeros(format!("{cy:.1}"))
             );
+            flush(&mut out, 1 << 16)?;
         }
         out.push_str("</g>\n");
     }
     out.push_str("</g>\n");
+    drop(bins);
 
     // Frame, ticks, axis labels.
     let _ = writeln!(
@@ -1302,7 +1316,7 @@ pub fn field_svg(
         );
     }
     out.push_str("</svg>");
-    out
+    flush(&mut out, 0)
 }
 
 impl Axis {
@@ -1633,12 +1647,40 @@ mod tests {
         assert!(clip((-5.0, -5.0), (-1.0, 20.0), &f).is_none());
     }
 
+    /// What `field_svg` writes, as text.
+    #[allow(clippy::too_many_arguments)]
+    fn field_text(
+        title: &str,
+        x: &dyn Column,
+        y: &dyn Column,
+        value: &dyn Column,
+        value_label: &str,
+        bounds: (f64, f64, f64, f64),
+        radius: f64,
+        range: Option<(f64, f64)>,
+    ) -> String {
+        let mut out = Vec::new();
+        field_svg(
+            &mut out,
+            title,
+            x,
+            y,
+            value,
+            value_label,
+            bounds,
+            radius,
+            range,
+        )
+        .unwrap();
+        String::from_utf8(out).unwrap()
+    }
+
     #[test]
     fn field_colours_span_the_map() {
         let x = [0.1, 0.5, 0.9, 5.0];
         let y = [0.1, 0.5, 0.9, 0.5];
         let v = [0.0, 0.5, 1.0, 100.0];
-        let svg = field_svg(
+        let svg = field_text(
             "Pressure",
             &x,
             &y,
@@ -1681,10 +1723,10 @@ mod tests {
         for (v, b, r) in cases {
             let n = v.len();
             let xy: Vec<f64> = (0..n).map(|i| 0.2 * i as f64).collect();
-            let svg = field_svg("t", &xy, &xy, &v, "v", b, f64::NAN, r);
+            let svg = field_text("t", &xy, &xy, &v, "v", b, f64::NAN, r);
             assert_clean(&svg);
         }
-        let svg = field_svg(
+        let svg = field_text(
             "",
             &[0.5],
             &[0.5],

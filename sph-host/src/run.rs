@@ -688,11 +688,15 @@ fn write_snapshot<R: Real>(
             "pressure [Pa], t = {t:.3} s (plate top {:.1} mm)",
             top * 1000.0
         );
-        let svg = crate::plot::field_svg(&title, x, y, p, "P [Pa]", bounds, 0.5 * dx, None);
-        write_atomic(&out.join(format!("{stem}_pressure.svg")), svg.as_bytes()).map_err(io_err)?;
+        let picture = |name: &str, title: &str, v: &dyn Column, label: &str| {
+            write_atomic_with(&out.join(format!("{stem}_{name}.svg")), |w| {
+                crate::plot::field_svg(w, title, x, y, v, label, bounds, 0.5 * dx, None)
+            })
+            .map_err(io_err)
+        };
+        picture("pressure", &title, p, "P [Pa]")?;
         let title = format!("vertical velocity [m/s], t = {t:.3} s");
-        let svg = crate::plot::field_svg(&title, x, y, vy, "v [m/s]", bounds, 0.5 * dx, None);
-        write_atomic(&out.join(format!("{stem}_vy.svg")), svg.as_bytes()).map_err(io_err)?;
+        picture("vy", &title, vy, "v [m/s]")?;
     }
     Ok(())
 }
