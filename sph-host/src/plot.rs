@@ -1647,31 +1647,10 @@ mod tests {
         assert!(clip((-5.0, -5.0), (-1.0, 20.0), &f).is_none());
     }
 
-    /// What `field_svg` writes, as text.
-    #[allow(clippy::too_many_arguments)]
-    fn field_text(
-        title: &str,
-        x: &dyn Column,
-        y: &dyn Column,
-        value: &dyn Column,
-        value_label: &str,
-        bounds: (f64, f64, f64, f64),
-        radius: f64,
-        range: Option<(f64, f64)>,
-    ) -> String {
+    /// What `write` writes, as text.
+    fn text(write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>) -> String {
         let mut out = Vec::new();
-        field_svg(
-            &mut out,
-            title,
-            x,
-            y,
-            value,
-            value_label,
-            bounds,
-            radius,
-            range,
-        )
-        .unwrap();
+        write(&mut out).unwrap();
         String::from_utf8(out).unwrap()
     }
 
@@ -1680,16 +1659,19 @@ mod tests {
         let x = [0.1, 0.5, 0.9, 5.0];
         let y = [0.1, 0.5, 0.9, 0.5];
         let v = [0.0, 0.5, 1.0, 100.0];
-        let svg = field_text(
-            "Pressure",
-            &x,
-            &y,
-            &v,
-            "p [Pa]",
-            (0.0, 1.0, 0.0, 1.0),
-            0.01,
-            None,
-        );
+        let svg = text(|w| {
+            field_svg(
+                w,
+                "Pressure",
+                &x,
+                &y,
+                &v,
+                "p [Pa]",
+                (0.0, 1.0, 0.0, 1.0),
+                0.01,
+                None,
+            )
+        });
         assert_clean(&svg);
         assert!(svg.contains("<g fill=\"#440154\">"), "min is dark purple");
         assert!(svg.contains("<g fill=\"#fde725\">"), "max is yellow");
@@ -1723,19 +1705,22 @@ mod tests {
         for (v, b, r) in cases {
             let n = v.len();
             let xy: Vec<f64> = (0..n).map(|i| 0.2 * i as f64).collect();
-            let svg = field_text("t", &xy, &xy, &v, "v", b, f64::NAN, r);
+            let svg = text(|w| field_svg(w, "t", &xy, &xy, &v, "v", b, f64::NAN, r));
             assert_clean(&svg);
         }
-        let svg = field_text(
-            "",
-            &[0.5],
-            &[0.5],
-            &[nan],
-            "",
-            (0.0, 1.0, 0.0, 1.0),
-            0.02,
-            None,
-        );
+        let svg = text(|w| {
+            field_svg(
+                w,
+                "",
+                &[0.5],
+                &[0.5],
+                &[nan],
+                "",
+                (0.0, 1.0, 0.0, 1.0),
+                0.02,
+                None,
+            )
+        });
         assert_clean(&svg);
         assert!(svg.contains(MISSING_COLOR));
     }
