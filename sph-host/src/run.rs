@@ -416,11 +416,12 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
 
 /// The storage slots of a fluid view in order of particle number: `order[i]` is the slot of
 /// particle `i` (the kernel keeps the fluid in cell order; output lists particles by number).
-pub fn id_order(id: &[u32]) -> Vec<usize> {
-    let mut order = vec![0usize; id.len()];
+/// Slots are `u32` like the kernel's particle numbers (4 bytes a particle in a snapshot step).
+pub fn id_order(id: &[u32]) -> Vec<u32> {
+    let mut order = vec![0u32; id.len()];
     for (s, &i) in id.iter().enumerate() {
         if let Some(o) = order.get_mut(i as usize) {
-            *o = s;
+            *o = s as u32;
         }
     }
     order
@@ -573,7 +574,7 @@ fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError>
 /// One field of a snapshot: the fluid's values by particle number (`order[i]` is the slot of
 /// particle `i`), then the boundary points'.
 struct Rows<'a, R> {
-    order: &'a [usize],
+    order: &'a [u32],
     fluid: &'a [R],
     bnd: &'a [R],
 }
@@ -584,7 +585,7 @@ impl<R: Real> crate::column::Column for Rows<'_, R> {
     }
     fn at(&self, i: usize) -> f64 {
         match self.order.get(i) {
-            Some(&s) => self.fluid[s].to_f64(),
+            Some(&s) => self.fluid[s as usize].to_f64(),
             None => self.bnd[i - self.order.len()].to_f64(),
         }
     }
@@ -622,7 +623,7 @@ fn write_snapshot<R: Real>(
         field(f.rho, b.rho),
     );
     let p = crate::column::Indexed(n + b.p.len(), |i: usize| match order.get(i) {
-        Some(&s) => eos.pressure(f.rho[s]).to_f64(),
+        Some(&s) => eos.pressure(f.rho[s as usize]).to_f64(),
         None => b.p[i - n].to_f64(),
     });
     use crate::column::Column;

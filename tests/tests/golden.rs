@@ -61,6 +61,7 @@ fn render<R: Real>(name: &str, cfg: &SceneConfig<'_>, steps: u64) -> String {
     let _ = writeln!(out, "particles {} fields x y vx vy rho", sim.n_fluid());
     // By particle number (the kernel stores the fluid in cell order).
     for (i, s) in sph_host::run::id_order(f.id).into_iter().enumerate() {
+        let s = s as usize;
         let _ = writeln!(
             out,
             "{i} {} {} {} {} {}",

@@ -97,6 +97,7 @@ fn positions_at(integrator: Integrator, cfl: f64, t_end: f64) -> Vec<(f64, f64)>
     // By particle number: runs with other time steps store the fluid in other orders.
     sph_host::run::id_order(f.id)
         .into_iter()
+        .map(|i| i as usize)
         .map(|i| (f.x[i] + back * f.vx[i], f.y[i] + back * f.vy[i]))
         .collect()
 }
