@@ -323,8 +323,9 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// reflections), the time, then per slot in storage order the particle number (u32) and
     /// `x, y, vx, vy, rho` and the previous step's `vx, vy, rho` (Verlet; zeros for the other
     /// integrators). Before a filtered step, which is an Euler step, Verlet's previous density
-    /// is dead and written as the density (see [`crate::particles`]). Everything else is rebuilt at the start of a step, so a run restored
-    /// from a checkpoint continues bit for bit.
+    /// is dead and written as the density (see [`crate::particles`]). Everything else is
+    /// rebuilt at the start of a step, so a run restored from a checkpoint continues bit for
+    /// bit.
     pub fn write_checkpoint(&self, mut sink: impl FnMut(&[u8])) {
         sink(b"SPHK");
         sink(&CHECKPOINT_VERSION.to_le_bytes());
