@@ -1,5 +1,7 @@
 //! Progress on stderr: a bar with ETA in simulated time on a terminal; on a log file (stderr
 //! not a terminal) a plain line every 5 % of the simulated time. Nothing with `--quiet`.
+//! A resumed run starts part way: its ETA counts only the simulated time covered since it
+//! started (else the first lines after a resume promise the end in seconds).
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::cell::Cell;
@@ -12,20 +14,36 @@ pub struct Progress {
     log: bool,
     next_log: Cell<f64>,
     start: Instant,
+    /// Simulated time at the start of this run (0, or where a checkpoint left off) \[s\].
+    t_start: f64,
     t_end: f64,
+}
+
+/// Seconds left when the simulated time went from `t_start` to `t` of `[0, t_end]` in
+/// `elapsed` seconds of this run, at the same pace (0 until the run has moved).
+fn eta(elapsed: f64, t_start: f64, t: f64, t_end: f64) -> f64 {
+    let (done, left) = (t - t_start, t_end - t);
+    if done > 0.0 && left > 0.0 {
+        elapsed * left / done
+    } else {
+        0.0
+    }
 }
 
 const TICKS: u64 = 1000;
 
 impl Progress {
-    /// Progress over `[0, t_end]` seconds of simulated time.
-    pub fn new(t_end: f64, quiet: bool) -> Self {
+    /// Progress over `[0, t_end]` seconds of simulated time, starting at `t_start`.
+    pub fn new(t_start: f64, t_end: f64, quiet: bool) -> Self {
         let start = Instant::now();
+        let frac0 = (t_start / t_end).clamp(0.0, 1.0);
         let mut p = Progress {
             bar: None,
             log: false,
-            next_log: Cell::new(0.05),
+            // The first 5 % mark after the start.
+            next_log: Cell::new(0.05 * ((frac0 / 0.05).floor() + 1.0)),
             start,
+            t_start,
             t_end,
         };
         if quiet {
@@ -43,6 +61,9 @@ impl Progress {
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> "),
         );
+        // Where a resumed run starts, with the rate (and so the ETA) measured from there.
+        bar.set_position((frac0 * TICKS as f64) as u64);
+        bar.reset_eta();
         p.bar = Some(bar);
         p
     }
@@ -55,11 +76,7 @@ impl Progress {
             b.set_message(format!("{t:.4} s, step {steps}"));
         } else if self.log && frac >= self.next_log.get() {
             let el = self.start.elapsed().as_secs_f64();
-            let eta = if frac > 0.0 {
-                el * (1.0 - frac) / frac
-            } else {
-                0.0
-            };
+            let eta = eta(el, self.t_start, t, self.t_end);
             eprintln!(
                 "progress: t = {t:.4} s ({:.0} %), step {steps}, elapsed {el:.0} s, ETA {eta:.0} s",
                 frac * 100.0
@@ -75,5 +92,21 @@ impl Progress {
         if let Some(b) = &self.bar {
             b.finish_and_clear();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::eta;
+
+    #[test]
+    fn eta_counts_only_this_runs_progress() {
+        // From the start: a quarter of the way in 10 s, 30 s to go.
+        assert_eq!(eta(10.0, 0.0, 0.25, 1.0), 30.0);
+        // Resumed at half way: a quarter more in 10 s, 10 s to go (not 10 * 0.25 / 0.75).
+        assert_eq!(eta(10.0, 0.5, 0.75, 1.0), 10.0);
+        // No progress yet, or past the end: nothing to promise.
+        assert_eq!(eta(3.0, 0.5, 0.5, 1.0), 0.0);
+        assert_eq!(eta(3.0, 0.0, 1.2, 1.0), 0.0);
     }
 }

@@ -267,7 +267,7 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
     let n = sim.n_fluid();
     let t_end = R::from_f64(case.t_end);
     let max_steps = case.max_steps.unwrap_or(u64::MAX);
-    let progress = crate::progress::Progress::new(case.t_end, opts.quiet);
+    let progress = crate::progress::Progress::new(sim.time().to_f64(), case.t_end, opts.quiet);
     let start = Instant::now();
     let mut failure: Option<Error> = None;
     // Dam-break samples at k * gauges.interval (the first step at or after each), from t = 0.
