@@ -56,6 +56,13 @@ pub enum Integrator {
     Symplectic,
 }
 
+impl Integrator {
+    /// Verlet, whose previous step's velocity and density live across steps.
+    pub fn is_verlet(&self) -> bool {
+        matches!(self, Integrator::Verlet { .. })
+    }
+}
+
 /// How walls are represented (SPEC 2.1, 2.3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum WallMethod {

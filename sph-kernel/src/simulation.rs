@@ -116,7 +116,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             });
         }
         // Where the Shepard filter keeps the unfiltered density (`unfiltered`).
-        let verlet = matches!(scene.integrator, Integrator::Verlet { .. });
+        let verlet = scene.integrator.is_verlet();
         let kept = if verlet {
             buf.saved.rho.len()
         } else {
@@ -341,7 +341,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         put(self.t, &mut sink);
         let (f, sv) = (&self.buf.fluid, &self.buf.saved);
         // Only Verlet's previous step lives across steps (the symplectic copy is scratch).
-        let verlet = matches!(self.scene.integrator, Integrator::Verlet { .. });
+        let verlet = self.scene.integrator.is_verlet();
         let kept = |a: &[R], i: usize| match a.get(i) {
             Some(&v) if verlet => v,
             _ => R::ZERO,
@@ -412,7 +412,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         self.reflections = u64_at(36);
         self.t = R::read_le_bytes(&bytes[CHECKPOINT_HEADER..first]);
         let (f, sv) = (&mut self.buf.fluid, &mut self.buf.saved);
-        let kept = matches!(self.scene.integrator, Integrator::Verlet { .. });
+        let kept = self.scene.integrator.is_verlet();
         for i in 0..self.n {
             let at = first + i * record;
             self.buf.id[i] = u32_at(at);
@@ -470,7 +470,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             // committed (the sort after the update can fail).
             if self.filtered_now && self.step == start {
                 let (b, n, eos) = (&mut self.buf, self.n, self.scene.eos);
-                let verlet = matches!(self.scene.integrator, Integrator::Verlet { .. });
+                let verlet = self.scene.integrator.is_verlet();
                 let un = unfiltered(verlet, b.rho_unfiltered, &mut b.saved);
                 let f = &mut b.fluid;
                 f.rho[..n].copy_from_slice(&un[..n]);
@@ -816,7 +816,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         let (nb, out, _) = self.split_for_loop();
         exec.for_each_chunk(out, &|start, chunk| nb.shepard_chunk(start, chunk));
         let n = self.n;
-        let verlet = matches!(self.scene.integrator, Integrator::Verlet { .. });
+        let verlet = self.scene.integrator.is_verlet();
         let b = &mut self.buf;
         let deriv = &*b.deriv;
         exec.for_each_chunk_pair(
