@@ -12,6 +12,8 @@ use crate::io::write_atomic_with;
 use crate::run::{Recorder, RunError};
 use sha2::{Digest, Sha256};
 use sph_kernel::{Real, Simulation};
+use std::fs::File;
+use std::io::{self, BufReader, Read, Seek, SeekFrom};
 use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"SPHCKPT1";
@@ -72,26 +74,46 @@ pub(crate) fn write<R: Real>(
     .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))
 }
 
-struct Reader<'a> {
-    bytes: &'a [u8],
-    pos: usize,
+/// Reads the file's fields in order, counting the bytes it has consumed.
+struct Reader<R> {
+    inner: R,
+    pos: u64,
 }
 
-impl<'a> Reader<'a> {
-    fn take(&mut self, n: usize) -> Option<&'a [u8]> {
-        let end = self.pos.checked_add(n)?;
-        let s = self.bytes.get(self.pos..end)?;
-        self.pos = end;
-        Some(s)
+impl<R: Read> Reader<R> {
+    fn take(&mut self, n: usize) -> Option<Vec<u8>> {
+        let mut v = vec![0; n];
+        self.inner.read_exact(&mut v).ok()?;
+        self.pos += n as u64;
+        Some(v)
     }
     fn u64(&mut self) -> Option<u64> {
         let mut a = [0u8; 8];
-        a.copy_from_slice(self.take(8)?);
+        self.inner.read_exact(&mut a).ok()?;
+        self.pos += 8;
         Some(u64::from_le_bytes(a))
     }
 }
 
-/// Restores `sim` and `rec` from `path`; errors name the file and what is wrong.
+/// Feeds `len` bytes of `file` from `offset` to `sink` in pieces of 64 KiB.
+fn stream(file: &mut File, offset: u64, len: u64, sink: &mut dyn FnMut(&[u8])) -> io::Result<()> {
+    file.seek(SeekFrom::Start(offset))?;
+    let mut buf = vec![0u8; 1 << 16];
+    let mut left = len;
+    while left > 0 {
+        let n = buf.len().min(usize::try_from(left).unwrap_or(usize::MAX));
+        file.read_exact(&mut buf[..n])?;
+        sink(&buf[..n]);
+        left -= n as u64;
+    }
+    Ok(())
+}
+
+/// Restores `sim` and `rec` from `path`; errors name the file and what is wrong. The file is
+/// read in pieces (the kernel's state is 17 MB at 250,000 particles): once for its digest,
+/// once for the host's part, twice for the kernel's (checked, then filled), all through one
+/// open handle, so a checkpoint replaced meanwhile (they are written atomically) is not
+/// mixed in.
 pub(crate) fn restore<R: Real>(
     path: &Path,
     fingerprint: &str,
@@ -106,21 +128,32 @@ pub(crate) fn restore<R: Real>(
             message: m.to_string(),
         })
     };
-    let bytes = std::fs::read(path).map_err(|e| err(&format!("cannot read: {e}")))?;
-    if bytes.len() < MAGIC.len() + 32 || &bytes[..8] != MAGIC {
+    let cannot = |e: io::Error| err(&format!("cannot read: {e}"));
+    let mut file = File::open(path).map_err(cannot)?;
+    let size = file.metadata().map_err(cannot)?.len();
+    let mut magic = [0u8; 8];
+    if size < (MAGIC.len() + 32) as u64 || file.read_exact(&mut magic).is_err() || &magic != MAGIC {
         return Err(err("not an sph checkpoint"));
     }
-    let (body, digest) = bytes.split_at(bytes.len() - 32);
-    if Sha256::digest(body).as_slice() != digest {
+    let body = size - 32;
+    let mut hash = Sha256::new();
+    stream(&mut file, 0, body, &mut |b| hash.update(b)).map_err(cannot)?;
+    let mut digest = [0u8; 32];
+    file.read_exact(&mut digest).map_err(cannot)?;
+    if hash.finalize().as_slice() != digest {
         return Err(err("checksum mismatch: the checkpoint is corrupt"));
     }
     let corrupt = || err("truncated or malformed checkpoint");
+    file.seek(SeekFrom::Start(8)).map_err(cannot)?;
     let mut r = Reader {
-        bytes: body,
+        inner: BufReader::new(&mut file),
         pos: 8,
     };
-    let flen = r.u64().ok_or_else(corrupt)? as usize;
-    let f = r.take(flen).ok_or_else(corrupt)?;
+    let flen = r.u64().ok_or_else(corrupt)?;
+    if flen > body {
+        return Err(corrupt());
+    }
+    let f = r.take(flen as usize).ok_or_else(corrupt)?;
     if f != fingerprint.as_bytes() {
         return Err(err(
             "written for another case or other settings (the physics must match to resume)",
@@ -129,7 +162,7 @@ pub(crate) fn restore<R: Real>(
     let _step = r.u64().ok_or_else(corrupt)?;
     let gauges = r.u64().ok_or_else(corrupt)? as usize;
     let samples = r.u64().ok_or_else(corrupt)? as usize;
-    if gauges != rec.gauge_y.len() || samples > body.len() / 8 {
+    if gauges != rec.gauge_y.len() || samples as u64 > body / 8 {
         return Err(corrupt());
     }
     let (mut gt, mut gy) = (
@@ -144,7 +177,7 @@ pub(crate) fn restore<R: Real>(
     }
     let snapshots_done = r.u64().ok_or_else(corrupt)? as usize;
     let dam_samples = r.u64().ok_or_else(corrupt)? as usize;
-    if dam_samples > body.len() / 24 || (dam_samples > 0 && rec.dam.is_none()) {
+    if dam_samples as u64 > body / 24 || (dam_samples > 0 && rec.dam.is_none()) {
         return Err(corrupt());
     }
     let mut dam = Vec::with_capacity(dam_samples);
@@ -155,13 +188,21 @@ pub(crate) fn restore<R: Real>(
         }
         dam.push(v);
     }
-    let klen = r.u64().ok_or_else(corrupt)? as usize;
-    let kernel = r.take(klen).ok_or_else(corrupt)?;
-    if r.pos != body.len() {
+    let klen = r.u64().ok_or_else(corrupt)?;
+    let offset = r.pos;
+    if offset.checked_add(klen) != Some(body) {
         return Err(corrupt());
     }
-    sim.restore_checkpoint(kernel)
-        .map_err(|e| err(&e.to_string()))?;
+    let mut failed = None;
+    let restored = sim.restore_checkpoint_from(|sink| {
+        if failed.is_none() {
+            failed = stream(&mut file, offset, klen, sink).err();
+        }
+    });
+    if let Some(e) = failed {
+        return Err(cannot(e));
+    }
+    restored.map_err(|e| err(&e.to_string()))?;
     rec.gauge_t = gt;
     rec.gauge_y = gy;
     rec.snapshots_done = snapshots_done;

@@ -43,6 +43,7 @@
 #![deny(missing_docs)]
 
 pub mod boundary;
+pub mod checkpoint;
 pub mod checksum;
 pub mod dummies;
 pub mod eos;

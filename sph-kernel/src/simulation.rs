@@ -21,6 +21,7 @@
 //! included: the last good state stays readable and a retry is bit for bit the same.
 
 use crate::boundary::Walls;
+use crate::checkpoint;
 use crate::checksum::Fnv1a;
 use crate::eos::Tait;
 use crate::error::{Buffer, CheckpointError, Error, Quantity};
@@ -33,10 +34,6 @@ use crate::particles::{Buffers, Deriv};
 use crate::real::Real;
 use crate::scene::{Integrator, Scene, WallMethod, MAX_GAUGES};
 use heapless::Vec;
-
-const CHECKPOINT_VERSION: u32 = 2;
-const CHECKPOINT_HEADER: usize = 4 + 4 + 4 + 4 * 8;
-const CHECKPOINT_FIELDS: usize = 8;
 
 /// What one step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -291,7 +288,7 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// `x, y, vx, vy, rho` (the storage order is part of the state: it fixes the order of the
     /// next step's sums).
     pub fn visit_state(&self, mut sink: impl FnMut(&[u8])) {
-        let mut b = [0u8; 16];
+        let mut b = [0u8; checkpoint::MAX_REAL_BYTES];
         sink(&self.step.to_le_bytes());
         self.t.write_le_bytes(&mut b);
         sink(&b[..R::BYTES]);
@@ -315,12 +312,12 @@ impl<'a, R: Real> Simulation<'a, R> {
 
     /// Length in bytes of [`Simulation::write_checkpoint`]'s output.
     pub fn checkpoint_len(&self) -> usize {
-        CHECKPOINT_HEADER + R::BYTES * (1 + CHECKPOINT_FIELDS * self.n) + 4 * self.n
+        checkpoint::header_len::<R>() + checkpoint::record_len::<R>() * self.n
     }
 
-    /// Writes everything the next steps depend on (little endian): a header (magic `SPHK`,
-    /// format version, size of the real type, particle count, step, next gauge sample, wall
-    /// reflections), the time, then per slot in storage order the particle number (u32) and
+    /// Writes everything the next steps depend on (the format is in [`crate::checkpoint`]):
+    /// a header (magic `SPHK`, format version, size of the real type, particle count, step,
+    /// next gauge sample, wall reflections), the time, then per slot in storage order the particle number (u32) and
     /// `x, y, vx, vy, rho` and the previous step's `vx, vy, rho` (Verlet; zeros for the other
     /// integrators). Before a filtered step, which is an Euler step, Verlet's previous density
     /// is dead and written as the density (see [`crate::particles`]). Everything else is
@@ -328,12 +325,12 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// bit.
     pub fn write_checkpoint(&self, mut sink: impl FnMut(&[u8])) {
         sink(b"SPHK");
-        sink(&CHECKPOINT_VERSION.to_le_bytes());
+        sink(&checkpoint::VERSION.to_le_bytes());
         sink(&(R::BYTES as u32).to_le_bytes());
         for v in [self.n as u64, self.step, self.next_sample, self.reflections] {
             sink(&v.to_le_bytes());
         }
-        let mut b = [0u8; 16];
+        let mut b = [0u8; checkpoint::MAX_REAL_BYTES];
         let mut put = |v: R, sink: &mut dyn FnMut(&[u8])| {
             v.write_le_bytes(&mut b);
             sink(&b[..R::BYTES]);
@@ -372,70 +369,97 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// Nothing is changed unless the whole checkpoint is accepted (the particle numbers must
     /// be a permutation of `0..n`).
     pub fn restore_checkpoint(&mut self, bytes: &[u8]) -> Result<(), Error> {
-        let bad = |e| Err(Error::Checkpoint(e));
-        if bytes.len() < CHECKPOINT_HEADER {
-            return bad(CheckpointError::Length);
-        }
-        let u32_at =
-            |o: usize| u32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]);
-        let u64_at = |o: usize| {
-            let mut a = [0u8; 8];
-            a.copy_from_slice(&bytes[o..o + 8]);
-            u64::from_le_bytes(a)
-        };
-        if &bytes[..4] != b"SPHK" || u32_at(4) != CHECKPOINT_VERSION {
-            return bad(CheckpointError::Format);
-        }
-        if u32_at(8) as usize != R::BYTES {
-            return bad(CheckpointError::Precision);
-        }
-        if u64_at(12) != self.n as u64 {
-            return bad(CheckpointError::Particles);
-        }
-        if bytes.len() != self.checkpoint_len() {
-            return bad(CheckpointError::Length);
-        }
-        // The particle numbers, checked to be a permutation (the sort index as scratch).
-        let record = 4 + R::BYTES * CHECKPOINT_FIELDS;
-        let first = CHECKPOINT_HEADER + R::BYTES;
-        let seen = &mut self.buf.perm[..self.n];
-        seen.fill(0);
-        for i in 0..self.n {
-            let id = u32_at(first + i * record) as usize;
-            if id >= self.n || seen[id] != 0 {
-                return bad(CheckpointError::Format);
+        self.restore_checkpoint_from(|sink| sink(bytes))
+    }
+
+    /// [`Simulation::restore_checkpoint`] from a checkpoint that arrives in pieces, so that
+    /// nobody holds it whole (17 MB at 250,000 particles). `source(sink)` feeds the
+    /// checkpoint's bytes to `sink` in order, in pieces of any size; it is called twice and
+    /// must give the same bytes both times (the host reads one open file twice). The first
+    /// pass checks everything and changes nothing if the checkpoint is rejected; the second
+    /// fills the state. Should the second pass see other bytes than the first (a source that
+    /// changed in between), the result is [`CheckpointError::Changed`] and the state is
+    /// unspecified: restore again before stepping.
+    pub fn restore_checkpoint_from(
+        &mut self,
+        mut source: impl FnMut(&mut dyn FnMut(&[u8])),
+    ) -> Result<(), Error> {
+        let (n, len) = (self.n, self.checkpoint_len());
+        let verlet = self.scene.integrator.is_verlet();
+        let mut checked = None;
+        for fill in [false, true] {
+            let mut items = checkpoint::Items::new(
+                checkpoint::header_len::<R>(),
+                checkpoint::record_len::<R>(),
+            );
+            let (mut hash, mut bytes) = (Fnv1a::default(), 0usize);
+            let (mut failed, mut head) = (None, None);
+            let b = &mut self.buf;
+            let seen = &mut b.perm[..n];
+            seen.fill(0);
+            source(&mut |piece: &[u8]| {
+                // Bytes past this scene's length are counted, not read.
+                let inside = piece.get(..len.saturating_sub(bytes)).unwrap_or(piece);
+                bytes = bytes.saturating_add(piece.len());
+                hash.write(piece);
+                if failed.is_some() {
+                    return;
+                }
+                items.feed(inside, |k, item| {
+                    if failed.is_some() {
+                        return;
+                    }
+                    let Some(i) = k.checked_sub(1) else {
+                        match checkpoint::Head::<R>::parse(item, n) {
+                            Ok(h) => head = Some(h),
+                            Err(e) => failed = Some(e),
+                        }
+                        return;
+                    };
+                    // The particle numbers must be a permutation (the sort index as scratch).
+                    let id = checkpoint::u32_le(item, 0);
+                    match seen.get_mut(id as usize) {
+                        Some(v) if *v == 0 => *v = 1,
+                        _ => {
+                            failed = Some(CheckpointError::Format);
+                            return;
+                        }
+                    }
+                    if fill && i < n {
+                        let get = |f: usize| {
+                            let o = 4 + f * R::BYTES;
+                            R::read_le_bytes(&item[o..o + R::BYTES])
+                        };
+                        b.id[i] = id;
+                        let f = &mut b.fluid;
+                        (f.x[i], f.y[i], f.vx[i], f.vy[i], f.rho[i]) =
+                            (get(0), get(1), get(2), get(3), get(4));
+                        if verlet {
+                            let sv = &mut b.saved;
+                            (sv.vx[i], sv.vy[i], sv.rho[i]) = (get(5), get(6), get(7));
+                        }
+                    }
+                });
+            });
+            if let Some(e) = failed {
+                return Err(Error::Checkpoint(e));
             }
-            seen[id] = 1;
-        }
-        self.step = u64_at(20);
-        self.next_sample = u64_at(28);
-        self.reflections = u64_at(36);
-        self.t = R::read_le_bytes(&bytes[CHECKPOINT_HEADER..first]);
-        let (f, sv) = (&mut self.buf.fluid, &mut self.buf.saved);
-        let kept = self.scene.integrator.is_verlet();
-        for i in 0..self.n {
-            let at = first + i * record;
-            self.buf.id[i] = u32_at(at);
-            let mut o = at + 4;
-            let mut get = || {
-                let v = R::read_le_bytes(&bytes[o..o + R::BYTES]);
-                o += R::BYTES;
-                v
+            let Some(head) = head.filter(|_| bytes == len) else {
+                return Err(Error::Checkpoint(CheckpointError::Length));
             };
-            f.x[i] = get();
-            f.y[i] = get();
-            f.vx[i] = get();
-            f.vy[i] = get();
-            f.rho[i] = get();
-            let (pvx, pvy, prho) = (get(), get(), get());
-            if kept {
-                sv.vx[i] = pvx;
-                sv.vy[i] = pvy;
-                sv.rho[i] = prho;
+            if fill && checked != Some(hash.0) {
+                return Err(Error::Checkpoint(CheckpointError::Changed));
+            }
+            checked = Some(hash.0);
+            if fill {
+                self.step = head.step;
+                self.next_sample = head.next_sample;
+                self.reflections = head.reflections;
+                self.t = head.t;
             }
         }
-        let eos = self.scene.eos;
-        for i in 0..self.n {
+        let (eos, f) = (self.scene.eos, &mut self.buf.fluid);
+        for i in 0..n {
             f.p[i] = eos.pressure(f.rho[i]);
         }
         self.sample = None;

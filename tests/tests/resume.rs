@@ -83,6 +83,53 @@ fn kernel_checkpoint_resumes_bit_for_bit() {
         Err(Error::Checkpoint(CheckpointError::Particles))
     );
     assert!(state(&resumed) == before);
+
+    // The same checkpoint in pieces (the host streams its file): any piece size, the same
+    // state and so the same continuation.
+    let whole = resumed_at(&scene, &ckpt);
+    for size in [1, 7, 68, 1000, 65536] {
+        let mut heap5 = Heap::for_scene(&scene);
+        let mut sim = heap5.simulation(scene.clone());
+        sim.restore_checkpoint_from(|sink| ckpt.chunks(size).for_each(&mut *sink))
+            .unwrap();
+        assert!(state(&sim) == whole, "pieces of {size}");
+    }
+    // A repeated particle number is rejected, and nothing changes.
+    let record = 4 + 8 * 8;
+    let first = 4 + 4 + 4 + 4 * 8 + 8;
+    let mut dup = ckpt.clone();
+    dup.copy_within(first..first + 4, first + record);
+    assert_eq!(
+        resumed.restore_checkpoint(&dup),
+        Err(Error::Checkpoint(CheckpointError::Format))
+    );
+    // Bytes past the end are a length error.
+    let mut long = ckpt.clone();
+    long.push(0);
+    assert_eq!(
+        resumed.restore_checkpoint(&long),
+        Err(Error::Checkpoint(CheckpointError::Length))
+    );
+    assert!(state(&resumed) == before);
+    // A source whose second pass differs from its first is caught.
+    let mut pass = 0;
+    let mut other_state = ckpt.clone();
+    other_state[first + 4] ^= 1;
+    assert_eq!(
+        resumed.restore_checkpoint_from(|sink| {
+            pass += 1;
+            sink(if pass == 1 { &ckpt } else { &other_state })
+        }),
+        Err(Error::Checkpoint(CheckpointError::Changed))
+    );
+}
+
+/// A fresh simulation of `scene` restored from `ckpt` in one piece.
+fn resumed_at(scene: &Scene<f64>, ckpt: &[u8]) -> Vec<u8> {
+    let mut heap = Heap::for_scene(scene);
+    let mut sim = heap.simulation(scene.clone());
+    sim.restore_checkpoint(ckpt).unwrap();
+    state(&sim)
 }
 
 fn case(overrides: &[&str]) -> sph_host::case::Case {
