@@ -73,11 +73,15 @@ impl<R: Real> Head<R> {
         if u64_le(b, 12) != n as u64 {
             return Err(CheckpointError::Particles);
         }
+        let t = R::read_le_bytes(&b[HEADER..]);
+        if !t.is_finite() || t < R::ZERO {
+            return Err(CheckpointError::Time);
+        }
         Ok(Head {
             step: u64_le(b, 20),
             next_sample: u64_le(b, 28),
             reflections: u64_le(b, 36),
-            t: R::read_le_bytes(&b[HEADER..]),
+            t,
         })
     }
 }

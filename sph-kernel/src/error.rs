@@ -112,6 +112,8 @@ pub enum CheckpointError {
     Precision,
     /// Written for another particle count (another scene).
     Particles,
+    /// A time that is negative or not finite.
+    Time,
     /// The source gave other bytes on the second pass of a restore than on the first.
     Changed,
 }

@@ -999,8 +999,9 @@ impl<'a, R: Real> Simulation<'a, R> {
         };
         let reflections = self.update(exec, t_new, &walls, new_state, keep)?;
         self.t = t_new;
-        self.step += 1;
-        self.reflections += reflections;
+        // Saturating: a restored checkpoint may hold any counts.
+        self.step = self.step.saturating_add(1);
+        self.reflections = self.reflections.saturating_add(reflections);
         self.sort_fluid(exec) // 9. neighbour grid for the next step
     }
 
@@ -1026,8 +1027,8 @@ impl<'a, R: Real> Simulation<'a, R> {
         match result {
             Ok(corrected) => {
                 self.t += dt;
-                self.step += 1;
-                self.reflections += predicted + corrected;
+                self.step = self.step.saturating_add(1);
+                self.reflections = self.reflections.saturating_add(predicted + corrected);
                 self.sort_fluid(exec) // 9. neighbour grid for the next step
             }
             Err(e) => {
@@ -1135,9 +1136,23 @@ impl<'a, R: Real> Simulation<'a, R> {
         if self.t < due {
             return false;
         }
-        while self.scene.gauge_interval * R::from_f64(self.next_sample as f64) <= self.t {
-            self.next_sample += 1;
+        // The next sample is the first k with `interval * k > t`. That test is monotone in k,
+        // so bisection finds the same k as counting up one interval at a time, in at most 64
+        // tests however far behind the schedule is (a restored checkpoint can put t anywhere).
+        let (interval, t) = (self.scene.gauge_interval, self.t);
+        let beyond = |k: u64| interval * R::from_f64(k as f64) > t;
+        let (mut lo, mut hi) = (self.next_sample, u64::MAX);
+        if beyond(hi) {
+            while hi - lo > 1 {
+                let mid = lo + (hi - lo) / 2;
+                if beyond(mid) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
         }
+        self.next_sample = hi;
         let sample = self.measure_gauges(walls);
         self.sample = Some(sample);
         true
