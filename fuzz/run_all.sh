@@ -17,7 +17,7 @@ cd "$here"
 if [ $# -gt 0 ]; then
     targets=("$@")
 else
-    targets=(ghosts grid step case_parser)
+    targets=(ghosts grid step checkpoint case_parser)
 fi
 mkdir -p work/logs
 cargo +nightly fuzz build || exit 1

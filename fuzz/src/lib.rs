@@ -8,6 +8,7 @@
 #![allow(clippy::too_many_arguments)]
 
 pub mod case;
+pub mod checkpoint;
 pub mod ghosts;
 pub mod grid;
 pub mod num;

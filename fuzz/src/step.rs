@@ -418,6 +418,22 @@ impl<R: Real> Heap<R> {
             deriv: vec![Deriv::ZERO; s.derivs()],
         }
     }
+
+    /// A simulation of `scene` over this storage (`Buffers::split` by `scene.sizes`, then
+    /// `Simulation::new`); `Err` says which of the two refused storage sized for the scene.
+    pub fn simulation(&mut self, scene: Scene<R>) -> Result<Simulation<'_, R>, String> {
+        let sizes = scene.sizes;
+        let bufs = Buffers::split(
+            &mut self.reals,
+            &mut self.u32s,
+            &mut self.u8s,
+            &mut self.deriv,
+            sizes,
+        )
+        .map_err(|e| format!("buffers sized from scene.sizes rejected: {e}"))?;
+        Simulation::new(scene, bufs)
+            .map_err(|e| format!("initial state on buffers sized from scene.sizes: {e}"))
+    }
 }
 
 /// State bytes (`visit_state`) and the full checkpoint.
@@ -518,16 +534,7 @@ fn run<R: Real>(c: &Case) -> Result<Outcome, String> {
         "a fuzzed scene is larger than intended: {sizes:?}"
     );
     let mut heap = Heap::for_scene(&scene);
-    let bufs = Buffers::split(
-        &mut heap.reals,
-        &mut heap.u32s,
-        &mut heap.u8s,
-        &mut heap.deriv,
-        sizes,
-    )
-    .map_err(|e| format!("buffers sized from scene.sizes rejected: {e}"))?;
-    let mut sim = Simulation::new(scene, bufs)
-        .map_err(|e| format!("initial state on buffers sized from scene.sizes: {e}"))?;
+    let mut sim = heap.simulation(scene)?;
     // Initial densities are not checked against the bounds (a scene may start outside narrow
     // bounds; its first step then fails with `Numerical`).
     check_fluid(&sim, false).map_err(|e| format!("initial state: {e}"))?;
@@ -580,7 +587,9 @@ fn run<R: Real>(c: &Case) -> Result<Outcome, String> {
     Ok(out)
 }
 
-fn first_diff(a: &[u8], b: &[u8]) -> String {
+/// Where two byte strings first differ, as ", first at byte i of n" (or their lengths), for
+/// messages.
+pub fn first_diff(a: &[u8], b: &[u8]) -> String {
     match a.iter().zip(b).position(|(x, y)| x != y) {
         Some(i) => format!(", first at byte {i} of {}", a.len()),
         None if a.len() != b.len() => format!(", lengths {} vs {}", a.len(), b.len()),
