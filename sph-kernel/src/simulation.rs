@@ -378,8 +378,9 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// must give the same bytes both times (the host reads one open file twice). The first
     /// pass checks everything and changes nothing if the checkpoint is rejected; the second
     /// fills the state. Should the second pass see other bytes than the first (a source that
-    /// changed in between), the result is [`CheckpointError::Changed`] and the state is
-    /// unspecified: restore again before stepping.
+    /// changed in between), the result is an error ([`CheckpointError::Changed`] if the new
+    /// bytes are a valid checkpoint themselves) and the state is unspecified: restore again
+    /// before stepping.
     pub fn restore_checkpoint_from(
         &mut self,
         mut source: impl FnMut(&mut dyn FnMut(&[u8])),
