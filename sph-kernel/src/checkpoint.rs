@@ -10,6 +10,8 @@
 use crate::error::CheckpointError;
 use crate::real::Real;
 
+/// The header's first bytes.
+pub const MAGIC: &[u8; 4] = b"SPHK";
 /// Format version (2: records carry Verlet's previous step).
 pub const VERSION: u32 = 2;
 /// Header bytes before the time.
@@ -64,7 +66,7 @@ impl<R: Real> Head<R> {
         if b.len() != header_len::<R>() {
             return Err(CheckpointError::Length);
         }
-        if &b[..4] != b"SPHK" || u32_le(b, 4) != VERSION {
+        if &b[..4] != MAGIC || u32_le(b, 4) != VERSION {
             return Err(CheckpointError::Format);
         }
         if u32_le(b, 8) as usize != R::BYTES {

@@ -315,16 +315,14 @@ impl<'a, R: Real> Simulation<'a, R> {
         checkpoint::header_len::<R>() + checkpoint::record_len::<R>() * self.n
     }
 
-    /// Writes everything the next steps depend on (the format is in [`crate::checkpoint`]):
-    /// a header (magic `SPHK`, format version, size of the real type, particle count, step,
-    /// next gauge sample, wall reflections), the time, then per slot in storage order the particle number (u32) and
-    /// `x, y, vx, vy, rho` and the previous step's `vx, vy, rho` (Verlet; zeros for the other
-    /// integrators). Before a filtered step, which is an Euler step, Verlet's previous density
-    /// is dead and written as the density (see [`crate::particles`]). Everything else is
-    /// rebuilt at the start of a step, so a run restored from a checkpoint continues bit for
-    /// bit.
+    /// Writes everything the next steps depend on, in the format of [`crate::checkpoint`]: a
+    /// header, then per slot in storage order the particle number and `x, y, vx, vy, rho` and
+    /// the previous step's `vx, vy, rho` (Verlet; zeros for the other integrators). Before a
+    /// filtered step, which is an Euler step, Verlet's previous density is dead and written as
+    /// the density (see [`crate::particles`]). Everything else is rebuilt at the start of a
+    /// step, so a run restored from a checkpoint continues bit for bit.
     pub fn write_checkpoint(&self, mut sink: impl FnMut(&[u8])) {
-        sink(b"SPHK");
+        sink(checkpoint::MAGIC);
         sink(&checkpoint::VERSION.to_le_bytes());
         sink(&(R::BYTES as u32).to_le_bytes());
         for v in [self.n as u64, self.step, self.next_sample, self.reflections] {
@@ -1133,15 +1131,14 @@ impl<'a, R: Real> Simulation<'a, R> {
         if self.scene.gauges.is_empty() {
             return false;
         }
-        let due = self.scene.gauge_interval * R::from_f64(self.next_sample as f64);
-        if self.t < due {
-            return false;
+        let (interval, t) = (self.scene.gauge_interval, self.t);
+        let beyond = |k: u64| interval * R::from_f64(k as f64) > t;
+        if beyond(self.next_sample) {
+            return false; // not due yet
         }
         // The next sample is the first k with `interval * k > t`. That test is monotone in k,
         // so bisection finds the same k as counting up one interval at a time, in at most 64
         // tests however far behind the schedule is (a restored checkpoint can put t anywhere).
-        let (interval, t) = (self.scene.gauge_interval, self.t);
-        let beyond = |k: u64| interval * R::from_f64(k as f64) > t;
         let (mut lo, mut hi) = (self.next_sample, u64::MAX);
         if beyond(hi) {
             while hi - lo > 1 {
