@@ -178,7 +178,21 @@ struct RunToml {
     snapshots: Vec<f64>,
     #[serde(default)]
     max_steps: Option<u64>,
+    #[serde(default = "default_max_estimated_steps")]
+    max_estimated_steps: f64,
 }
+
+/// The default of `run.max_estimated_steps`: ten million steps (the paper's finest runs take
+/// about a hundred thousand).
+pub const DEFAULT_MAX_ESTIMATED_STEPS: f64 = 1.0e7;
+
+fn default_max_estimated_steps() -> f64 {
+    DEFAULT_MAX_ESTIMATED_STEPS
+}
+
+/// The largest case file or motion CSV read \[bytes\] (the shipped ones are a few KiB): a
+/// device such as `/dev/zero` or a huge file is refused instead of read until memory runs out.
+pub const MAX_INPUT_BYTES: u64 = 16 << 20;
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -272,6 +286,8 @@ pub struct Case {
     pub snapshots: Vec<f64>,
     /// Step limit, if any.
     pub max_steps: Option<u64>,
+    /// A scene whose largest possible time step implies more steps than this is refused.
+    pub max_estimated_steps: f64,
     /// The plate's displacement series.
     pub motion: Vec<(f64, f64)>,
     /// Gauge positions.
@@ -420,6 +436,34 @@ pub fn parse_case(
             ));
         }
     }
+    // Each snapshot is a file named by its time to the millisecond: two times with one name
+    // would overwrite each other.
+    let mut names: Vec<(String, f64)> = cfg
+        .run
+        .snapshots
+        .iter()
+        .map(|&t| (snapshot_stem(t), t))
+        .collect();
+    names.sort_by(|a, b| a.1.total_cmp(&b.1));
+    if let Some(w) = names.windows(2).find(|w| w[0].0 == w[1].0) {
+        return Err(input_err(
+            &src,
+            "run.snapshots",
+            format!(
+                "times {} s and {} s would both be written as {}.csv: expected times at least \
+                 a millisecond apart",
+                w[0].1, w[1].1, w[0].0
+            ),
+        ));
+    }
+    let m = cfg.run.max_estimated_steps;
+    if !(m.is_finite() && m >= 1.0) {
+        return Err(input_err(
+            &src,
+            "run.max_estimated_steps",
+            "expected a finite number of steps >= 1",
+        ));
+    }
     let motion = match &cfg.plate {
         Some(PlateToml {
             enabled: true,
@@ -449,22 +493,51 @@ pub fn parse_case(
         t_end,
         snapshots: cfg.run.snapshots.clone(),
         max_steps: cfg.run.max_steps,
+        max_estimated_steps: cfg.run.max_estimated_steps,
         motion,
         gauges,
         cfg,
     })
 }
 
-/// Reads a file as UTF-8 text with a message fit for an [`InputError`].
+/// The file name (without extension) of the snapshot at `t` seconds.
+pub fn snapshot_stem(t: f64) -> String {
+    format!("snapshot_t{t:.3}")
+}
+
+/// Reads a file as UTF-8 text with a message fit for an [`InputError`]. Only a regular file
+/// of at most [`MAX_INPUT_BYTES`] is read: a directory, a FIFO (which would block), a device
+/// (`/dev/zero` never ends) or a huge file is refused before it is opened.
 pub fn read_text(path: &Path) -> Result<String, String> {
-    if path.is_dir() {
+    use std::io::Read;
+    let d = path.display();
+    let meta = std::fs::metadata(path).map_err(|e| format!("cannot read {d}: {e}"))?;
+    if meta.is_dir() {
+        return Err(format!("{d} is a directory, expected a file"));
+    }
+    if !meta.is_file() {
         return Err(format!(
-            "{} is a directory, expected a file",
-            path.display()
+            "{d} is not a regular file (a FIFO, socket or device), expected a file"
         ));
     }
-    let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    String::from_utf8(bytes).map_err(|_| format!("{} is not UTF-8 text", path.display()))
+    if meta.len() > MAX_INPUT_BYTES {
+        return Err(format!(
+            "{d} has {} bytes, more than the {MAX_INPUT_BYTES} an input file may have",
+            meta.len()
+        ));
+    }
+    let file = std::fs::File::open(path).map_err(|e| format!("cannot read {d}: {e}"))?;
+    let mut bytes = Vec::new();
+    // The cap holds even for a file that grows while it is read.
+    file.take(MAX_INPUT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| format!("cannot read {d}: {e}"))?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        return Err(format!(
+            "{d} has more than the {MAX_INPUT_BYTES} bytes an input file may have"
+        ));
+    }
+    String::from_utf8(bytes).map_err(|_| format!("{d} is not UTF-8 text"))
 }
 
 /// Reads a case file from disk.

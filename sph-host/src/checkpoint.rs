@@ -1,11 +1,17 @@
 //! Checkpoints: the kernel state plus what the host recorded, written atomically.
 //!
-//! File layout (little endian): magic `SPHCKPT1`; the run's fingerprint (u64 length + UTF-8:
+//! File layout (little endian): magic `SPHCKPT2`; the run's fingerprint (u64 length + UTF-8:
 //! case name, precision and every physical setting); the step (u64); the recorder (gauge
-//! count, sample count, the samples as f64 bits, snapshots already written); the kernel's
-//! checkpoint (u64 length + bytes, see `Simulation::write_checkpoint`); and a SHA-256 of
-//! everything before it. A corrupt file, or one written for another case, is an error (exit
-//! status 2), never a silent restart.
+//! count, sample count, the samples as f64 bits; the time of the state before the last step,
+//! at which snapshots were last looked at, as f64 bits; the count and the times of the
+//! snapshots written; the dam-break samples); the kernel's checkpoint (u64 length + bytes, see
+//! `Simulation::write_checkpoint`); and a SHA-256 of everything before it. A corrupt file, or
+//! one written for another case, is an error (exit status 2), never a silent restart.
+//!
+//! Reading checks before it hashes: the file must be a regular file (a FIFO would block), and
+//! its length must be the one its header implies, with the kernel's part exactly the length
+//! this scene's checkpoint has, so a huge file that merely starts like a checkpoint is refused
+//! at once.
 
 use crate::case::InputError;
 use crate::io::write_atomic_with;
@@ -16,7 +22,7 @@ use std::fs::File;
 use std::io::{self, BufReader, Read, Seek, SeekFrom};
 use std::path::Path;
 
-const MAGIC: &[u8; 8] = b"SPHCKPT1";
+const MAGIC: &[u8; 8] = b"SPHCKPT2";
 
 fn put_u64(out: &mut Vec<u8>, v: u64) {
     out.extend_from_slice(&v.to_le_bytes());
@@ -44,7 +50,11 @@ pub(crate) fn write<R: Real>(
             put_u64(&mut out, g[k].to_bits());
         }
     }
-    put_u64(&mut out, rec.snapshots_done as u64);
+    put_u64(&mut out, rec.snap_checked.to_bits());
+    put_u64(&mut out, rec.snapshots_written.len() as u64);
+    for t in &rec.snapshots_written {
+        put_u64(&mut out, t.to_bits());
+    }
     let dam = rec.dam.as_ref();
     put_u64(&mut out, dam.map_or(0, |p| p.times().len()) as u64);
     if let Some(p) = dam {
@@ -110,10 +120,10 @@ fn stream(file: &mut File, offset: u64, len: u64, sink: &mut dyn FnMut(&[u8])) -
 }
 
 /// Restores `sim` and `rec` from `path`; errors name the file and what is wrong. The file is
-/// read in pieces (the kernel's state is 17 MB at 250,000 particles): once for its digest,
-/// once for the host's part, twice for the kernel's (checked, then filled), all through one
-/// open handle, so a checkpoint replaced meanwhile (they are written atomically) is not
-/// mixed in.
+/// read in pieces (the kernel's state is 17 MB at 250,000 particles): the header first (its
+/// lengths checked against the file's), then once for its digest, twice for the kernel's part
+/// (checked, then filled), all through one open handle, so a checkpoint replaced meanwhile
+/// (they are written atomically) is not mixed in.
 pub(crate) fn restore<R: Real>(
     path: &Path,
     fingerprint: &str,
@@ -129,22 +139,23 @@ pub(crate) fn restore<R: Real>(
         })
     };
     let cannot = |e: io::Error| err(&format!("cannot read: {e}"));
+    // Before opening: opening a FIFO blocks until a writer comes.
+    let meta = std::fs::metadata(path).map_err(cannot)?;
+    if !meta.is_file() {
+        return Err(err(
+            "not a regular file (a directory, FIFO, socket or device): expected a checkpoint file",
+        ));
+    }
     let mut file = File::open(path).map_err(cannot)?;
     let size = file.metadata().map_err(cannot)?.len();
     let mut magic = [0u8; 8];
     if size < (MAGIC.len() + 32) as u64 || file.read_exact(&mut magic).is_err() || &magic != MAGIC {
-        return Err(err("not an sph checkpoint"));
+        return Err(err("not an sph checkpoint of this version"));
     }
     let body = size - 32;
-    let mut hash = Sha256::new();
-    stream(&mut file, 0, body, &mut |b| hash.update(b)).map_err(cannot)?;
-    let mut digest = [0u8; 32];
-    file.read_exact(&mut digest).map_err(cannot)?;
-    if hash.finalize().as_slice() != digest {
-        return Err(err("checksum mismatch: the checkpoint is corrupt"));
-    }
     let corrupt = || err("truncated or malformed checkpoint");
-    file.seek(SeekFrom::Start(8)).map_err(cannot)?;
+    // The header, read before anything is hashed; every count is bounded by the file's size
+    // before anything is allocated for it.
     let mut r = Reader {
         inner: BufReader::new(&mut file),
         pos: 8,
@@ -175,7 +186,15 @@ pub(crate) fn restore<R: Real>(
             g.push(f64::from_bits(r.u64().ok_or_else(corrupt)?));
         }
     }
-    let snapshots_done = r.u64().ok_or_else(corrupt)? as usize;
+    let snap_checked = f64::from_bits(r.u64().ok_or_else(corrupt)?);
+    let n_snap = r.u64().ok_or_else(corrupt)?;
+    if n_snap > body / 8 {
+        return Err(corrupt());
+    }
+    let mut written = Vec::with_capacity(n_snap as usize);
+    for _ in 0..n_snap {
+        written.push(f64::from_bits(r.u64().ok_or_else(corrupt)?));
+    }
     let dam_samples = r.u64().ok_or_else(corrupt)? as usize;
     if dam_samples as u64 > body / 24 || (dam_samples > 0 && rec.dam.is_none()) {
         return Err(corrupt());
@@ -190,8 +209,21 @@ pub(crate) fn restore<R: Real>(
     }
     let klen = r.u64().ok_or_else(corrupt)?;
     let offset = r.pos;
-    if offset.checked_add(klen) != Some(body) {
-        return Err(corrupt());
+    drop(r);
+    if klen != sim.checkpoint_len() as u64 || offset.checked_add(klen) != Some(body) {
+        return Err(err(&format!(
+            "truncated or malformed checkpoint: {size} bytes, expected {} from its header",
+            offset
+                .saturating_add(sim.checkpoint_len() as u64)
+                .saturating_add(32)
+        )));
+    }
+    let mut hash = Sha256::new();
+    stream(&mut file, 0, body, &mut |b| hash.update(b)).map_err(cannot)?;
+    let mut digest = [0u8; 32];
+    file.read_exact(&mut digest).map_err(cannot)?;
+    if hash.finalize().as_slice() != digest {
+        return Err(err("checksum mismatch: the checkpoint is corrupt"));
     }
     let mut failed = None;
     let restored = sim.restore_checkpoint_from(|sink| {
@@ -205,7 +237,8 @@ pub(crate) fn restore<R: Real>(
     restored.map_err(|e| err(&e.to_string()))?;
     rec.gauge_t = gt;
     rec.gauge_y = gy;
-    rec.snapshots_done = snapshots_done;
+    rec.snap_checked = snap_checked;
+    rec.snapshots_written = written;
     if let Some(p) = rec.dam.as_mut() {
         *p = crate::dambreak::DamBreakProbe::new(p.a, p.n2, p.g, p.dx);
         for [t, front, height] in dam {

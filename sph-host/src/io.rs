@@ -1,33 +1,149 @@
-//! Output files: written atomically (temporary file, then rename), so a run killed at any
-//! moment leaves either no file or a complete one.
+//! Output files: written atomically (a temporary file, then a rename, then a sync of the folder),
+//! so a run killed at any moment leaves either no file or a complete one; and messages that
+//! never stop a run when stdout or stderr is closed or full.
+//!
+//! Temporary files are named `<file>.<pid>-<n>.sph-tmp` (unique to the process and the write)
+//! and created with create-new semantics, which never follows a symlink planted at that name.
+//! A failed write removes its temporary file; [`clear_stale_temporaries`] removes those a killed
+//! run left behind.
 
 use std::fmt::Write as _;
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
 
-/// Writes `bytes` to `path` through `path.tmp` and a rename.
+/// The suffix of every temporary file.
+pub const TMP_SUFFIX: &str = ".sph-tmp";
+
+/// A fresh temporary name beside `path`, unique to this process and this write.
+fn temporary_name(path: &Path) -> PathBuf {
+    static COUNTER: AtomicU64 = AtomicU64::new(0);
+    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(format!(".{}-{n}{TMP_SUFFIX}", std::process::id()));
+    PathBuf::from(tmp)
+}
+
+/// Writes `bytes` to `path` through a temporary file and a rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     write_atomic_with(path, |w| w.write_all(bytes))
 }
 
-/// Writes what `fill` writes to `path` through `path.tmp` (buffered) and a rename: a large
-/// file (a snapshot, a checkpoint) streams to disk instead of being built in memory first,
-/// so writing it adds no more than the buffer to the run's peak memory.
+/// Writes what `fill` writes to `path` through a temporary file (buffered, created new, never
+/// through a symlink) and a rename, then syncs the folder so the rename itself is durable. A
+/// large file (a snapshot, a checkpoint) streams to disk instead of being built in memory
+/// first, so writing it adds no more than the buffer to the run's peak memory. On any error the
+/// temporary file is removed and `path` is left as it was.
 pub fn write_atomic_with(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    {
-        let mut w = std::io::BufWriter::with_capacity(1 << 16, fs::File::create(&tmp)?);
+    let tmp = temporary_name(path);
+    let file = fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&tmp)?;
+    let written = (|| {
+        let mut w = std::io::BufWriter::with_capacity(1 << 16, file);
         fill(&mut w)?;
         let f = w.into_inner().map_err(|e| e.into_error())?;
         f.sync_all()?;
+        drop(f);
+        fs::rename(&tmp, path)
+    })();
+    if let Err(e) = written {
+        let _ = fs::remove_file(&tmp);
+        return Err(e);
     }
-    fs::rename(&tmp, path)
+    sync_parent(path);
+    Ok(())
+}
+
+/// Syncs the folder holding `path` (the rename's directory entry). Best effort: a file system
+/// that cannot sync a folder still has the file.
+fn sync_parent(path: &Path) {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    if let Ok(d) = fs::File::open(dir) {
+        let _ = d.sync_all();
+    }
+}
+
+/// Whether `name` is a temporary file of [`write_atomic_with`] (or of the versions before it,
+/// which wrote `<output>.tmp` for the outputs of a run).
+fn is_temporary(name: &str) -> bool {
+    if name.ends_with(TMP_SUFFIX) {
+        return true;
+    }
+    let Some(stem) = name.strip_suffix(".tmp") else {
+        return false;
+    };
+    [
+        "summary.csv",
+        "checkpoint.bin",
+        "gauges.csv",
+        "gauges.svg",
+        "dam_break.csv",
+        "dam_break.svg",
+    ]
+    .contains(&stem)
+        || stem.starts_with("snapshot_t")
+        || stem.starts_with("last_good")
+}
+
+/// Removes the temporary files a killed or failed run left in `dir` (only names of this
+/// program's own scheme). Call it only while holding the folder's lock ([`FolderLock`]), so no
+/// running writer's file is removed. Returns how many were removed.
+pub fn clear_stale_temporaries(dir: &Path) -> std::io::Result<usize> {
+    let mut n = 0;
+    for e in fs::read_dir(dir)? {
+        let e = e?;
+        if e.file_name().to_str().is_some_and(is_temporary) {
+            fs::remove_file(e.path())?;
+            n += 1;
+        }
+    }
+    Ok(n)
+}
+
+/// An exclusive lock on an output folder, held while the value lives: an advisory `flock` on
+/// the folder itself (no lock file to leave behind; the kernel drops it when the process dies,
+/// even by `kill -9`).
+#[derive(Debug)]
+pub struct FolderLock {
+    _dir: fs::File,
+}
+
+impl FolderLock {
+    /// Locks `dir` (which must exist) without waiting. `Ok(None)` when another process holds
+    /// the lock.
+    pub fn try_new(dir: &Path) -> std::io::Result<Option<FolderLock>> {
+        let f = fs::File::open(dir)?;
+        match f.try_lock() {
+            Ok(()) => Ok(Some(FolderLock { _dir: f })),
+            Err(fs::TryLockError::WouldBlock) => Ok(None),
+            Err(fs::TryLockError::Error(e)) => Err(e),
+        }
+    }
+}
+
+/// Checks that files can be created in `dir` now (a read-only or full folder is found before
+/// a run, not after it): creates, writes, syncs and removes a probe file.
+pub fn check_writable(dir: &Path) -> std::io::Result<()> {
+    let probe = temporary_name(&dir.join(".write-probe"));
+    let r = (|| {
+        let mut f = fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&probe)?;
+        f.write_all(b"sph\n")?;
+        f.sync_all()
+    })();
+    let _ = fs::remove_file(&probe);
+    r
 }
 
 /// A `key,value` CSV in the given order.
@@ -49,4 +165,17 @@ pub fn summary_case(dir: &Path) -> Option<String> {
     let text = fs::read_to_string(dir.join("summary.csv")).ok()?;
     text.lines()
         .find_map(|l| l.strip_prefix("case,").map(str::to_string))
+}
+
+/// Prints a line on stdout; a closed or full stdout drops it (never a panic, never an error
+/// that stops a run).
+pub fn out_line(line: &str) {
+    let mut o = std::io::stdout().lock();
+    let _ = writeln!(o, "{line}");
+    let _ = o.flush();
+}
+
+/// Prints a line on stderr; a closed or full stderr drops it.
+pub fn err_line(line: &str) {
+    let _ = writeln!(std::io::stderr().lock(), "{line}");
 }

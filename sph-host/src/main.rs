@@ -1,13 +1,19 @@
 //! `sph`: runs weakly compressible SPH cases (see README.md).
 //!
 //! Exit status: 0 on success; 2 on bad input (nothing written); 3 on a numerical failure (the
-//! last good state written); 1 on an output error.
+//! last good state written); 1 on an output error; `sph run` stopped by a signal between two
+//! steps (a checkpoint and a summary with `status,interrupted` written): 130 for SIGINT, 143
+//! for SIGTERM, 129 for SIGHUP (128 + the signal, as a shell reports a process it killed).
+//! Messages that cannot be written (a closed or full stdout or stderr) are dropped: they never
+//! stop a run.
 
 use clap::{Args, Parser, Subcommand};
 use sph_host::case::{load_case, parse_case, InputError, DEFAULT_CASE};
-use sph_host::run::{run_case, RunError, RunOptions};
+use sph_host::io::{err_line, out_line};
+use sph_host::run::{run_case_with, RunError, RunExtra, RunOptions};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::time::Duration;
 
 #[derive(Parser)]
 #[command(
@@ -97,6 +103,23 @@ enum Command {
             allow_negative_numbers = true
         )]
         checkpoint_every: Option<u64>,
+        /// Write DIR/checkpoint.bin at the first step at or after every multiple of T seconds
+        /// of simulated time.
+        #[arg(
+            long = "checkpoint-every-t",
+            value_name = "SECONDS",
+            allow_negative_numbers = true
+        )]
+        checkpoint_every_t: Option<f64>,
+        /// Write DIR/checkpoint.bin whenever this many seconds of wall-clock time have passed
+        /// since the start or the last checkpoint (after the step in progress). SIGINT, SIGTERM
+        /// and SIGHUP also write one, after the step in progress, and stop the run.
+        #[arg(
+            long = "checkpoint-every-wall",
+            value_name = "SECONDS",
+            allow_negative_numbers = true
+        )]
+        checkpoint_every_wall: Option<f64>,
         /// Continue from a checkpoint written by --checkpoint-every (same case and settings;
         /// --t-end may be later). The result equals the uninterrupted run bit for bit.
         #[arg(long, value_name = "FILE")]
@@ -188,6 +211,58 @@ fn sweep_main(a: SweepArgs) -> ExitCode {
     }
 }
 
+/// The exit status of a failed run: 2 bad input, 3 numerical failure, 1 output error.
+fn run_error_status(e: &RunError) -> u8 {
+    match e {
+        RunError::Input(_) => 2,
+        RunError::Numerical(_) => 3,
+        RunError::Io(_) => 1,
+    }
+}
+
+/// This command line with `--resume CKPT` (replacing any `--resume`) and `--out OUT` (added
+/// when the folder was the default), shell-quoted.
+fn resume_command(ckpt: &std::path::Path, out: &std::path::Path) -> String {
+    let args: Vec<String> = std::env::args().collect();
+    let mut words: Vec<String> = Vec::new();
+    let mut has_out = false;
+    let mut i = 0;
+    while i < args.len() {
+        let a = &args[i];
+        if a == "--resume" {
+            i += 2;
+            continue;
+        }
+        if a.starts_with("--resume=") {
+            i += 1;
+            continue;
+        }
+        has_out |= a == "--out" || a.starts_with("--out=");
+        words.push(a.clone());
+        i += 1;
+    }
+    if !has_out {
+        words.push("--out".into());
+        words.push(out.display().to_string());
+    }
+    words.push("--resume".into());
+    words.push(ckpt.display().to_string());
+    words
+        .iter()
+        .map(|w| {
+            if !w.is_empty()
+                && w.chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "-_./=,:+@%".contains(c))
+            {
+                w.clone()
+            } else {
+                format!("'{}'", w.replace('\'', "'\\''"))
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 fn positive(v: Option<f64>, opt: &str) -> Result<(), InputError> {
     match v {
         Some(x) if !(x.is_finite() && x > 0.0) => Err(InputError {
@@ -248,18 +323,22 @@ fn main() -> ExitCode {
             quiet,
             force,
             checkpoint_every,
+            checkpoint_every_t,
+            checkpoint_every_wall,
             resume,
         } => {
-            let result = (|| -> Result<(), RunError> {
+            let result = (|| -> Result<Option<i32>, RunError> {
                 positive(dx, "--dx")?;
                 positive(t_end, "--t-end")?;
+                positive(checkpoint_every_t, "--checkpoint-every-t")?;
+                positive(checkpoint_every_wall, "--checkpoint-every-wall")?;
                 let mut c = match &case {
                     Some(p) => load_case(p, &set)?,
                     None => {
                         let mut o = vec!["tank.length=3.0".to_string(), "dx=0.012".to_string()];
                         o.extend(set.iter().cloned());
                         if !quiet {
-                            eprintln!("No case given: running the paper's fault-rupture scene (cases/fault_rupture.toml) at a coarse default, dx = 0.012 m in a 3 m tank (about a minute on 2 cores).");
+                            err_line("No case given: running the paper's fault-rupture scene (cases/fault_rupture.toml) at a coarse default, dx = 0.012 m in a 3 m tank (about a minute on 2 cores).");
                         }
                         parse_case(
                             "cases/fault_rupture.toml (built in)",
@@ -275,11 +354,17 @@ fn main() -> ExitCode {
                 if let Some(t) = t_end {
                     c.set_t_end(t);
                 }
-                let threads = threads.unwrap_or_else(|| {
-                    std::thread::available_parallelism()
-                        .map(|n| n.get())
-                        .unwrap_or(1)
-                });
+                let cores = std::thread::available_parallelism()
+                    .map(|n| n.get())
+                    .unwrap_or(1);
+                let threads = threads.unwrap_or(cores);
+                if threads > cores {
+                    err_line(&format!(
+                        "warning: --threads {threads} is more than the {cores} cores this machine \
+                         has: the extra threads only wait for each other (the results are the \
+                         same bits for any count)"
+                    ));
+                }
                 if threads == 0 {
                     return Err(InputError {
                         file: "command line".into(),
@@ -306,27 +391,48 @@ fn main() -> ExitCode {
                     checkpoint_every,
                     resume: resume.clone(),
                 };
-                let o = run_case(&c, &opts)?;
+                let extra = RunExtra {
+                    checkpoint_every_t,
+                    checkpoint_every_wall: checkpoint_every_wall.map(Duration::from_secs_f64),
+                };
+                if let Err(e) = sph_host::run::catch_signals() {
+                    err_line(&format!(
+                        "warning: cannot catch SIGINT, SIGTERM and SIGHUP ({e}): a signal ends the \
+                         run without a checkpoint"
+                    ));
+                }
+                let o = run_case_with(&c, &opts, &extra)?;
+                if let Some(sig) = o.interrupted_by {
+                    let ckpt = out.join("checkpoint.bin");
+                    err_line(&format!(
+                        "interrupted by {} at t = {} s, step {}: checkpoint written to {}, \
+                         summary (status interrupted) to {}",
+                        sph_host::run::signal_name(sig),
+                        o.get("t_end").unwrap_or("?"),
+                        o.get("steps").unwrap_or("?"),
+                        ckpt.display(),
+                        out.join("summary.csv").display()
+                    ));
+                    err_line(&format!("resume with: {}", resume_command(&ckpt, &out)));
+                    return Ok(Some(sig));
+                }
                 if !quiet {
                     for (k, v) in &o.summary {
                         if k != "state_hash" {
-                            println!("{k} = {v}");
+                            out_line(&format!("{k} = {v}"));
                         }
                     }
-                    println!("output: {}", out.display());
+                    out_line(&format!("output: {}", out.display()));
                 }
-                println!("state-hash: {}", o.state_hash);
-                Ok(())
+                out_line(&format!("state-hash: {}", o.state_hash));
+                Ok(None)
             })();
             match result {
-                Ok(()) => ExitCode::SUCCESS,
+                Ok(None) => ExitCode::SUCCESS,
+                Ok(Some(sig)) => ExitCode::from((128 + sig).clamp(0, 255) as u8),
                 Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(match e {
-                        RunError::Input(_) => 2,
-                        RunError::Numerical(_) => 3,
-                        RunError::Io(_) => 1,
-                    })
+                    err_line(&format!("error: {e}"));
+                    ExitCode::from(run_error_status(&e))
                 }
             }
         }

@@ -1,18 +1,27 @@
 //! Progress on stderr: a bar with ETA in simulated time on a terminal; on a log file (stderr
-//! not a terminal) a plain line every 5 % of the simulated time. Nothing with `--quiet`.
+//! not a terminal) a plain line every 5 % of the simulated time and at least every
+//! [`LOG_EVERY`] of wall-clock time, so a slow run is visibly slow. Nothing with `--quiet`.
+//! A closed or full stderr drops the lines (never a panic, never a stopped run).
 //! A resumed run starts part way: its ETA counts only the simulated time covered since it
 //! started (else the first lines after a resume promise the end in seconds).
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::cell::Cell;
 use std::io::IsTerminal;
-use std::time::Instant;
+use std::time::{Duration, Instant};
+
+/// The longest wall-clock time between two progress lines on a log.
+pub const LOG_EVERY: Duration = Duration::from_secs(10);
+/// The shortest wall-clock time between two updates of the bar's text.
+const BAR_EVERY: Duration = Duration::from_millis(250);
 
 /// Progress of one run.
 pub struct Progress {
     bar: Option<ProgressBar>,
     log: bool,
     next_log: Cell<f64>,
+    /// When the last line (log) or text (bar) was written.
+    last: Cell<Instant>,
     start: Instant,
     /// Simulated time at the start of this run (0, or where a checkpoint left off) \[s\].
     t_start: f64,
@@ -42,6 +51,7 @@ impl Progress {
             log: false,
             // The first 5 % mark after the start.
             next_log: Cell::new(0.05 * ((frac0 / 0.05).floor() + 1.0)),
+            last: Cell::new(start),
             start,
             t_start,
             t_end,
@@ -68,19 +78,28 @@ impl Progress {
         p
     }
 
-    /// Simulated time `t` reached after `steps` steps.
+    /// Simulated time `t` reached after `steps` steps (cheap: call it after every step).
     pub fn update(&self, t: f64, steps: u64) {
+        if self.bar.is_none() && !self.log {
+            return;
+        }
         let frac = (t / self.t_end).clamp(0.0, 1.0);
+        let now = Instant::now();
+        let since = now.duration_since(self.last.get());
         if let Some(b) = &self.bar {
             b.set_position((frac * TICKS as f64) as u64);
-            b.set_message(format!("{t:.4} s, step {steps}"));
-        } else if self.log && frac >= self.next_log.get() {
+            if since >= BAR_EVERY {
+                b.set_message(format!("{t:.4} s, step {steps}"));
+                self.last.set(now);
+            }
+        } else if frac >= self.next_log.get() || since >= LOG_EVERY {
+            self.last.set(now);
             let el = self.start.elapsed().as_secs_f64();
             let eta = eta(el, self.t_start, t, self.t_end);
-            eprintln!(
+            crate::io::err_line(&format!(
                 "progress: t = {t:.4} s ({:.0} %), step {steps}, elapsed {el:.0} s, ETA {eta:.0} s",
                 frac * 100.0
-            );
+            ));
             while self.next_log.get() <= frac {
                 self.next_log.set(self.next_log.get() + 0.05);
             }

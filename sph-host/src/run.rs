@@ -2,13 +2,14 @@
 
 use crate::case::{Case, CaseKind, InputError, Precision};
 use crate::exec::Threads;
-use crate::io::{key_value_csv, summary_case, write_atomic, write_atomic_with};
+use crate::io::{err_line, key_value_csv, summary_case, write_atomic, write_atomic_with};
 use crate::metrics;
 use sha2::{Digest, Sha256};
 use sph_kernel::{Buffers, Deriv, Error, Real, Scene, Simulation};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
 
 /// How a run ended badly.
 #[derive(Debug)]
@@ -55,6 +56,18 @@ pub struct RunOptions {
     pub resume: Option<PathBuf>,
 }
 
+/// Options of `sph run` beyond [`RunOptions`] (which sweeps and tests build as they are):
+/// checkpoints by simulated time and by wall-clock interval.
+#[derive(Debug, Clone, Default)]
+pub struct RunExtra {
+    /// Write `checkpoint.bin` at the first step at or after every multiple of this many
+    /// seconds of simulated time.
+    pub checkpoint_every_t: Option<f64>,
+    /// Write `checkpoint.bin` after the first step once this much wall-clock time has passed
+    /// since the run started or since the last checkpoint.
+    pub checkpoint_every_wall: Option<Duration>,
+}
+
 /// What a finished run reports.
 #[derive(Debug, Clone)]
 pub struct Outcome {
@@ -62,6 +75,45 @@ pub struct Outcome {
     pub summary: Vec<(String, String)>,
     /// SHA-256 of the state byte stream, hex.
     pub state_hash: String,
+    /// The signal (SIGINT 2, SIGHUP 1, SIGTERM 15) that stopped the run between two steps,
+    /// after which it wrote `checkpoint.bin` and a summary with `status,interrupted`; `None`
+    /// for a run that reached its end.
+    pub interrupted_by: Option<i32>,
+}
+
+/// The signal caught by [`catch_signals`]' handlers (0: none yet).
+static SIGNAL: AtomicUsize = AtomicUsize::new(0);
+/// Set by the first signal: the next one ends the process at once.
+static ARMED: AtomicBool = AtomicBool::new(false);
+
+/// Installs handlers for SIGINT, SIGTERM and SIGHUP that only record the signal in an atomic
+/// flag, which the time loop reads between steps: the run then finishes its step, writes a
+/// checkpoint and a summary with `status,interrupted`, and returns with
+/// [`Outcome::interrupted_by`] set. A second signal ends the process at once with status
+/// 128 + the signal. Without this call (a library user, a sweep) signals keep their default
+/// action. Call it once, from the program's main thread.
+pub fn catch_signals() -> std::io::Result<()> {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    for sig in [SIGINT, SIGTERM, SIGHUP] {
+        // Order matters: the shutdown looks at the flag before this signal arms it.
+        signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, &ARMED)?;
+        signal_hook::flag::register_usize(sig, &SIGNAL, sig as usize)?;
+        signal_hook::flag::register(sig, &ARMED)?;
+    }
+    Ok(())
+}
+
+/// The signal caught since the handlers were installed, if any.
+pub fn signal_caught() -> Option<i32> {
+    match SIGNAL.load(Ordering::SeqCst) {
+        0 => None,
+        s => Some(s as i32),
+    }
+}
+
+/// The name of a signal caught by [`catch_signals`].
+pub fn signal_name(sig: i32) -> &'static str {
+    signal_hook::low_level::signal_name(sig).unwrap_or("a signal")
 }
 
 impl Outcome {
@@ -137,12 +189,23 @@ pub fn state_hash<R: Real>(sim: &Simulation<'_, R>) -> String {
     s
 }
 
-/// Runs a case to its end time.
+/// Runs a case to its end time. The output folder is locked for the whole run (a second run
+/// into it is refused, exit status 2) and records the case's fingerprint before the first step
+/// (see [`RunOptions::force`]).
 pub fn run_case(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError> {
+    run_case_with(case, opts, &RunExtra::default())
+}
+
+/// [`run_case`] with the options of [`RunExtra`].
+pub fn run_case_with(
+    case: &Case,
+    opts: &RunOptions,
+    extra: &RunExtra,
+) -> Result<Outcome, RunError> {
     match case.precision {
-        Precision::F64 => simulate::<f64>(case, opts),
-        Precision::F32 => simulate::<f32>(case, opts),
-        Precision::Fixed => simulate::<sph_kernel::Fx>(case, opts),
+        Precision::F64 => simulate::<f64>(case, opts, extra),
+        Precision::F32 => simulate::<f32>(case, opts, extra),
+        Precision::Fixed => simulate::<sph_kernel::Fx>(case, opts, extra),
     }
 }
 
@@ -162,41 +225,149 @@ pub fn validate(case: &Case, cfg: &sph_kernel::SceneConfig<'_>) -> Result<(), In
     }
 }
 
-/// Checks the output folder before anything is written.
-fn check_out_dir(case: &Case, opts: &RunOptions) -> Result<(), RunError> {
-    if !opts.write_files {
-        return Ok(());
-    }
+/// The file in an output folder that records, from the start of a run, which case and which
+/// settings the folder holds (`key,value` rows `case` and `fingerprint`, a SHA-256 of the
+/// run's physics).
+pub const FOLDER_RECORD: &str = "run.csv";
+
+/// Checks the output path before anything is written (it exists only as a folder).
+fn check_out_path(opts: &RunOptions) -> Result<(), RunError> {
     let out = &opts.out;
-    if out.exists() && !out.is_dir() {
-        return Err(InputError {
+    let bad = |m: String| -> RunError {
+        InputError {
             file: out.display().to_string(),
             key: "--out".into(),
-            message: "exists and is not a directory".into(),
+            message: m,
         }
-        .into());
+        .into()
+    };
+    if let Ok(m) = std::fs::symlink_metadata(out) {
+        if m.file_type().is_symlink() && std::fs::metadata(out).is_err() {
+            let target = std::fs::read_link(out)
+                .map(|t| t.display().to_string())
+                .unwrap_or_default();
+            return Err(bad(format!(
+                "is a symlink to `{target}`, which does not exist: expected a folder"
+            )));
+        }
     }
-    if let Some(other) = summary_case(out) {
-        if other != case.name && !opts.force {
-            return Err(InputError {
-                file: out.display().to_string(),
-                key: "--out".into(),
-                message: format!(
-                    "holds the output of case `{other}`, not `{}`: choose another --out or pass --force",
-                    case.name
-                ),
-            }
-            .into());
-        }
+    if out.exists() && !out.is_dir() {
+        return Err(bad("exists and is not a directory".into()));
     }
     Ok(())
+}
+
+/// The folder of a run, locked for as long as the value lives.
+struct OutFolder {
+    _lock: crate::io::FolderLock,
+}
+
+/// Creates and locks the output folder, refuses one that holds another case's output (or a
+/// checkpoint of other settings of this case) unless `--force`, checks that it is writable,
+/// removes temporary files a killed run left, and records this run's case and fingerprint.
+fn open_out_folder(
+    case: &Case,
+    opts: &RunOptions,
+    fingerprint: &str,
+) -> Result<OutFolder, RunError> {
+    let out = &opts.out;
+    let shown = out.display().to_string();
+    let input = |m: String| -> RunError {
+        InputError {
+            file: shown.clone(),
+            key: "--out".into(),
+            message: m,
+        }
+        .into()
+    };
+    std::fs::create_dir_all(out)
+        .map_err(|e| RunError::Io(format!("{shown}: cannot create the folder: {e}")))?;
+    let lock = crate::io::FolderLock::try_new(out)
+        .map_err(|e| RunError::Io(format!("{shown}: cannot lock the folder: {e}")))?
+        .ok_or_else(|| {
+            input(
+                "another sph run is writing into this folder: wait for it or choose another --out"
+                    .into(),
+            )
+        })?;
+    let record = out.join(FOLDER_RECORD);
+    let recorded = std::fs::read_to_string(&record).ok().map(|t| {
+        let get = |k: &str| {
+            t.lines()
+                .find_map(|l| l.strip_prefix(&format!("{k},")).map(str::to_string))
+        };
+        (get("case"), get("fingerprint"))
+    });
+    let digest = sha256_hex(fingerprint.as_bytes());
+    let (other_case, other_fp) = match recorded {
+        Some((c, f)) => (c, f),
+        None => (summary_case(out), None),
+    };
+    if !opts.force {
+        if let Some(other) = other_case.filter(|o| *o != case.name) {
+            return Err(input(format!(
+                "holds the output of case `{other}`, not `{}`: choose another --out or pass --force",
+                case.name
+            )));
+        }
+        let resuming_here = opts
+            .resume
+            .as_ref()
+            .is_some_and(|r| r.parent() == Some(out.as_path()));
+        if other_fp.is_some_and(|f| f != digest)
+            && out.join("checkpoint.bin").exists()
+            && !resuming_here
+        {
+            return Err(input(format!(
+                "holds a checkpoint of case `{}` with other settings (work a run here would \
+                 overwrite): resume it with the same settings, choose another --out or pass --force",
+                case.name
+            )));
+        }
+    }
+    crate::io::check_writable(out)
+        .map_err(|e| RunError::Io(format!("{shown}: cannot write into the folder: {e}")))?;
+    crate::io::clear_stale_temporaries(out)
+        .map_err(|e| RunError::Io(format!("{shown}: cannot remove stale temporary files: {e}")))?;
+    let rows = vec![
+        ("case".to_string(), case.name.clone()),
+        ("fingerprint".to_string(), digest),
+    ];
+    write_atomic(&record, key_value_csv(&rows).as_bytes())
+        .map_err(|e| RunError::Io(format!("{}: {e}", record.display())))?;
+    Ok(OutFolder { _lock: lock })
+}
+
+/// SHA-256 of `bytes`, hex.
+fn sha256_hex(bytes: &[u8]) -> String {
+    let mut s = String::new();
+    for b in Sha256::digest(bytes) {
+        let _ = write!(s, "{b:02x}");
+    }
+    s
+}
+
+/// The largest time step a scene can take \[s\]: the kernel's step is
+/// `cfl min(h/(c_s + |u|), sqrt(h/|F|), 0.125 h^2/nu)`, never above
+/// `cfl min(h/c_s, 0.125 h^2/nu)`.
+fn largest_dt<R: Real>(scene: &Scene<R>) -> f64 {
+    let h = scene.kernel.h.to_f64();
+    let mut dt = h / scene.eos.c_s.to_f64();
+    if let sph_kernel::scene::ViscosityModel::Laminar { nu, .. } = scene.viscosity {
+        dt = dt.min(0.125 * h * h / nu.to_f64());
+    }
+    scene.cfl.to_f64() * dt
 }
 
 /// What the host has recorded so far (saved in checkpoints with the kernel state).
 pub(crate) struct Recorder {
     pub(crate) gauge_t: Vec<f64>,
     pub(crate) gauge_y: Vec<Vec<f64>>,
-    pub(crate) snapshots_done: usize,
+    /// The time of the state at which snapshots were last looked at (the state before the
+    /// last step; minus infinity before the first step).
+    pub(crate) snap_checked: f64,
+    /// The times of the snapshots written so far.
+    pub(crate) snapshots_written: Vec<f64>,
     /// The dam-break probe (kind = "dam_break"), sampled every `gauges.interval`.
     pub(crate) dam: Option<crate::dambreak::DamBreakProbe>,
 }
@@ -207,7 +378,11 @@ fn fingerprint(case: &Case, cfg: &sph_kernel::SceneConfig<'_>) -> String {
     format!("name={};precision={:?};{cfg:?}", case.name, case.precision)
 }
 
-fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError> {
+fn simulate<R: Real>(
+    case: &Case,
+    opts: &RunOptions,
+    extra: &RunExtra,
+) -> Result<Outcome, RunError> {
     let cfg = case.scene_config()?;
     let scene = Scene::<R>::new(&cfg).map_err(|e| InputError {
         file: case.source.clone(),
@@ -231,9 +406,12 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
             .into());
         }
     }
-    check_out_dir(case, opts)?;
+    if opts.write_files {
+        check_out_path(opts)?;
+    }
     let mut snapshots = case.snapshots.clone();
     snapshots.sort_by(f64::total_cmp);
+    let dt_max = largest_dt(&scene);
 
     let mut store = HostStore::for_scene(&scene);
     let mut sim = store
@@ -243,24 +421,50 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
     let mut rec = Recorder {
         gauge_t: Vec::new(),
         gauge_y: vec![Vec::new(); case.gauges.len()],
-        snapshots_done: 0,
+        snap_checked: f64::NEG_INFINITY,
+        snapshots_written: Vec::new(),
         dam: (case.kind == CaseKind::DamBreak)
             .then(|| crate::dambreak::DamBreakProbe::for_scene(&cfg)),
     };
     if let Some(path) = &opts.resume {
         crate::checkpoint::restore(path, &fingerprint, &mut sim, &mut rec)?;
+        check_resume(case, path, &sim, &rec, &snapshots)?;
     }
-    if opts.write_files {
-        std::fs::create_dir_all(&opts.out)
-            .map_err(|e| RunError::Io(format!("{}: cannot create: {e}", opts.out.display())))?;
+    // Snapshots still to write: the listed times not yet looked at (a resume checked above
+    // that every earlier listed time was written before its checkpoint).
+    let pending: Vec<f64> = snapshots
+        .iter()
+        .copied()
+        .filter(|&t| t > rec.snap_checked)
+        .collect();
+    let t0 = sim.time().to_f64();
+    let estimate = (case.t_end - t0) / dt_max;
+    let step_cap = case.max_steps.map_or(f64::INFINITY, |m| m as f64);
+    if estimate.min(step_cap) > case.max_estimated_steps {
+        return Err(InputError {
+            file: case.source.clone(),
+            key: "run.max_estimated_steps".into(),
+            message: format!(
+                "the largest time step this scene allows is {dt_max:.3e} s, so reaching \
+                 t_end = {} s takes at least {estimate:.3e} steps, more than the limit of {:.0}: \
+                 check dx, c_s, viscosity.nu and run.t_end, or raise run.max_estimated_steps",
+                case.t_end, case.max_estimated_steps
+            ),
+        }
+        .into());
     }
+    let _folder = if opts.write_files {
+        Some(open_out_folder(case, opts, &fingerprint)?)
+    } else {
+        None
+    };
 
     if cfg.ramp.is_some() && cfg.ramp_walls == sph_kernel::RampWalls::Mirror {
-        eprintln!(
+        err_line(
             "warning: ramp.walls = \"mirror\" reproduces the paper's unstable case (SPEC 3.3): \
              the pressure along the slope is noisier than with the dummy ramp and still water \
              is not at rest at the slope's foot (README, Boundary treatment); \
-             ramp.walls = \"dummy\" with walls.method = \"dummy\" is the stable choice"
+             ramp.walls = \"dummy\" with walls.method = \"dummy\" is the stable choice",
         );
     }
     let threads = Threads::new(opts.threads).map_err(RunError::Io)?;
@@ -269,7 +473,13 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
     let max_steps = case.max_steps.unwrap_or(u64::MAX);
     let progress = crate::progress::Progress::new(sim.time().to_f64(), case.t_end, opts.quiet);
     let start = Instant::now();
-    let mut failure: Option<Error> = None;
+    let mut failure: Option<String> = None;
+    let mut interrupted: Option<i32> = None;
+    let ckpt_path = opts.out.join("checkpoint.bin");
+    // Checkpoints by simulated time: at the first step at or after each multiple.
+    let ck_t = extra.checkpoint_every_t;
+    let mut ck_next_t = ck_t.map_or(f64::INFINITY, |dt| ((t0 / dt).floor() + 1.0) * dt);
+    let mut ck_last_wall = Instant::now();
     // Dam-break samples at k * gauges.interval (the first step at or after each), from t = 0.
     let dam_interval = cfg.gauge_interval;
     let mut dam_next = rec
@@ -300,26 +510,40 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
         probe.sample(t, &x, &y);
     };
     dam_sample(&sim, &mut rec);
+    let mut next_snapshot = 0;
     while sim.time() < t_end && sim.steps() < max_steps {
-        // Snapshots of the state at the first step at or after each listed time.
-        while rec.snapshots_done < snapshots.len()
-            && sim.time().to_f64() >= snapshots[rec.snapshots_done]
-        {
-            if opts.write_files {
-                write_snapshot(
-                    &sim,
-                    &opts.out,
-                    &format!("snapshot_t{:.3}", snapshots[rec.snapshots_done]),
-                )?;
-            }
-            rec.snapshots_done += 1;
+        // Between two steps: a caught signal stops the run here (with the state of a whole
+        // number of steps, which the checkpoint below holds).
+        if let Some(sig) = signal_caught() {
+            interrupted = Some(sig);
+            break;
         }
+        // Snapshots of the state at the first step at or after each listed time.
+        let t_now = sim.time().to_f64();
+        while next_snapshot < pending.len() && t_now >= pending[next_snapshot] {
+            let ts = pending[next_snapshot];
+            if opts.write_files {
+                write_snapshot(&sim, &opts.out, &crate::case::snapshot_stem(ts))?;
+            }
+            rec.snapshots_written.push(ts);
+            next_snapshot += 1;
+        }
+        rec.snap_checked = t_now;
         match threads.step(&mut sim) {
             Ok(_) => {}
             Err(e) => {
-                failure = Some(e);
+                failure = Some(e.to_string());
                 break;
             }
+        }
+        if sim.time().to_f64() <= t_now {
+            // A time step below the clock's resolution: the run would never end.
+            failure = Some(format!(
+                "step {}: the time step no longer advances the time t = {t_now} s (too small \
+                 for the numeric backend's resolution)",
+                sim.steps()
+            ));
+            break;
         }
         dam_sample(&sim, &mut rec);
         if let Some(s) = sim.gauge_sample() {
@@ -328,35 +552,41 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
                 rec.gauge_y[k].push(y.to_f64());
             }
         }
-        if let (Some(every), true) = (opts.checkpoint_every, opts.write_files) {
-            if sim.steps().is_multiple_of(every) {
-                crate::checkpoint::write(
-                    &opts.out.join("checkpoint.bin"),
-                    &fingerprint,
-                    &sim,
-                    &rec,
-                )?;
+        if opts.write_files {
+            let t = sim.time().to_f64();
+            let by_steps = opts
+                .checkpoint_every
+                .is_some_and(|every| sim.steps().is_multiple_of(every));
+            let by_time = t >= ck_next_t;
+            let by_wall = extra
+                .checkpoint_every_wall
+                .is_some_and(|w| ck_last_wall.elapsed() >= w);
+            if by_time {
+                let dt = ck_t.unwrap_or(f64::INFINITY);
+                ck_next_t = ((t / dt).floor() + 1.0) * dt;
+            }
+            if by_steps || by_time || by_wall {
+                crate::checkpoint::write(&ckpt_path, &fingerprint, &sim, &rec)?;
+                ck_last_wall = Instant::now();
             }
         }
-        if sim.steps() % 64 == 0 {
-            progress.update(sim.time().to_f64(), sim.steps());
-        }
+        progress.update(sim.time().to_f64(), sim.steps());
     }
     progress.finish();
     let wall_s = start.elapsed().as_secs_f64();
     let steps = sim.steps();
     let hash = state_hash(&sim);
 
+    let status = if failure.is_some() {
+        "failed"
+    } else if interrupted.is_some() {
+        "interrupted"
+    } else {
+        "ok"
+    };
     let mut summary: Vec<(String, String)> = vec![
         ("case".into(), case.name.clone()),
-        (
-            "status".into(),
-            if failure.is_some() {
-                "failed".into()
-            } else {
-                "ok".into()
-            },
-        ),
+        ("status".into(), status.into()),
         ("effects".into(), case.effects()),
         ("precision".into(), R::NAME.into()),
         ("dx".into(), case.dx().to_string()),
@@ -381,37 +611,129 @@ fn simulate<R: Real>(case: &Case, opts: &RunOptions) -> Result<Outcome, RunError
         CaseKind::DamBreak => summary.extend(rec.dam.iter().flat_map(|p| p.metrics())),
         CaseKind::Generic => {}
     }
+    // Output errors; after a numerical failure they are reported with it (exit status 3).
+    let mut write_errors: Vec<String> = Vec::new();
     if opts.write_files {
+        let mut note = |r: Result<(), RunError>| {
+            if let Err(e) = r {
+                write_errors.push(e.to_string());
+            }
+        };
+        if interrupted.is_some() {
+            note(crate::checkpoint::write(
+                &ckpt_path,
+                &fingerprint,
+                &sim,
+                &rec,
+            ));
+        }
         if !rec.gauge_t.is_empty() {
-            write_gauges(&opts.out, case, &rec)?;
+            note(write_gauges(&opts.out, case, &rec));
         }
         if let Some(p) = &rec.dam {
-            p.write_outputs(&opts.out)
-                .map_err(|e| RunError::Io(format!("{}: {e}", opts.out.display())))?;
+            note(
+                p.write_outputs(&opts.out)
+                    .map_err(|e| RunError::Io(format!("{}: {e}", opts.out.display()))),
+            );
         }
-        write_atomic(
-            &opts.out.join("summary.csv"),
-            key_value_csv(&summary).as_bytes(),
-        )
-        .map_err(|e| RunError::Io(format!("{}: {e}", opts.out.display())))?;
+        let path = opts.out.join("summary.csv");
+        note(
+            write_atomic(&path, key_value_csv(&summary).as_bytes())
+                .map_err(|e| RunError::Io(format!("{}: {e}", path.display()))),
+        );
+        if failure.is_some() {
+            note(write_snapshot(&sim, &opts.out, "last_good"));
+        }
     }
     if let Some(e) = failure {
         let mut msg = format!("{}: {e}", case.source);
         if opts.write_files {
-            write_snapshot(&sim, &opts.out, "last_good")?;
-            let _ = write!(
-                msg,
-                "; last good state (t = {:.6} s) written to {}",
-                sim.time().to_f64(),
-                opts.out.join("last_good.csv").display()
-            );
+            if write_errors.is_empty() {
+                let _ = write!(
+                    msg,
+                    "; last good state (t = {:.6} s) written to {}",
+                    sim.time().to_f64(),
+                    opts.out.join("last_good.csv").display()
+                );
+            } else {
+                let _ = write!(
+                    msg,
+                    "; and the outputs could not all be written: {}",
+                    write_errors.join("; ")
+                );
+            }
         }
         return Err(RunError::Numerical(msg));
+    }
+    if !write_errors.is_empty() {
+        return Err(RunError::Io(write_errors.join("; ")));
     }
     Ok(Outcome {
         summary,
         state_hash: hash,
+        interrupted_by: interrupted,
     })
+}
+
+/// Refuses a resume that cannot give the uninterrupted run's result: an end time or a step
+/// limit the checkpointed run had already passed, or a listed snapshot time passed before the
+/// checkpoint but not written (the state at that time is gone).
+fn check_resume<R: Real>(
+    case: &Case,
+    path: &Path,
+    sim: &Simulation<'_, R>,
+    rec: &Recorder,
+    snapshots: &[f64],
+) -> Result<(), RunError> {
+    let t = sim.time().to_f64();
+    let bad = |key: &str, m: String| -> RunError {
+        InputError {
+            file: path.display().to_string(),
+            key: key.into(),
+            message: m,
+        }
+        .into()
+    };
+    if case.t_end <= rec.snap_checked {
+        return Err(bad(
+            "--t-end",
+            format!(
+                "the end time {} s is before the checkpoint's time {t} s (step {}): a run to \
+                 {} s ends earlier; expected an end time after {} s",
+                case.t_end,
+                sim.steps(),
+                case.t_end,
+                rec.snap_checked
+            ),
+        ));
+    }
+    if let Some(m) = case.max_steps.filter(|&m| m < sim.steps()) {
+        return Err(bad(
+            "run.max_steps",
+            format!(
+                "{m} steps is fewer than the checkpoint's {} steps: expected at least {}",
+                sim.steps(),
+                sim.steps()
+            ),
+        ));
+    }
+    let missed: Vec<String> = snapshots
+        .iter()
+        .filter(|&&s| s <= rec.snap_checked && !rec.snapshots_written.contains(&s))
+        .map(|s| s.to_string())
+        .collect();
+    if !missed.is_empty() {
+        return Err(bad(
+            "run.snapshots",
+            format!(
+                "the snapshot time(s) {} s were passed before the checkpoint's time {t} s \
+                 without being written: a resume cannot write them; remove them from \
+                 run.snapshots or rerun from the start",
+                missed.join(", ")
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The storage slots of a fluid view in order of particle number: `order[i]` is the slot of
@@ -541,8 +863,9 @@ fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError>
         }
         s.push('\n');
     }
-    write_atomic(&out.join("gauges.csv"), s.as_bytes())
-        .map_err(|e| RunError::Io(format!("{}: {e}", out.display())))?;
+    let path = out.join("gauges.csv");
+    write_atomic(&path, s.as_bytes())
+        .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
     // The eight gauge series in the layout of the paper's Fig. 10 (two columns).
     let panels: Vec<crate::plot::Panel> = eta
         .iter()
@@ -567,8 +890,9 @@ fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError>
         &panels,
         2,
     );
-    write_atomic(&out.join("gauges.svg"), svg.as_bytes())
-        .map_err(|e| RunError::Io(format!("{}: {e}", out.display())))
+    let path = out.join("gauges.svg");
+    write_atomic(&path, svg.as_bytes())
+        .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))
 }
 
 /// One field of a snapshot: the fluid's values by particle number (`order[i]` is the slot of
@@ -600,7 +924,10 @@ fn write_snapshot<R: Real>(
     out: &Path,
     stem: &str,
 ) -> Result<(), RunError> {
-    let io_err = |e: std::io::Error| RunError::Io(format!("{}: {e}", out.display()));
+    let io_err = |name: String| {
+        let path = out.join(name);
+        move |e: std::io::Error| RunError::Io(format!("{}: {e}", path.display()))
+    };
     let f = sim.fluid();
     let eos = sim.scene().eos;
     let t = sim.time().to_f64();
@@ -644,7 +971,7 @@ fn write_snapshot<R: Real>(
         }
         Ok(())
     })
-    .map_err(io_err)?;
+    .map_err(io_err(format!("{stem}.csv")))?;
 
     // VTK: fluid then boundary points.
     let mut kinds = vec![0u8; n];
@@ -673,7 +1000,7 @@ fn write_snapshot<R: Real>(
             &kinds,
         )
     })
-    .map_err(io_err)?;
+    .map_err(io_err(format!("{stem}.vtk")))?;
     drop(kinds);
 
     if let Some(plate) = &sim.scene().plate {
@@ -693,7 +1020,7 @@ fn write_snapshot<R: Real>(
             write_atomic_with(&out.join(format!("{stem}_{name}.svg")), |w| {
                 crate::plot::field_svg(w, title, x, y, v, label, bounds, 0.5 * dx, None)
             })
-            .map_err(io_err)
+            .map_err(io_err(format!("{stem}_{name}.svg")))
         };
         picture("pressure", &title, p, "P [Pa]")?;
         let title = format!("vertical velocity [m/s], t = {t:.3} s");
