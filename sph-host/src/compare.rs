@@ -58,7 +58,9 @@ pub fn read_table(path: &Path) -> Result<Table, InputError> {
 }
 
 /// Writes `out` (SVG) with panels for the given gauges (1-based) of each run folder, and the
-/// linear-theory columns `eta_x<x>_m` of `linear` for the gauge positions `gauge_x`.
+/// linear-theory columns `eta_x<x>_m` of `linear` for the gauge positions `gauge_x`. Bad
+/// inputs are [`crate::run::RunError::Input`], an SVG that cannot be written
+/// [`crate::run::RunError::Io`].
 pub fn compare(
     out: &Path,
     runs: &[std::path::PathBuf],
@@ -66,7 +68,7 @@ pub fn compare(
     linear: Option<&Path>,
     gauge_x: &[f64],
     title: &str,
-) -> Result<(), InputError> {
+) -> Result<(), crate::run::RunError> {
     let mut tables = Vec::new();
     for r in runs {
         tables.push((
@@ -122,9 +124,6 @@ pub fn compare(
         });
     }
     let svg = panels_svg(title, &panels, 1);
-    crate::io::write_atomic(out, svg.as_bytes()).map_err(|e| InputError {
-        file: out.display().to_string(),
-        key: String::new(),
-        message: e.to_string(),
-    })
+    crate::io::write_atomic(out, svg.as_bytes())
+        .map_err(|e| crate::run::RunError::Io(format!("{}: {e}", out.display())))
 }

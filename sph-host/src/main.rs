@@ -282,12 +282,13 @@ fn main() -> ExitCode {
                 .iter()
                 .map(|s| sph_host::pareto::parse_input(s))
                 .collect::<Result<Vec<_>, _>>()
+                .map_err(RunError::from)
                 .and_then(|inputs| sph_host::pareto::pareto(&out, &inputs));
             match r {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(2)
+                    err_line(&format!("error: {e}"));
+                    ExitCode::from(run_error_status(&e))
                 }
             }
         }
@@ -308,8 +309,8 @@ fn main() -> ExitCode {
             match sph_host::compare::compare(&out, &runs, &gauges, linear.as_deref(), &xs, &title) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
-                    eprintln!("error: {e}");
-                    ExitCode::from(2)
+                    err_line(&format!("error: {e}"));
+                    ExitCode::from(run_error_status(&e))
                 }
             }
         }

@@ -52,8 +52,9 @@ pub fn pareto_front(t: &[f64], e: &[f64]) -> Vec<usize> {
     front
 }
 
-/// Writes `out.svg` and `accuracy.csv` beside it.
-pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), InputError> {
+/// Writes `out.svg` and `accuracy.csv` beside it. Bad inputs are [`RunError::Input`], files
+/// that cannot be written [`RunError::Io`].
+pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), crate::run::RunError> {
     let mut panels = Vec::new();
     let mut csv = String::from("scene,point,settings,wall_s,metric,error,pareto\n");
     for inp in inputs {
@@ -64,7 +65,8 @@ pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), InputError> {
                 file: inp.csv.display().to_string(),
                 key: inp.metric.clone(),
                 message: "no such column (or no wall_s)".into(),
-            });
+            }
+            .into());
         };
         let (w, e) = (&t.cols[cw], &t.cols[ce]);
         let front = pareto_front(w, e);
@@ -130,10 +132,8 @@ pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), InputError> {
         });
     }
     let svg = panels_svg("What accuracy costs in time", &panels, 1);
-    let io = |p: &Path, e: std::io::Error| InputError {
-        file: p.display().to_string(),
-        key: String::new(),
-        message: e.to_string(),
+    let io = |p: &Path, e: std::io::Error| {
+        crate::run::RunError::Io(format!("{}: {e}", p.display()))
     };
     crate::io::write_atomic(out, svg.as_bytes()).map_err(|e| io(out, e))?;
     let acc = out.with_file_name("accuracy.csv");

@@ -211,18 +211,62 @@ pub fn run_case_with(
 
 /// Validates a case's scene for its numeric backend without running it.
 pub fn validate(case: &Case, cfg: &sph_kernel::SceneConfig<'_>) -> Result<(), InputError> {
-    let to_input = |e: sph_kernel::SceneError| InputError {
+    match case.precision {
+        Precision::F64 => Scene::<f64>::new(cfg)
+            .map(|_| ())
+            .map_err(|e| scene_error::<f64>(case, cfg, e)),
+        Precision::F32 => Scene::<f32>::new(cfg)
+            .map(|_| ())
+            .map_err(|e| scene_error::<f32>(case, cfg, e)),
+        Precision::Fixed => Scene::<sph_kernel::Fx>::new(cfg)
+            .map(|_| ())
+            .map_err(|e| scene_error::<sph_kernel::Fx>(case, cfg, e)),
+    }
+}
+
+/// The input error of a scene the kernel refused. The kernel names `precision` when the
+/// numeric backend cannot hold one of the scene's constants; the constant comes from a key
+/// (`c_s`, `viscosity.nu`, `dx`), which is named instead, with the value that does not fit.
+fn scene_error<R: Real>(
+    case: &Case,
+    cfg: &sph_kernel::SceneConfig<'_>,
+    e: sph_kernel::SceneError,
+) -> InputError {
+    let mut err = InputError {
         file: case.source.clone(),
         key: e.key.to_string(),
         message: format!("expected {}", e.expected),
     };
-    match case.precision {
-        Precision::F64 => Scene::<f64>::new(cfg).map(|_| ()).map_err(to_input),
-        Precision::F32 => Scene::<f32>::new(cfg).map(|_| ()).map_err(to_input),
-        Precision::Fixed => Scene::<sph_kernel::Fx>::new(cfg)
-            .map(|_| ())
-            .map_err(to_input),
+    if e.key != "precision" {
+        return err;
     }
+    // The constants the kernel checks (sph_kernel::Scene::new), each with the key it comes from.
+    let h = cfg.h_over_dx * cfg.dx;
+    let a_d = 7.0 / (4.0 * std::f64::consts::PI * h * h);
+    let c_s = cfg.c_s.unwrap_or_else(|| 10.0 * (cfg.g * cfg.depth).sqrt());
+    let b = c_s * c_s * cfg.rho0 / 7.0;
+    let mut constants = vec![
+        ("dx", "the kernel's 5 a_d / h^2", 5.0 * a_d / (h * h)),
+        ("dx", "the kernel's a_d", a_d),
+        ("c_s", "B = c_s^2 rho0 / 7", b),
+        ("c_s", "1 / B = 7 / (c_s^2 rho0)", 1.0 / b),
+        ("dx", "the particle mass rho0 dx^2", cfg.rho0 * cfg.dx * cfg.dx),
+        ("dx", "0.01 h^2", 0.01 * h * h),
+        ("dx", "dx / 10", cfg.dx / 10.0),
+    ];
+    if let sph_kernel::Viscosity::Laminar { nu } = cfg.viscosity {
+        constants.push(("viscosity.nu", "nu", nu));
+    }
+    let fits = |v: f64| (R::from_f64(v).to_f64() - v).abs() <= 1e-3 * v.abs();
+    if let Some((key, what, v)) = constants.into_iter().find(|c| !fits(c.2)) {
+        err.key = key.into();
+        err.message = format!(
+            "{what} = {v:e} does not fit the `{}` backend to 0.1 %: expected a value it holds \
+             (or precision = \"f64\"; fixed point: dx >= ~5 mm, see sph_kernel::fixed_point)",
+            R::NAME
+        );
+    }
+    err
 }
 
 /// The file in an output folder that records, from the start of a run, which case and which
@@ -384,11 +428,7 @@ fn simulate<R: Real>(
     extra: &RunExtra,
 ) -> Result<Outcome, RunError> {
     let cfg = case.scene_config()?;
-    let scene = Scene::<R>::new(&cfg).map_err(|e| InputError {
-        file: case.source.clone(),
-        key: e.key.to_string(),
-        message: format!("expected {}", e.expected),
-    })?;
+    let scene = Scene::<R>::new(&cfg).map_err(|e| scene_error::<R>(case, &cfg, e))?;
     let sizes = scene.sizes;
     let need = bytes_needed::<R>(&sizes);
     if let Some(avail) = mem_available() {
