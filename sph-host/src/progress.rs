@@ -41,6 +41,12 @@ fn eta(elapsed: f64, t_start: f64, t: f64, t_end: f64) -> f64 {
 
 const TICKS: u64 = 1000;
 
+/// Whether a log line is due at fraction `frac` of the run, the next 5 % mark being `next`,
+/// `since` after the last line.
+fn log_due(frac: f64, next: f64, since: Duration) -> bool {
+    frac >= next || since >= LOG_EVERY
+}
+
 impl Progress {
     /// Progress over `[0, t_end]` seconds of simulated time, starting at `t_start`.
     pub fn new(t_start: f64, t_end: f64, quiet: bool) -> Self {
@@ -92,7 +98,7 @@ impl Progress {
                 b.set_message(format!("{t:.4} s, step {steps}"));
                 self.last.set(now);
             }
-        } else if frac >= self.next_log.get() || since >= LOG_EVERY {
+        } else if log_due(frac, self.next_log.get(), since) {
             self.last.set(now);
             let el = self.start.elapsed().as_secs_f64();
             let eta = eta(el, self.t_start, t, self.t_end);
@@ -116,7 +122,16 @@ impl Progress {
 
 #[cfg(test)]
 mod tests {
-    use super::eta;
+    use super::{eta, log_due, LOG_EVERY};
+    use std::time::Duration;
+
+    #[test]
+    fn a_slow_run_logs_by_wall_time_between_the_five_percent_marks() {
+        assert!(log_due(0.05, 0.05, Duration::ZERO));
+        assert!(!log_due(0.01, 0.05, Duration::from_secs(1)));
+        assert!(log_due(0.01, 0.05, LOG_EVERY));
+        assert!(LOG_EVERY <= Duration::from_secs(10));
+    }
 
     #[test]
     fn eta_counts_only_this_runs_progress() {
