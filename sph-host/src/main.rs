@@ -69,7 +69,7 @@ enum Command {
         plate.enabled, plate.x0, plate.x1, plate.motion (CSV t,displacement),\n  \
         ramp.enabled, ramp.x0, ramp.height, ramp.length, ramp.walls (dummy|mirror),\n  \
         gauges.x, gauges.interval,\n  \
-        run.t_end, run.snapshots, run.max_steps\n\
+        run.t_end, run.snapshots, run.max_steps, run.max_estimated_steps\n\
         Example: sph run cases/fault_rupture.toml --set tank.length=7.5 --dx 0.003"
     )]
     Run {

@@ -52,8 +52,8 @@ pub fn pareto_front(t: &[f64], e: &[f64]) -> Vec<usize> {
     front
 }
 
-/// Writes `out.svg` and `accuracy.csv` beside it. Bad inputs are [`RunError::Input`], files
-/// that cannot be written [`RunError::Io`].
+/// Writes `out.svg` and `accuracy.csv` beside it. Bad inputs are
+/// [`crate::run::RunError::Input`], files that cannot be written [`crate::run::RunError::Io`].
 pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), crate::run::RunError> {
     let mut panels = Vec::new();
     let mut csv = String::from("scene,point,settings,wall_s,metric,error,pareto\n");
@@ -132,9 +132,8 @@ pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), crate::run::RunError> 
         });
     }
     let svg = panels_svg("What accuracy costs in time", &panels, 1);
-    let io = |p: &Path, e: std::io::Error| {
-        crate::run::RunError::Io(format!("{}: {e}", p.display()))
-    };
+    let io =
+        |p: &Path, e: std::io::Error| crate::run::RunError::Io(format!("{}: {e}", p.display()));
     crate::io::write_atomic(out, svg.as_bytes()).map_err(|e| io(out, e))?;
     let acc = out.with_file_name("accuracy.csv");
     crate::io::write_atomic(&acc, csv.as_bytes()).map_err(|e| io(&acc, e))

@@ -250,7 +250,11 @@ fn scene_error<R: Real>(
         ("dx", "the kernel's a_d", a_d),
         ("c_s", "B = c_s^2 rho0 / 7", b),
         ("c_s", "1 / B = 7 / (c_s^2 rho0)", 1.0 / b),
-        ("dx", "the particle mass rho0 dx^2", cfg.rho0 * cfg.dx * cfg.dx),
+        (
+            "dx",
+            "the particle mass rho0 dx^2",
+            cfg.rho0 * cfg.dx * cfg.dx,
+        ),
         ("dx", "0.01 h^2", 0.01 * h * h),
         ("dx", "dx / 10", cfg.dx / 10.0),
     ];
@@ -364,7 +368,8 @@ fn open_out_folder(
         {
             return Err(input(format!(
                 "holds a checkpoint of case `{}` with other settings (work a run here would \
-                 overwrite): resume it with the same settings, choose another --out or pass --force",
+                 overwrite): resume it with the same settings, choose another --out or pass \
+                 --force",
                 case.name
             )));
         }

@@ -101,7 +101,10 @@ fn wait(mut child: Child, so: &Path, se: &Path, start: Instant) -> Done {
 
 /// Starts `cmd` with stdout and stderr to files `dir/NAME.out`, `dir/NAME.err`.
 fn spawn(mut cmd: Command, dir: &Path, name: &str) -> (Child, PathBuf, PathBuf, Instant) {
-    let (so, se) = (dir.join(format!("{name}.out")), dir.join(format!("{name}.err")));
+    let (so, se) = (
+        dir.join(format!("{name}.out")),
+        dir.join(format!("{name}.err")),
+    );
     let _ = sph();
     let start = Instant::now();
     let child = cmd
@@ -165,7 +168,11 @@ fn a_second_run_into_a_locked_folder_is_refused() {
         "second run into the same folder: {}",
         second.stderr
     );
-    assert!(second.stderr.contains("another sph run"), "{}", second.stderr);
+    assert!(
+        second.stderr.contains("another sph run"),
+        "{}",
+        second.stderr
+    );
     // The folder holds the first run's result, whole.
     let s = summary(&out);
     assert!(s.contains("\ndx,0.01\n") && s.contains("status,ok"), "{s}");
@@ -224,7 +231,14 @@ fn a_killed_runs_folder_refuses_another_case_and_other_settings() {
     assert_eq!(d.code(), Some(2), "another case: {}", d.stderr);
     assert!(d.stderr.contains("still_water"), "{}", d.stderr);
     // The same case with other settings would overwrite the checkpoint.
-    let mut c = run_cmd(&["--set", "dx=0.02", "--t-end", "0.05", "--checkpoint-every", "1"]);
+    let mut c = run_cmd(&[
+        "--set",
+        "dx=0.02",
+        "--t-end",
+        "0.05",
+        "--checkpoint-every",
+        "1",
+    ]);
     c.args(["--out", o, "--quiet"]);
     let d = run(c, tmp.path(), "c");
     assert_eq!(d.code(), Some(2), "other settings: {}", d.stderr);
@@ -264,14 +278,23 @@ fn a_resume_with_a_new_snapshot_list_writes_the_uninterrupted_snapshots() {
     let snaps = "run.snapshots=[0.05, 0.1, 0.2, 0.25]";
     // Uninterrupted, with all four.
     let full = tmp.path().join("full");
-    let mut f = run_cmd(&["--set", "dx=0.02", "--t-end", "0.3", "--set", snaps, "--quiet"]);
+    let mut f = run_cmd(&[
+        "--set", "dx=0.02", "--t-end", "0.3", "--set", snaps, "--quiet",
+    ]);
     f.args(["--out", full.to_str().unwrap()]);
     let df = run(f, tmp.path(), "full");
     assert_eq!(df.code(), Some(0), "{}", df.stderr);
     // Resumed with the later two added: both written, equal to the uninterrupted run's.
     let res = tmp.path().join("res");
-    let mut r = run_cmd(&["--set", "dx=0.02", "--t-end", "0.3", "--set", snaps, "--quiet"]);
-    r.args(["--out", res.to_str().unwrap(), "--resume", ck.to_str().unwrap()]);
+    let mut r = run_cmd(&[
+        "--set", "dx=0.02", "--t-end", "0.3", "--set", snaps, "--quiet",
+    ]);
+    r.args([
+        "--out",
+        res.to_str().unwrap(),
+        "--resume",
+        ck.to_str().unwrap(),
+    ]);
     let dr = run(r, tmp.path(), "res");
     assert_eq!(dr.code(), Some(0), "{}", dr.stderr);
     assert_eq!(dr.hash(), df.hash());
@@ -285,7 +308,12 @@ fn a_resume_with_a_new_snapshot_list_writes_the_uninterrupted_snapshots() {
     let res2 = tmp.path().join("res2");
     let mut r = run_cmd(&["--set", "dx=0.02", "--t-end", "0.3", "--quiet"]);
     r.args(["--set", "run.snapshots=[0.12]"]);
-    r.args(["--out", res2.to_str().unwrap(), "--resume", ck.to_str().unwrap()]);
+    r.args([
+        "--out",
+        res2.to_str().unwrap(),
+        "--resume",
+        ck.to_str().unwrap(),
+    ]);
     let d = run(r, tmp.path(), "res2");
     assert_eq!(d.code(), Some(2), "{}", d.stderr);
     assert!(d.stderr.contains("run.snapshots"), "{}", d.stderr);
@@ -317,7 +345,12 @@ fn a_resume_ending_before_its_checkpoint_is_refused() {
     let ck = checkpoint_at_015(tmp.path(), "run.snapshots=[]");
     let out = tmp.path().join("r");
     let mut r = run_cmd(&["--set", "dx=0.02", "--t-end", "0.05", "--quiet"]);
-    r.args(["--out", out.to_str().unwrap(), "--resume", ck.to_str().unwrap()]);
+    r.args([
+        "--out",
+        out.to_str().unwrap(),
+        "--resume",
+        ck.to_str().unwrap(),
+    ]);
     let d = run(r, tmp.path(), "r");
     assert_eq!(d.code(), Some(2), "{}", d.stderr);
     assert!(d.stderr.contains("--t-end"), "{}", d.stderr);
@@ -394,7 +427,11 @@ fn checkpoints_by_simulated_time_and_by_wall_clock() {
     let ck = a.join("checkpoint.bin");
     assert!(ck.exists());
     let mut full = run_cmd(&SHORT);
-    full.args(["--quiet", "--out", tmp.path().join("full").to_str().unwrap()]);
+    full.args([
+        "--quiet",
+        "--out",
+        tmp.path().join("full").to_str().unwrap(),
+    ]);
     let df = run(full, tmp.path(), "full");
     let mut r = run_cmd(&SHORT);
     r.args(["--quiet", "--out", tmp.path().join("r").to_str().unwrap()]);
@@ -408,7 +445,9 @@ fn checkpoints_by_simulated_time_and_by_wall_clock() {
     c.args(["--quiet", "--checkpoint-every-wall", "0.2"]);
     c.args(["--out", b.to_str().unwrap()]);
     let (child, so, se, start) = spawn(c, tmp.path(), "b");
-    wait_until("a wall-clock checkpoint", || b.join("checkpoint.bin").exists());
+    wait_until("a wall-clock checkpoint", || {
+        b.join("checkpoint.bin").exists()
+    });
     let running = !b.join("summary.csv").exists();
     let d = wait(child, &so, &se, start);
     assert_eq!(d.code(), Some(0), "{}", d.stderr);
@@ -443,7 +482,11 @@ fn an_unwritable_folder_is_refused_before_the_first_step() {
     c.args(["--out", ro.to_str().unwrap()]);
     let d = run(c, tmp.path(), "c");
     assert_eq!(d.code(), Some(1), "{}", d.stderr);
-    assert!(d.stderr.contains("cannot write into the folder"), "{}", d.stderr);
+    assert!(
+        d.stderr.contains("cannot write into the folder"),
+        "{}",
+        d.stderr
+    );
     assert!(d.elapsed < Duration::from_secs(10), "took {:?}", d.elapsed);
 }
 
@@ -469,12 +512,20 @@ fn closed_or_full_stdout_and_stderr_never_stop_the_run() {
     let out = tmp.path().join("head");
     let mut c = run_cmd(&SHORT);
     c.args(["--out", out.to_str().unwrap()]);
-    let mut child = c.stderr(Stdio::piped()).stdout(Stdio::null()).spawn().unwrap();
+    let mut child = c
+        .stderr(Stdio::piped())
+        .stdout(Stdio::null())
+        .spawn()
+        .unwrap();
     let mut err = child.stderr.take().unwrap();
     let mut buf = [0u8; 64];
     let _ = err.read(&mut buf);
     drop(err);
-    assert_eq!(child.wait().unwrap().code(), Some(0), "stderr closed part way");
+    assert_eq!(
+        child.wait().unwrap().code(),
+        Some(0),
+        "stderr closed part way"
+    );
     assert!(summary(&out).contains("status,ok"));
     // Full: /dev/full.
     if Path::new("/dev/full").exists() {
@@ -505,7 +556,13 @@ fn a_symlink_planted_at_a_temporary_name_is_not_followed() {
         std::os::unix::fs::symlink(&victim, out.join(name)).unwrap();
     }
     let mut c = run_cmd(&SHORT);
-    c.args(["--quiet", "--checkpoint-every", "5", "--out", out.to_str().unwrap()]);
+    c.args([
+        "--quiet",
+        "--checkpoint-every",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     let d = run(c, tmp.path(), "c");
     assert_eq!(d.code(), Some(0), "{}", d.stderr);
     assert_eq!(fs::read_to_string(&victim).unwrap(), "precious");
@@ -534,15 +591,15 @@ fn stale_temporaries_are_cleared_by_the_next_run() {
     for s in stale {
         assert!(!out.join(s).exists(), "{s} left");
     }
-    assert!(out.join("notes.tmp").exists(), "a file not of sph's naming was removed");
+    assert!(
+        out.join("notes.tmp").exists(),
+        "a file not of sph's naming was removed"
+    );
     let names: Vec<String> = fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
         .collect();
-    assert!(
-        !names.iter().any(|n| n.ends_with(".sph-tmp")),
-        "{names:?}"
-    );
+    assert!(!names.iter().any(|n| n.ends_with(".sph-tmp")), "{names:?}");
 }
 
 // 11. Inputs that are not regular files, or too large.
@@ -555,7 +612,11 @@ fn devices_fifos_huge_and_sparse_inputs_are_refused_at_once() {
         c.args(["--out", tmp.path().join(name).to_str().unwrap()]);
         let d = run(c, tmp.path(), name);
         assert_eq!(d.code(), Some(2), "{what}: {}", d.stderr);
-        assert!(d.elapsed < Duration::from_secs(20), "{what}: took {:?}", d.elapsed);
+        assert!(
+            d.elapsed < Duration::from_secs(20),
+            "{what}: took {:?}",
+            d.elapsed
+        );
         assert!(!tmp.path().join(name).exists(), "{what}: wrote its folder");
         d
     };
@@ -567,7 +628,11 @@ fn devices_fifos_huge_and_sparse_inputs_are_refused_at_once() {
     let d = refused(&[f], "fifo-case", "a FIFO as the case");
     assert!(d.stderr.contains("not a regular file"), "{}", d.stderr);
     let sw = still_water();
-    refused(&[&sw, "--resume", f], "fifo-ckpt", "a FIFO as the checkpoint");
+    refused(
+        &[&sw, "--resume", f],
+        "fifo-ckpt",
+        "a FIFO as the checkpoint",
+    );
     // A case file of 17 MiB.
     let big = tmp.path().join("big.toml");
     let mut text = fs::read_to_string(cases_dir().join("still_water.toml")).unwrap();
@@ -581,19 +646,32 @@ fn devices_fifos_huge_and_sparse_inputs_are_refused_at_once() {
     let file = fs::OpenOptions::new().write(true).open(&sparse).unwrap();
     file.set_len(20 << 30).unwrap();
     let d = refused(
-        &[&sw, "--set", "dx=0.02", "--resume", sparse.to_str().unwrap()],
+        &[
+            &sw,
+            "--set",
+            "dx=0.02",
+            "--resume",
+            sparse.to_str().unwrap(),
+        ],
         "sparse",
         "a 20 GiB sparse checkpoint",
     );
     assert!(d.stderr.contains("expected"), "{}", d.stderr);
-    assert!(d.elapsed < Duration::from_secs(5), "hashed it? {:?}", d.elapsed);
+    assert!(
+        d.elapsed < Duration::from_secs(5),
+        "hashed it? {:?}",
+        d.elapsed
+    );
 }
 
 // 12. A scene that can never finish.
 #[test]
 fn a_scene_needing_too_many_steps_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
-    for (set, name) in [("viscosity.nu=1e300", "nu"), ("run.max_estimated_steps=100", "cap")] {
+    for (set, name) in [
+        ("viscosity.nu=1e300", "nu"),
+        ("run.max_estimated_steps=100", "cap"),
+    ] {
         let out = tmp.path().join(name);
         let mut c = run_cmd(&["--set", "dx=0.02", "--set", set, "--quiet"]);
         c.args(["--out", out.to_str().unwrap()]);
@@ -617,7 +695,12 @@ fn a_numerical_failure_keeps_status_3_when_its_outputs_fail() {
     let out = tmp.path().join("out");
     // last_good.csv cannot be written: a folder stands at its name.
     fs::create_dir_all(out.join("last_good.csv")).unwrap();
-    let mut c = run_cmd(&["--set", "dx=0.02", "--set", "density_bounds=[0.9999, 1.0001]"]);
+    let mut c = run_cmd(&[
+        "--set",
+        "dx=0.02",
+        "--set",
+        "density_bounds=[0.9999, 1.0001]",
+    ]);
     c.args(["--quiet", "--out", out.to_str().unwrap()]);
     let d = run(c, tmp.path(), "c");
     assert_eq!(d.code(), Some(3), "{}", d.stderr);
@@ -661,7 +744,13 @@ fn output_errors_name_the_file_and_bad_paths_are_explained() {
     assert!(d.stderr.contains("warning: --threads 1000"), "{}", d.stderr);
     // A speed of sound the fixed-point backend cannot hold is blamed on c_s.
     let mut c = run_cmd(&SHORT);
-    c.args(["--set", "precision=\"fixed\"", "--set", "c_s=1e6", "--quiet"]);
+    c.args([
+        "--set",
+        "precision=\"fixed\"",
+        "--set",
+        "c_s=1e6",
+        "--quiet",
+    ]);
     c.args(["--out", tmp.path().join("cs").to_str().unwrap()]);
     let d = run(c, tmp.path(), "cs");
     assert_eq!(d.code(), Some(2), "{}", d.stderr);
@@ -678,7 +767,10 @@ fn compare_and_pareto_return_1_for_files_they_cannot_write() {
     fs::write(&blocked, "").unwrap();
     let svg = blocked.join("x.svg");
     let mut c = Command::new(sph());
-    c.arg("compare").arg(&svg).arg(&run_dir).args(["--gauge", "1"]);
+    c.arg("compare")
+        .arg(&svg)
+        .arg(&run_dir)
+        .args(["--gauge", "1"]);
     let d = run(c, tmp.path(), "compare");
     assert_eq!(d.code(), Some(1), "compare: {}", d.stderr);
     let sweep = tmp.path().join("sweep.csv");
