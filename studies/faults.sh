@@ -47,7 +47,7 @@ for i in $(seq "$kills"); do
   "$bin" "${args[@]}" --checkpoint-every 25 --out "$d" >/dev/null 2>&1 &
   pid=$!
   # 0 to 4 s (the run takes about 4 s alone on a core).
-  sleep "$((RANDOM % 4)).$((RANDOM % 1000))"
+  sleep "$((RANDOM % 4)).$(printf %03d $((RANDOM % 1000)))"
   kill -9 "$pid" 2>/dev/null || true
   wait "$pid" 2>/dev/null || true
   ok=1
@@ -78,7 +78,7 @@ for sig in INT TERM HUP; do
     d=$tmp/s$sig$i
     "$bin" "${args[@]}" --out "$d" >"$d.run" 2>"$d.err" &
     pid=$!
-    sleep "0.$((200 + RANDOM % 800))"
+    sleep "0.$((200 + RANDOM % 800))"  # 0.2 to 1 s
     kill -"$sig" "$pid" 2>/dev/null || true
     rc=0
     wait "$pid" || rc=$?
