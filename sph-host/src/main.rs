@@ -93,7 +93,9 @@ enum Command {
         /// No progress bar.
         #[arg(long)]
         quiet: bool,
-        /// Write into a folder that holds another case's output.
+        /// Write into a folder that holds another case's output, or a checkpoint of this case
+        /// with other settings. (A folder is locked while a run writes into it: a second run
+        /// is refused even with --force.)
         #[arg(long)]
         force: bool,
         /// Write DIR/checkpoint.bin (atomically) every N steps.
@@ -120,8 +122,9 @@ enum Command {
             allow_negative_numbers = true
         )]
         checkpoint_every_wall: Option<f64>,
-        /// Continue from a checkpoint written by --checkpoint-every (same case and settings;
-        /// --t-end may be later). The result equals the uninterrupted run bit for bit.
+        /// Continue from a checkpoint (written by --checkpoint-every*, or by SIGINT, SIGTERM or
+        /// SIGHUP) with the same case and settings; --t-end may be later and run.snapshots may
+        /// gain later times. The result equals the uninterrupted run bit for bit.
         #[arg(long, value_name = "FILE")]
         resume: Option<PathBuf>,
     },

@@ -46,7 +46,9 @@ pub struct RunOptions {
     pub threads: usize,
     /// No progress bar, no chatter.
     pub quiet: bool,
-    /// Allow writing into a folder that holds another case's output.
+    /// Allow writing into a folder that holds another case's output, or a checkpoint of this
+    /// case with other settings (recorded in the folder's [`FOLDER_RECORD`] at the start of
+    /// the run that wrote it).
     pub force: bool,
     /// Write output files (a sweep may only want the summary rows).
     pub write_files: bool,
