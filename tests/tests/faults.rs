@@ -409,10 +409,23 @@ fn a_second_signal_ends_the_run_at_once() {
     wait_until("a progress line", || {
         fs::read_to_string(&se).is_ok_and(|s| s.contains("progress:"))
     });
+    // Two signals delivered together (stopped, both pending, then continued): the first asks
+    // for a checkpoint, the second ends the process before it can write anything.
+    signal(&child, "STOP");
     signal(&child, "INT");
-    signal(&child, "INT");
+    signal(&child, "TERM");
+    signal(&child, "CONT");
     let d = wait(child, &so, &se, start);
-    assert_eq!(d.code(), Some(130), "{}", d.stderr);
+    assert!(
+        matches!(d.code(), Some(130 | 143)),
+        "exit {:?}: {}",
+        d.code(),
+        d.stderr
+    );
+    assert!(
+        !out.join("summary.csv").exists(),
+        "the second signal let the run write its summary"
+    );
 }
 
 #[test]
