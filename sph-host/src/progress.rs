@@ -79,6 +79,7 @@ impl Progress {
         );
         // Where a resumed run starts, with the rate (and so the ETA) measured from there.
         bar.set_position((frac0 * TICKS as f64) as u64);
+        bar.set_message(format!("{t_start:.4} s"));
         bar.reset_eta();
         p.bar = Some(bar);
         p
