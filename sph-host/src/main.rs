@@ -1,11 +1,13 @@
 //! `sph`: runs weakly compressible SPH cases (see README.md).
 //!
 //! Exit status: 0 on success; 2 on bad input (nothing written); 3 on a numerical failure (the
-//! last good state written); 1 on an output error.
+//! last good state written); 1 on an output error; 4 when a sweep or merge wrote its table but
+//! not every point succeeded (docs/sweeps.md).
 
 use clap::{Args, Parser, Subcommand};
 use sph_host::case::{load_case, parse_case, InputError, DEFAULT_CASE};
 use sph_host::run::{run_case, RunError, RunOptions};
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -30,8 +32,8 @@ enum Command {
         #[arg(long = "sweep", required = true)]
         sweeps: Vec<String>,
     },
-    /// Run a grid of overrides of a base case in parallel (see sph_host::sweep and
-    /// cases/sweeps/); `sph sweep merge DIR` joins shards.
+    /// Run a grid of overrides of a base case in parallel (docs/sweeps.md, cases/sweeps/);
+    /// `sph sweep merge DIR` joins shards.
     Sweep(SweepArgs),
     /// Plot gauge series of several runs in one SVG, one panel per gauge, optionally with the
     /// linear-theory reference (../shared/refdata/uplift/wana2019_linear_cos.csv).
@@ -109,7 +111,7 @@ enum Command {
 struct SweepArgs {
     #[command(subcommand)]
     merge: Option<SweepSub>,
-    /// Sweep file (TOML: base, set and a grid table).
+    /// Sweep file (TOML: base, set and a grid table; docs/sweeps.md).
     #[arg(required = true)]
     file: Option<PathBuf>,
     /// Output folder (default out/sweeps/FILE_STEM/).
@@ -118,46 +120,59 @@ struct SweepArgs {
     /// Simulations at a time (default: all cores). Results do not depend on it.
     #[arg(long, allow_negative_numbers = true)]
     jobs: Option<usize>,
-    /// Run only every N-th point, starting at point I-1 (1 <= I <= N), e.g. from a Slurm
-    /// job array: --shard $((SLURM_ARRAY_TASK_ID+1))/$SLURM_ARRAY_TASK_COUNT.
-    #[arg(long, value_name = "I/N")]
+    /// Run one shard, the points k with k % N == I - 1: `I/N` (1 <= I <= N); `slurm` (in a
+    /// job array of any base: --array=0-3 and --array=1-4 both give 1/4 to 4/4); `k8s/N` (in a
+    /// Kubernetes Indexed Job of N completions, from JOB_COMPLETION_INDEX). Writes
+    /// sweep.shard-I-of-N.csv and its manifest; `sph sweep merge DIR` joins them.
+    #[arg(long, value_name = "I/N|slurm|k8s/N")]
     shard: Option<String>,
+    /// Exit 0 even when points failed or were refused (the tally still counts them).
+    #[arg(long = "keep-going")]
+    keep_going: bool,
 }
 
 #[derive(Subcommand)]
 enum SweepSub {
-    /// Join DIR/sweep.shard-*-of-*.csv into DIR/sweep.csv.
+    /// Join the shards in DIR (sweep.shard-I-of-N.csv and .manifest.toml) into DIR/sweep.csv.
+    /// Refuses (exit 2) shards of different sweeps or N, doubled and missing points.
     Merge {
-        /// The sweep's output folder.
+        /// The sweep's output folder, holding every shard's files and points/ folders.
         dir: PathBuf,
+        /// Merge even when points are missing: their rows say status `missing` (a warning
+        /// on stderr says which).
+        #[arg(long)]
+        partial: bool,
+        /// Exit 0 even when points failed or were refused.
+        #[arg(long = "keep-going")]
+        keep_going: bool,
     },
 }
 
-fn parse_shard(s: &str) -> Result<(usize, usize), InputError> {
-    let bad = || InputError {
-        file: "command line".into(),
-        key: "--shard".into(),
-        message: format!("expected I/N with 1 <= I <= N, got `{s}`"),
-    };
-    let (i, n) = s.split_once('/').ok_or_else(bad)?;
-    let (i, n): (usize, usize) = (
-        i.trim().parse().map_err(|_| bad())?,
-        n.trim().parse().map_err(|_| bad())?,
-    );
-    if i == 0 || n == 0 || i > n {
-        return Err(bad());
-    }
-    Ok((i, n))
-}
+/// Exit status of a sweep or merge whose table was written but not every point succeeded.
+const SOME_POINTS_FAILED: u8 = 4;
 
 fn sweep_main(a: SweepArgs) -> ExitCode {
-    let r = (|| -> Result<PathBuf, RunError> {
-        if let Some(SweepSub::Merge { dir }) = a.merge {
-            return Ok(sph_host::sweep::merge(&dir)?);
+    let mut keep_going = a.keep_going;
+    let mut what = "sweep";
+    let r = (|| -> Result<sph_host::sweep::Report, RunError> {
+        if let Some(SweepSub::Merge {
+            dir,
+            partial,
+            keep_going: k,
+        }) = a.merge
+        {
+            keep_going = k;
+            what = "merge";
+            return Ok(sph_host::sweep::merge(&dir, partial)?);
         }
         let file = a.file.expect("required by clap");
         let sweep = sph_host::sweep::load(&file)?;
-        let shard = a.shard.as_deref().map(parse_shard).transpose()?;
+        let env = |name: &str| std::env::var(name).ok();
+        let shard = a
+            .shard
+            .as_deref()
+            .map(|s| sph_host::sweep::parse_shard(s, &env))
+            .transpose()?;
         let stem = file
             .file_stem()
             .map(|s| s.to_string_lossy().to_string())
@@ -173,12 +188,17 @@ fn sweep_main(a: SweepArgs) -> ExitCode {
         sph_host::sweep::run(&sweep, &out, jobs, shard)
     })();
     match r {
-        Ok(p) => {
-            println!("{}", p.display());
-            ExitCode::SUCCESS
+        Ok(report) => {
+            let _ = writeln!(std::io::stdout(), "{}", report.table.display());
+            let _ = writeln!(std::io::stderr(), "{what}: {}", report.tally);
+            if report.tally.succeeded() || keep_going {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(SOME_POINTS_FAILED)
+            }
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            let _ = writeln!(std::io::stderr(), "error: {e}");
             ExitCode::from(match e {
                 RunError::Input(_) => 2,
                 RunError::Numerical(_) => 3,

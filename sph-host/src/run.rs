@@ -203,7 +203,7 @@ pub(crate) struct Recorder {
 
 /// Identifies the physics of a run: a checkpoint resumes only a run with the same
 /// fingerprint (end time, snapshots and step limits may differ).
-fn fingerprint(case: &Case, cfg: &sph_kernel::SceneConfig<'_>) -> String {
+pub fn fingerprint(case: &Case, cfg: &sph_kernel::SceneConfig<'_>) -> String {
     format!("name={};precision={:?};{cfg:?}", case.name, case.precision)
 }
 

@@ -1,4 +1,6 @@
-//! `sph sweep`: a grid of overrides of a base case, run in parallel, one simulation per job.
+//! `sph sweep`: a grid of overrides of a base case, run in parallel, one simulation per job;
+//! shards of it spread over a job scheduler, and their merge. The user's guide, with the file
+//! format, the schedulers' recipes and the guarantees, is `docs/sweeps.md`.
 //!
 //! A sweep file (TOML):
 //! ```text
@@ -15,10 +17,29 @@
 //! (every summary key after `wall_reflections`). Every column but `wall_s` and
 //! `particle_steps_per_s` is identical for any `--jobs`, because each run is bit-reproducible.
 //!
-//! `--shard I/N` (1 <= I <= N) runs the points with `k % N == I - 1` and writes
-//! `sweep.shard-I-of-N.csv`, so a grid can be spread over a Slurm job array or GNU parallel;
-//! `sph sweep merge DIR` joins the shards into `sweep.csv`. A point whose folder already holds
-//! a `summary.csv` with `status,ok` is not run again, so an interrupted sweep resumes.
+//! **Fingerprints.** Each point's resolved case has a fingerprint: the SHA-256 of the run
+//! fingerprint that checkpoints carry ([`crate::run::fingerprint`]: the case name, the precision
+//! and every physical setting) together with what a point's results also depend on (the scene
+//! kind, the end time, the step limit, the snapshot times). A finished point records it in
+//! `points/<k>/sweep-point.toml` with the SHA-256 of its `summary.csv`; a rerun reuses the
+//! point only when both still match, and runs it again (saying so on stderr) when the folder
+//! holds a run of other settings. The record is removed before a point runs and written after
+//! its summary, so a sweep killed at any moment never leaves a summary that passes for another
+//! point's. The sweep's fingerprint is the SHA-256 of its grid (keys and values) and of every
+//! point's fingerprint, so two sweeps with the same keys but other values or another base differ.
+//!
+//! **Shards.** `--shard I/N` (1 <= I <= N) runs the points with `k % N == I - 1` and writes
+//! `sweep.shard-I-of-N.csv`, then `sweep.shard-I-of-N.manifest.toml` ([`Manifest`]: the
+//! sweep's fingerprint, N, I, the grid, the points it owns with their fingerprints and statuses,
+//! the table's SHA-256; relative paths only, so shards copied back from other machines merge).
+//! [`parse_shard`] also reads the schedulers' own variables (`slurm`, `k8s/N`).
+//! `sph sweep merge DIR` ([`merge`]) joins the shards into `sweep.csv` and refuses (exit 2,
+//! naming the points and shards) shards of different sweeps, of different N, points owned twice
+//! and points missing; with `--partial` it accepts missing points, gives them the status
+//! `missing` and says so on stderr.
+//!
+//! **Exit status.** [`run`] and [`merge`] return a [`Tally`]; `sph sweep` prints it on one line
+//! and exits 4 when any point failed or was refused (unless `--keep-going`).
 //!
 //! When the points record gauges (the fault-rupture scene), `sweep.csv` ends with the column
 //! `gauge_rms_vs_finest` \[m\]: for each successful point, the RMS over all gauges and the common
@@ -31,10 +52,15 @@
 //! depend on `--jobs`; a shard's table leaves it out (it sees only its own points) and
 //! `sph sweep merge` adds it, from `DIR/points/`, once the shards are joined.
 
-use crate::case::{load_case, read_text, toml_syntax_error, InputError};
+use crate::case::{load_case, read_text, toml_syntax_error, Case, InputError};
 use crate::io::write_atomic;
 use crate::run::{run_case, RunError, RunOptions};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
+use std::fmt::{self, Write as _};
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 /// A parsed sweep.
@@ -56,6 +82,11 @@ fn err(file: &str, key: &str, m: impl Into<String>) -> InputError {
         key: key.into(),
         message: m.into(),
     }
+}
+
+/// A line on stderr that is dropped, not a panic, when stderr is closed.
+fn note(line: &str) {
+    let _ = writeln!(std::io::stderr(), "{line}");
 }
 
 /// Reads a sweep file.
@@ -123,6 +154,25 @@ pub fn load(path: &Path) -> Result<Sweep, InputError> {
     })
 }
 
+/// The points of a grid: for each, the grid values (as `--set` strings) in key order, the
+/// last key varying fastest.
+fn grid_points(grid: &[(String, Vec<String>)]) -> Vec<Vec<String>> {
+    let mut pts: Vec<Vec<String>> = vec![Vec::new()];
+    for (_, vals) in grid {
+        pts = pts
+            .into_iter()
+            .flat_map(|p| {
+                vals.iter().map(move |v| {
+                    let mut q = p.clone();
+                    q.push(v.clone());
+                    q
+                })
+            })
+            .collect();
+    }
+    pts
+}
+
 impl Sweep {
     /// The error of point `k` (grid values `p`), every point being refused: charged to the
     /// sweep file's `grid.KEY` or `set` when the refused key is one the sweep sets, else left
@@ -152,20 +202,385 @@ impl Sweep {
 
     /// The points: for each, the grid values (as `--set` strings) in key order.
     pub fn points(&self) -> Vec<Vec<String>> {
-        let mut pts: Vec<Vec<String>> = vec![Vec::new()];
-        for (_, vals) in &self.grid {
-            pts = pts
-                .into_iter()
-                .flat_map(|p| {
-                    vals.iter().map(move |v| {
-                        let mut q = p.clone();
-                        q.push(v.clone());
-                        q
-                    })
-                })
-                .collect();
+        grid_points(&self.grid)
+    }
+
+    /// The overrides of point `p`: the sweep's `set`, then the grid values.
+    fn overrides(&self, p: &[String]) -> Vec<String> {
+        let mut set = self.set.clone();
+        for ((key, _), v) in self.grid.iter().zip(p) {
+            set.push(format!("{key}={v}"));
         }
-        pts
+        set
+    }
+}
+
+fn sha256_hex(bytes: &[u8]) -> String {
+    let mut s = String::with_capacity(64);
+    for b in Sha256::digest(bytes) {
+        let _ = write!(s, "{b:02x}");
+    }
+    s
+}
+
+/// The fingerprint of a point's resolved case (see the module docs): the SHA-256, in hex, of
+/// the run fingerprint of [`crate::run::fingerprint`] and of the scene kind, end time, step
+/// limit and snapshot times. Equal fingerprints give equal results, bit for bit.
+pub fn point_fingerprint(case: &Case) -> Result<String, InputError> {
+    let cfg = case.scene_config()?;
+    let text = format!(
+        "{};kind={:?};t_end={:?};max_steps={:?};snapshots={:?}",
+        crate::run::fingerprint(case, &cfg),
+        case.kind,
+        case.t_end,
+        case.max_steps,
+        case.snapshots
+    );
+    Ok(sha256_hex(text.as_bytes()))
+}
+
+/// Which points one process of a sharded sweep runs: those with `k % count == index - 1`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// I, from 1 to `count`.
+    pub index: usize,
+    /// N, the number of shards.
+    pub count: usize,
+}
+
+impl Shard {
+    /// Whether point `k` belongs to this shard.
+    pub fn owns(&self, k: usize) -> bool {
+        k % self.count == self.index - 1
+    }
+
+    fn stem(&self) -> String {
+        format!("sweep.shard-{}-of-{}", self.index, self.count)
+    }
+
+    /// The shard's table, `sweep.shard-I-of-N.csv`.
+    pub fn table_name(&self) -> String {
+        format!("{}.csv", self.stem())
+    }
+
+    /// The shard's manifest, `sweep.shard-I-of-N.manifest.toml`.
+    pub fn manifest_name(&self) -> String {
+        format!("{}.manifest.toml", self.stem())
+    }
+}
+
+impl fmt::Display for Shard {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// Parses `--shard`: `I/N` (1 <= I <= N); `slurm`, from a Slurm job array's
+/// `SLURM_ARRAY_TASK_ID`, `SLURM_ARRAY_TASK_MIN`, `SLURM_ARRAY_TASK_COUNT` (and
+/// `SLURM_ARRAY_TASK_MAX`, `SLURM_ARRAY_TASK_STEP` when set), so `--array=0-3`, `--array=1-4`
+/// and `--array=0-6:2` all give shards 1/4 to 4/4; `k8s/N`, from a Kubernetes Indexed Job's
+/// `JOB_COMPLETION_INDEX` (0 to N-1) and the Job's `completions` N. `env` reads a variable
+/// (`std::env::var` in the `sph` command, a table in the tests).
+pub fn parse_shard(spec: &str, env: &dyn Fn(&str) -> Option<String>) -> Result<Shard, InputError> {
+    let bad = |m: String| err("command line", "--shard", m);
+    let number = |s: &str, what: &str| -> Result<usize, InputError> {
+        s.trim().parse::<usize>().map_err(|_| {
+            bad(format!(
+                "expected {what} to be a whole number >= 0, got `{s}`"
+            ))
+        })
+    };
+    let var = |name: &str, why: &str| -> Result<usize, InputError> {
+        let v = env(name).ok_or_else(|| bad(format!("{name} is not set: {why}")))?;
+        number(&v, name)
+    };
+    let spec = spec.trim();
+    if spec == "slurm" {
+        let why = "--shard slurm runs inside a Slurm job array (sbatch --array=...)";
+        let id = var("SLURM_ARRAY_TASK_ID", why)?;
+        let min = var("SLURM_ARRAY_TASK_MIN", why)?;
+        let count = var("SLURM_ARRAY_TASK_COUNT", why)?;
+        let step = match env("SLURM_ARRAY_TASK_STEP") {
+            Some(s) => number(&s, "SLURM_ARRAY_TASK_STEP")?.max(1),
+            None => 1,
+        };
+        let max = match env("SLURM_ARRAY_TASK_MAX") {
+            Some(s) => Some(number(&s, "SLURM_ARRAY_TASK_MAX")?),
+            None => None,
+        };
+        let range = |m: &str| {
+            bad(format!(
+                "{m}: the array must be one range such as --array=0-3, --array=1-4 or \
+                 --array=0-6:2 (SLURM_ARRAY_TASK_ID={id}, _MIN={min}, _MAX={}, _COUNT={count}, \
+                 _STEP={step})",
+                max.map_or("unset".into(), |m| m.to_string())
+            ))
+        };
+        if count == 0 || id < min || (id - min) % step != 0 || (id - min) / step >= count {
+            return Err(range("the task is not in the array"));
+        }
+        if max.is_some_and(|m| m < min || m - min != (count - 1) * step) {
+            return Err(range("the array has gaps"));
+        }
+        return Ok(Shard {
+            index: (id - min) / step + 1,
+            count,
+        });
+    }
+    if let Some(n) = spec.strip_prefix("k8s/") {
+        let count = number(n, "N in k8s/N")?;
+        if count == 0 {
+            return Err(bad("expected N >= 1 in k8s/N".into()));
+        }
+        let why = "--shard k8s/N runs in a Kubernetes Indexed Job (completionMode: Indexed)";
+        let i = var("JOB_COMPLETION_INDEX", why)?;
+        if i >= count {
+            return Err(bad(format!(
+                "JOB_COMPLETION_INDEX = {i} is not below N = {count}: N must be the Job's \
+                 completions"
+            )));
+        }
+        return Ok(Shard {
+            index: i + 1,
+            count,
+        });
+    }
+    let form = || {
+        bad(format!(
+            "expected I/N with 1 <= I <= N, `slurm` or `k8s/N`, got `{spec}`"
+        ))
+    };
+    let (i, n) = spec.split_once('/').ok_or_else(form)?;
+    let (i, n): (usize, usize) = (
+        i.trim().parse().map_err(|_| form())?,
+        n.trim().parse().map_err(|_| form())?,
+    );
+    if i == 0 || n == 0 || i > n {
+        return Err(form());
+    }
+    Ok(Shard { index: i, count: n })
+}
+
+/// How the points of a sweep, a shard or a merge ended.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Tally {
+    /// Points in the table.
+    pub points: usize,
+    /// Points with status `ok`.
+    pub ok: usize,
+    /// Points whose run failed (numerically, or could not write).
+    pub failed: usize,
+    /// Points whose case the solver refused.
+    pub refused: usize,
+    /// Points missing from a `--partial` merge.
+    pub missing: usize,
+    /// Points run now (a sweep or shard; 0 for a merge).
+    pub ran: usize,
+    /// Points found done by an earlier run with the same fingerprint (not run again).
+    pub reused: usize,
+}
+
+impl Tally {
+    fn count(&mut self, status: &str) {
+        self.points += 1;
+        match status_word(status) {
+            "ok" => self.ok += 1,
+            "refused" => self.refused += 1,
+            "missing" => self.missing += 1,
+            _ => self.failed += 1,
+        }
+    }
+
+    /// Whether every point that was run or merged succeeded (missing points of a `--partial`
+    /// merge do not count against it).
+    pub fn succeeded(&self) -> bool {
+        self.failed == 0 && self.refused == 0
+    }
+}
+
+impl fmt::Display for Tally {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let s = if self.points == 1 { "" } else { "s" };
+        write!(
+            f,
+            "{} point{s}: {} ok, {} failed, {} refused",
+            self.points, self.ok, self.failed, self.refused
+        )?;
+        if self.missing > 0 {
+            write!(f, ", {} missing", self.missing)?;
+        }
+        if self.ran + self.reused > 0 {
+            write!(f, " ({} run now, {} already done)", self.ran, self.reused)?;
+        }
+        Ok(())
+    }
+}
+
+/// The first word of a table status (`ok`, `failed: ...`, `refused: ...`, `missing`).
+fn status_word(status: &str) -> &str {
+    status.split(':').next().unwrap_or("").trim()
+}
+
+/// What a sweep, a shard or a merge produced.
+#[derive(Debug, Clone)]
+pub struct Report {
+    /// The table written (`sweep.csv` or the shard's table).
+    pub table: PathBuf,
+    /// How the points ended.
+    pub tally: Tally,
+}
+
+/// One point in a shard's manifest.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Eq)]
+pub struct ManifestPoint {
+    /// The point index k.
+    pub index: usize,
+    /// Its folder relative to the sweep's folder (`points/0003`); empty for a refused point.
+    pub folder: String,
+    /// [`point_fingerprint`] (or, for a point whose case did not resolve, a hash of its
+    /// overrides).
+    pub fingerprint: String,
+    /// `ok`, `failed` or `refused` (the table has the message).
+    pub status: String,
+}
+
+/// One grid key of a manifest, with its values as `--set` strings.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Eq)]
+pub struct ManifestKey {
+    /// The key.
+    pub key: String,
+    /// Its values.
+    pub values: Vec<String>,
+}
+
+/// `sweep.shard-I-of-N.manifest.toml`: what one shard ran, written after its table. Paths are
+/// relative to the sweep's folder.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Eq)]
+pub struct Manifest {
+    /// The manifest format, 1.
+    pub format: u32,
+    /// The sweep's fingerprint (module docs).
+    pub sweep_fingerprint: String,
+    /// N.
+    pub shards: usize,
+    /// I.
+    pub shard: usize,
+    /// Points in the whole sweep.
+    pub points_total: usize,
+    /// The shard's table, relative (`sweep.shard-I-of-N.csv`).
+    pub table: String,
+    /// SHA-256 of the table.
+    pub table_sha256: String,
+    /// The sweep's grid, keys in table order.
+    pub grid: Vec<ManifestKey>,
+    /// The points the shard owns, in order.
+    pub point: Vec<ManifestPoint>,
+}
+
+const MANIFEST_FORMAT: u32 = 1;
+
+/// The record a finished point leaves in its folder (module docs).
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq, Eq)]
+struct PointRecord {
+    fingerprint: String,
+    summary_sha256: String,
+}
+
+/// The file name of [`PointRecord`] in a point's folder.
+pub const POINT_RECORD: &str = "sweep-point.toml";
+
+fn point_folder(k: usize) -> String {
+    format!("points/{k:04}")
+}
+
+/// What a point's folder holds, against the fingerprint it should have.
+enum Found {
+    /// A finished run of these settings: its summary.
+    Done(Vec<(String, String)>),
+    /// A run of other settings (or a summary with no record that matches it).
+    Stale,
+    /// Nothing finished.
+    Nothing,
+}
+
+fn found(dir: &Path, fingerprint: &str) -> Found {
+    let summary = std::fs::read(dir.join("summary.csv")).ok();
+    let record = std::fs::read_to_string(dir.join(POINT_RECORD))
+        .ok()
+        .and_then(|t| toml::from_str::<PointRecord>(&t).ok());
+    match (summary, record) {
+        (Some(s), Some(r))
+            if r.fingerprint == fingerprint && r.summary_sha256 == sha256_hex(&s) =>
+        {
+            match parse_summary(&String::from_utf8_lossy(&s)) {
+                Some(v) if v.iter().any(|(a, b)| a == "status" && b == "ok") => Found::Done(v),
+                _ => Found::Stale,
+            }
+        }
+        (None, _) => Found::Nothing,
+        _ => Found::Stale,
+    }
+}
+
+fn remove_if_there(path: &Path) -> std::io::Result<()> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e),
+        _ => Ok(()),
+    }
+}
+
+/// Runs point `k` into `dir` unless it is done; returns its summary (or status) and whether it
+/// ran.
+fn run_point(
+    k: usize,
+    case: &Case,
+    fingerprint: &str,
+    out: &Path,
+) -> (Vec<(String, String)>, bool) {
+    let dir = out.join(point_folder(k));
+    let failed = |m: String| {
+        // Messages name files under the sweep's folder relative to it, so that a table does
+        // not depend on where the sweep ran.
+        let prefix = format!("{}/", out.display());
+        let m = m.replace(&prefix, "").replace(',', ";");
+        vec![("status".to_string(), format!("failed: {m}"))]
+    };
+    match found(&dir, fingerprint) {
+        Found::Done(summary) => return (summary, false),
+        Found::Stale => note(&format!(
+            "note: point {k} ({}) holds a run of other settings: running it again",
+            point_folder(k)
+        )),
+        Found::Nothing => {}
+    }
+    let record = dir.join(POINT_RECORD);
+    if let Err(e) = remove_if_there(&record) {
+        return (failed(format!("{}: {e}", record.display())), true);
+    }
+    let opts = RunOptions {
+        out: dir.clone(),
+        threads: 1,
+        quiet: true,
+        force: true,
+        write_files: true,
+        checkpoint_every: None,
+        resume: None,
+    };
+    let summary = match run_case(case, &opts) {
+        Ok(o) => o.summary,
+        Err(e) => return (failed(e.to_string()), true),
+    };
+    let written = std::fs::read(dir.join("summary.csv")).and_then(|bytes| {
+        let r = PointRecord {
+            fingerprint: fingerprint.to_string(),
+            summary_sha256: sha256_hex(&bytes),
+        };
+        let text = toml::to_string(&r).map_err(std::io::Error::other)?;
+        write_atomic(&record, text.as_bytes())
+    });
+    match written {
+        Ok(()) => (summary, true),
+        Err(e) => (failed(format!("{}: {e}", record.display())), true),
     }
 }
 
@@ -177,37 +592,81 @@ const COMMON: [&str; 5] = [
     "particle_steps_per_s",
 ];
 
+/// A table row's cells after the grid values: the common columns, then the metrics, as
+/// (column, value) in order; absent cells are left out.
+type Cells = Vec<(String, String)>;
+
+/// The cells of a run's summary: the common columns and every key after `wall_reflections`.
+fn cells_of_summary(s: &[(String, String)]) -> Cells {
+    let after = s
+        .iter()
+        .position(|(k, _)| k == "wall_reflections")
+        .map(|i| i + 1)
+        .unwrap_or(s.len());
+    let mut c: Cells = COMMON
+        .iter()
+        .filter_map(|key| s.iter().find(|(a, _)| a == key).cloned())
+        .collect();
+    c.extend(s[after..].iter().cloned());
+    c
+}
+
 /// Runs the sweep (or one shard of it) into `out` with `jobs` simulations at a time.
 pub fn run(
     sweep: &Sweep,
     out: &Path,
     jobs: usize,
-    shard: Option<(usize, usize)>,
-) -> Result<PathBuf, RunError> {
+    shard: Option<Shard>,
+) -> Result<Report, RunError> {
     let points = sweep.points();
-    // Validate every point before running any. A point the solver refuses (e.g. the fixed-point
-    // backend at a spacing it cannot hold) gets a `refused: ...` row; if every point is refused
-    // the sweep itself is bad input (exit 2, nothing run).
-    let mut cases = Vec::new();
-    let mut refused: Vec<(usize, Vec<(String, String)>)> = Vec::new();
-    let mut first_err: Option<(usize, InputError)> = None;
-    for (k, p) in points.iter().enumerate() {
-        if let Some((i, n)) = shard {
-            if k % n != i - 1 {
-                continue;
+    // Resolve every point, the shard's or not: the sweep's fingerprint covers them all, so
+    // that every shard computes the same one.
+    let resolved: Vec<Result<(Case, String), InputError>> = points
+        .iter()
+        .map(|p| {
+            let case = load_case(&sweep.base, &sweep.overrides(p))?;
+            let fp = point_fingerprint(&case)?;
+            Ok((case, fp))
+        })
+        .collect();
+    let fingerprints: Vec<String> = points
+        .iter()
+        .zip(&resolved)
+        .map(|(p, r)| match r {
+            Ok((_, fp)) => fp.clone(),
+            // Not the message: it names the base file's path, which differs between machines.
+            Err(e) => {
+                sha256_hex(format!("refused;{};{}", sweep.overrides(p).join(";"), e.key).as_bytes())
             }
+        })
+        .collect();
+    let sweep_fingerprint = {
+        let mut text = String::new();
+        for (k, v) in &sweep.grid {
+            let _ = writeln!(text, "grid {k} = {}", v.join(" | "));
         }
-        let mut set = sweep.set.clone();
-        for ((key, _), v) in sweep.grid.iter().zip(p) {
-            set.push(format!("{key}={v}"));
+        for f in &fingerprints {
+            let _ = writeln!(text, "point {f}");
         }
-        let checked = load_case(&sweep.base, &set).and_then(|c| {
+        sha256_hex(text.as_bytes())
+    };
+    // Validate every point of the shard before running any. A point the solver refuses (e.g.
+    // the fixed-point backend at a spacing it cannot hold) gets a `refused: ...` row; if every
+    // point is refused the sweep itself is bad input (exit 2, nothing run).
+    let mut cases = Vec::new();
+    let mut refused: Vec<(usize, Cells)> = Vec::new();
+    let mut first_err: Option<(usize, InputError)> = None;
+    for (k, r) in resolved.into_iter().enumerate() {
+        if shard.is_some_and(|s| !s.owns(k)) {
+            continue;
+        }
+        let checked = r.and_then(|(c, fp)| {
             let cfg = c.scene_config()?;
             crate::run::validate(&c, &cfg)?;
-            Ok(c)
+            Ok((c, fp))
         });
         match checked {
-            Ok(case) => cases.push((k, case)),
+            Ok((case, fp)) => cases.push((k, case, fp)),
             Err(e) => {
                 refused.push((
                     k,
@@ -228,171 +687,437 @@ pub fn run(
         .num_threads(jobs.max(1))
         .build()
         .map_err(|e| RunError::Io(e.to_string()))?;
-    let results: Vec<(usize, Vec<(String, String)>)> = pool.install(|| {
+    let ran: Vec<(usize, Cells, bool)> = pool.install(|| {
         cases
             .par_iter()
-            .map(|(k, case)| {
-                let dir = out.join("points").join(format!("{k:04}"));
-                if let Some(done) = read_summary(&dir) {
-                    if done.iter().any(|(a, b)| a == "status" && b == "ok") {
-                        return (*k, done);
-                    }
-                }
-                let opts = RunOptions {
-                    out: dir,
-                    threads: 1,
-                    quiet: true,
-                    force: true,
-                    write_files: true,
-                    checkpoint_every: None,
-                    resume: None,
-                };
-                match run_case(case, &opts) {
-                    Ok(o) => (*k, o.summary),
-                    Err(e) => (
-                        *k,
-                        vec![("status".into(), format!("failed: {e}").replace(',', ";"))],
-                    ),
-                }
+            .map(|(k, case, fp)| {
+                let (summary, ran) = run_point(*k, case, fp, out);
+                (*k, cells_of_summary(&summary), ran)
             })
             .collect()
     });
-    let mut results = results;
+    let mut tally = Tally::default();
+    let mut results: Vec<(usize, Cells)> = Vec::new();
+    for (k, cells, r) in ran {
+        if r {
+            tally.ran += 1;
+        } else {
+            tally.reused += 1;
+        }
+        results.push((k, cells));
+    }
     results.extend(refused);
     results.sort_by_key(|r| r.0);
-    let name = match shard {
-        Some((i, n)) => format!("sweep.shard-{i}-of-{n}.csv"),
-        None => "sweep.csv".to_string(),
-    };
-    let path = out.join(name);
-    let mut text = render(sweep, &points, &results);
-    if shard.is_none() {
-        text = with_gauge_rms_vs_finest(out, &text);
+    for (_, c) in &results {
+        tally.count(cell(c, "status"));
     }
-    write_atomic(&path, text.as_bytes())
-        .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
-    Ok(path)
+    let keys: Vec<String> = sweep.grid.iter().map(|(k, _)| k.clone()).collect();
+    let mut text = render(&keys, &points, &results);
+    let path = match shard {
+        Some(s) => out.join(s.table_name()),
+        None => {
+            text = with_gauge_rms_vs_finest(out, &text);
+            out.join("sweep.csv")
+        }
+    };
+    let io = |p: &Path, e: &dyn fmt::Display| RunError::Io(format!("{}: {e}", p.display()));
+    write_atomic(&path, text.as_bytes()).map_err(|e| io(&path, &e))?;
+    if let Some(s) = shard {
+        let manifest = Manifest {
+            format: MANIFEST_FORMAT,
+            sweep_fingerprint,
+            shards: s.count,
+            shard: s.index,
+            points_total: points.len(),
+            table: s.table_name(),
+            table_sha256: sha256_hex(text.as_bytes()),
+            grid: sweep
+                .grid
+                .iter()
+                .map(|(key, values)| ManifestKey {
+                    key: key.clone(),
+                    values: values.clone(),
+                })
+                .collect(),
+            point: results
+                .iter()
+                .map(|(k, c)| {
+                    let status = status_word(cell(c, "status")).to_string();
+                    ManifestPoint {
+                        index: *k,
+                        folder: if status == "refused" {
+                            String::new()
+                        } else {
+                            point_folder(*k)
+                        },
+                        fingerprint: fingerprints[*k].clone(),
+                        status,
+                    }
+                })
+                .collect(),
+        };
+        let body = toml::to_string(&manifest).map_err(|e| RunError::Io(e.to_string()))?;
+        let text = format!(
+            "# What `sph sweep --shard {s}` ran (docs/sweeps.md); read by `sph sweep merge`.\n{body}"
+        );
+        let mpath = out.join(s.manifest_name());
+        write_atomic(&mpath, text.as_bytes()).map_err(|e| io(&mpath, &e))?;
+    }
+    Ok(Report { table: path, tally })
 }
 
-fn read_summary(dir: &Path) -> Option<Vec<(String, String)>> {
-    let text = std::fs::read_to_string(dir.join("summary.csv")).ok()?;
-    Some(
-        text.lines()
-            .skip(1)
+fn cell<'a>(c: &'a Cells, key: &str) -> &'a str {
+    c.iter()
+        .find(|(a, _)| a == key)
+        .map_or("", |(_, b)| b.as_str())
+}
+
+fn parse_summary(text: &str) -> Option<Vec<(String, String)>> {
+    let mut lines = text.lines();
+    (lines.next()? == "key,value").then(|| {
+        lines
             .filter_map(|l| {
                 l.split_once(',')
                     .map(|(a, b)| (a.to_string(), b.to_string()))
             })
-            .collect(),
-    )
+            .collect()
+    })
 }
 
-fn render(
-    sweep: &Sweep,
-    points: &[Vec<String>],
-    results: &[(usize, Vec<(String, String)>)],
-) -> String {
-    // Metric columns: every key after `wall_reflections`, in order of first appearance.
-    let mut metrics: Vec<String> = Vec::new();
-    for (_, s) in results {
-        let after = s
-            .iter()
-            .position(|(k, _)| k == "wall_reflections")
-            .map(|i| i + 1)
-            .unwrap_or(s.len());
-        for (k, _) in &s[after..] {
-            if !metrics.contains(k) {
-                metrics.push(k.clone());
+fn read_summary(dir: &Path) -> Option<Vec<(String, String)>> {
+    parse_summary(&std::fs::read_to_string(dir.join("summary.csv")).ok()?)
+}
+
+/// The table: `point`, the grid keys, the common columns, then the metric columns (every
+/// other cell's column, in order of first appearance over the points in order).
+fn render(keys: &[String], points: &[Vec<String>], results: &[(usize, Cells)]) -> String {
+    let mut rows: Vec<&(usize, Cells)> = results.iter().collect();
+    rows.sort_by_key(|r| r.0);
+    let mut metrics: Vec<&str> = Vec::new();
+    for (_, c) in &rows {
+        for (k, _) in c {
+            if !COMMON.contains(&k.as_str()) && !metrics.contains(&k.as_str()) {
+                metrics.push(k);
             }
         }
     }
-    let mut header: Vec<String> = vec!["point".into()];
-    header.extend(sweep.grid.iter().map(|(k, _)| k.clone()));
-    header.extend(COMMON.iter().map(|s| s.to_string()));
-    header.extend(metrics.iter().cloned());
+    let mut header: Vec<&str> = vec!["point"];
+    header.extend(keys.iter().map(String::as_str));
+    header.extend(COMMON);
+    header.extend(metrics.iter().copied());
     let mut text = header.join(",") + "\n";
-    let mut rows: Vec<&(usize, Vec<(String, String)>)> = results.iter().collect();
-    rows.sort_by_key(|r| r.0);
-    for (k, s) in rows {
-        let get = |key: &str| {
-            s.iter()
-                .find(|(a, _)| a == key)
-                .map(|(_, b)| b.clone())
-                .unwrap_or_default()
-        };
+    for (k, c) in rows {
         let mut row = vec![k.to_string()];
         row.extend(
             points[*k]
                 .iter()
                 .map(|v| v.replace(',', ";").replace('"', "")),
         );
-        row.extend(COMMON.iter().map(|c| get(c)));
-        row.extend(metrics.iter().map(|m| get(m)));
+        row.extend(COMMON.iter().map(|h| cell(c, h).to_string()));
+        row.extend(metrics.iter().map(|h| cell(c, h).to_string()));
         text.push_str(&row.join(","));
         text.push('\n');
     }
     text
 }
 
-/// Joins `sweep.shard-*-of-*.csv` in `dir` into `sweep.csv` (rows by point index).
-pub fn merge(dir: &Path) -> Result<PathBuf, InputError> {
+/// Lists point indices for a message: all of them up to 20, else the first 20 and a count.
+fn list(points: &[usize]) -> String {
+    let mut s: Vec<String> = points.iter().take(20).map(|k| k.to_string()).collect();
+    if points.len() > 20 {
+        s.push(format!("... ({} in all)", points.len()));
+    }
+    s.join(", ")
+}
+
+/// The shard `I/N` a file name `sweep.shard-I-of-N<suffix>` names.
+fn shard_of_name(name: &str, suffix: &str) -> Option<Shard> {
+    let (i, n) = name
+        .strip_prefix("sweep.shard-")?
+        .strip_suffix(suffix)?
+        .split_once("-of-")?;
+    let (index, count) = (i.parse().ok()?, n.parse().ok()?);
+    (index >= 1 && index <= count).then_some(Shard { index, count })
+}
+
+/// Joins the shards in `dir` (their manifests and tables, `sweep.shard-I-of-N.*`) into
+/// `sweep.csv`, with rows by point index and the `gauge_rms_vs_finest` column when the points
+/// have gauges. Refused, naming the shards and points, when the shards are of different
+/// sweeps or of different N, when a point is owned twice, when a table or a point folder does
+/// not match its manifest, and (unless `partial`) when a point is missing; a `partial` merge
+/// gives missing points the status `missing` and says so on stderr.
+pub fn merge(dir: &Path, partial: bool) -> Result<Report, InputError> {
     let name = dir.display().to_string();
-    let mut shards: Vec<PathBuf> = std::fs::read_dir(dir)
+    let fail = |m: String| err(&name, "merge", m);
+    let entries: Vec<String> = std::fs::read_dir(dir)
         .map_err(|e| err(&name, "", format!("cannot read: {e}")))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| {
-            p.file_name()
-                .and_then(|n| n.to_str())
-                .is_some_and(|n| n.starts_with("sweep.shard-") && n.ends_with(".csv"))
-        })
+        .filter_map(|e| e.ok()?.file_name().into_string().ok())
         .collect();
-    shards.sort();
-    if shards.is_empty() {
-        return Err(err(&name, "", "no sweep.shard-*.csv files to merge"));
+    let mut manifests: Vec<(Shard, Manifest)> = Vec::new();
+    let mut shards_with_manifest = Vec::new();
+    for f in &entries {
+        let Some(s) = shard_of_name(f, ".manifest.toml") else {
+            continue;
+        };
+        let path = dir.join(f);
+        let file = path.display().to_string();
+        let text = read_text(&path).map_err(|m| err(&file, "", m))?;
+        let m: Manifest = toml::from_str(&text)
+            .map_err(|e| err(&file, "", format!("not a shard manifest: {}", e.message())))?;
+        if m.format != MANIFEST_FORMAT || m.shard != s.index || m.shards != s.count {
+            return Err(err(
+                &file,
+                "",
+                format!(
+                    "expected format {MANIFEST_FORMAT} and shard {s} (its name), found format {} \
+                     and shard {}/{}",
+                    m.format, m.shard, m.shards
+                ),
+            ));
+        }
+        shards_with_manifest.push(s);
+        manifests.push((s, m));
     }
-    let mut header: Option<String> = None;
-    let mut rows: Vec<(usize, String)> = Vec::new();
-    for s in &shards {
-        let text = std::fs::read_to_string(s)
-            .map_err(|e| err(&s.display().to_string(), "", e.to_string()))?;
-        let mut lines = text.lines();
-        let h = lines.next().unwrap_or_default().to_string();
-        match &header {
-            None => header = Some(h),
-            Some(h0) if *h0 != h => {
-                return Err(err(
-                    &s.display().to_string(),
-                    "line 1",
-                    "header differs from the other shards (shards of different sweeps?)",
-                ))
+    manifests.sort_by_key(|(s, _)| (s.count, s.index));
+    // Tables whose shard did not finish (a manifest is written last).
+    let mut unfinished: Vec<Shard> = entries
+        .iter()
+        .filter_map(|f| shard_of_name(f, ".csv"))
+        .filter(|s| !shards_with_manifest.contains(s))
+        .collect();
+    unfinished.sort_by_key(|s| (s.count, s.index));
+    if manifests.is_empty() {
+        let mut m = "no shard manifests (sweep.shard-I-of-N.manifest.toml) to merge".to_string();
+        if !unfinished.is_empty() {
+            let names: Vec<String> = unfinished.iter().map(|s| s.table_name()).collect();
+            let _ = write!(
+                m,
+                "; {} have no manifest: their shards did not finish (run them again)",
+                names.join(", ")
+            );
+        }
+        return Err(fail(m));
+    }
+    let shard_list = |v: &[Shard]| {
+        v.iter()
+            .map(|s| s.to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut problems: Vec<String> = Vec::new();
+    // Foreign sweeps.
+    let mut sweeps: BTreeMap<&str, Vec<Shard>> = BTreeMap::new();
+    for (s, m) in &manifests {
+        sweeps
+            .entry(m.sweep_fingerprint.as_str())
+            .or_default()
+            .push(*s);
+    }
+    if sweeps.len() > 1 {
+        let groups: Vec<String> = sweeps
+            .iter()
+            .map(|(fp, v)| {
+                format!(
+                    "shards {} (sweep {})",
+                    shard_list(v),
+                    &fp[..fp.len().min(12)]
+                )
+            })
+            .collect();
+        problems.push(format!(
+            "shards of {} different sweeps: {}; merge the shards of one sweep (run each sweep \
+             into its own --out folder, or remove the other sweep's sweep.shard-* files)",
+            sweeps.len(),
+            groups.join(" and ")
+        ));
+    }
+    // Mixed N.
+    let mut counts: Vec<usize> = manifests.iter().map(|(s, _)| s.count).collect();
+    counts.dedup();
+    if counts.len() > 1 {
+        let all: Vec<Shard> = manifests.iter().map(|(s, _)| *s).collect();
+        problems.push(format!(
+            "shards of different N ({}): {}; merge the shards of one --shard I/N split",
+            counts
+                .iter()
+                .map(|n| n.to_string())
+                .collect::<Vec<_>>()
+                .join(" and "),
+            shard_list(&all)
+        ));
+    }
+    let total = manifests[0].1.points_total;
+    let grid: Vec<(String, Vec<String>)> = manifests[0]
+        .1
+        .grid
+        .iter()
+        .map(|g| (g.key.clone(), g.values.clone()))
+        .collect();
+    if sweeps.len() == 1 {
+        for (s, m) in &manifests {
+            let owned: Vec<usize> = m.point.iter().map(|p| p.index).collect();
+            let expected: Vec<usize> = (0..total).filter(|&k| s.owns(k)).collect();
+            if owned != expected || m.points_total != total {
+                problems.push(format!(
+                    "{} lists points {} where shard {s} of {total} points owns {}",
+                    s.manifest_name(),
+                    list(&owned),
+                    list(&expected)
+                ));
             }
-            _ => {}
         }
+    }
+    // Doubled and missing points.
+    let mut owners: Vec<Vec<Shard>> = vec![Vec::new(); total];
+    for (s, m) in &manifests {
+        for p in &m.point {
+            if let Some(o) = owners.get_mut(p.index) {
+                o.push(*s);
+            }
+        }
+    }
+    let doubled: Vec<String> = owners
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| o.len() > 1)
+        .map(|(k, o)| format!("{k} ({})", shard_list(o)))
+        .collect();
+    if !doubled.is_empty() {
+        let n = doubled.len();
+        let mut shown: Vec<String> = doubled.into_iter().take(20).collect();
+        if n > 20 {
+            shown.push(format!("... ({n} in all)"));
+        }
+        problems.push(format!(
+            "points owned by more than one shard: {}",
+            shown.join(", ")
+        ));
+    }
+    let missing: Vec<usize> = (0..total).filter(|&k| owners[k].is_empty()).collect();
+    let missing_text = if missing.is_empty() {
+        String::new()
+    } else {
+        let mut m = format!("points missing: {}", list(&missing));
+        if counts.len() == 1 {
+            let n = counts[0];
+            let absent: Vec<Shard> = (1..=n)
+                .map(|index| Shard { index, count: n })
+                .filter(|s| !shards_with_manifest.contains(s))
+                .collect();
+            let _ = write!(m, " (shards {} not found", shard_list(&absent));
+            let unfinished_here: Vec<Shard> = unfinished
+                .iter()
+                .filter(|s| absent.contains(s))
+                .copied()
+                .collect();
+            if !unfinished_here.is_empty() {
+                let _ = write!(
+                    m,
+                    "; {} did not finish: a table without a manifest",
+                    shard_list(&unfinished_here)
+                );
+            }
+            m.push(')');
+        }
+        m
+    };
+    if !missing.is_empty() && !partial {
+        problems.push(format!(
+            "{missing_text}; run the missing shards, or pass --partial for a table that marks \
+             them `missing`"
+        ));
+    }
+    if !problems.is_empty() {
+        return Err(fail(problems.join("\n  ")));
+    }
+    // Each table and each point folder must be the one its manifest describes.
+    let mut results: Vec<(usize, Cells)> = Vec::new();
+    let keys: Vec<String> = grid.iter().map(|(k, _)| k.clone()).collect();
+    for (s, m) in &manifests {
+        let tpath = dir.join(&m.table);
+        let tfile = tpath.display().to_string();
+        let bytes =
+            std::fs::read(&tpath).map_err(|e| err(&tfile, "", format!("cannot read: {e}")))?;
+        if m.table != s.table_name() || sha256_hex(&bytes) != m.table_sha256 {
+            return Err(err(
+                &tfile,
+                "",
+                format!(
+                    "does not match {} (the table was changed or replaced after the shard \
+                     finished): run shard {s} again",
+                    s.manifest_name()
+                ),
+            ));
+        }
+        let text = String::from_utf8_lossy(&bytes);
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+        let skip = 1 + keys.len();
+        let mut seen = Vec::new();
         for (i, l) in lines.enumerate() {
-            let k: usize = l
-                .split(',')
-                .next()
+            let c: Vec<&str> = l.split(',').collect();
+            let k: usize = c
+                .first()
                 .and_then(|v| v.parse().ok())
-                .ok_or_else(|| {
-                    err(
-                        &s.display().to_string(),
-                        &format!("line {}", i + 2),
-                        "expected a point index",
-                    )
-                })?;
-            rows.push((k, l.to_string()));
+                .ok_or_else(|| err(&tfile, &format!("line {}", i + 2), "expected a point index"))?;
+            let cells: Cells = header
+                .iter()
+                .zip(&c)
+                .skip(skip)
+                .filter(|(h, _)| **h != GAUGE_RMS_VS_FINEST)
+                .map(|(h, v)| (h.to_string(), v.to_string()))
+                .collect();
+            seen.push(k);
+            results.push((k, cells));
+        }
+        let listed: Vec<usize> = m.point.iter().map(|p| p.index).collect();
+        if seen != listed {
+            return Err(err(
+                &tfile,
+                "",
+                format!("its rows are not the points of {}", s.manifest_name()),
+            ));
+        }
+        for p in m.point.iter().filter(|p| p.status == "ok") {
+            let folder = dir.join(&p.folder);
+            let holds = match found(&folder, &p.fingerprint) {
+                Found::Done(_) => None,
+                Found::Stale => Some("holds a run of other settings"),
+                Found::Nothing => Some("has no finished run"),
+            };
+            if let Some(why) = holds {
+                return Err(err(
+                    &folder.display().to_string(),
+                    "",
+                    format!(
+                        "{why}, not point {} of shard {s}: merge needs each shard's points/ \
+                         folders with its sweep.shard-* files (copy them together into one folder)",
+                        p.index
+                    ),
+                ));
+            }
         }
     }
-    rows.sort_by_key(|r| r.0);
-    let mut text = header.unwrap_or_default() + "\n";
-    for (_, l) in rows {
-        text.push_str(&l);
-        text.push('\n');
+    for &k in &missing {
+        results.push((k, vec![("status".into(), "missing".into())]));
     }
+    results.sort_by_key(|r| r.0);
+    let mut tally = Tally::default();
+    for (_, c) in &results {
+        tally.count(cell(c, "status"));
+    }
+    let text = render(&keys, &grid_points(&grid), &results);
     let text = with_gauge_rms_vs_finest(dir, &text);
     let path = dir.join("sweep.csv");
-    write_atomic(&path, text.as_bytes()).map_err(|e| err(&name, "", e.to_string()))?;
-    Ok(path)
+    write_atomic(&path, text.as_bytes())
+        .map_err(|e| err(&path.display().to_string(), "", e.to_string()))?;
+    if !missing.is_empty() {
+        note(&format!(
+            "warning: partial merge: {missing_text}; their rows in {} say status `missing`",
+            path.display()
+        ));
+    }
+    Ok(Report { table: path, tally })
 }
 
 /// The name of the column added by [`with_gauge_rms_vs_finest`].
