@@ -650,33 +650,38 @@ pub fn run(
         }
         sha256_hex(text.as_bytes())
     };
-    // Validate every point of the shard before running any. A point the solver refuses (e.g.
-    // the fixed-point backend at a spacing it cannot hold) gets a `refused: ...` row; if every
-    // point is refused the sweep itself is bad input (exit 2, nothing run).
+    // Validate every point before running any (the scene's checks, no allocation). A point
+    // the solver refuses (e.g. the fixed-point backend at a spacing it cannot hold) gets a
+    // `refused: ...` row; if every point of the sweep is refused, the sweep itself is bad
+    // input (exit 2, nothing run), whichever shard this is.
     let mut cases = Vec::new();
     let mut refused: Vec<(usize, Cells)> = Vec::new();
     let mut first_err: Option<(usize, InputError)> = None;
+    let mut any_valid = false;
     for (k, r) in resolved.into_iter().enumerate() {
-        if shard.is_some_and(|s| !s.owns(k)) {
-            continue;
-        }
         let checked = r.and_then(|(c, fp)| {
             let cfg = c.scene_config()?;
             crate::run::validate(&c, &cfg)?;
             Ok((c, fp))
         });
+        any_valid |= checked.is_ok();
+        let owned = shard.is_none_or(|s| s.owns(k));
         match checked {
-            Ok((case, fp)) => cases.push((k, case, fp)),
-            Err(e) => {
+            Ok((case, fp)) if owned => cases.push((k, case, fp)),
+            Err(e) if owned => {
                 refused.push((
                     k,
                     vec![("status".into(), format!("refused: {e}").replace(',', ";"))],
                 ));
                 first_err.get_or_insert((k, e));
             }
+            Err(e) => {
+                first_err.get_or_insert((k, e));
+            }
+            Ok(_) => {}
         }
     }
-    if cases.is_empty() {
+    if !any_valid {
         if let Some((k, e)) = first_err {
             return Err(sweep.blame(k, &points[k], e).into());
         }
