@@ -10,7 +10,9 @@ out=${1:-out/accuracy}
 cargo build --release -p sph-host >/dev/null
 sph=target/release/sph
 for scene in still_water fault_rupture dam_break; do
-  "$sph" sweep "cases/sweeps/accuracy_$scene.toml" --out "$out/$scene" --jobs 2
+  # --keep-going: a few points fail numerically (Euler in the fault-rupture sweep, one dam-break
+  # point); their rows say so, and the study goes on.
+  "$sph" sweep "cases/sweeps/accuracy_$scene.toml" --out "$out/$scene" --jobs 2 --keep-going
 done
 "$sph" pareto "$out/accuracy.svg" \
   --sweep "$out/still_water/sweep.csv:pressure_rms_error_rel:still water" \

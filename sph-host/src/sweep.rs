@@ -486,7 +486,8 @@ struct PointRecord {
     summary_sha256: String,
 }
 
-/// The file name of [`PointRecord`] in a point's folder.
+/// The file name of the record a finished point leaves in its folder: its fingerprint and the
+/// SHA-256 of its `summary.csv` (see the module docs).
 pub const POINT_RECORD: &str = "sweep-point.toml";
 
 fn point_folder(k: usize) -> String {
@@ -497,8 +498,8 @@ fn point_folder(k: usize) -> String {
 enum Found {
     /// A finished run of these settings: its summary.
     Done(Vec<(String, String)>),
-    /// A run of other settings (or a summary with no record that matches it).
-    Stale,
+    /// A summary that no matching record vouches for: why.
+    Stale(&'static str),
     /// Nothing finished.
     Nothing,
 }
@@ -509,16 +510,20 @@ fn found(dir: &Path, fingerprint: &str) -> Found {
         .ok()
         .and_then(|t| toml::from_str::<PointRecord>(&t).ok());
     match (summary, record) {
-        (Some(s), Some(r))
-            if r.fingerprint == fingerprint && r.summary_sha256 == sha256_hex(&s) =>
-        {
-            match parse_summary(&String::from_utf8_lossy(&s)) {
-                Some(v) if v.iter().any(|(a, b)| a == "status" && b == "ok") => Found::Done(v),
-                _ => Found::Stale,
-            }
-        }
         (None, _) => Found::Nothing,
-        _ => Found::Stale,
+        (Some(_), None) => Found::Stale(
+            "holds a summary without a sweep record (an interrupted run, or one of an older sph)",
+        ),
+        (Some(_), Some(r)) if r.fingerprint != fingerprint => {
+            Found::Stale("holds a run of other settings")
+        }
+        (Some(s), Some(r)) if r.summary_sha256 != sha256_hex(&s) => {
+            Found::Stale("holds a summary changed since its run")
+        }
+        (Some(s), Some(_)) => match parse_summary(&String::from_utf8_lossy(&s)) {
+            Some(v) if v.iter().any(|(a, b)| a == "status" && b == "ok") => Found::Done(v),
+            _ => Found::Stale("holds a run that did not end ok"),
+        },
     }
 }
 
@@ -547,8 +552,8 @@ fn run_point(
     };
     match found(&dir, fingerprint) {
         Found::Done(summary) => return (summary, false),
-        Found::Stale => note(&format!(
-            "note: point {k} ({}) holds a run of other settings: running it again",
+        Found::Stale(why) => note(&format!(
+            "note: point {k} ({}) {why}: running it again",
             point_folder(k)
         )),
         Found::Nothing => {}
@@ -942,7 +947,8 @@ pub fn merge(dir: &Path, partial: bool) -> Result<Report, InputError> {
     if counts.len() > 1 {
         let all: Vec<Shard> = manifests.iter().map(|(s, _)| *s).collect();
         problems.push(format!(
-            "shards of different N ({}): {}; merge the shards of one --shard I/N split",
+            "shards of different N ({}): {}; merge the shards of one --shard I/N split (remove \
+             the other split's sweep.shard-* files)",
             counts
                 .iter()
                 .map(|n| n.to_string())
@@ -1087,7 +1093,7 @@ pub fn merge(dir: &Path, partial: bool) -> Result<Report, InputError> {
             let folder = dir.join(&p.folder);
             let holds = match found(&folder, &p.fingerprint) {
                 Found::Done(_) => None,
-                Found::Stale => Some("holds a run of other settings"),
+                Found::Stale(why) => Some(why),
                 Found::Nothing => Some("has no finished run"),
             };
             if let Some(why) = holds {

@@ -319,10 +319,30 @@ fn merge_checks_tables_and_point_folders_against_the_manifests() {
     std::fs::write(&p3, summary.replace("status,ok", "status,ok\n")).unwrap();
     let e = merge_error(&d, false);
     assert!(
-        e.contains("points/0003") && e.contains("other settings"),
+        e.contains("points/0003") && e.contains("changed since its run"),
         "{e}"
     );
     std::fs::write(&p3, summary).unwrap();
+    // A point folder copied from another sweep (its record's fingerprint is another's).
+    let other = sweep_file(
+        tmp.path(),
+        "other.toml",
+        "set = [\"run.t_end=0.3\"]\n[grid]\ndx = [0.03, 0.025]\n\"shepard.period\" = [0, 20]\n",
+    );
+    let o = tmp.path().join("other");
+    run(&other, &o, 1, shard(2, 2)).unwrap();
+    let (mine, theirs) = (d.join("points/0003"), o.join("points/0003"));
+    let keep = tmp.path().join("keep");
+    std::fs::rename(&mine, &keep).unwrap();
+    std::fs::rename(&theirs, &mine).unwrap();
+    let e = merge_error(&d, false);
+    assert!(
+        e.contains("points/0003") && e.contains("a run of other settings"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&mine).unwrap();
+    std::fs::rename(&keep, &mine).unwrap();
+    assert_eq!(untimed(&merge(&d, false).unwrap().table), whole);
     // Shards run into two folders (two machines) and copied into one: the manifests name
     // nothing outside the folder, so the merge works.
     let (x, y, z) = (
