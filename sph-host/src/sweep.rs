@@ -546,7 +546,7 @@ fn run_point(
     let failed = |m: String| {
         // Messages name files under the sweep's folder relative to it, so that a table does
         // not depend on where the sweep ran.
-        let prefix = format!("{}/", out.display());
+        let prefix = format!("{}/", out.components().as_path().display());
         let m = m.replace(&prefix, "").replace(',', ";");
         vec![("status".to_string(), format!("failed: {m}"))]
     };

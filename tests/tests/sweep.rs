@@ -383,7 +383,9 @@ fn failed_and_refused_points_are_counted() {
         "set = [\"run.t_end=0.2\"]\n[grid]\ndensity_bounds = [[0.8, 1.25], [0.99999, 1.00001]]\n\
          dx = [0.05, 0.03]\n",
     );
-    let r = run(&s, &tmp.path().join("out"), 2, None).unwrap();
+    // `--out DIR/` with a trailing slash, as a shell completes it.
+    let out = PathBuf::from(format!("{}/", tmp.path().join("out").display()));
+    let r = run(&s, &out, 2, None).unwrap();
     assert_eq!(
         (r.tally.points, r.tally.ok, r.tally.failed, r.tally.refused),
         (4, 1, 1, 2),
@@ -404,7 +406,7 @@ fn failed_and_refused_points_are_counted() {
         "{status:?}"
     );
     // A failed point runs again on a rerun (it is not recorded as done).
-    let again = run(&s, &tmp.path().join("out"), 2, None).unwrap();
+    let again = run(&s, &out, 2, None).unwrap();
     assert_eq!(
         (again.tally.ran, again.tally.reused),
         (1, 1),
