@@ -357,3 +357,46 @@ fn a_sweep_killed_at_random_moments_and_rerun_gives_the_same_table() {
         kills.join("\n")
     );
 }
+
+/// The same sweep started twice on one folder by mistake: neither corrupts the other's points
+/// (each point's run is atomic, and takes the output folder's lock of `sph run` where the
+/// build has it); a point that lost the race may be reported failed (exit 4), and the next
+/// run gives the whole, right table.
+#[test]
+#[ignore = "needs the output-folder lock and unique temporary names of `sph run` (without \
+            them two processes rename the same sweep.csv.tmp)"]
+fn the_same_sweep_started_twice_on_one_folder_corrupts_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let reference = single(tmp.path());
+    for trial in 0..3 {
+        let out = tmp.path().join(format!("twice{trial}"));
+        let start = || {
+            Command::new(sph())
+                .args(["sweep", &smoke(), "--jobs", "2", "--out"])
+                .arg(&out)
+                .stdin(Stdio::null())
+                .stdout(Stdio::null())
+                .stderr(Stdio::piped())
+                .spawn()
+                .expect("sph starts")
+        };
+        let (a, b) = (start(), start());
+        for child in [a, b] {
+            let o = child.wait_with_output().unwrap();
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            assert!(!stderr.contains("panicked"), "trial {trial}: {stderr}");
+            assert!(
+                matches!(o.status.code(), Some(0 | 4)),
+                "trial {trial}: {}: {stderr}",
+                o.status
+            );
+        }
+        let o = out.to_str().unwrap();
+        let stderr = expect(&["sweep", &smoke(), "--jobs", "2", "--out", o], &[], 0);
+        assert!(
+            stderr.contains("sweep: 4 points: 4 ok"),
+            "trial {trial}: {stderr}"
+        );
+        assert_eq!(untimed(&out.join("sweep.csv")), reference, "trial {trial}");
+    }
+}
