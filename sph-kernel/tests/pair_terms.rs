@@ -59,7 +59,12 @@ fn wendland_value_at_the_centre_is_its_normalisation() {
     // A hand value off the centre: q = 1, W = a_D (1/2)^4 3 = 3 a_D / 16.
     close(k.w(h), 3.0 / 16.0 * 5570.423008216337, 1.0, "W(h)");
     assert_eq!(k.h, h);
-    close(k.support2, 4.0 * h * h, 1e-12, "support radius squared (2h)^2");
+    close(
+        k.support2,
+        4.0 * h * h,
+        1e-12,
+        "support radius squared (2h)^2",
+    );
 }
 
 #[test]
@@ -136,7 +141,10 @@ fn tait_inverse_and_hydrostatic_start() {
         close(got, exact, rho0, &format!("density for P = {p}"));
         // From 1 % off, still within 1e-6 (the convergence is not a fluke of a close start).
         let far = eos.density_near(p, exact * 1.01);
-        assert!((far - exact).abs() < 1e-6 * exact, "P = {p}: {far} from 1 % off");
+        assert!(
+            (far - exact).abs() < 1e-6 * exact,
+            "P = {p}: {far} from 1 % off"
+        );
     }
     for &depth in &[0.0, 0.05, 0.3] {
         // P7, consistent form: rho0 (1 + 7 g depth / c_s^2)^(1/7).
@@ -243,7 +251,11 @@ impl Case {
 fn every_case_is_a_pair_within_the_support() {
     for (i, c) in CASES.iter().enumerate() {
         let (_, _, r) = c.geometry();
-        assert!(r > 0.1 * c.h && r < 2.0 * c.h, "case {i}: r/h = {}", r / c.h);
+        assert!(
+            r > 0.1 * c.h && r < 2.0 * c.h,
+            "case {i}: r/h = {}",
+            r / c.h
+        );
     }
     // Cases 0 and 1 approach (u_ab . r_ab < 0) and case 2 recedes, for the artificial viscosity.
     let ur = |c: &Case| {
@@ -306,9 +318,15 @@ fn morris_viscosity_is_the_spec_formula_with_its_denominator() {
         close(got.0, ex, scale, &format!("case {i}, x"));
         close(got.1, ey, scale, &format!("case {i}, y"));
         // The term damps the relative velocity: it points against u_ab.
-        assert!(got.0 * ux + got.1 * uy < 0.0, "case {i}: viscosity not dissipative");
+        assert!(
+            got.0 * ux + got.1 * uy < 0.0,
+            "case {i}: viscosity not dissipative"
+        );
     }
-    assert_eq!(<MorrisViscosity<f64> as ViscosityTerm<f64>>::NAME, "laminar");
+    assert_eq!(
+        <MorrisViscosity<f64> as ViscosityTerm<f64>>::NAME,
+        "laminar"
+    );
 }
 
 #[test]
@@ -337,10 +355,17 @@ fn artificial_viscosity_acts_on_approaching_pairs_only() {
             close(got.0, ex, scale, &format!("case {i}, x"));
             close(got.1, ey, scale, &format!("case {i}, y"));
         } else {
-            assert_eq!(got, (0.0, 0.0), "case {i}: a receding pair gets no viscosity");
+            assert_eq!(
+                got,
+                (0.0, 0.0),
+                "case {i}: a receding pair gets no viscosity"
+            );
         }
     }
-    assert_eq!(<ArtificialViscosity<f64> as ViscosityTerm<f64>>::NAME, "artificial");
+    assert_eq!(
+        <ArtificialViscosity<f64> as ViscosityTerm<f64>>::NAME,
+        "artificial"
+    );
 }
 
 #[test]
@@ -400,8 +425,23 @@ fn the_pair_terms_conserve_momentum_and_mass_between_a_and_b() {
         };
         let ((d_ab, f_ab), (d_ba, f_ba)) = (terms(c), terms(&swapped));
         let scale = f_ab.0.hypot(f_ab.1);
-        close(d_ba, d_ab, d_ab.abs(), &format!("case {i}: continuity symmetric"));
-        close(f_ba.0, -f_ab.0, scale, &format!("case {i}: force x antisymmetric"));
-        close(f_ba.1, -f_ab.1, scale, &format!("case {i}: force y antisymmetric"));
+        close(
+            d_ba,
+            d_ab,
+            d_ab.abs(),
+            &format!("case {i}: continuity symmetric"),
+        );
+        close(
+            f_ba.0,
+            -f_ab.0,
+            scale,
+            &format!("case {i}: force x antisymmetric"),
+        );
+        close(
+            f_ba.1,
+            -f_ab.1,
+            scale,
+            &format!("case {i}: force y antisymmetric"),
+        );
     }
 }
