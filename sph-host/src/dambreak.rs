@@ -715,7 +715,13 @@ mod tests {
     #[test]
     fn embedded_arrays_equal_the_refdata_files() {
         let Some(front) = read_refdata("MM1952_n2sq2_a2.25in_front_table2.csv") else {
-            eprintln!("refdata/dambreak not found: skipping the check of the embedded arrays");
+            // A check that cannot run fails, unless the run says it may be left out.
+            assert!(
+                std::env::var_os("SPH_ALLOW_MISSING_REFDATA").is_some(),
+                "refdata/dambreak not found: the embedded arrays cannot be checked against the \
+                 reference files (set SPH_ALLOW_MISSING_REFDATA=1 to leave the check out)"
+            );
+            eprintln!("refdata/dambreak not found: the check of the embedded arrays did not run");
             return;
         };
         let pairs = |rows: &[Vec<Option<f64>>]| -> Vec<(f64, f64)> {

@@ -4,6 +4,8 @@
 //! (big-endian), `i686-...`, `aarch64-...`: the hash must be the native one.
 //! Bless (and say why in the commit): `SPH_BLESS=1 cargo test -p sph-kernel --test tiny_scene`.
 
+use std::io::Write as _;
+
 use sph_kernel::{PlateConfig, Scene, SceneConfig, Sequential, Simulation, Storage};
 
 const GOLDEN: &str = include_str!("../../tests/golden/tiny_scene.fnv");
@@ -43,16 +45,27 @@ fn config_sizes(c: &SceneConfig<'_>) -> sph_kernel::Sizes {
 #[test]
 fn tiny_scene_hash_is_pinned() {
     let h = format!("{:016x}", tiny_hash());
-    if std::env::var_os("SPH_BLESS").is_some() {
-        std::fs::write(
-            concat!(
+    // Bless only with SPH_BLESS=1 exactly; any other value is an error, not a compare.
+    match std::env::var_os("SPH_BLESS") {
+        None => {}
+        Some(v) if v == "1" => {
+            let path = concat!(
                 env!("CARGO_MANIFEST_DIR"),
                 "/../tests/golden/tiny_scene.fnv"
-            ),
-            format!("{h}\n"),
-        )
-        .unwrap();
-        return;
+            );
+            let what = if GOLDEN.trim() == h {
+                "unchanged"
+            } else {
+                "rewritten"
+            };
+            std::fs::write(path, format!("{h}\n")).unwrap();
+            // Straight to stdout, past the test harness's capture: a bless is never silent.
+            let _ = writeln!(std::io::stdout().lock(), "SPH_BLESS: {what} {path}");
+            return;
+        }
+        Some(v) => {
+            panic!("SPH_BLESS={v:?}: set SPH_BLESS=1 to rewrite the pinned hash, or unset it")
+        }
     }
     assert_eq!(
         h,

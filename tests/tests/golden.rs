@@ -4,7 +4,9 @@
 //! in ULPs.
 //!
 //! Golden files change only by an explicit command, and the commit must say why:
-//! `SPH_BLESS=1 cargo test --release -p sph-tests --test golden`.
+//! `SPH_BLESS=1 cargo test --release -p sph-tests --test golden` (exactly `1`: any other value
+//! fails the test). Each file blessed is named on stdout as created, rewritten or unchanged;
+//! `.ci/run` refuses to run with `SPH_BLESS` set and fails if `tests/golden` changed.
 //!
 //! `.ci/run` runs this test in the release build, in the debug build and in a release build with
 //! `-C target-cpu=native`: all three must give the same bits.
@@ -12,6 +14,7 @@
 use sph_kernel::{PlateConfig, Real, Scene, SceneConfig, Sequential};
 use sph_tests::{still_water, Heap};
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::PathBuf;
 
 fn golden_dir() -> PathBuf {
@@ -105,13 +108,36 @@ fn ulps(a: &str, b: &str) -> u64 {
     (key(x) - key(y)).unsigned_abs() as u64
 }
 
+/// Whether to rewrite the golden files: `SPH_BLESS=1` exactly. Any other value (`0`, empty,
+/// `yes`) is an error rather than a silent bless or a silent compare.
+fn bless() -> bool {
+    match std::env::var_os("SPH_BLESS") {
+        None => false,
+        Some(v) if v == "1" => true,
+        Some(v) => {
+            panic!("SPH_BLESS={v:?}: set SPH_BLESS=1 to rewrite the golden files, or unset it")
+        }
+    }
+}
+
 /// Compares with the stored file; on a mismatch, names the first differing line, particle and
 /// field, and the ULP distance.
 fn check(name: &str, actual: String) {
     let path = golden_dir().join(format!("{name}.golden"));
-    if std::env::var_os("SPH_BLESS").is_some() {
+    if bless() {
+        let before = std::fs::read_to_string(&path).ok();
         std::fs::write(&path, &actual).unwrap();
-        eprintln!("blessed {}", path.display());
+        let what = match before {
+            Some(b) if b == actual => "unchanged",
+            Some(_) => "rewritten",
+            None => "created",
+        };
+        // Straight to stdout, past the test harness's capture: a bless is never silent.
+        let _ = writeln!(
+            std::io::stdout().lock(),
+            "SPH_BLESS: {what} {}",
+            path.display()
+        );
         return;
     }
     let expected = std::fs::read_to_string(&path)
