@@ -154,20 +154,31 @@ mod tests {
     fn gradient_is_antisymmetric_and_matches_dw_dr() {
         let k = WendlandC2::<f64>::new(0.013);
         let (ax, ay, bx, by) = (0.1, 0.2, 0.1093, 0.2121);
+        // grad_a W_ab and grad_b W_ba, each from its own pair's geometry, through the loop's
+        // path (q, then t and F): equal and opposite.
+        let grad = |(xa, ya): (f64, f64), (xb, yb): (f64, f64)| {
+            let (rx, ry) = (xa - xb, ya - yb);
+            let (_, f) = k.t_and_f(k.q((rx * rx + ry * ry).sqrt()));
+            (f * rx, f * ry)
+        };
+        let (gab, gba) = (grad((ax, ay), (bx, by)), grad((bx, by), (ax, ay)));
+        assert_eq!((gab.0, gab.1), (-gba.0, -gba.1));
+        // grad_a W_ab is the gradient of W(|r_a - r_b|) with respect to r_a: central
+        // differences in x and in y.
+        let w_at = |xa: f64, ya: f64| k.w(((xa - bx) * (xa - bx) + (ya - by) * (ya - by)).sqrt());
+        let e = 1e-7;
+        let fdx = (w_at(ax + e, ay) - w_at(ax - e, ay)) / (2.0 * e);
+        let fdy = (w_at(ax, ay + e) - w_at(ax, ay - e)) / (2.0 * e);
+        assert!((gab.0 - fdx).abs() < 1e-5 * fdx.abs(), "{} {fdx}", gab.0);
+        assert!((gab.1 - fdy).abs() < 1e-5 * fdy.abs(), "{} {fdy}", gab.1);
+        // F r is dW/dr: compare with a central difference.
         let (rx, ry) = (ax - bx, ay - by);
         let r: f64 = (rx * rx + ry * ry).sqrt();
-        let f_ab = k.f(r);
-        let f_ba = k.f(r);
-        assert_eq!((f_ab * rx).to_bits(), (-(f_ba * -rx)).to_bits());
-        assert_eq!((f_ab * ry).to_bits(), (-(f_ba * -ry)).to_bits());
-        // F r is dW/dr: compare with a central difference.
-        let e = 1e-7;
         let fd = (k.w(r + e) - k.w(r - e)) / (2.0 * e);
         assert!(
-            (f_ab * r - fd).abs() < 1e-5 * fd.abs(),
-            "{} {}",
-            f_ab * r,
-            fd
+            (k.f(r) * r - fd).abs() < 1e-5 * fd.abs(),
+            "{} {fd}",
+            k.f(r) * r
         );
         assert!(k.w(2.0 * k.h) < 1e-30 && k.f(2.0 * k.h).abs() < 1e-30);
         assert_eq!(k.w(3.0 * k.h), 0.0);

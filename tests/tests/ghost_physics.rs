@@ -64,7 +64,11 @@ fn ghosts_below_the_bed_and_the_plate_carry_the_hydrostatic_pressure() {
         let (mut checked, mut particles) = (0, 0);
         for ks in of_particle.values() {
             let wall = ks.iter().copied().find(|&k| {
-                let x_a = if g.x[k] < 0.0 { -g.x[k] } else { 2.0 * length - g.x[k] };
+                let x_a = if g.x[k] < 0.0 {
+                    -g.x[k]
+                } else {
+                    2.0 * length - g.x[k]
+                };
                 (g.x[k] < 0.0 || g.x[k] > length) && g.y[k] >= level(x_a)
             });
             let Some(r) = wall else { continue };
@@ -97,7 +101,9 @@ fn ghosts_below_the_bed_and_the_plate_carry_the_hydrostatic_pressure() {
         // 2h = 0.03 m, dx = 0.01 m: about 3 x 3 particles in each bottom corner (over the
         // plate at the left wall, over the bed at the right one), each with a bottom and a
         // corner ghost.
-        println!("{checked} ghosts below a wall checked, of {particles} particles near a tank wall");
+        println!(
+            "{checked} ghosts below a wall checked, of {particles} particles near a tank wall"
+        );
         assert!(checked >= 24, "only {checked} ghosts checked");
     });
 }
@@ -105,7 +111,14 @@ fn ghosts_below_the_bed_and_the_plate_carry_the_hydrostatic_pressure() {
 /// The rates of all fluid particles for the neighbourhood `nb` (continuity and pressure).
 fn all_rates(nb: &Neighbourhood<'_, f64>) -> Vec<Deriv<f64>> {
     let mut out = vec![Deriv::ZERO; nb.fluid.x.len()];
-    rates(nb, ViscosityModel::None, false, 0, &mut out, (&mut [], &mut []));
+    rates(
+        nb,
+        ViscosityModel::None,
+        false,
+        0,
+        &mut out,
+        (&mut [], &mut []),
+    );
     out
 }
 

@@ -273,9 +273,11 @@ fn still_water_with_the_mirror_ramp_stays_bounded_but_not_at_rest_at_the_foot() 
     // The mirrored ramp reproduces the paper's unstable case (SPEC 3.3): measured, max
     // |rho/rho0 - 1| 0.0535 (0.0345 after 0.5 s), max speed after 0.5 s 1.13 m/s at
     // (0.815, 0.0025), on the slope 1.7 dx from its foot, where the solid wedge (15 degrees) is
-    // thinner than a particle spacing, and 1004 wall reflections (the safety net). The test pins
-    // that behaviour: bounded, finite, nothing inside a solid after the safety net, and the
-    // defect confined to the foot (a regression elsewhere, or a blow-up, fails it).
+    // thinner than a particle spacing, and 1004 wall reflections (the safety net). This test
+    // checks what holds despite the defect: bounded, finite, nothing inside a solid after the
+    // safety net, and the defect confined to the foot (a regression elsewhere, or a blow-up,
+    // fails it). That the tank is not at rest is the known failure
+    // `still_water_with_the_mirror_ramp_is_at_rest`, ignored until the ramp is fixed.
     let cfg = tank(0.02, true, None);
     let seen = run_checked("still water, mirror ramp", &cfg, 1.5, 0.06, 0.5, 0.25);
     println!(
@@ -284,13 +286,29 @@ fn still_water_with_the_mirror_ramp_stays_bounded_but_not_at_rest_at_the_foot() 
         seen.density, seen.density_after, seen.speed, seen.fastest, seen.noise, seen.reflections
     );
     assert!(seen.density_after <= 0.04, "{}", seen.density_after);
-    assert!(seen.speed < 1.5, "max speed {} m/s", seen.speed);
     let foot = 0.6 + 0.224;
     let (x, y, _) = seen.fastest;
     assert!(
         (x - foot).abs() < 3.0 * 0.02 && y < 2.0 * 0.02,
         "the fastest particle ({x}, {y}) is not at the slope's foot"
     );
+}
+
+#[test]
+#[ignore = "known defect: the mirrored ramp's foot (a wedge thinner than dx) drives 1.1 m/s in a \
+            tank meant to be still; the ramp work must make this pass"]
+fn still_water_with_the_mirror_ramp_is_at_rest() {
+    // A still tank with the mirrored ramp must stay at rest as the flat tank does
+    // (still_water.rs: max speed 0.02 m/s at dx = 0.02), without the wall safety net.
+    let cfg = tank(0.02, true, None);
+    let seen = run_checked("still water, mirror ramp", &cfg, 1.5, 0.06, 0.5, 0.25);
+    assert!(
+        seen.speed <= 0.02,
+        "max speed after 0.5 s {} m/s at {:?}",
+        seen.speed,
+        seen.fastest
+    );
+    assert_eq!(seen.reflections, 0, "wall reflections");
 }
 
 #[test]

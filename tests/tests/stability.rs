@@ -1,6 +1,7 @@
 //! Hard cases stay numerically stable. Each case runs coarse and asserts bounds after every
 //! step: every value finite; no fluid particle inside a wall, the plate or the ramp, none
-//! outside the tank; density within a documented band around rho0; mass exactly conserved;
+//! outside the tank; density within a documented band around rho0; every particle present exactly
+//! once (no slot lost or duplicated by the cell sort);
 //! kinetic energy bounded after the forcing stops. A failure names the case, step, particle and
 //! quantity. (Blow-up detection itself is in the kernel: a step that fails returns an error and
 //! leaves the last good state; see `blow_up_is_an_error_with_the_last_good_state_kept`.)
@@ -56,7 +57,7 @@ fn run_checked<R: Real>(
         Some(p) if !p.motion.is_empty() => PlateMotion::<f64>::new(p.motion).unwrap(),
         _ => PlateMotion::at_rest(),
     };
-    let m0 = (sim.fluid().m.to_f64().to_bits(), sim.n_fluid());
+    let n0 = sim.n_fluid();
     let rho0 = cfg.rho0;
     let mut worst = 0.0_f64;
     let mut ke_quiet: Option<f64> = None;
@@ -121,8 +122,18 @@ fn run_checked<R: Real>(
             }
         }
     }
-    let m = (sim.fluid().m.to_f64().to_bits(), sim.n_fluid());
-    assert_eq!(m, m0, "{name}: mass changed");
+    // Every particle exactly once: the ids of the slots are a permutation of 0..n (the mass of
+    // a particle is a constant, so this is what mass conservation can get wrong).
+    let mut seen = vec![false; n0];
+    for &id in sim.fluid().id {
+        let slot = seen.get_mut(id as usize);
+        assert!(
+            matches!(slot.as_deref(), Some(false)),
+            "{name}: particle id {id} lost, duplicated or out of range"
+        );
+        *slot.unwrap() = true;
+    }
+    assert_eq!(sim.n_fluid(), n0, "{name}: particle count changed");
     (sim.steps(), worst)
 }
 

@@ -12,8 +12,11 @@ fn still_water_stays_hydrostatic_for_two_seconds() {
     let mut worst_speed = 0.0_f64;
     let mut y_max = f64::MIN;
     let mut final_state = None;
+    let mut volume0 = None;
     run::<f64, _>(&cfg, 2.0, u64::MAX, &Sequential, |sim| {
         let f = sim.fluid();
+        // The SPH volume of the water, sum m / rho, after the first step.
+        volume0.get_or_insert_with(|| f.rho.iter().map(|&r| f.m / r).sum::<f64>());
         for i in 0..sim.n_fluid() {
             let (x, y) = (f.x[i], f.y[i]);
             assert!(
@@ -53,7 +56,20 @@ fn still_water_stays_hydrostatic_for_two_seconds() {
         y_max <= d + dx,
         "a particle rose to {y_max} m, more than dx above the surface"
     );
-    // Mass: no particle is lost, and the one mass is rho0 dx^2.
-    assert_eq!(y.len(), 750);
-    assert!((m - rho0 * dx * dx).abs() <= 1e-9 * m);
+    // Volume: the water's SPH volume sum m/rho stays that of the start. The particle mass is
+    // a constant, so a density drift (a leak of density through a wall, a continuity sum of
+    // the wrong sign or size) is what would change it; the hydrostatic compression itself is
+    // 0.1 % (P/(7 B) at the bed).
+    let volume: f64 = rho.iter().map(|&r| m / r).sum();
+    let v0 = volume0.unwrap();
+    let drift = volume / v0 - 1.0;
+    println!("SPH volume {volume:.6} m^2 against {v0:.6} m^2 after the first step ({drift:+.2e})");
+    assert!(
+        drift.abs() <= VOLUME_DRIFT,
+        "SPH volume drifted by {drift:+.3e}"
+    );
 }
+
+/// Allowed relative drift of the SPH volume over 2 s: measured -6.5e-5 at dx = 0.02 on
+/// 2026-12-17; five times that, a third of the hydrostatic compression.
+const VOLUME_DRIFT: f64 = 3e-4;
