@@ -136,9 +136,73 @@ mod tests {
     }
 
     #[test]
+    fn every_segment_by_hand() {
+        // Six points, five segments of different slopes (0.02, 0.04, 0, 0.06, -0.04 m/s).
+        let pts = [
+            (1.0, 0.0),
+            (1.5, 0.01),
+            (2.0, 0.03),
+            (2.5, 0.03),
+            (3.0, 0.06),
+            (4.0, 0.02),
+        ];
+        let m = PlateMotion::<f64>::new(&pts).unwrap();
+        // (t, top, v): a knot t_k belongs to the segment that starts there; before the first
+        // and from the last point on, the plate rests at the end values.
+        let table = [
+            (0.5, 0.0, 0.0),
+            (1.0, 0.0, 0.02),
+            (1.25, 0.005, 0.02),
+            (1.5, 0.01, 0.04),
+            (1.75, 0.02, 0.04),
+            (2.0, 0.03, 0.0),
+            (2.25, 0.03, 0.0),
+            (2.5, 0.03, 0.06),
+            (2.75, 0.045, 0.06),
+            (3.0, 0.06, -0.04),
+            (3.5, 0.04, -0.04),
+            (3.99, 0.0204, -0.04),
+            (4.0, 0.02, 0.0),
+            (7.0, 0.02, 0.0),
+        ];
+        for (t, top, v) in table {
+            let s = m.state(t);
+            assert!(
+                (s.top - top).abs() <= 1e-15 && (s.v - v).abs() <= 1e-14,
+                "t = {t}: {s:?}, expected top {top}, v {v}"
+            );
+        }
+        assert_eq!(m.max_displacement(), 0.06);
+        assert_eq!(m.min_displacement(), 0.0);
+        // Extremes that are not at the ends, and a minimum above zero.
+        let m = PlateMotion::<f64>::new(&[(0.0, 0.01), (1.0, -0.02), (2.0, 0.05), (3.0, 0.03)])
+            .unwrap();
+        assert_eq!((m.max_displacement(), m.min_displacement()), (0.05, -0.02));
+        let m = PlateMotion::<f64>::new(&[(0.0, 0.02), (1.0, 0.05), (2.0, 0.04)]).unwrap();
+        assert_eq!((m.max_displacement(), m.min_displacement()), (0.05, 0.02));
+    }
+
+    #[test]
+    fn a_plate_at_rest_stays_at_zero() {
+        let m = PlateMotion::<f64>::at_rest();
+        for t in [-1.0, 0.0, 0.5, 1e9] {
+            assert_eq!(m.state(t), PlateState { top: 0.0, v: 0.0 });
+        }
+        assert_eq!((m.max_displacement(), m.min_displacement()), (0.0, 0.0));
+    }
+
+    #[test]
     fn rejects_bad_series() {
         assert!(PlateMotion::<f64>::new(&[(0.0, 0.0)]).is_err());
         assert!(PlateMotion::<f64>::new(&[(0.0, 0.0), (0.0, 1.0)]).is_err());
         assert!(PlateMotion::<f64>::new(&[(0.0, 0.0), (1.0, f64::NAN)]).is_err());
+        assert!(PlateMotion::<f64>::new(&[(f64::INFINITY, 0.0), (1.0, 0.0)]).is_err());
+        assert!(PlateMotion::<f64>::new(&[(0.0, 0.0), (1.0, 0.0), (0.5, 0.0)]).is_err());
+        let mut long = [(0.0, 0.0); MAX_MOTION_POINTS + 1];
+        for (k, p) in long.iter_mut().enumerate() {
+            p.0 = k as f64;
+        }
+        assert!(PlateMotion::<f64>::new(&long).is_err());
+        assert!(PlateMotion::<f64>::new(&long[..MAX_MOTION_POINTS]).is_ok());
     }
 }

@@ -406,9 +406,14 @@ fn a_gauge_on_a_hydrostatic_column_finds_the_detector_level() {
              (D - 1.46 mm) - 0.56 h = {expected_wc:.5} m, difference {:+.2} mm",
             (y - expected) * 1e3
         );
+        // The effect checked is the 0.84 dx (0.56 h at h = 1.5 dx) between the surface and the
+        // 850 kg/m^3 level. The detector searches in steps of dx/10, and the lattice's top row
+        // sits at D - dx/2 rather than under a continuous surface: measured +0.05 dx at dx =
+        // 0.02, 0.01 and 0.005 (2026-12-17). 0.15 dx is one search step plus that offset; a
+        // detector off by a search step or two, or one that missed the 0.56 h, fails.
         assert!(
-            (y - expected).abs() < dx,
-            "dx = {dx}: surface at {y} m, expected {expected} m within dx"
+            (y - expected).abs() < 0.15 * dx,
+            "dx = {dx}: surface at {y} m, expected {expected} m within 0.15 dx"
         );
     }
 }
@@ -500,13 +505,47 @@ fn coarse_fault_rupture_run_sends_a_wave_past_the_gauges() {
     assert!(t8 > t4, "crest at WG8 ({t8} s) not after WG4 ({t4} s)");
     assert!(t4 > t1, "crest at WG4 ({t4} s) not after WG1 ({t1} s)");
     assert!(t1 > 1.09, "crest at WG1 ({t1} s) before the plate moves");
+    // Bands from the same scene at finer spacing (3 m tank to 2.3 s, `sph run
+    // cases/fault_rupture.toml --dx DX --set tank.length=3.0 --set run.t_end=2.3`, 2026-12-17):
+    //
+    // | dx [m] | speed from peaks | WG4 crest time | WG1 crest | WG4 crest | WG8 crest |
+    // |--------|------------------|----------------|-----------|-----------|-----------|
+    // | 0.015  | 1.824 m/s        | 1.7189 s       | 0.02893 m | 0.02194 m | 0.02125 m |
+    // | 0.0075 | 1.798 m/s        | 1.7186 s       | 0.02983 m | 0.02439 m | 0.02432 m |
+    // | 0.006  | (1.364: a later, higher crest at WG8) | 1.7183 s | 0.02999 m | 0.02509 m | 0.02580 m |
+    //
+    // Speed: 1.80 m/s at dx = 0.0075 and sqrt(g (D + A_WG4)) = 1.78 m/s (SPEC 3.5, the paper's
+    // SPH 1.74-1.78); the crest times are read to about 1 ms, so over WG4-WG8 (0.22 s) the
+    // method is good to 1 %: 1.80 m/s within 4 %. A kernel 10 % too strong gives 1.52 m/s.
     assert!(
-        (1.4..=2.0).contains(&speed),
-        "wave speed from peaks {speed} m/s"
+        (speed / 1.80 - 1.0).abs() <= 0.04,
+        "wave speed from peaks {speed} m/s, expected 1.80 m/s within 4 %"
     );
+    // Arrival: WG4's crest time agrees to 0.6 ms from dx = 0.015 to 0.006; 10 ms (one gauge
+    // interval) is the band. A wave 15 % slower arrives 30 ms late.
+    assert!(
+        (t4 - 1.7186).abs() <= 0.01,
+        "crest at WG4 at {t4} s, expected 1.7186 s within 0.01 s"
+    );
+    // Crests: the coarse wave is the converged one less a numerical damping that grows with
+    // the distance travelled in particle spacings (measured at dx = 0.015 against 0.006: WG1
+    // -3.5 %, WG4 -12.5 %, WG8 -18 %, shrinking with dx as the table shows). Each band is
+    // that coarse value within 5 % of the fine crest; the hydrostatic ghost correction with
+    // the wrong sign brings WG4 to 0.0190 m.
+    for (k, fine, coarse) in [
+        (1, 0.02999, 0.02893),
+        (4, 0.02509, 0.02194),
+        (8, 0.02580, 0.02125),
+    ] {
+        let a = num(&format!("amplitude_wg{k}"));
+        assert!(
+            (a - coarse).abs() <= 0.05 * fine,
+            "crest at WG{k}: {a} m, expected {coarse} m within 5 % of the fine-resolution {fine} m"
+        );
+    }
     for k in 1..=8 {
         let a = num(&format!("amplitude_wg{k}"));
-        assert!(a > 0.0 && a < 0.06, "amplitude at WG{k}: {a} m");
+        assert!(a > 0.015 && a < 0.035, "amplitude at WG{k}: {a} m");
     }
     let gauges = std::fs::read_to_string(out.join("gauges.csv")).expect("gauges.csv written");
     let mut lines = gauges.lines();
