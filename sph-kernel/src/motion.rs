@@ -183,6 +183,14 @@ mod tests {
     }
 
     #[test]
+    fn a_two_point_series_is_one_ramp() {
+        let m = PlateMotion::<f64>::new(&[(1.0, 0.0), (2.0, 0.1)]).unwrap();
+        let s = m.state(1.5);
+        assert!((s.top - 0.05).abs() < 1e-15 && (s.v - 0.1).abs() < 1e-15, "{s:?}");
+        assert_eq!(m.state(2.0), PlateState { top: 0.1, v: 0.0 });
+    }
+
+    #[test]
     fn a_plate_at_rest_stays_at_zero() {
         let m = PlateMotion::<f64>::at_rest();
         for t in [-1.0, 0.0, 0.5, 1e9] {
