@@ -390,6 +390,19 @@ fn contain_reflects_a_particle_that_crossed_a_wall() {
         contain(&right, L, p),
         (true, (1.9921875, 0.078125, 0.0, 0.625))
     );
+    // A flush plate has no face: from beside it, the bed over the plate (moving at V).
+    let flush = walls(Some((X0, X1, 0.0)), None);
+    let p = (1.1171875, -0.0078125, -0.25, -0.125);
+    assert_eq!(
+        contain(&flush, 1.1328125, p),
+        (true, (1.1171875, 0.0078125, -0.25, 0.625))
+    );
+    // Through the face onto the bed's level exactly: on the bed is not below it.
+    let p = (1.1171875, 0.0, -0.25, -0.125);
+    assert_eq!(
+        contain(&w, 1.1328125, p),
+        (true, (1.1328125, 0.0, 0.25, -0.125))
+    );
     // The ramp (at rest): through its face mirrored about the face, through its slope
     // mirrored vertically about the surface where the particle is.
     let w = walls(None, Some(ramp(0.875)));
@@ -400,6 +413,13 @@ fn contain_reflects_a_particle_that_crossed_a_wall() {
     );
     let p = (1.0, 0.015625, 0.0, -0.125);
     assert_eq!(contain(&w, 1.0, p), (true, (1.0, 0.046875, 0.0, 0.125)));
+    // From exactly on the face (x_old = x0 is the ramp's, the border belongs to the solid's
+    // top): not a face crossing, mirrored about the surface.
+    let p = (0.8828125, 0.03125, 0.25, 0.0);
+    assert_eq!(
+        contain(&w, 0.875, p),
+        (true, (0.8828125, 0.08984375, 0.25, 0.0))
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -453,8 +473,23 @@ fn ramp_ghosts_across_its_face_slope_and_foot() {
             g(0.890625, -0.015625, (-0.125, 0.25), NONE),
         ],
     );
-    // Exactly 2h left of the face: nothing from the face.
+    // Exactly 2h left of the face, and farther: nothing from the face (the corner ghost of
+    // (0.828125, 0.0078125) would pass the nearest-wall test: only the distance keeps it out).
     check_close(&w, 0.84375, R, (VX, VY), &[]);
+    check_close(
+        &w,
+        0.84375,
+        0.015625,
+        (VX, VY),
+        &[g(0.84375, -0.015625, VB, NONE)],
+    );
+    check_close(
+        &w,
+        0.828125,
+        0.0078125,
+        (VX, VY),
+        &[g(0.828125, -0.0078125, VB, NONE)],
+    );
     // Above the slope at 0.1 m along it and 0.01 m off it, moving with normal speed 0.3 and
     // tangential 0.1: one ghost 0.01 m below the slope, normal velocity reversed; no bed
     // ghost over the ramp's span.
@@ -490,6 +525,52 @@ fn ramp_ghosts_across_its_face_slope_and_foot() {
     // Just over the ramp's top right of the face: the slope's mirror lands nearer the face than
     // the slope, in the part of the solid the face ghosts fill: dropped.
     check_close(&w, 0.880, 0.07, (VX, VY), &[]);
+    // A plate that ends elsewhere does not lift the face's foot: the corner is on the bed.
+    let w2 = walls(Some((0.0, 0.5, 0.015625)), Some(rp));
+    check_close(
+        &w2,
+        0.859375,
+        0.015625,
+        (VX, VY),
+        &[
+            g(0.859375, -0.015625, VB, NONE),
+            g(0.890625, 0.015625, VW, NONE),
+            g(0.890625, -0.015625, (-0.125, 0.25), NONE),
+        ],
+    );
+    // The face's foot on a plate 0.015625 below the ramp's top: the face is short, and the
+    // face and corner ghosts are kept only where they are nearer the face than the slope.
+    let w3 = walls(Some((0.0, 0.875, 0.046875)), Some(rp));
+    // The face ghost (0.890625, 0.0546875) is nearer the slope: dropped; the corner ghost
+    // (0.890625, 0.0390625) is nearer the face: kept, moving with the plate.
+    check_close(
+        &w3,
+        0.859375,
+        0.0546875,
+        (VX, VY),
+        &[
+            g(0.859375, 0.0390625, VT, region::TOP),
+            g(0.890625, 0.0390625, (-0.125, 0.75), NONE),
+        ],
+    );
+    // Farther from the face: the corner ghost (0.8984375, 0.0322265625) is nearer the slope
+    // (distance 0.0237 against 0.0276 to the face's foot): dropped; the face ghost lies above
+    // the slope, in the fluid: dropped.
+    check_close(
+        &w3,
+        0.8515625,
+        0.0615234375,
+        (VX, VY),
+        &[g(0.8515625, 0.0322265625, VT, region::TOP)],
+    );
+    // At the ramp's height, beside the face: above the face, no face or corner ghost.
+    check_close(
+        &w3,
+        0.859375,
+        0.0625,
+        (VX, VY),
+        &[g(0.859375, 0.03125, VT, region::TOP)],
+    );
     // A plate ending at the face lifts the face's foot: the corner ghost is mirrored about the
     // plate's top and moves with it.
     let w = walls(Some((0.0, 0.875, 0.015625)), Some(rp));
