@@ -6,6 +6,7 @@
 # geometry, not by a pinned hash. Results per module and the survivors: docs/testing.md.
 #
 # Usage: studies/mutants.sh [MODULE...]   (default: terms eos wendland boundary motion)
+# ITERATE=1 re-tests only the mutants a previous run in the same folder did not catch.
 # Output: target/mutants/MODULE/mutants.out/{caught,missed,timeout,unviable}.txt and one
 # summary line per module on stdout. CPU-hungry: one job, debug builds; about 10-20 s a mutant
 # on one free core (terms 113, eos 58, wendland 89, boundary 262, motion 37 mutants on
@@ -34,7 +35,7 @@ for m in "${modules[@]}"; do
   # Exit status 2 (missed) and 3 (timeouts) are results, not failures of the script.
   rc=0
   cargo mutants --file "$src" --test-package sph-kernel -j 1 --timeout 60 --build-timeout 600 \
-    --no-shuffle --output "$out" "${args[@]}" >"$out/log.txt" 2>&1 || rc=$?
+    --no-shuffle --output "$out" ${ITERATE:+--iterate} "${args[@]}" >"$out/log.txt" 2>&1 || rc=$?
   case $rc in
     0 | 2 | 3) ;;
     *) echo "cargo mutants failed on $src (exit $rc): see $out/log.txt" >&2; exit "$rc" ;;

@@ -522,6 +522,30 @@ fn ramp_ghosts_across_its_face_slope_and_foot() {
             (2.25 - x, -y, -VX, -VY, NONE),
         ],
     );
+    // Farther than 2h above the slope: no ghost (over the ramp there is no bed ghost either).
+    let (x, y) = (px + 0.05 * nx, py + 0.05 * ny);
+    check_close(&w, x, y, (VX, VY), &[]);
+    // Right of the foot, in front of the slope but farther than 2h from it and from the foot
+    // point: nothing.
+    check_close(&w, 1.126, 0.04, (VX, VY), &[]);
+    // Over the slope near the foot, within 2h of the foot point but left of it: the slope
+    // ghost only (the foot's corner ghost is for particles right of the foot).
+    let (x, y) = (1.11, 0.01);
+    let d = (x - 0.875) * nx + (y - 0.0625) * ny;
+    let un = VX * nx + VY * ny;
+    check_close(
+        &w,
+        x,
+        y,
+        (VX, VY),
+        &[(
+            x - 2.0 * d * nx,
+            y - 2.0 * d * ny,
+            VX - 2.0 * un * nx,
+            VY - 2.0 * un * ny,
+            NONE,
+        )],
+    );
     // Just over the ramp's top right of the face: the slope's mirror lands nearer the face than
     // the slope, in the part of the solid the face ghosts fill: dropped.
     check_close(&w, 0.880, 0.07, (VX, VY), &[]);
