@@ -43,6 +43,13 @@ for m in "${modules[@]}"; do
   d="$out/mutants.out"
   n() { if [ -f "$d/$1.txt" ]; then grep -c . "$d/$1.txt" || true; else echo 0; fi; }
   caught=$(n caught) missed=$(n missed) timeout=$(n timeout) unviable=$(n unviable)
+  if [ -f "$d/previously_caught.txt" ]; then
+    # An ITERATE run: previously_caught.txt lists the earlier run's caught and unviable ones.
+    prev_unviable=0
+    [ -f "$out/mutants.out.old/unviable.txt" ] && prev_unviable=$(grep -c . "$out/mutants.out.old/unviable.txt" || true)
+    caught=$((caught + $(grep -c . "$d/previously_caught.txt" || true) - prev_unviable))
+    unviable=$((unviable + prev_unviable))
+  fi
   viable=$((caught + missed + timeout))
   share=$(awk -v c=$((caught + timeout)) -v v=$viable 'BEGIN { printf "%.1f", v ? 100 * c / v : 0 }')
   echo "$m: caught $caught, timeout $timeout, missed $missed, unviable $unviable: caught share $share % of $viable viable"
