@@ -186,7 +186,10 @@ mod tests {
     fn a_two_point_series_is_one_ramp() {
         let m = PlateMotion::<f64>::new(&[(1.0, 0.0), (2.0, 0.1)]).unwrap();
         let s = m.state(1.5);
-        assert!((s.top - 0.05).abs() < 1e-15 && (s.v - 0.1).abs() < 1e-15, "{s:?}");
+        assert!(
+            (s.top - 0.05).abs() < 1e-15 && (s.v - 0.1).abs() < 1e-15,
+            "{s:?}"
+        );
         assert_eq!(m.state(2.0), PlateState { top: 0.1, v: 0.0 });
     }
 
