@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Scaling and memory table (issue 7): the dam break (DualSPHysics's geometry, h/dx = 1.414) at
+# Scaling and memory table: the dam break (DualSPHysics's geometry, h/dx = 1.414) at
 # spacings from 10,000 to 1,000,000 fluid particles, STEPS steps each (snapshots off), on
 # THREADS threads. Prints particles, time-stepping throughput (summary.csv's
 # particle_steps_per_s: the time loop only), ns per particle-step, peak resident memory

@@ -1,4 +1,4 @@
-//! Found in review (session 5). On a step that is due to run the Shepard filter, the step can
+//! Found in review. On a step that is due to run the Shepard filter, the step can
 //! fail before the filter has run (step 2, the boundary points: more ghosts than the buffer
 //! holds, or a ghost outside the grid). `Simulation::step` then put back "the unfiltered
 //! density" anyway: a stale copy from the last filtered step (a separate array) or, once

@@ -1,4 +1,4 @@
-//! Found by the `checkpoint` fuzz target (session 6): a checkpoint whose time is far ahead of
+//! Found by the `checkpoint` fuzz target: a checkpoint whose time is far ahead of
 //! its gauge schedule (any bytes restore if the header and particle numbers are right) made
 //! the next step hang in `sample_gauges`, which caught up one interval at a time:
 //! `while interval * next_sample <= t { next_sample += 1 }`. With t = 1e300 s that loop never
