@@ -234,6 +234,10 @@ struct CaseToml {
     #[serde(default)]
     gauges: Option<GaugesToml>,
     run: RunToml,
+    /// What produced a resolved case (`case.resolved.toml`, [`crate::resolved`]): read, not
+    /// used.
+    #[serde(default, rename = "provenance")]
+    _provenance: Option<toml::Table>,
 }
 
 fn default_h_over_dx() -> f64 {

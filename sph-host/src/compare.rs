@@ -1,5 +1,5 @@
 //! `sph compare`: gauge series of several runs (and optionally the linear-theory reference of
-//! ../shared/refdata/uplift/) in one picture, one panel per gauge.
+//! `docs/refdata/uplift/wana2019_linear_cos.csv`) in one picture, one panel per gauge.
 
 use crate::case::InputError;
 use crate::plot::{panels_svg, Panel, Series};

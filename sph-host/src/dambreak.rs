@@ -48,8 +48,8 @@
 //! J. C. Martin & W. J. Moyce (1952), "Part IV. An experimental study of the collapse of liquid
 //! columns on a rigid horizontal plane", Phil. Trans. R. Soc. Lond. A 244, 312-324,
 //! doi:10.1098/rsta.1952.0006. The numbers below are copied from the CSV files of
-//! `/work/shared/refdata/dambreak/`, which give their own provenance (repeated at each array);
-//! a unit test checks the copies against those files when they are present.
+//! `docs/refdata/dambreak/`, which give their own provenance (repeated at each array); a unit
+//! test checks the copies against those files.
 
 use crate::io::write_atomic;
 use crate::plot::{panels_svg, Panel, Series};
@@ -695,13 +695,8 @@ mod tests {
 
     /// Rows of a refdata CSV (comment lines and the header skipped), as numbers.
     fn read_refdata(name: &str) -> Option<Vec<Vec<Option<f64>>>> {
-        let dirs = [
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/refdata/dambreak"),
-            Path::new("/work/shared/refdata/dambreak").to_path_buf(),
-        ];
-        let text = dirs
-            .iter()
-            .find_map(|d| std::fs::read_to_string(d.join(name)).ok())?;
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/refdata/dambreak");
+        let text = std::fs::read_to_string(dir.join(name)).ok()?;
         let rows = text
             .lines()
             .map(str::trim)
@@ -714,10 +709,8 @@ mod tests {
 
     #[test]
     fn embedded_arrays_equal_the_refdata_files() {
-        let Some(front) = read_refdata("MM1952_n2sq2_a2.25in_front_table2.csv") else {
-            eprintln!("refdata/dambreak not found: skipping the check of the embedded arrays");
-            return;
-        };
+        let front = read_refdata("MM1952_n2sq2_a2.25in_front_table2.csv")
+            .expect("docs/refdata/dambreak/ holds the reference files");
         let pairs = |rows: &[Vec<Option<f64>>]| -> Vec<(f64, f64)> {
             rows.iter()
                 .map(|r| (r[0].unwrap(), r[1].unwrap()))

@@ -16,6 +16,8 @@ pub mod metrics;
 pub mod pareto;
 pub mod plot;
 pub mod progress;
+pub mod resolved;
 pub mod run;
+pub mod snapshot;
 pub mod sweep;
 pub mod vtk;

@@ -505,6 +505,10 @@ fn simulate<R: Real>(
     } else {
         None
     };
+    if opts.write_files {
+        crate::resolved::write(case, &cfg, &opts.out)?;
+        crate::snapshot::start(&opts.out, opts.resume.is_some());
+    }
 
     if cfg.ramp.is_some() && cfg.ramp_walls == sph_kernel::RampWalls::Mirror {
         err_line(
@@ -962,10 +966,10 @@ impl<R: Real> crate::column::Column for Rows<'_, R> {
     }
 }
 
-/// Writes the fluid state as CSV (`x,y,vx,vy,rho,p`, shortest round-trip decimals), as legacy
-/// VTK with the ghost points of the last step (kind 0 = fluid, 1 = ghost or dummy), and, for a
-/// scene with a plate, pictures of the pressure and the vertical velocity near the plate
-/// (the paper's Figs 15-17).
+/// Writes a snapshot ([`crate::snapshot`]): the fluid as CSV (`id,x,y,vx,vy,rho,p`), the fluid
+/// and the boundary points of the last step as VTK XML PolyData, the snapshot's time and step
+/// in the run's index and collection, and, for a scene with a plate, pictures of the pressure
+/// and the vertical velocity near the plate (the paper's Figs 15-17).
 fn write_snapshot<R: Real>(
     sim: &Simulation<'_, R>,
     out: &Path,
@@ -978,77 +982,18 @@ fn write_snapshot<R: Real>(
     let f = sim.fluid();
     let eos = sim.scene().eos;
     let t = sim.time().to_f64();
-    // Rows by particle number (the kernel stores the fluid in cell order), then the boundary
-    // points. The files stream to disk (the text of a 250,000-particle snapshot is about
-    // 65 MB), each value read from the kernel's arrays through the order: no copy of a field.
+    // Rows by particle number (the kernel stores the fluid in cell order).
     let order = id_order(f.id);
-    let b = sim.boundary();
     let n = order.len();
+    crate::snapshot::write_csv(sim, &order, out, stem)?;
+    crate::snapshot::write_vtp(sim, &order, out, stem)?;
     let field = |fluid, bnd| Rows {
         order: &order,
         fluid,
         bnd,
     };
-    let (x, y, vx, vy, rho) = (
-        field(f.x, b.x),
-        field(f.y, b.y),
-        field(f.vx, b.vx),
-        field(f.vy, b.vy),
-        field(f.rho, b.rho),
-    );
-    let p = crate::column::Indexed(n + b.p.len(), |i: usize| match order.get(i) {
-        Some(&s) => eos.pressure(f.rho[s as usize]).to_f64(),
-        None => b.p[i - n].to_f64(),
-    });
+    let p = crate::column::Indexed(n, |i: usize| eos.pressure(f.rho[order[i] as usize]).to_f64());
     use crate::column::Column;
-    write_atomic_with(&out.join(format!("{stem}.csv")), |w| {
-        writeln!(w, "# t = {t} s, step {}", sim.steps())?;
-        w.write_all(b"x,y,vx,vy,rho,p\n")?;
-        for i in 0..n {
-            writeln!(
-                w,
-                "{},{},{},{},{},{}",
-                x.at(i),
-                y.at(i),
-                vx.at(i),
-                vy.at(i),
-                rho.at(i),
-                p.at(i)
-            )?;
-        }
-        Ok(())
-    })
-    .map_err(io_err(format!("{stem}.csv")))?;
-
-    // VTK: fluid then boundary points.
-    let mut kinds = vec![0u8; n];
-    kinds.resize(x.len(), 1);
-    write_atomic_with(&out.join(format!("{stem}.vtk")), |w| {
-        crate::vtk::polydata(
-            w,
-            &format!("sph snapshot t = {t} s"),
-            &x,
-            &y,
-            &[
-                crate::vtk::PointField {
-                    name: "pressure",
-                    values: &p,
-                },
-                crate::vtk::PointField {
-                    name: "density",
-                    values: &rho,
-                },
-            ],
-            &[crate::vtk::VectorField {
-                name: "velocity",
-                x: &vx,
-                y: &vy,
-            }],
-            &kinds,
-        )
-    })
-    .map_err(io_err(format!("{stem}.vtk")))?;
-    drop(kinds);
 
     if let Some(plate) = &sim.scene().plate {
         let x1 = plate.x1.to_f64();

@@ -1,25 +1,32 @@
-//! ASCII legacy VTK writer for particle snapshots.
+//! ParaView-native particle snapshots: VTK XML PolyData (`.vtp`) and a `.pvd` collection.
 //!
-//! The legacy `.vtk` POLYDATA format is plain text, needs no library, and is
-//! opened directly by ParaView and VisIt: every particle is a point (z = 0)
-//! and a one-point VERTICES cell, so it shows without a Glyph filter, with its
-//! fields as POINT_DATA. Floats are written with Rust's `{}` Display, the
-//! shortest text that reads back to the same `f64`.
+//! A snapshot is two files, like DualSPHysics's PartFluid and PartBound: `STEM_fluid.vtp`
+//! (the fluid particles) and `STEM_boundary.vtp` (the ghost and dummy points of the step).
+//! Every point is also a one-point vertex cell, so ParaView shows the particles without a
+//! Glyph filter. Arrays are binary: each one base64-encoded with its `UInt32` byte-count
+//! header in front, inline (`format="binary"`), little-endian, which is valid XML (readers that
+//! parse the file as XML accept it, unlike appended raw data). The time and the step are in
+//! the file's `FieldData` (`TimeValue`, `step`); `snapshots.pvd` lists every snapshot of the
+//! run with its simulated time, so ParaView plays the run as a time series.
+//!
+//! Files stream to their writer as they are made: no copy of a field is held in memory.
 
 use crate::column::Column;
+use base64::engine::general_purpose::STANDARD;
+use base64::write::EncoderWriter;
 use std::io::{self, Write};
 
-/// A scalar field with one value per point.
+/// A scalar field with one value per point (written as `Float64`).
 pub struct PointField<'a> {
-    /// Field name as ParaView shows it (whitespace becomes `_`).
+    /// Array name as ParaView shows it.
     pub name: &'a str,
     /// One value per point.
     pub values: &'a dyn Column,
 }
 
-/// A 2-D vector field with one vector per point (written with z = 0).
+/// A 2-D vector field with one vector per point (written with three components, z = 0).
 pub struct VectorField<'a> {
-    /// Field name as ParaView shows it (whitespace becomes `_`).
+    /// Array name as ParaView shows it.
     pub name: &'a str,
     /// x components, one per point.
     pub x: &'a dyn Column,
@@ -27,300 +34,294 @@ pub struct VectorField<'a> {
     pub y: &'a dyn Column,
 }
 
-/// Legacy VTK POLYDATA: POINTS (z = 0), one VERTICES cell per point,
-/// POINT_DATA with SCALARS (float64, LOOKUP_TABLE default) for each scalar
-/// field, VECTORS (z = 0) for each vector field, and an int SCALARS field
-/// "kind" from `kinds`, written to `out` as it is made (a snapshot file streams to disk, no
-/// copy of its text is held in memory).
-///
-/// Format version 3.0, which every ParaView reads; the float64 type is
-/// spelled `double` as the legacy format requires. The title is made one line
-/// (newlines become spaces) of at most 255 bytes. Field names have whitespace
-/// replaced by `_` (the legacy reader splits on it); an empty name becomes
-/// `field`. Non-finite values are written `nan`, `inf` and `-inf`. An empty
-/// `kinds` with points present omits the "kind" field.
+/// An integer field with one value per point (written as `Int32`).
+pub struct IdField<'a> {
+    /// Array name as ParaView shows it.
+    pub name: &'a str,
+    /// Value of point `i`.
+    pub values: &'a dyn Fn(usize) -> i32,
+}
+
+/// One binary array: the byte count as a little-endian `u32`, then the values, base64-encoded
+/// as one stream.
+fn binary_array(
+    out: &mut dyn Write,
+    head: &str,
+    bytes: usize,
+    fill: impl FnOnce(&mut dyn Write) -> io::Result<()>,
+) -> io::Result<()> {
+    let count = u32::try_from(bytes).map_err(|_| {
+        io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "vtp: an array of more than 4 GiB",
+        )
+    })?;
+    write!(out, "        <DataArray {head} format=\"binary\">")?;
+    {
+        let mut enc = EncoderWriter::new(&mut *out, &STANDARD);
+        enc.write_all(&count.to_le_bytes())?;
+        fill(&mut enc)?;
+        enc.finish()?;
+    }
+    writeln!(out, "</DataArray>")
+}
+
+/// Escapes text for an XML attribute value.
+fn attr(s: &str) -> String {
+    let mut o = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => o.push_str("&amp;"),
+            '<' => o.push_str("&lt;"),
+            '>' => o.push_str("&gt;"),
+            '"' => o.push_str("&quot;"),
+            c if c.is_control() => o.push(' '),
+            c => o.push(c),
+        }
+    }
+    o
+}
+
+/// Writes VTK XML PolyData to `out`: points (x, y, 0), one vertex cell per point, the integer
+/// fields, the scalar fields and the vector fields as point data, and the simulated time `t`
+/// \[s\] and `step` as field data (`TimeValue`, `step`).
 ///
 /// # Panics
 ///
-/// If `y`, a field, or a non-empty `kinds` has a different length from `x`.
+/// If `y` or a field has a different length from `x`.
+#[allow(clippy::too_many_arguments)]
 pub fn polydata(
     out: &mut dyn Write,
-    title: &str,
+    t: f64,
+    step: u64,
     x: &dyn Column,
     y: &dyn Column,
+    ids: &[IdField],
     scalars: &[PointField],
     vectors: &[VectorField],
-    kinds: &[u8],
 ) -> io::Result<()> {
     let n = x.len();
-    assert_eq!(y.len(), n, "vtk: y has {} values for {n} points", y.len());
+    assert_eq!(y.len(), n, "vtp: y has {} values for {n} points", y.len());
     for s in scalars {
-        assert_eq!(
-            s.values.len(),
-            n,
-            "vtk: scalar field {:?} has {} values for {n} points",
-            s.name,
-            s.values.len()
-        );
+        assert_eq!(s.values.len(), n, "vtp: field {:?} has {} values", s.name, s.values.len());
     }
     for v in vectors {
         assert!(
             v.x.len() == n && v.y.len() == n,
-            "vtk: vector field {:?} has {}/{} values for {n} points",
+            "vtp: vector field {:?} has {}/{} values for {n} points",
             v.name,
             v.x.len(),
             v.y.len()
         );
     }
-    let with_kinds = !kinds.is_empty() || n == 0;
-    if with_kinds {
-        assert_eq!(
-            kinds.len(),
-            n,
-            "vtk: kinds has {} values for {n} points",
-            kinds.len()
-        );
-    }
-
-    out.write_all(b"# vtk DataFile Version 3.0\n")?;
-    out.write_all(title_line(title).as_bytes())?;
-    out.write_all(b"\nASCII\nDATASET POLYDATA\n")?;
-    writeln!(out, "POINTS {n} double")?;
-    for i in 0..n {
-        writeln!(out, "{} {} 0", fnum(x.at(i)), fnum(y.at(i)))?;
-    }
-    writeln!(out, "VERTICES {n} {}", 2 * n)?;
-    for i in 0..n {
-        writeln!(out, "1 {i}")?;
-    }
-    writeln!(out, "POINT_DATA {n}")?;
-    for s in scalars {
-        writeln!(
+    let n32 = i32::try_from(n).map_err(|_| {
+        io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "vtp: more than 2^31 points",
+        )
+    })?;
+    writeln!(out, "<?xml version=\"1.0\"?>")?;
+    writeln!(
+        out,
+        "<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\" header_type=\"UInt32\">"
+    )?;
+    writeln!(out, "  <PolyData>")?;
+    writeln!(out, "    <FieldData>")?;
+    writeln!(
+        out,
+        "      <DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">{t:?}</DataArray>"
+    )?;
+    writeln!(
+        out,
+        "      <DataArray type=\"Int64\" Name=\"step\" NumberOfTuples=\"1\" format=\"ascii\">{step}</DataArray>"
+    )?;
+    writeln!(out, "    </FieldData>")?;
+    writeln!(
+        out,
+        "    <Piece NumberOfPoints=\"{n}\" NumberOfVerts=\"{n}\" NumberOfLines=\"0\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">"
+    )?;
+    let scalars_attr = scalars
+        .first()
+        .map(|s| format!(" Scalars=\"{}\"", attr(s.name)))
+        .unwrap_or_default();
+    let vectors_attr = vectors
+        .first()
+        .map(|v| format!(" Vectors=\"{}\"", attr(v.name)))
+        .unwrap_or_default();
+    writeln!(out, "      <PointData{scalars_attr}{vectors_attr}>")?;
+    for f in ids {
+        binary_array(
             out,
-            "SCALARS {} double 1\nLOOKUP_TABLE default",
-            field_name(s.name)
+            &format!("type=\"Int32\" Name=\"{}\"", attr(f.name)),
+            4 * n,
+            |w| (0..n).try_for_each(|i| w.write_all(&(f.values)(i).to_le_bytes())),
         )?;
-        for i in 0..n {
-            writeln!(out, "{}", fnum(s.values.at(i)))?;
-        }
+    }
+    for s in scalars {
+        binary_array(
+            out,
+            &format!("type=\"Float64\" Name=\"{}\"", attr(s.name)),
+            8 * n,
+            |w| (0..n).try_for_each(|i| w.write_all(&s.values.at(i).to_le_bytes())),
+        )?;
     }
     for v in vectors {
-        writeln!(out, "VECTORS {} double", field_name(v.name))?;
-        for i in 0..n {
-            writeln!(out, "{} {} 0", fnum(v.x.at(i)), fnum(v.y.at(i)))?;
-        }
+        binary_array(
+            out,
+            &format!(
+                "type=\"Float64\" Name=\"{}\" NumberOfComponents=\"3\"",
+                attr(v.name)
+            ),
+            24 * n,
+            |w| {
+                (0..n).try_for_each(|i| {
+                    w.write_all(&v.x.at(i).to_le_bytes())?;
+                    w.write_all(&v.y.at(i).to_le_bytes())?;
+                    w.write_all(&0f64.to_le_bytes())
+                })
+            },
+        )?;
     }
-    if with_kinds {
-        out.write_all(b"SCALARS kind int 1\nLOOKUP_TABLE default\n")?;
-        for &k in kinds {
-            writeln!(out, "{k}")?;
-        }
-    }
-    Ok(())
+    writeln!(out, "      </PointData>")?;
+    writeln!(out, "      <Points>")?;
+    binary_array(
+        out,
+        "type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\"",
+        24 * n,
+        |w| {
+            (0..n).try_for_each(|i| {
+                w.write_all(&x.at(i).to_le_bytes())?;
+                w.write_all(&y.at(i).to_le_bytes())?;
+                w.write_all(&0f64.to_le_bytes())
+            })
+        },
+    )?;
+    writeln!(out, "      </Points>")?;
+    writeln!(out, "      <Verts>")?;
+    binary_array(out, "type=\"Int32\" Name=\"connectivity\"", 4 * n, |w| {
+        (0..n32).try_for_each(|i| w.write_all(&i.to_le_bytes()))
+    })?;
+    binary_array(out, "type=\"Int32\" Name=\"offsets\"", 4 * n, |w| {
+        (1..=n32).try_for_each(|i| w.write_all(&i.to_le_bytes()))
+    })?;
+    writeln!(out, "      </Verts>")?;
+    writeln!(out, "    </Piece>")?;
+    writeln!(out, "  </PolyData>")?;
+    writeln!(out, "</VTKFile>")
 }
 
-/// A float as the shortest round-trip text, with non-finite values in the
-/// spelling C's `strtod` reads.
-fn fnum(v: f64) -> String {
-    if v.is_nan() {
-        "nan".to_string()
-    } else if v.is_infinite() {
-        if v > 0.0 { "inf" } else { "-inf" }.to_string()
-    } else {
-        format!("{v}")
-    }
+/// One snapshot in a collection: its simulated time \[s\] and the files of its parts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CollectionEntry {
+    /// Simulated time \[s\].
+    pub t: f64,
+    /// File names relative to the collection, one per part (fluid, boundary).
+    pub files: Vec<String>,
 }
 
-/// The title on one line of at most 255 bytes (cut at a char boundary).
-fn title_line(title: &str) -> String {
-    let mut t: String = title
-        .chars()
-        .map(|c| if c.is_control() { ' ' } else { c })
-        .collect();
-    if t.len() > 255 {
-        let mut cut = 255;
-        while !t.is_char_boundary(cut) {
-            cut -= 1;
+/// Writes a `.pvd` collection: every entry's files as parts (part 0, 1, ...) at its time.
+pub fn collection(out: &mut dyn Write, entries: &[CollectionEntry]) -> io::Result<()> {
+    writeln!(out, "<?xml version=\"1.0\"?>")?;
+    writeln!(
+        out,
+        "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">"
+    )?;
+    writeln!(out, "  <Collection>")?;
+    for e in entries {
+        for (part, f) in e.files.iter().enumerate() {
+            writeln!(
+                out,
+                "    <DataSet timestep=\"{:?}\" group=\"\" part=\"{part}\" file=\"{}\"/>",
+                e.t,
+                attr(f)
+            )?;
         }
-        t.truncate(cut);
     }
-    t
-}
-
-/// A field name the legacy reader takes as one token.
-fn field_name(name: &str) -> String {
-    let s: String = name
-        .trim()
-        .chars()
-        .map(|c| {
-            if c.is_whitespace() || c.is_control() {
-                '_'
-            } else {
-                c
-            }
-        })
-        .collect();
-    if s.is_empty() {
-        "field".to_string()
-    } else {
-        s
-    }
+    writeln!(out, "  </Collection>")?;
+    writeln!(out, "</VTKFile>")
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// What `write` writes, as text.
-    fn text(write: impl FnOnce(&mut dyn Write) -> io::Result<()>) -> String {
-        let mut out = Vec::new();
-        write(&mut out).unwrap();
-        String::from_utf8(out).unwrap()
-    }
+    use base64::Engine;
 
     fn sample() -> String {
-        let x = [0.0, 0.1 + 0.2, -1.5e-7];
-        let y = [1.0, 2.0, 1e300];
-        let p = [101325.0, f64::NAN, -0.0];
-        let rho = [1000.0, 999.5, 1000.25];
-        let vx = [0.5, -0.25, 0.0];
-        let vy = [1.0 / 3.0, 0.0, f64::INFINITY];
-        text(|w| {
-            polydata(
-                w,
-                "dam break\nt = 0.5 s",
-                &x,
-                &y,
-                &[
-                    PointField {
-                        name: "pressure",
-                        values: &p,
-                    },
-                    PointField {
-                        name: "density rho",
-                        values: &rho,
-                    },
-                ],
-                &[VectorField {
-                    name: "velocity",
-                    x: &vx,
-                    y: &vy,
-                }],
-                &[0, 1, 2],
-            )
-        })
+        let x = [0.5, 1.5];
+        let y = [0.25, -0.125];
+        let p = [100.0, 200.0];
+        let id = |i: usize| 10 + i as i32;
+        let mut v = Vec::new();
+        polydata(
+            &mut v,
+            1.25,
+            7,
+            &x,
+            &y,
+            &[IdField {
+                name: "id",
+                values: &id,
+            }],
+            &[PointField {
+                name: "pressure",
+                values: &p,
+            }],
+            &[VectorField {
+                name: "velocity",
+                x: &p,
+                y: &x,
+            }],
+        )
+        .unwrap();
+        String::from_utf8(v).unwrap()
     }
 
-    /// The lines after the header line that starts with `key`.
-    fn section<'a>(text: &'a str, key: &str, count: usize) -> (Vec<&'a str>, Vec<&'a str>) {
-        let lines: Vec<&str> = text.lines().collect();
-        let at = lines
-            .iter()
-            .position(|l| l.starts_with(key))
-            .unwrap_or_else(|| panic!("no {key}"));
-        let header = lines[at].split_whitespace().collect();
-        (header, lines[at + 1..at + 1 + count].to_vec())
+    fn array<'a>(text: &'a str, name: &str) -> &'a str {
+        let key = format!("Name=\"{name}\"");
+        let line = text.lines().find(|l| l.contains(&key)).unwrap();
+        let start = line.find('>').unwrap() + 1;
+        let end = line.rfind("</DataArray>").unwrap();
+        &line[start..end]
     }
 
     #[test]
-    fn header_counts_match() {
-        let t = sample();
-        let lines: Vec<&str> = t.lines().collect();
-        assert_eq!(lines[0], "# vtk DataFile Version 3.0");
-        assert_eq!(lines[1], "dam break t = 0.5 s");
-        assert_eq!(lines[2], "ASCII");
-        assert_eq!(lines[3], "DATASET POLYDATA");
-        let (h, pts) = section(&t, "POINTS", 3);
-        assert_eq!(h, ["POINTS", "3", "double"]);
-        assert!(pts
-            .iter()
-            .all(|l| l.split_whitespace().count() == 3 && l.ends_with(" 0")));
-        let (h, cells) = section(&t, "VERTICES", 3);
-        assert_eq!(h, ["VERTICES", "3", "6"]);
-        assert_eq!(cells, ["1 0", "1 1", "1 2"]);
-        assert!(t.contains("POINT_DATA 3\n"));
-        assert!(t.contains("SCALARS pressure double 1\nLOOKUP_TABLE default\n"));
-        assert!(t.contains("SCALARS density_rho double 1\n"));
-        assert!(t.contains("VECTORS velocity double\n"));
-        let (_, kinds) = section(&t, "SCALARS kind int 1", 4);
-        assert_eq!(kinds, ["LOOKUP_TABLE default", "0", "1", "2"]);
-        // Every data line after the header is accounted for.
-        assert_eq!(
-            lines.len(),
-            4 + 1 + 3 + 1 + 3 + 1 + 2 * (2 + 3) + (1 + 3) + (2 + 3)
-        );
-        assert!(t.ends_with("2\n"));
-    }
-
-    #[test]
-    fn values_round_trip() {
-        let t = sample();
-        let (_, pts) = section(&t, "POINTS", 3);
-        let read: Vec<Vec<f64>> = pts
-            .iter()
-            .map(|l| l.split_whitespace().map(|w| w.parse().unwrap()).collect())
+    fn arrays_decode_to_their_values_with_a_byte_count() {
+        let text = sample();
+        let b = STANDARD.decode(array(&text, "pressure")).unwrap();
+        assert_eq!(u32::from_le_bytes(b[..4].try_into().unwrap()), 16);
+        let v: Vec<f64> = b[4..]
+            .chunks(8)
+            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
             .collect();
-        assert_eq!(read[1][0], 0.1 + 0.2);
-        assert_eq!(read[2][0], -1.5e-7);
-        assert_eq!(read[2][1], 1e300);
-        let (_, p) = section(&t, "SCALARS pressure", 4);
-        assert_eq!(p[1].parse::<f64>().unwrap(), 101325.0);
-        assert_eq!(p[2], "nan");
-        assert!(p[3].parse::<f64>().unwrap() == 0.0);
-        let (_, v) = section(&t, "VECTORS velocity", 3);
-        assert_eq!(v[0], format!("0.5 {} 0", 1.0 / 3.0));
-        assert_eq!(
-            v[0].split(' ').nth(1).unwrap().parse::<f64>().unwrap(),
-            1.0 / 3.0
-        );
-        assert_eq!(v[2], "0 inf 0");
+        assert_eq!(v, [100.0, 200.0]);
+        let b = STANDARD.decode(array(&text, "id")).unwrap();
+        assert_eq!(&b[4..], [10, 0, 0, 0, 11, 0, 0, 0]);
+        let b = STANDARD.decode(array(&text, "Points")).unwrap();
+        let v: Vec<f64> = b[4..]
+            .chunks(8)
+            .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+            .collect();
+        assert_eq!(v, [0.5, 0.25, 0.0, 1.5, -0.125, 0.0]);
+        assert_eq!(array(&text, "TimeValue"), "1.25");
+        assert_eq!(array(&text, "step"), "7");
     }
 
     #[test]
-    fn title_is_one_bounded_line() {
-        let long = "é".repeat(300);
-        let t = text(|w| polydata(w, &format!("a\r\n{long}"), &[], &[], &[], &[], &[]));
-        let title = t.lines().nth(1).unwrap();
-        assert!(title.len() <= 255 && title.starts_with("a  é"));
-        assert!(t.contains("POINTS 0 double\nVERTICES 0 0\nPOINT_DATA 0\n"));
+    fn collection_lists_every_part_at_its_time() {
+        let mut v = Vec::new();
+        let e = CollectionEntry {
+            t: 0.5,
+            files: vec!["a_fluid.vtp".into(), "a_boundary.vtp".into()],
+        };
+        collection(&mut v, &[e]).unwrap();
+        let s = String::from_utf8(v).unwrap();
+        assert!(s.contains("timestep=\"0.5\" group=\"\" part=\"1\" file=\"a_boundary.vtp\""));
     }
 
     #[test]
-    fn kinds_may_be_omitted() {
-        let t = text(|w| {
-            polydata(
-                w,
-                "",
-                &[1.0],
-                &[2.0],
-                &[PointField {
-                    name: "",
-                    values: &[3.0],
-                }],
-                &[],
-                &[],
-            )
-        });
-        assert!(t.contains("SCALARS field double 1"));
-        assert!(!t.contains("kind"));
-    }
-
-    #[test]
-    #[should_panic(expected = "scalar field")]
+    #[should_panic(expected = "vtp: y has")]
     fn length_mismatch_panics() {
-        text(|w| {
-            polydata(
-                w,
-                "",
-                &[1.0, 2.0],
-                &[1.0, 2.0],
-                &[PointField {
-                    name: "p",
-                    values: &[1.0],
-                }],
-                &[],
-                &[0, 0],
-            )
-        });
+        let mut v = Vec::new();
+        let _ = polydata(&mut v, 0.0, 0, &[1.0, 2.0], &[1.0], &[], &[], &[]);
     }
 }

@@ -1,0 +1,231 @@
+//! `case.resolved.toml`: the case exactly as it ran, so that a run can be repeated from its
+//! output folder alone (`sph run out/NAME/case.resolved.toml` gives the same state hash).
+//!
+//! Every key is written with its value after the defaults and the `--set`, `--dx` and
+//! `--t-end` overrides were applied; the speed of sound is written even when the case left it
+//! to its default (10 sqrt(g D)). The plate's displacement record is copied beside it as
+//! `plate_motion.csv` (shortest decimals that read back to the same `f64`). A table
+//! `[provenance]` records what produced the run: the `sph` version, the commit of its sources,
+//! the compiler, the numeric backend and the pair loop's vector path. The case parser accepts
+//! and ignores that table, so the file is a case file like any other.
+//!
+//! Effects that are off are left out, as in a hand-written case (no `[xsph]`, `[shepard]`,
+//! `[plate]` or `[ramp]` table), so that `summary.csv`'s `effects` reads the same.
+
+use crate::case::{Case, CaseKind, Precision};
+use crate::io::write_atomic;
+use crate::run::RunError;
+use sph_kernel::{Integrator, RampWalls, SceneConfig, Viscosity, WallMethod};
+use std::path::Path;
+use toml::{Table, Value};
+
+/// The version of the `sph` package.
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+/// The commit the binary was built from (short hash; `unknown` outside a git checkout).
+pub const COMMIT: &str = env!("SPH_COMMIT");
+/// The compiler that built it (`rustc --version`).
+pub const COMPILER: &str = env!("SPH_RUSTC");
+/// `sph --version`: version, commit and compiler (the golden files are defined per
+/// toolchain).
+pub const VERSION_LINE: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (commit ",
+    env!("SPH_COMMIT"),
+    ", ",
+    env!("SPH_RUSTC"),
+    ")"
+);
+/// The pair loop's code path recorded in `[provenance]`.
+pub const VECTOR_PATH: &str = "scalar";
+
+/// The file name of the resolved case in an output folder.
+pub const FILE: &str = "case.resolved.toml";
+/// The file name of the copied plate record.
+pub const MOTION_FILE: &str = "plate_motion.csv";
+
+fn table(pairs: Vec<(&str, Value)>) -> Value {
+    Value::Table(pairs.into_iter().map(|(k, v)| (k.to_string(), v)).collect())
+}
+
+fn floats(v: &[f64]) -> Value {
+    Value::Array(v.iter().map(|&x| Value::Float(x)).collect())
+}
+
+/// The resolved case as a TOML table (see the module documentation). `motion_file` is the
+/// name under which the plate record is stored beside the file.
+pub fn resolved_table(case: &Case, cfg: &SceneConfig<'_>, motion_file: &str) -> Table {
+    let mut t = Table::new();
+    let mut put = |k: &str, v: Value| {
+        t.insert(k.to_string(), v);
+    };
+    put("name", Value::String(case.name.clone()));
+    let kind = match case.kind {
+        CaseKind::StillWater => "still_water",
+        CaseKind::FaultRupture => "fault_rupture",
+        CaseKind::DamBreak => "dam_break",
+        CaseKind::Generic => "generic",
+    };
+    put("kind", Value::String(kind.into()));
+    put("dx", Value::Float(cfg.dx));
+    put("h_over_dx", Value::Float(cfg.h_over_dx));
+    put("cfl", Value::Float(cfg.cfl));
+    let precision = match case.precision {
+        Precision::F64 => "f64",
+        Precision::F32 => "f32",
+        Precision::Fixed => "fixed",
+    };
+    put("precision", Value::String(precision.into()));
+    put("rho0", Value::Float(cfg.rho0));
+    put("gravity", Value::Float(cfg.g));
+    // The kernel's default, computed the same way (a correctly rounded square root).
+    let c_s = cfg.c_s.unwrap_or_else(|| 10.0 * (cfg.g * cfg.depth).sqrt());
+    put("c_s", Value::Float(c_s));
+    put(
+        "density_bounds",
+        floats(&[cfg.density_bounds.0, cfg.density_bounds.1]),
+    );
+    let integrator = match cfg.integrator {
+        Integrator::Euler => table(vec![("scheme", Value::String("euler".into()))]),
+        Integrator::Verlet { euler_every } => table(vec![
+            ("scheme", Value::String("verlet".into())),
+            ("euler_every", Value::Integer(euler_every.into())),
+        ]),
+        Integrator::Symplectic => table(vec![("scheme", Value::String("symplectic".into()))]),
+    };
+    put("integrator", integrator);
+    put(
+        "tank",
+        table(vec![
+            ("length", Value::Float(cfg.tank_length)),
+            ("height", Value::Float(cfg.tank_height)),
+        ]),
+    );
+    put(
+        "fluid",
+        table(vec![
+            ("x0", Value::Float(cfg.fluid_x0)),
+            ("x1", Value::Float(cfg.fluid_x1)),
+            ("depth", Value::Float(cfg.depth)),
+        ]),
+    );
+    let viscosity = match cfg.viscosity {
+        Viscosity::None => table(vec![("model", Value::String("none".into()))]),
+        Viscosity::Laminar { nu } => table(vec![
+            ("model", Value::String("laminar".into())),
+            ("nu", Value::Float(nu)),
+        ]),
+        Viscosity::Artificial { alpha } => table(vec![
+            ("model", Value::String("artificial".into())),
+            ("alpha", Value::Float(alpha)),
+        ]),
+    };
+    put("viscosity", viscosity);
+    if let Some(eps) = cfg.xsph_eps {
+        put("xsph", table(vec![("eps", Value::Float(eps))]));
+    }
+    if let Some(p) = cfg.shepard_period {
+        put("shepard", table(vec![("period", Value::Integer(p.into()))]));
+    }
+    let method = match cfg.walls {
+        WallMethod::Ghost => "ghost",
+        WallMethod::Dummy => "dummy",
+    };
+    put(
+        "walls",
+        table(vec![
+            ("method", Value::String(method.into())),
+            (
+                "hydrostatic_correction",
+                Value::Boolean(cfg.hydrostatic_ghosts),
+            ),
+        ]),
+    );
+    if let Some(p) = cfg.plate {
+        let mut v = vec![
+            ("enabled", Value::Boolean(true)),
+            ("x0", Value::Float(p.x0)),
+            ("x1", Value::Float(p.x1)),
+        ];
+        if !p.motion.is_empty() {
+            v.push(("motion", Value::String(motion_file.into())));
+        }
+        put("plate", table(v));
+    }
+    if let Some(r) = cfg.ramp {
+        let walls = match cfg.ramp_walls {
+            RampWalls::Dummy => "dummy",
+            RampWalls::Mirror => "mirror",
+        };
+        put(
+            "ramp",
+            table(vec![
+                ("enabled", Value::Boolean(true)),
+                ("x0", Value::Float(r.x0)),
+                ("height", Value::Float(r.height)),
+                ("length", Value::Float(r.length)),
+                ("walls", Value::String(walls.into())),
+            ]),
+        );
+    }
+    put(
+        "gauges",
+        table(vec![
+            ("x", floats(cfg.gauges)),
+            ("interval", Value::Float(cfg.gauge_interval)),
+        ]),
+    );
+    let mut run = vec![
+        ("t_end", Value::Float(case.t_end)),
+        ("snapshots", floats(&case.snapshots)),
+    ];
+    if let Some(m) = case.max_steps {
+        // TOML integers are i64; a larger limit is no limit in practice.
+        run.push(("max_steps", Value::Integer(m.min(i64::MAX as u64) as i64)));
+    }
+    put("run", table(run));
+    put(
+        "provenance",
+        table(vec![
+            ("version", Value::String(VERSION.into())),
+            ("commit", Value::String(COMMIT.into())),
+            ("compiler", Value::String(COMPILER.into())),
+            ("precision", Value::String(precision.into())),
+            ("vector_path", Value::String(VECTOR_PATH.into())),
+            ("source", Value::String(case.source.clone())),
+        ]),
+    );
+    t
+}
+
+/// The text of `case.resolved.toml`: a comment header, then [`resolved_table`].
+pub fn resolved_text(case: &Case, cfg: &SceneConfig<'_>) -> String {
+    let body = toml::to_string(&resolved_table(case, cfg, MOTION_FILE))
+        .expect("a table of numbers, strings and booleans serialises");
+    format!(
+        "# The case as it ran: every default and override applied (written by sph {VERSION_LINE}).\n\
+         # Repeat the run with: sph run {FILE} (in this folder) or sph run DIR/{FILE}.\n\
+         # [provenance] records what produced it; case files may carry it, sph ignores it.\n\n\
+         {body}"
+    )
+}
+
+/// Writes `case.resolved.toml` (and `plate_motion.csv` for a moving plate) into `out`.
+pub fn write(case: &Case, cfg: &SceneConfig<'_>, out: &Path) -> Result<(), RunError> {
+    let io = |e: std::io::Error| RunError::Io(format!("{}: {e}", out.display()));
+    if let Some(p) = cfg.plate {
+        if !p.motion.is_empty() {
+            let mut w = csv::Writer::from_writer(Vec::new());
+            let rows = std::iter::once(["t".to_string(), "displacement".to_string()]).chain(
+                p.motion
+                    .iter()
+                    .map(|(t, d)| [format!("{t:?}"), format!("{d:?}")]),
+            );
+            for r in rows {
+                w.write_record(&r).map_err(|e| RunError::Io(e.to_string()))?;
+            }
+            let bytes = w.into_inner().map_err(|e| RunError::Io(e.to_string()))?;
+            write_atomic(&out.join(MOTION_FILE), &bytes).map_err(io)?;
+        }
+    }
+    write_atomic(&out.join(FILE), resolved_text(case, cfg).as_bytes()).map_err(io)
+}
