@@ -22,7 +22,10 @@ fn main() {
     let commit = commit.unwrap_or_else(|| "unknown".into());
     // Rebuild when HEAD moves: HEAD itself and the ref it names (in a worktree, under its own
     // git folder), and packed refs.
-    if let Some(head) = output("git", &["rev-parse", "--path-format=absolute", "--git-path", "HEAD"]) {
+    if let Some(head) = output(
+        "git",
+        &["rev-parse", "--path-format=absolute", "--git-path", "HEAD"],
+    ) {
         println!("cargo:rerun-if-changed={head}");
         if let Ok(text) = std::fs::read_to_string(&head) {
             if let Some(r) = text.trim().strip_prefix("ref: ") {
@@ -39,7 +42,10 @@ fn main() {
         "git",
         &["rev-parse", "--path-format=absolute", "--git-common-dir"],
     ) {
-        println!("cargo:rerun-if-changed={}", Path::new(&p).join("packed-refs").display());
+        println!(
+            "cargo:rerun-if-changed={}",
+            Path::new(&p).join("packed-refs").display()
+        );
     }
     let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
     let compiler = output(&rustc, &["--version"]).unwrap_or_else(|| "rustc (unknown)".into());

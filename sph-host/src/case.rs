@@ -683,7 +683,8 @@ impl Case {
             "precision={:?};integrator={integ};viscosity={visc};xsph={};shepard={};gravity={};walls={};hydrostatic_ghosts={};plate={plate};ramp={};gauges={}",
             self.precision,
             c.xsph.as_ref().map(|x| x.eps.to_string()).unwrap_or("off".into()),
-            c.shepard.as_ref().map(|s| s.period.to_string()).unwrap_or("off".into()),
+            // Period 0 is off, as no table is.
+            c.shepard.as_ref().filter(|s| s.period > 0).map(|s| s.period.to_string()).unwrap_or("off".into()),
             if c.gravity > 0.0 { c.gravity.to_string() } else { "off".into() },
             walls.method,
             walls.hydrostatic_correction,

@@ -221,7 +221,8 @@ pub fn write(case: &Case, cfg: &SceneConfig<'_>, out: &Path) -> Result<(), RunEr
                     .map(|(t, d)| [format!("{t:?}"), format!("{d:?}")]),
             );
             for r in rows {
-                w.write_record(&r).map_err(|e| RunError::Io(e.to_string()))?;
+                w.write_record(&r)
+                    .map_err(|e| RunError::Io(e.to_string()))?;
             }
             let bytes = w.into_inner().map_err(|e| RunError::Io(e.to_string()))?;
             write_atomic(&out.join(MOTION_FILE), &bytes).map_err(io)?;

@@ -992,7 +992,9 @@ fn write_snapshot<R: Real>(
         fluid,
         bnd,
     };
-    let p = crate::column::Indexed(n, |i: usize| eos.pressure(f.rho[order[i] as usize]).to_f64());
+    let p = crate::column::Indexed(n, |i: usize| {
+        eos.pressure(f.rho[order[i] as usize]).to_f64()
+    });
     use crate::column::Column;
 
     if let Some(plate) = &sim.scene().plate {

@@ -86,8 +86,16 @@ pub fn write_vtp<R: Real>(
     let (t, step) = (sim.time().to_f64(), sim.steps());
     let n = order.len();
     let by_id = |a| by_id(order, a);
-    let (x, y, vx, vy, rho) = (by_id(f.x), by_id(f.y), by_id(f.vx), by_id(f.vy), by_id(f.rho));
-    let p = Indexed(n, |i: usize| eos.pressure(f.rho[order[i] as usize]).to_f64());
+    let (x, y, vx, vy, rho) = (
+        by_id(f.x),
+        by_id(f.y),
+        by_id(f.vx),
+        by_id(f.vy),
+        by_id(f.rho),
+    );
+    let p = Indexed(n, |i: usize| {
+        eos.pressure(f.rho[order[i] as usize]).to_f64()
+    });
     let id = |i: usize| i as i32;
     let fluid_file = format!("{stem}_fluid.vtp");
     write_atomic_with(&out.join(&fluid_file), |w| {
@@ -121,7 +129,14 @@ pub fn write_vtp<R: Real>(
     .map_err(io_err(out))?;
 
     let col = plain;
-    let (x, y, vx, vy, rho, p) = (col(b.x), col(b.y), col(b.vx), col(b.vy), col(b.rho), col(b.p));
+    let (x, y, vx, vy, rho, p) = (
+        col(b.x),
+        col(b.y),
+        col(b.vx),
+        col(b.vy),
+        col(b.rho),
+        col(b.p),
+    );
     let source = |i: usize| match b.id[i] {
         u32::MAX => -1,
         s => s as i32,

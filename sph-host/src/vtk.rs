@@ -103,7 +103,13 @@ pub fn polydata(
     let n = x.len();
     assert_eq!(y.len(), n, "vtp: y has {} values for {n} points", y.len());
     for s in scalars {
-        assert_eq!(s.values.len(), n, "vtp: field {:?} has {} values", s.name, s.values.len());
+        assert_eq!(
+            s.values.len(),
+            n,
+            "vtp: field {:?} has {} values",
+            s.name,
+            s.values.len()
+        );
     }
     for v in vectors {
         assert!(
@@ -114,12 +120,8 @@ pub fn polydata(
             v.y.len()
         );
     }
-    let n32 = i32::try_from(n).map_err(|_| {
-        io::Error::new(
-            io::ErrorKind::InvalidInput,
-            "vtp: more than 2^31 points",
-        )
-    })?;
+    let n32 = i32::try_from(n)
+        .map_err(|_| io::Error::new(io::ErrorKind::InvalidInput, "vtp: more than 2^31 points"))?;
     writeln!(out, "<?xml version=\"1.0\"?>")?;
     writeln!(
         out,
