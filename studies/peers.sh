@@ -1,14 +1,19 @@
 #!/usr/bin/env bash
-# This solver and PySPH on the 2D dam break, in one run on one machine (issue 7).
+# This solver and PySPH on the 2D dam break, in one run on one machine.
 #
 #   studies/peers.sh PYSPH_VENV [WORK_DIR]
 #
-# PYSPH_VENV: a venv with pysph==1.0b2 (install steps in ../shared/peers/README.md). Runs:
+# PYSPH_VENV: a venv with pysph==1.0b2:
+#   python3 -m venv peers-venv && . peers-venv/bin/activate
+#   pip install -U pip setuptools wheel
+#   pip install cython numpy mako cyarray compyle beaker pytools
+#   pip install --no-build-isolation pysph==1.0b2      # builds its Cython extensions: ~4 min
+# Runs:
 #  1. `sph` on cases/dam_break.toml at DualSPHysics's resolution and smoothing length
 #     (dx = 0.01, h/dx = 1.414), 1 and 2 threads, best of REPEAT runs of STEPS steps;
 #  2. `sph` at PySPH's settings (dx = 0.0075, h/dx = 1.3, artificial viscosity 0.1, XSPH 0.5),
 #     the same way;
-#  3. ../shared/peers/pysph_bench.sh at dx = 0.015 and 0.0075, 1 and 2 threads.
+#  3. studies/pysph_bench.sh at dx = 0.015 and 0.0075, 1 and 2 threads.
 # Throughput is fluid particle-steps per second of the time loop (sph's summary.csv; PySPH's
 # fluid_ps_per_s column). The machine must be otherwise idle (pysph_bench.sh waits for it).
 set -euo pipefail
@@ -36,4 +41,4 @@ for t in 1 2; do best "$t" --dx 0.01 --set h_over_dx=1.414; done
 for t in 1 2; do
   best "$t" --dx 0.0075 --set h_over_dx=1.3 --set viscosity.alpha=0.1 --set xsph.eps=0.5
 done
-DXS="0.015 0.0075" REPS=1 EXTRA_KERNELS="" bash ../shared/peers/pysph_bench.sh "$venv" "$work/pysph"
+DXS="0.015 0.0075" REPS=1 EXTRA_KERNELS="" bash studies/pysph_bench.sh "$venv" "$work/pysph"

@@ -1,7 +1,7 @@
 //! Benchmark of the kernel step (divan): `cargo bench -p sph-host --bench step`.
 //!
 //! Scenes: the dam break at DualSPHysics's resolution and smoothing length (dx = 0.01,
-//! h/dx = 1.414, 20,000 particles: the case of ../shared/peers/README.md), and the
+//! h/dx = 1.414, 20,000 particles: DualSPHysics's validation case), and the
 //! fault-rupture scene at dx = 0.006 in the 5.5 m tank (45,850 particles), on 1 and 2 threads. Each sample is one step after 100 warm-up steps;
 //! divan prints the time per step, and the bench prints particle-steps per second and ns per
 //! pair from the mean (pairs counted once per step from the state).

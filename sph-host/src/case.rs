@@ -1,7 +1,7 @@
 //! Case files: TOML to a validated scene, with `--set` overrides.
 //!
 //! Every error names the file and the key (or the line) and what was expected. Keys are dotted
-//! paths (`tank.length`, `viscosity.nu`); `cases/README.md` lists them all. Unknown keys are
+//! paths (`tank.length`, `viscosity.nu`); `docs/cases.md` lists them all. Unknown keys are
 //! errors, so a typo never silently falls back to a default.
 
 use serde::Deserialize;

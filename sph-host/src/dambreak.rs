@@ -1,7 +1,7 @@
 //! Dam-break figures of merit (SPEC 4): the surge front and the water height on the back wall,
 //! compared with Martin & Moyce (1952).
 //!
-//! # Conventions (refdata README section 1.1)
+//! # Conventions (docs/refdata/README.md section 1.1)
 //!
 //! A column `a` wide and `n^2 a` high stands against the left (back) wall at x = 0 and is
 //! released at t = 0. With z the front position measured from the back wall and eta the
@@ -39,9 +39,10 @@
 //!   0.01) that minimises the RMS of `Z_sim(T - s) - Z_exp`, and that RMS. For information only.
 //!
 //! **No time shift** is applied to the headline metrics. Martin & Moyce's dam was not released
-//! instantaneously, so their fronts lag an ideal release early on (refdata README 1.2); codes
-//! often delay the simulation to compensate (lethe adds 0.175 to the simulated T). The
-//! `front_shift_T_best` key shows how large such a shift would have to be for this run.
+//! instantaneously, so their fronts lag an ideal release early on (docs/refdata/README.md
+//! section 1.2); codes often delay the simulation to compensate (lethe adds 0.175 to the
+//! simulated T). The `front_shift_T_best` key shows how large such a shift would have to be for
+//! this run.
 //!
 //! # Sources
 //!
@@ -443,8 +444,8 @@ impl DamBreakProbe {
         );
         let table2 = upto(MM_FRONT_TABLE2.iter().copied(), t_max);
         let sim_label = format!("SPH, dx/a = {}", fmt_g(self.dx / self.a));
-        // Ritter's ideal front Z = 1 + 2T (refdata README 1.3) is not drawn: it is far ahead of
-        // every data set and would fill the free corner the legend needs.
+        // Ritter's ideal front Z = 1 + 2T (docs/refdata/README.md 1.3) is not drawn: it is far
+        // ahead of every data set and would fill the free corner the legend needs.
         let z_max = table2
             .iter()
             .chain(&dsph)

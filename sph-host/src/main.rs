@@ -1,4 +1,4 @@
-//! `sph`: runs weakly compressible SPH cases (see README.md).
+//! `sph`: runs weakly compressible SPH cases (see README.md and docs/).
 //!
 //! Exit status: 0 on success; 2 on bad input (nothing written); 3 on a numerical failure (the
 //! last good state written); 1 on an output error; `sph run` stopped by a signal between two
@@ -74,7 +74,7 @@ enum Command {
     /// Run a case. Without CASE: the paper's fault-rupture scene at a coarse default
     /// (dx = 0.012 m, 3 m tank), about a minute on 2 cores.
     #[command(
-        after_help = "Keys for --set (dotted paths, documented in cases/README.md):\n  \
+        after_help = "Keys for --set (dotted paths, documented in docs/cases.md):\n  \
         name, kind (still_water|fault_rupture|dam_break|generic), dx, h_over_dx, cfl,\n  \
         precision (f64|f32|fixed), rho0, gravity, c_s, density_bounds,\n  \
         integrator.scheme (verlet|symplectic|euler), integrator.euler_every,\n  \

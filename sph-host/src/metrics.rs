@@ -4,7 +4,7 @@
 //! - `pressure_rms_error_rel`: RMS over fluid particles of `P - rho0 g (D - y)`, divided by
 //!   `rho0 g D` (the incompressible reference).
 //! - `pressure_rms_error_rel_wc`: the same against the weakly compressible equilibrium of the
-//!   same mass under the Tait equation (refdata README section 3): the bed pressure is the
+//!   same mass under the Tait equation (docs/refdata/README.md section 3): the bed pressure is the
 //!   weight of the column, `g M`, and `dP/dy = -rho(P) g` integrates in closed form to
 //!   `(1 + P/B)^(6/7) = (1 + gM/B)^(6/7) - 6 g rho0 y / (7 B)`.
 //! - Crest: the largest eta of a gauge series; its time is refined by the parabola through the
@@ -124,8 +124,8 @@ mod tests {
 
     #[test]
     fn wc_equilibrium_matches_refdata_figures() {
-        // refdata README section 3: H0 = 0.3 m, c0 = 10 sqrt(g H0): the surface drops 1.46 mm
-        // and mid-depth pressure is 0.73 % below rho0 g (H0 - y).
+        // docs/refdata/README.md section 3: H0 = 0.3 m, c0 = 10 sqrt(g H0): the surface drops
+        // 1.46 mm and mid-depth pressure is 0.73 % below rho0 g (H0 - y).
         let (rho0, g, h0): (f64, f64, f64) = (1000.0, 9.81, 0.3);
         let c = 10.0 * (g * h0).sqrt();
         let b = c * c * rho0 / 7.0;

@@ -514,7 +514,7 @@ fn simulate<R: Real>(
         err_line(
             "warning: ramp.walls = \"mirror\" reproduces the paper's unstable case (SPEC 3.3): \
              the pressure along the slope is noisier than with the dummy ramp and still water \
-             is not at rest at the slope's foot (README, Boundary treatment); \
+             is not at rest at the slope's foot (docs/validation.md, the ramp); \
              ramp.walls = \"dummy\" with walls.method = \"dummy\" is the stable choice",
         );
     }
