@@ -6,6 +6,7 @@ use crate::plot::{panels_svg, Panel, Series};
 use std::path::Path;
 
 /// A table of columns read from a CSV with a header line (`#` lines skipped).
+#[derive(Debug)]
 pub struct Table {
     /// Column names.
     pub names: Vec<String>,
@@ -13,8 +14,24 @@ pub struct Table {
     pub cols: Vec<Vec<f64>>,
 }
 
-/// Reads a numeric CSV; errors name the file and line.
+/// Reads a numeric CSV (`csv` crate: `#` comment lines skipped, cells trimmed, quoted cells
+/// accepted); errors name the file and line.
 pub fn read_table(path: &Path) -> Result<Table, InputError> {
+    read_table_with(path, |name, v, line| {
+        v.parse().map_err(|_| InputError {
+            file: name.to_string(),
+            key: format!("line {line}"),
+            message: format!("`{v}` is not a number"),
+        })
+    })
+}
+
+/// Reads a CSV with a header line into columns, converting each cell with `cell(file, text,
+/// line)`. A repeated header line (as left by concatenated files) is skipped.
+pub fn read_table_with(
+    path: &Path,
+    cell: impl Fn(&str, &str, u64) -> Result<f64, InputError>,
+) -> Result<Table, InputError> {
     let name = path.display().to_string();
     let err = |key: String, m: String| InputError {
         file: name.clone(),
@@ -22,37 +39,39 @@ pub fn read_table(path: &Path) -> Result<Table, InputError> {
         message: m,
     };
     let text = crate::case::read_text(path).map_err(|m| err(String::new(), m))?;
-    let mut names: Vec<String> = Vec::new();
-    let mut cols: Vec<Vec<f64>> = Vec::new();
-    for (k, line) in text.lines().enumerate() {
-        let l = line.trim();
-        if l.is_empty() || l.starts_with('#') {
-            continue;
-        }
-        let cells: Vec<&str> = l.split(',').map(str::trim).collect();
-        if names.is_empty() {
-            names = cells.iter().map(|s| s.to_string()).collect();
-            cols = vec![Vec::new(); names.len()];
-            continue;
-        }
-        if cells == names.iter().map(String::as_str).collect::<Vec<_>>() {
+    let mut r = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .flexible(true)
+        .from_reader(text.as_bytes());
+    let names: Vec<String> = r
+        .headers()
+        .map_err(|e| err(String::new(), e.to_string()))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    if names.is_empty() || names.iter().all(String::is_empty) {
+        return Err(err(String::new(), "empty file".into()));
+    }
+    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    for rec in r.records() {
+        let rec = rec.map_err(|e| {
+            let line = e.position().map(|p| p.line()).unwrap_or(0);
+            err(format!("line {line}"), e.to_string())
+        })?;
+        let line = rec.position().map(|p| p.line()).unwrap_or(0);
+        if rec.iter().eq(names.iter().map(String::as_str)) {
             continue; // a repeated header
         }
-        if cells.len() != names.len() {
+        if rec.len() != names.len() {
             return Err(err(
-                format!("line {}", k + 1),
-                format!("expected {} columns", names.len()),
+                format!("line {line}"),
+                format!("expected {} columns, found {}", names.len(), rec.len()),
             ));
         }
-        for (c, v) in cells.iter().enumerate() {
-            let x: f64 = v
-                .parse()
-                .map_err(|_| err(format!("line {}", k + 1), format!("`{v}` is not a number")))?;
-            cols[c].push(x);
+        for (c, v) in rec.iter().enumerate() {
+            cols[c].push(cell(&name, v, line)?);
         }
-    }
-    if names.is_empty() {
-        return Err(err(String::new(), "empty file".into()));
     }
     Ok(Table { names, cols })
 }
@@ -126,4 +145,24 @@ pub fn compare(
     let svg = panels_svg(title, &panels, 1);
     crate::io::write_atomic(out, svg.as_bytes())
         .map_err(|e| crate::run::RunError::Io(format!("{}: {e}", out.display())))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tables_read_quoted_cells_and_name_bad_lines() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("t.csv");
+        std::fs::write(&p, "# c\nt,\"WG1\"\n0,1.5\n\"1\",2\n").unwrap();
+        let t = read_table(&p).unwrap();
+        assert_eq!(t.names, ["t", "WG1"]);
+        assert_eq!(t.cols, [vec![0.0, 1.0], vec![1.5, 2.0]]);
+        std::fs::write(&p, "t,WG1\n0,1\n1,x\n").unwrap();
+        let e = read_table(&p).unwrap_err();
+        assert_eq!(e.key, "line 3", "{e}");
+        std::fs::write(&p, "t,WG1\n0,1,2\n").unwrap();
+        assert_eq!(read_table(&p).unwrap_err().key, "line 2");
+    }
 }

@@ -54,7 +54,6 @@
 
 use crate::io::write_atomic;
 use crate::plot::{panels_svg, Panel, Series};
-use std::fmt::Write as _;
 use std::path::Path;
 
 /// Martin & Moyce (1952), n^2 = 2, a = 2.25 in: surge front `(T, Z)`, `T = t sqrt(2 g/a)`,
@@ -400,15 +399,15 @@ impl DamBreakProbe {
     /// The time series as CSV: `t,T,front_m,Z,height_m,H`.
     pub fn csv(&self) -> String {
         let (tt, z, h) = (self.big_t(), self.big_z(), self.big_h());
-        let mut s = String::from("t,T,front_m,Z,height_m,H\n");
-        for i in 0..self.t.len() {
-            let _ = writeln!(
-                s,
-                "{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
-                self.t[i], tt[i], self.front[i], z[i], self.height[i], h[i]
-            );
+        let mut w = csv::Writer::from_writer(Vec::new());
+        let rows = (0..self.t.len()).map(|i| {
+            [self.t[i], tt[i], self.front[i], z[i], self.height[i], h[i]].map(|v| format!("{v:.6}"))
+        });
+        let header = ["t", "T", "front_m", "Z", "height_m", "H"].map(String::from);
+        for r in std::iter::once(header).chain(rows) {
+            w.write_record(&r).expect("a CSV in memory");
         }
-        s
+        String::from_utf8(w.into_inner().expect("a CSV in memory")).expect("ASCII")
     }
 
     /// The two-panel picture (front Z against T, height H against tau) as SVG text.

@@ -7,7 +7,6 @@
 //! A failed write removes its temporary file; [`clear_stale_temporaries`] removes those a killed
 //! run left behind.
 
-use std::fmt::Write as _;
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -148,23 +147,21 @@ pub fn check_writable(dir: &Path) -> std::io::Result<()> {
 
 /// A `key,value` CSV in the given order.
 pub fn key_value_csv(rows: &[(String, String)]) -> String {
-    let mut s = String::from("key,value\n");
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(["key", "value"]).expect("a CSV in memory");
     for (k, v) in rows {
-        let v = if v.contains(',') || v.contains('"') {
-            format!("\"{}\"", v.replace('"', "\"\""))
-        } else {
-            v.clone()
-        };
-        let _ = writeln!(s, "{k},{v}");
+        w.write_record([k, v]).expect("a CSV in memory");
     }
-    s
+    String::from_utf8(w.into_inner().expect("a CSV in memory")).expect("UTF-8 cells")
 }
 
 /// Reads the `case` value of an existing `summary.csv`, if any.
 pub fn summary_case(dir: &Path) -> Option<String> {
-    let text = fs::read_to_string(dir.join("summary.csv")).ok()?;
-    text.lines()
-        .find_map(|l| l.strip_prefix("case,").map(str::to_string))
+    let mut r = csv::Reader::from_path(dir.join("summary.csv")).ok()?;
+    r.records()
+        .map_while(Result::ok)
+        .find(|rec| rec.get(0) == Some("case"))
+        .and_then(|rec| rec.get(1).map(str::to_string))
 }
 
 /// Prints a line on stdout; a closed or full stdout drops it (never a panic, never an error

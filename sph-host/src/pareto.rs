@@ -3,9 +3,8 @@
 //! combined table `accuracy.csv`.
 
 use crate::case::InputError;
-use crate::compare::read_table;
+use crate::compare::read_table_with;
 use crate::plot::{panels_svg, Panel, Series};
-use std::fmt::Write as _;
 use std::path::Path;
 
 /// One input: a sweep.csv, the metric column to plot, and a label.
@@ -56,9 +55,16 @@ pub fn pareto_front(t: &[f64], e: &[f64]) -> Vec<usize> {
 /// [`crate::run::RunError::Input`], files that cannot be written [`crate::run::RunError::Io`].
 pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), crate::run::RunError> {
     let mut panels = Vec::new();
-    let mut csv = String::from("scene,point,settings,wall_s,metric,error,pareto\n");
+    let mut csv = csv::Writer::from_writer(Vec::new());
+    csv.write_record([
+        "scene", "point", "settings", "wall_s", "metric", "error", "pareto",
+    ])
+    .map_err(|e| csv_err(out, e))?;
     for inp in inputs {
-        let t = read_table(&inp.csv).or_else(|_| read_text_table(&inp.csv))?;
+        // A sweep.csv has text columns (status, settings): numbers where they parse, NaN
+        // elsewhere, and the settings as written.
+        let t = read_table_with(&inp.csv, |_, v, _| Ok(v.parse().unwrap_or(f64::NAN)))?;
+        let raw = read_cells(&inp.csv)?;
         let col = |name: &str| t.names.iter().position(|n| n == name);
         let (Some(cw), Some(ce)) = (col("wall_s"), col(&inp.metric)) else {
             return Err(InputError {
@@ -73,13 +79,6 @@ pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), crate::run::RunError> 
         let settings_cols: Vec<usize> = (1..t.names.len())
             .take_while(|&i| t.names[i] != "status")
             .collect();
-        // The settings as written (text columns such as precision are not numbers).
-        let raw: Vec<Vec<String>> = std::fs::read_to_string(&inp.csv)
-            .unwrap_or_default()
-            .lines()
-            .skip(1)
-            .map(|l| l.split(',').map(str::to_string).collect())
-            .collect();
         for i in 0..w.len() {
             let settings: Vec<String> = settings_cols
                 .iter()
@@ -92,17 +91,16 @@ pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), crate::run::RunError> 
                     format!("{}={v}", t.names[c])
                 })
                 .collect();
-            let _ = writeln!(
-                csv,
-                "{},{},{},{},{},{},{}",
-                inp.label,
-                i,
+            csv.write_record([
+                inp.label.clone(),
+                i.to_string(),
                 settings.join(";"),
-                w[i],
-                inp.metric,
-                e[i],
-                front.contains(&i)
-            );
+                w[i].to_string(),
+                inp.metric.clone(),
+                e[i].to_string(),
+                front.contains(&i).to_string(),
+            ])
+            .map_err(|e| csv_err(&inp.csv, e))?;
         }
         panels.push(Panel {
             title: format!("{}: {} against wall time", inp.label, inp.metric),
@@ -136,31 +134,34 @@ pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), crate::run::RunError> 
         |p: &Path, e: std::io::Error| crate::run::RunError::Io(format!("{}: {e}", p.display()));
     crate::io::write_atomic(out, svg.as_bytes()).map_err(|e| io(out, e))?;
     let acc = out.with_file_name("accuracy.csv");
-    crate::io::write_atomic(&acc, csv.as_bytes()).map_err(|e| io(&acc, e))
+    let bytes = csv.into_inner().map_err(|e| io(&acc, e.into_error()))?;
+    crate::io::write_atomic(&acc, &bytes).map_err(|e| io(&acc, e))
 }
 
-/// A sweep.csv has text columns (status, settings): keep the numeric ones, NaN elsewhere.
-fn read_text_table(path: &Path) -> Result<crate::compare::Table, InputError> {
-    let name = path.display().to_string();
-    let text = crate::case::read_text(path).map_err(|m| InputError {
-        file: name.clone(),
-        key: String::new(),
-        message: m,
-    })?;
-    let mut lines = text.lines();
-    let names: Vec<String> = lines
-        .next()
-        .unwrap_or_default()
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    let mut cols = vec![Vec::new(); names.len()];
-    for l in lines {
-        for (c, v) in l.split(',').enumerate().take(names.len()) {
-            cols[c].push(v.trim_matches('"').parse::<f64>().unwrap_or(f64::NAN));
-        }
+fn csv_err(p: &Path, e: csv::Error) -> InputError {
+    InputError {
+        file: p.display().to_string(),
+        key: e
+            .position()
+            .map(|p| format!("line {}", p.line()))
+            .unwrap_or_default(),
+        message: e.to_string(),
     }
-    Ok(crate::compare::Table { names, cols })
+}
+
+/// The data rows of a CSV as text cells (quoted cells unquoted).
+fn read_cells(path: &Path) -> Result<Vec<Vec<String>>, InputError> {
+    let mut r = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .flexible(true)
+        .from_path(path)
+        .map_err(|e| csv_err(path, e))?;
+    r.records()
+        .map(|rec| {
+            rec.map(|r| r.iter().map(str::to_string).collect())
+                .map_err(|e| csv_err(path, e))
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -172,5 +173,31 @@ mod tests {
         let t = [1.0, 2.0, 3.0, 4.0, 2.5];
         let e = [0.5, 0.6, 0.2, 0.1, 0.3];
         assert_eq!(pareto_front(&t, &e), vec![0, 4, 2, 3]);
+    }
+
+    #[test]
+    fn quoted_cells_with_commas_keep_their_columns() {
+        let dir = tempfile::tempdir().unwrap();
+        let sweep = dir.path().join("sweep.csv");
+        // As `sph sweep` writes it: a text column quoted because it holds commas.
+        std::fs::write(
+            &sweep,
+            "point,dx,status,effects,wall_s,err\n\
+             0,0.02,ok,\"a=1,b=2\",2.5,0.1\n\
+             1,0.01,ok,\"a=1,b=3\",9,0.05\n",
+        )
+        .unwrap();
+        let out = dir.path().join("p.svg");
+        let input = parse_input(&format!("{}:err:my, scene", sweep.display())).unwrap();
+        pareto(&out, &[input]).unwrap();
+        let mut r = csv::Reader::from_path(dir.path().join("accuracy.csv")).unwrap();
+        let rows: Vec<csv::StringRecord> = r.records().map(Result::unwrap).collect();
+        assert_eq!(rows.len(), 2);
+        assert_eq!(&rows[1][0], "my, scene");
+        assert_eq!(&rows[1][2], "dx=0.01");
+        assert_eq!(
+            (&rows[1][3], &rows[1][5], &rows[1][6]),
+            ("9", "0.05", "true")
+        );
     }
 }

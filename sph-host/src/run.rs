@@ -902,21 +902,9 @@ fn etas(rec: &Recorder) -> Vec<Vec<f64>> {
 
 fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError> {
     let eta = etas(rec);
-    let mut s = String::from("t");
-    for k in 0..eta.len() {
-        let _ = write!(s, ",WG{}", k + 1);
-    }
-    s.push('\n');
-    for (i, t) in rec.gauge_t.iter().enumerate() {
-        let _ = write!(s, "{t:.6}");
-        for e in &eta {
-            let _ = write!(s, ",{:.6e}", e[i]);
-        }
-        s.push('\n');
-    }
+    let csv = crate::snapshot::gauges_csv(&rec.gauge_t, &eta);
     let path = out.join("gauges.csv");
-    write_atomic(&path, s.as_bytes())
-        .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
+    write_atomic(&path, &csv).map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
     // The eight gauge series in the layout of the paper's Fig. 10 (two columns).
     let panels: Vec<crate::plot::Panel> = eta
         .iter()
