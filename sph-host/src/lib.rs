@@ -11,6 +11,7 @@ pub mod column;
 pub mod compare;
 pub mod dambreak;
 pub mod exec;
+pub mod gauges;
 pub mod io;
 pub mod metrics;
 pub mod pareto;

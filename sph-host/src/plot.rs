@@ -829,6 +829,15 @@ fn render_panel(out: &mut String, p: &Panel, ox: f64, oy: f64) {
         );
     }
     let cx = 0.5 * (left + right);
+    // A logarithmic axis says so in its label.
+    let marked = |label: &str, log: bool| {
+        if log && !label.is_empty() {
+            format!("{label} (log scale)")
+        } else {
+            label.to_string()
+        }
+    };
+    let (x_label, y_label) = (marked(&p.x_label, p.log_x), marked(&p.y_label, p.log_y));
     if !p.x_label.is_empty() {
         text_el(
             out,
@@ -837,7 +846,7 @@ fn render_panel(out: &mut String, p: &Panel, ox: f64, oy: f64) {
             LABEL_FONT,
             "middle",
             "",
-            &esc(&fit_text(&p.x_label, LABEL_FONT, right - left)),
+            &esc(&fit_text(&x_label, LABEL_FONT, right - left)),
         );
     }
     if !p.y_label.is_empty() {
@@ -850,7 +859,7 @@ fn render_panel(out: &mut String, p: &Panel, ox: f64, oy: f64) {
             LABEL_FONT,
             "middle",
             &rot,
-            &esc(&fit_text(&p.y_label, LABEL_FONT, bottom - top)),
+            &esc(&fit_text(&y_label, LABEL_FONT, bottom - top)),
         );
     }
     if !p.title.is_empty() {
@@ -1030,6 +1039,148 @@ pub fn panels_svg(title: &str, panels: &[Panel], columns: usize) -> String {
         let ox = (i % cols) as f64 * PANEL_W;
         let oy = head + (i / cols) as f64 * PANEL_H;
         render_panel(&mut out, p, ox, oy);
+    }
+    out.push_str("</svg>");
+    out
+}
+
+/// Width of a [`stacked_svg`] figure and height of each of its strips, in pixels.
+const STACK_W: f64 = 760.0;
+const STACK_STRIP_H: f64 = 78.0;
+
+/// Traces stacked on one shared horizontal axis, as papers show gauge records: one strip per
+/// series from top to bottom, every strip on the same vertical scale (so heights compare
+/// directly), the series' label at its left, its vertical ticks at its right, and the
+/// horizontal ticks and `x_label` only under the bottom strip. Non-finite values break a trace.
+pub fn stacked_svg(title: &str, x_label: &str, y_label: &str, rows: &[Series]) -> String {
+    let head = if title.is_empty() { 12.0 } else { 40.0 };
+    let left = 130.0;
+    let right = STACK_W - 70.0;
+    let n = rows.len().max(1);
+    let bottom_all = head + n as f64 * STACK_STRIP_H;
+    let h = bottom_all + 52.0;
+    let mut out = String::new();
+    svg_open(&mut out, STACK_W, h);
+    if !title.is_empty() {
+        let t = fit_text(title, FIG_TITLE_FONT * 1.1, STACK_W - 20.0);
+        let attr = " font-weight=\"bold\"";
+        text_el(
+            &mut out,
+            STACK_W / 2.0,
+            25.0,
+            FIG_TITLE_FONT,
+            "middle",
+            attr,
+            &esc(&t),
+        );
+    }
+    let finite = |v: &[f64]| {
+        v.iter()
+            .copied()
+            .filter(|x| x.is_finite())
+            .collect::<Vec<_>>()
+    };
+    let xs: Vec<f64> = rows.iter().flat_map(|r| finite(&r.x)).collect();
+    let ys: Vec<f64> = rows.iter().flat_map(|r| finite(&r.y)).collect();
+    let ax = Axis::fit(&xs, false, None);
+    let ay = Axis::fit(&ys, false, None);
+    let x_ticks = x_ticks(&ax, right - left);
+    let y_ticks = ay.ticks(2);
+    let px = |t: f64| left + ax.frac(t) * (right - left);
+
+    // The shared vertical grid across every strip, drawn under the traces (`body`).
+    let mut grid = String::new();
+    let mut body = String::new();
+    for (t, _) in &x_ticks.major {
+        let _ = write!(grid, "M{} {}V{}", num(px(*t)), num(head), num(bottom_all));
+    }
+    for (k, r) in rows.iter().enumerate() {
+        let top = head + k as f64 * STACK_STRIP_H + 4.0;
+        let bottom = head + (k + 1) as f64 * STACK_STRIP_H - 4.0;
+        let py = |t: f64| bottom - ay.frac(t) * (bottom - top);
+        for (t, _) in &y_ticks.major {
+            let _ = write!(grid, "M{} {}H{}", num(left), num(py(*t)), num(right));
+        }
+        let f = Frame {
+            left,
+            right,
+            top,
+            bottom,
+        };
+        let pts: Vec<Option<(f64, f64)>> =
+            r.x.iter()
+                .zip(&r.y)
+                .map(|(&x, &y)| {
+                    (x.is_finite() && y.is_finite()).then(|| (px(x), py(y)))?;
+                    Some((px_ok(px(x))?, px_ok(py(y))?))
+                })
+                .collect();
+        let d = line_path(&pts, &f);
+        let color = series_color(r, 0);
+        if !d.is_empty() {
+            let _ = writeln!(
+                body,
+                "<path d=\"{d}\" fill=\"none\" stroke=\"{color}\" stroke-width=\"1.4\" \
+                 stroke-linejoin=\"round\" stroke-linecap=\"round\"/>"
+            );
+        }
+        let _ = writeln!(
+            body,
+            "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"{AXIS_COLOR}\" stroke-width=\"1\"/>",
+            num(left),
+            num(top),
+            num(right - left),
+            num(bottom - top)
+        );
+        let label = esc(&fit_text(&r.label, LABEL_FONT, left - 16.0));
+        let mid = 0.5 * (top + bottom) + 4.0;
+        text_el(&mut body, left - 10.0, mid, LABEL_FONT, "end", "", &label);
+        for (t, l) in &y_ticks.major {
+            text_el(
+                &mut body,
+                right + 6.0,
+                py(*t) + 4.0,
+                TICK_FONT,
+                "start",
+                "",
+                &l.body(TICK_FONT),
+            );
+        }
+    }
+    if !grid.is_empty() {
+        let _ = writeln!(
+            out,
+            "<path d=\"{grid}\" stroke=\"{GRID_COLOR}\" stroke-width=\"1\" fill=\"none\"/>"
+        );
+    }
+    out.push_str(&body);
+    for (t, l) in &x_ticks.major {
+        text_el(
+            &mut out,
+            px(*t),
+            bottom_all + 14.0,
+            TICK_FONT,
+            "middle",
+            "",
+            &l.body(TICK_FONT),
+        );
+    }
+    if !x_label.is_empty() {
+        let cx = 0.5 * (left + right);
+        text_el(
+            &mut out,
+            cx,
+            bottom_all + 36.0,
+            LABEL_FONT,
+            "middle",
+            "",
+            &esc(x_label),
+        );
+    }
+    if !y_label.is_empty() {
+        let (x, y) = (STACK_W - 14.0, 0.5 * (head + bottom_all));
+        let rot = format!(" transform=\"rotate(-90 {} {})\"", num(x), num(y));
+        text_el(&mut out, x, y, LABEL_FONT, "middle", &rot, &esc(y_label));
     }
     out.push_str("</svg>");
     out
@@ -1334,21 +1485,33 @@ impl Axis {
     }
 }
 
-/// Colour bar ticks as (fraction of the bar, label): the exact min and max,
-/// and nice values between them that keep clear of the ends.
+/// The number of labelled intervals of a colour bar `height` pixels high.
+fn colorbar_target(height: f64) -> usize {
+    ((height / 50.0) as usize).clamp(1, 6)
+}
+
+/// Colour bar ticks as (fraction of the bar, label): both ends and nice values between them
+/// that keep clear of the ends, all labelled with the decimals of the tick step (an end that is
+/// not a multiple of the step, from an explicit range, is rounded to them).
 fn colorbar_ticks(lo: f64, hi: f64, height: f64) -> Vec<(f64, String)> {
-    let mut ticks = vec![(0.0, format_general(lo, 4))];
-    let (vals, step) = linear_values(lo, hi, ((height / 50.0) as usize).clamp(1, 6));
-    let labels = format_ticks(&vals, step);
+    let (vals, step) = linear_values(lo, hi, colorbar_target(height));
     let clear = (18.0 / height).max(0.0);
-    for (v, l) in vals.iter().zip(labels) {
-        let f = (v - lo) / (hi - lo);
-        if f > clear && f < 1.0 - clear {
-            ticks.push((f, l));
-        }
-    }
-    ticks.push((1.0, format_general(hi, 4)));
-    ticks
+    let inner: Vec<f64> = vals
+        .into_iter()
+        .filter(|v| {
+            let f = (v - lo) / (hi - lo);
+            f > clear && f < 1.0 - clear
+        })
+        .collect();
+    let all: Vec<f64> = std::iter::once(lo)
+        .chain(inner.iter().copied())
+        .chain(std::iter::once(hi))
+        .collect();
+    let labels = format_ticks(&all, step);
+    all.iter()
+        .zip(labels)
+        .map(|(v, l)| ((v - lo) / (hi - lo), l))
+        .collect()
 }
 
 /// The colour scale: `range` when usable, else min/max of the finite
@@ -1368,7 +1531,18 @@ fn color_range(pts: &[(f64, f64, f64)], range: Option<(f64, f64)>) -> (f64, f64)
         return (0.0, 1.0);
     }
     let a = Axis::padded(lo, hi, false, 0.0);
-    (a.lo, a.hi)
+    if range.is_some() {
+        return (a.lo, a.hi);
+    }
+    // A range fitted to the data is widened to multiples of the colour bar's tick step, so
+    // that its ends are round numbers (88.01 becomes 90 with a step of 10).
+    let step = nice_step(a.hi - a.lo, 5);
+    let (l, h) = ((a.lo / step).floor() * step, (a.hi / step).ceil() * step);
+    if l.is_finite() && h.is_finite() && h > l {
+        (l, h)
+    } else {
+        (a.lo, a.hi)
+    }
 }
 
 #[cfg(test)]
@@ -1678,7 +1852,8 @@ mod tests {
         assert_ne!(hex(viridis(0.0)), hex(viridis(1.0)));
         // The out-of-bounds particle (x = 5) is skipped and not in the scale.
         assert_eq!(svg.matches("<circle").count(), 3);
-        assert!(svg.contains(">1</text>") && svg.contains(">0</text>"));
+        // The colour bar's ends, with the decimals of its ticks (a step of 0.2).
+        assert!(svg.contains(">1.0</text>") && svg.contains(">0.0</text>"));
         assert!(svg.contains("p [Pa]"));
     }
 
@@ -1723,5 +1898,71 @@ mod tests {
         });
         assert_clean(&svg);
         assert!(svg.contains(MISSING_COLOR));
+    }
+
+    #[test]
+    fn stacked_traces_share_one_axis_and_one_scale() {
+        let rows: Vec<Series> = (0..3)
+            .map(|k| Series {
+                label: format!("WG{}", k + 1),
+                x: (0..50).map(|i| i as f64 * 0.1).collect(),
+                y: (0..50)
+                    .map(|i| (k + 1) as f64 * 0.01 * (i as f64 * 0.2).sin())
+                    .collect(),
+                dashed: false,
+                markers: false,
+                color: None,
+            })
+            .collect();
+        let svg = stacked_svg("gauges", "t [s]", "eta [m]", &rows);
+        assert_well_formed(&svg);
+        // One trace and one frame per strip; the time axis is labelled once.
+        assert_eq!(svg.matches("stroke-width=\"1.4\"").count(), 3);
+        assert_eq!(svg.matches(">t [s]</text>").count(), 1);
+        for k in 1..=3 {
+            assert!(svg.contains(&format!(">WG{k}</text>")));
+        }
+        // The same vertical ticks beside every strip (one scale): each label three times.
+        assert_eq!(svg.matches(">0.025</text>").count(), 3, "{svg}");
+    }
+
+    #[test]
+    fn colour_bar_ends_are_round_and_log_axes_say_so() {
+        let (lo, hi) = color_range(&[(0.0, 0.0, -0.5012), (1.0, 1.0, 88.01)], None);
+        assert_eq!((lo, hi), (-20.0, 100.0));
+        let labels: Vec<String> = colorbar_ticks(lo, hi, 300.0)
+            .into_iter()
+            .map(|t| t.1)
+            .collect();
+        assert_eq!(labels.first().map(String::as_str), Some("-20"));
+        assert_eq!(labels.last().map(String::as_str), Some("100"));
+        // An explicit range keeps its ends, labelled with the decimals of the step.
+        let labels: Vec<String> = colorbar_ticks(-0.5012, 88.01, 300.0)
+            .into_iter()
+            .map(|t| t.1)
+            .collect();
+        assert_eq!(labels.first().map(String::as_str), Some("-1"), "{labels:?}");
+        assert_eq!(labels.last().map(String::as_str), Some("88"), "{labels:?}");
+        let svg = panels_svg(
+            "",
+            &[Panel {
+                x_label: "wall time [s]".into(),
+                y_label: "error".into(),
+                series: vec![Series {
+                    label: String::new(),
+                    x: vec![1.0, 10.0, 100.0],
+                    y: vec![0.1, 0.01, 0.001],
+                    dashed: false,
+                    markers: true,
+                    color: None,
+                }],
+                log_x: true,
+                log_y: true,
+                ..Default::default()
+            }],
+            1,
+        );
+        assert!(svg.contains(">wall time [s] (log scale)</text>"));
+        assert!(svg.contains(">error (log scale)</text>"));
     }
 }

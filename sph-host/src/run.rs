@@ -902,7 +902,7 @@ fn etas(rec: &Recorder) -> Vec<Vec<f64>> {
 
 fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError> {
     let eta = etas(rec);
-    let csv = crate::snapshot::gauges_csv(&rec.gauge_t, &eta);
+    let csv = crate::gauges::gauges_csv(&rec.gauge_t, &eta);
     let path = out.join("gauges.csv");
     write_atomic(&path, &csv).map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
     // The eight gauge series in the layout of the paper's Fig. 10 (two columns).
@@ -931,6 +931,11 @@ fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError>
     );
     let path = out.join("gauges.svg");
     write_atomic(&path, svg.as_bytes())
+        .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
+    let labels: Vec<String> = panels.iter().map(|p| p.title.clone()).collect();
+    let title = format!("{}: free-surface elevation", case.name);
+    let path = out.join("gauges_stacked.svg");
+    crate::gauges::write_stacked(out, &title, &labels, &rec.gauge_t, &eta)
         .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))
 }
 

@@ -237,17 +237,3 @@ fn record(out: &Path, stem: &str, t: f64, step: u64) -> Result<(), RunError> {
     })
     .map_err(io_err(out))
 }
-
-/// `gauges.csv`: the header `t,WG1,...,WGn`, then one row per sample: t \[s\] with 6 decimals
-/// and each gauge's elevation \[m\] with 7 significant digits.
-pub fn gauges_csv(t: &[f64], eta: &[Vec<f64>]) -> Vec<u8> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    let header = std::iter::once("t".to_string()).chain((1..=eta.len()).map(|k| format!("WG{k}")));
-    w.write_record(header).expect("a CSV in memory");
-    for (i, ti) in t.iter().enumerate() {
-        let row =
-            std::iter::once(format!("{ti:.6}")).chain(eta.iter().map(|e| format!("{:.6e}", e[i])));
-        w.write_record(row).expect("a CSV in memory");
-    }
-    w.into_inner().expect("a CSV in memory")
-}

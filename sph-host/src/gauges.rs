@@ -1,0 +1,45 @@
+//! The gauge files beside `gauges.svg`: `gauges.csv` and `gauges_stacked.svg`, the eight
+//! records stacked on one time axis as papers show them.
+
+use crate::io::write_atomic;
+use crate::plot::{stacked_svg, Series};
+use std::path::Path;
+
+/// `gauges.csv`: the header `t,WG1,...,WGn`, then one row per sample: t \[s\] with 6 decimals
+/// and each gauge's elevation \[m\] with 7 significant digits.
+pub fn gauges_csv(t: &[f64], eta: &[Vec<f64>]) -> Vec<u8> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let header = std::iter::once("t".to_string()).chain((1..=eta.len()).map(|k| format!("WG{k}")));
+    w.write_record(header).expect("a CSV in memory");
+    for (i, ti) in t.iter().enumerate() {
+        let row =
+            std::iter::once(format!("{ti:.6}")).chain(eta.iter().map(|e| format!("{:.6e}", e[i])));
+        w.write_record(row).expect("a CSV in memory");
+    }
+    w.into_inner().expect("a CSV in memory")
+}
+
+/// Writes `gauges_stacked.svg` into `out`: one strip per gauge, top to bottom, on one time axis
+/// and one elevation scale. `labels[k]` names gauge `k`.
+pub fn write_stacked(
+    out: &Path,
+    title: &str,
+    labels: &[String],
+    t: &[f64],
+    eta: &[Vec<f64>],
+) -> std::io::Result<()> {
+    let rows: Vec<Series> = eta
+        .iter()
+        .zip(labels)
+        .map(|(e, l)| Series {
+            label: l.clone(),
+            x: t.to_vec(),
+            y: e.clone(),
+            dashed: false,
+            markers: false,
+            color: Some("#1f3b73".into()),
+        })
+        .collect();
+    let svg = stacked_svg(title, "t [s]", "eta [m]", &rows);
+    write_atomic(&out.join("gauges_stacked.svg"), svg.as_bytes())
+}
