@@ -11,6 +11,7 @@ use crate::io::{write_atomic, write_atomic_with};
 use crate::run::RunError;
 use crate::vtk::{self, CollectionEntry, IdField, PointField, VectorField};
 use sph_kernel::{Real, Simulation};
+use std::fmt::Write as _;
 use std::io::Write;
 use std::path::Path;
 
@@ -53,15 +54,25 @@ pub fn write_csv<R: Real>(
     write_atomic_with(&out.join(format!("{stem}.csv")), |w| {
         let mut c = csv::Writer::from_writer(w);
         c.write_record(CSV_HEADER)?;
+        // Each value as the shortest decimal that reads back to it, in exponent form when
+        // that is shorter (`7.4712e-16`, not sixteen zeros).
         let mut row: [String; 7] = Default::default();
         for (i, &s) in order.iter().enumerate() {
             let s = s as usize;
-            row[0] = i.to_string();
-            let vals = [f.x[s], f.y[s], f.vx[s], f.vy[s], f.rho[s]];
-            for (cell, v) in row[1..6].iter_mut().zip(vals) {
-                *cell = v.to_f64().to_string();
+            let vals = [
+                f.x[s],
+                f.y[s],
+                f.vx[s],
+                f.vy[s],
+                f.rho[s],
+                eos.pressure(f.rho[s]),
+            ];
+            row[0].clear();
+            let _ = write!(row[0], "{i}");
+            for (cell, v) in row[1..].iter_mut().zip(vals) {
+                cell.clear();
+                let _ = write!(cell, "{:?}", v.to_f64());
             }
-            row[6] = eos.pressure(f.rho[s]).to_f64().to_string();
             c.write_record(&row)?;
         }
         c.flush()?;
