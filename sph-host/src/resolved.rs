@@ -43,6 +43,21 @@ pub const FILE: &str = "case.resolved.toml";
 /// The file name of the copied plate record.
 pub const MOTION_FILE: &str = "plate_motion.csv";
 
+/// The speed of sound of a scene \[m/s\]: its `c_s`, or the kernel's default 10 sqrt(g D)
+/// computed the same way (a correctly rounded square root, so the same bits).
+pub fn speed_of_sound(cfg: &SceneConfig<'_>) -> f64 {
+    cfg.c_s.unwrap_or_else(|| 10.0 * (cfg.g * cfg.depth).sqrt())
+}
+
+/// `cfg` with its speed of sound written out: a case and its resolved copy give the same
+/// configuration (and so the same checkpoint fingerprint).
+pub fn with_speed_of_sound<'a>(cfg: &SceneConfig<'a>) -> SceneConfig<'a> {
+    SceneConfig {
+        c_s: Some(speed_of_sound(cfg)),
+        ..*cfg
+    }
+}
+
 fn table(pairs: Vec<(&str, Value)>) -> Value {
     Value::Table(pairs.into_iter().map(|(k, v)| (k.to_string(), v)).collect())
 }
@@ -77,9 +92,7 @@ pub fn resolved_table(case: &Case, cfg: &SceneConfig<'_>, motion_file: &str) -> 
     put("precision", Value::String(precision.into()));
     put("rho0", Value::Float(cfg.rho0));
     put("gravity", Value::Float(cfg.g));
-    // The kernel's default, computed the same way (a correctly rounded square root).
-    let c_s = cfg.c_s.unwrap_or_else(|| 10.0 * (cfg.g * cfg.depth).sqrt());
-    put("c_s", Value::Float(c_s));
+    put("c_s", Value::Float(speed_of_sound(cfg)));
     put(
         "density_bounds",
         floats(&[cfg.density_bounds.0, cfg.density_bounds.1]),

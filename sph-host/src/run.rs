@@ -426,6 +426,8 @@ pub(crate) struct Recorder {
 /// Identifies the physics of a run: a checkpoint resumes only a run with the same
 /// fingerprint (end time, snapshots and step limits may differ).
 pub fn fingerprint(case: &Case, cfg: &sph_kernel::SceneConfig<'_>) -> String {
+    // The default speed of sound written out, so that a run's case.resolved.toml resumes it.
+    let cfg = crate::resolved::with_speed_of_sound(cfg);
     format!("name={};precision={:?};{cfg:?}", case.name, case.precision)
 }
 

@@ -83,6 +83,7 @@ fn the_resolved_case_repeats_the_run_from_its_folder() {
     let first = state_hash(
         &[
             &["run", case, "--out", a_s, "--dx", "0.02", "--t-end", "0.06"][..],
+            &["--checkpoint-every", "60"],
             &["--set", "tank.length=1.6", "--set", "cfl=0.23"],
             &[
                 "--set",
@@ -121,6 +122,23 @@ fn the_resolved_case_repeats_the_run_from_its_folder() {
         .concat(),
     );
     assert_eq!(first, again, "the resolved case gave another state");
+    // The resolved case also resumes the original run from its checkpoint.
+    let checkpoint = a.join("checkpoint.bin");
+    let c = dir.path().join("c");
+    let resumed = state_hash(
+        &[
+            &[
+                "run",
+                resolved.to_str().unwrap(),
+                "--out",
+                c.to_str().unwrap(),
+            ][..],
+            &["--resume", checkpoint.to_str().unwrap()],
+            &common,
+        ]
+        .concat(),
+    );
+    assert_eq!(first, resumed, "the resolved case resumed to another state");
     // The repeat resolves to the same case (only where it was read from differs).
     let strip = |t: String| -> String {
         t.lines()
