@@ -22,11 +22,6 @@ pub const COLLECTION: &str = "snapshots.pvd";
 /// The header of a snapshot CSV.
 pub const CSV_HEADER: [&str; 7] = ["id", "x", "y", "vx", "vy", "rho", "p"];
 
-/// The file stem of the snapshot listed at time `t` \[s\] in `run.snapshots`.
-pub fn stem(t: f64) -> String {
-    format!("snapshot_t{t:.3}")
-}
-
 fn io_err(out: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
     move |e| RunError::Io(format!("{}: {e}", out.display()))
 }
