@@ -224,7 +224,10 @@ pub fn resolved_text(case: &Case, cfg: &SceneConfig<'_>) -> String {
 
 /// Writes `case.resolved.toml` (and `plate_motion.csv` for a moving plate) into `out`.
 pub fn write(case: &Case, cfg: &SceneConfig<'_>, out: &Path) -> Result<(), RunError> {
-    let io = |e: std::io::Error| RunError::Io(format!("{}: {e}", out.display()));
+    let io = |p: &Path| {
+        let p = p.to_path_buf();
+        move |e: std::io::Error| RunError::Io(format!("{}: {e}", p.display()))
+    };
     if let Some(p) = cfg.plate {
         if !p.motion.is_empty() {
             let mut w = csv::Writer::from_writer(Vec::new());
@@ -238,8 +241,10 @@ pub fn write(case: &Case, cfg: &SceneConfig<'_>, out: &Path) -> Result<(), RunEr
                     .map_err(|e| RunError::Io(e.to_string()))?;
             }
             let bytes = w.into_inner().map_err(|e| RunError::Io(e.to_string()))?;
-            write_atomic(&out.join(MOTION_FILE), &bytes).map_err(io)?;
+            let path = out.join(MOTION_FILE);
+            write_atomic(&path, &bytes).map_err(io(&path))?;
         }
     }
-    write_atomic(&out.join(FILE), resolved_text(case, cfg).as_bytes()).map_err(io)
+    let path = out.join(FILE);
+    write_atomic(&path, resolved_text(case, cfg).as_bytes()).map_err(io(&path))
 }

@@ -22,8 +22,9 @@ pub const COLLECTION: &str = "snapshots.pvd";
 /// The header of a snapshot CSV.
 pub const CSV_HEADER: [&str; 7] = ["id", "x", "y", "vx", "vy", "rho", "p"];
 
-fn io_err(out: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
-    move |e| RunError::Io(format!("{}: {e}", out.display()))
+/// An output error naming the file.
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
+    move |e| RunError::Io(format!("{}: {e}", path.display()))
 }
 
 /// Starts the index of a run in `out`: a fresh run (not resumed from a checkpoint) removes the
@@ -46,7 +47,8 @@ pub fn write_csv<R: Real>(
 ) -> Result<(), RunError> {
     let f = sim.fluid();
     let eos = sim.scene().eos;
-    write_atomic_with(&out.join(format!("{stem}.csv")), |w| {
+    let path = out.join(format!("{stem}.csv"));
+    write_atomic_with(&path, |w| {
         let mut c = csv::Writer::from_writer(w);
         c.write_record(CSV_HEADER)?;
         // Each value as the shortest decimal that reads back to it, in exponent form when
@@ -73,7 +75,7 @@ pub fn write_csv<R: Real>(
         c.flush()?;
         Ok(())
     })
-    .map_err(io_err(out))
+    .map_err(io_err(&path))
 }
 
 /// Writes `STEM_fluid.vtp` (the fluid in order of particle number: `id`, `pressure` \[Pa\],
@@ -104,7 +106,8 @@ pub fn write_vtp<R: Real>(
     });
     let id = |i: usize| i as i32;
     let fluid_file = format!("{stem}_fluid.vtp");
-    write_atomic_with(&out.join(&fluid_file), |w| {
+    let path = out.join(&fluid_file);
+    write_atomic_with(&path, |w| {
         vtk::polydata(
             w,
             t,
@@ -132,7 +135,7 @@ pub fn write_vtp<R: Real>(
             }],
         )
     })
-    .map_err(io_err(out))?;
+    .map_err(io_err(&path))?;
 
     let col = plain;
     let (x, y, vx, vy, rho, p) = (
@@ -148,7 +151,8 @@ pub fn write_vtp<R: Real>(
         s => s as i32,
     };
     let boundary_file = format!("{stem}_boundary.vtp");
-    write_atomic_with(&out.join(&boundary_file), |w| {
+    let path = out.join(&boundary_file);
+    write_atomic_with(&path, |w| {
         vtk::polydata(
             w,
             t,
@@ -176,7 +180,7 @@ pub fn write_vtp<R: Real>(
             }],
         )
     })
-    .map_err(io_err(out))?;
+    .map_err(io_err(&path))?;
     record(out, stem, t, step)
 }
 
@@ -227,7 +231,8 @@ fn record(out: &Path, stem: &str, t: f64, step: u64) -> Result<(), RunError> {
         w.serialize(r).map_err(|e| RunError::Io(e.to_string()))?;
     }
     let bytes = w.into_inner().map_err(|e| RunError::Io(e.to_string()))?;
-    write_atomic(&out.join(INDEX), &bytes).map_err(io_err(out))?;
+    let path = out.join(INDEX);
+    write_atomic(&path, &bytes).map_err(io_err(&path))?;
     let entries: Vec<CollectionEntry> = rows
         .iter()
         .map(|r| CollectionEntry {
@@ -238,8 +243,7 @@ fn record(out: &Path, stem: &str, t: f64, step: u64) -> Result<(), RunError> {
             ],
         })
         .collect();
-    write_atomic_with(&out.join(COLLECTION), |w: &mut dyn Write| {
-        vtk::collection(w, &entries)
-    })
-    .map_err(io_err(out))
+    let path = out.join(COLLECTION);
+    write_atomic_with(&path, |w: &mut dyn Write| vtk::collection(w, &entries))
+        .map_err(io_err(&path))
 }
