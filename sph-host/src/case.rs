@@ -1,7 +1,7 @@
 //! Case files: TOML to a validated scene, with `--set` overrides.
 //!
 //! Every error names the file and the key (or the line) and what was expected. Keys are dotted
-//! paths (`tank.length`, `viscosity.nu`); `cases/README.md` lists them all. Unknown keys are
+//! paths (`tank.length`, `viscosity.nu`); `docs/cases.md` lists them all. Unknown keys are
 //! errors, so a typo never silently falls back to a default.
 
 use serde::Deserialize;
@@ -234,6 +234,10 @@ struct CaseToml {
     #[serde(default)]
     gauges: Option<GaugesToml>,
     run: RunToml,
+    /// What produced a resolved case (`case.resolved.toml`, [`crate::resolved`]): read, not
+    /// used.
+    #[serde(default, rename = "provenance")]
+    _provenance: Option<toml::Table>,
 }
 
 fn default_h_over_dx() -> f64 {
@@ -679,7 +683,8 @@ impl Case {
             "precision={:?};integrator={integ};viscosity={visc};xsph={};shepard={};gravity={};walls={};hydrostatic_ghosts={};plate={plate};ramp={};gauges={}",
             self.precision,
             c.xsph.as_ref().map(|x| x.eps.to_string()).unwrap_or("off".into()),
-            c.shepard.as_ref().map(|s| s.period.to_string()).unwrap_or("off".into()),
+            // Period 0 is off, as no table is.
+            c.shepard.as_ref().filter(|s| s.period > 0).map(|s| s.period.to_string()).unwrap_or("off".into()),
             if c.gravity > 0.0 { c.gravity.to_string() } else { "off".into() },
             walls.method,
             walls.hydrostatic_correction,

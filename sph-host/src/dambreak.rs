@@ -1,7 +1,7 @@
 //! Dam-break figures of merit (SPEC 4): the surge front and the water height on the back wall,
 //! compared with Martin & Moyce (1952).
 //!
-//! # Conventions (refdata README section 1.1)
+//! # Conventions (docs/refdata/README.md section 1.1)
 //!
 //! A column `a` wide and `n^2 a` high stands against the left (back) wall at x = 0 and is
 //! released at t = 0. With z the front position measured from the back wall and eta the
@@ -39,21 +39,21 @@
 //!   0.01) that minimises the RMS of `Z_sim(T - s) - Z_exp`, and that RMS. For information only.
 //!
 //! **No time shift** is applied to the headline metrics. Martin & Moyce's dam was not released
-//! instantaneously, so their fronts lag an ideal release early on (refdata README 1.2); codes
-//! often delay the simulation to compensate (lethe adds 0.175 to the simulated T). The
-//! `front_shift_T_best` key shows how large such a shift would have to be for this run.
+//! instantaneously, so their fronts lag an ideal release early on (docs/refdata/README.md
+//! section 1.2); codes often delay the simulation to compensate (lethe adds 0.175 to the
+//! simulated T). The `front_shift_T_best` key shows how large such a shift would have to be for
+//! this run.
 //!
 //! # Sources
 //!
 //! J. C. Martin & W. J. Moyce (1952), "Part IV. An experimental study of the collapse of liquid
 //! columns on a rigid horizontal plane", Phil. Trans. R. Soc. Lond. A 244, 312-324,
 //! doi:10.1098/rsta.1952.0006. The numbers below are copied from the CSV files of
-//! `/work/shared/refdata/dambreak/`, which give their own provenance (repeated at each array);
-//! a unit test checks the copies against those files when they are present.
+//! `docs/refdata/dambreak/`, which give their own provenance (repeated at each array); a unit
+//! test checks the copies against those files.
 
 use crate::io::write_atomic;
 use crate::plot::{panels_svg, Panel, Series};
-use std::fmt::Write as _;
 use std::path::Path;
 
 /// Martin & Moyce (1952), n^2 = 2, a = 2.25 in: surge front `(T, Z)`, `T = t sqrt(2 g/a)`,
@@ -399,15 +399,15 @@ impl DamBreakProbe {
     /// The time series as CSV: `t,T,front_m,Z,height_m,H`.
     pub fn csv(&self) -> String {
         let (tt, z, h) = (self.big_t(), self.big_z(), self.big_h());
-        let mut s = String::from("t,T,front_m,Z,height_m,H\n");
-        for i in 0..self.t.len() {
-            let _ = writeln!(
-                s,
-                "{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
-                self.t[i], tt[i], self.front[i], z[i], self.height[i], h[i]
-            );
+        let mut w = csv::Writer::from_writer(Vec::new());
+        let rows = (0..self.t.len()).map(|i| {
+            [self.t[i], tt[i], self.front[i], z[i], self.height[i], h[i]].map(|v| format!("{v:.6}"))
+        });
+        let header = ["t", "T", "front_m", "Z", "height_m", "H"].map(String::from);
+        for r in std::iter::once(header).chain(rows) {
+            w.write_record(&r).expect("a CSV in memory");
         }
-        s
+        String::from_utf8(w.into_inner().expect("a CSV in memory")).expect("ASCII")
     }
 
     /// The two-panel picture (front Z against T, height H against tau) as SVG text.
@@ -443,8 +443,8 @@ impl DamBreakProbe {
         );
         let table2 = upto(MM_FRONT_TABLE2.iter().copied(), t_max);
         let sim_label = format!("SPH, dx/a = {}", fmt_g(self.dx / self.a));
-        // Ritter's ideal front Z = 1 + 2T (refdata README 1.3) is not drawn: it is far ahead of
-        // every data set and would fill the free corner the legend needs.
+        // Ritter's ideal front Z = 1 + 2T (docs/refdata/README.md 1.3) is not drawn: it is far
+        // ahead of every data set and would fill the free corner the legend needs.
         let z_max = table2
             .iter()
             .chain(&dsph)
@@ -695,13 +695,8 @@ mod tests {
 
     /// Rows of a refdata CSV (comment lines and the header skipped), as numbers.
     fn read_refdata(name: &str) -> Option<Vec<Vec<Option<f64>>>> {
-        let dirs = [
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../shared/refdata/dambreak"),
-            Path::new("/work/shared/refdata/dambreak").to_path_buf(),
-        ];
-        let text = dirs
-            .iter()
-            .find_map(|d| std::fs::read_to_string(d.join(name)).ok())?;
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/refdata/dambreak");
+        let text = std::fs::read_to_string(dir.join(name)).ok()?;
         let rows = text
             .lines()
             .map(str::trim)
@@ -714,16 +709,8 @@ mod tests {
 
     #[test]
     fn embedded_arrays_equal_the_refdata_files() {
-        let Some(front) = read_refdata("MM1952_n2sq2_a2.25in_front_table2.csv") else {
-            // A check that cannot run fails, unless the run says it may be left out.
-            assert!(
-                std::env::var_os("SPH_ALLOW_MISSING_REFDATA").is_some(),
-                "refdata/dambreak not found: the embedded arrays cannot be checked against the \
-                 reference files (set SPH_ALLOW_MISSING_REFDATA=1 to leave the check out)"
-            );
-            eprintln!("refdata/dambreak not found: the check of the embedded arrays did not run");
-            return;
-        };
+        let front = read_refdata("MM1952_n2sq2_a2.25in_front_table2.csv")
+            .expect("docs/refdata/dambreak/ holds the reference files");
         let pairs = |rows: &[Vec<Option<f64>>]| -> Vec<(f64, f64)> {
             rows.iter()
                 .map(|r| (r[0].unwrap(), r[1].unwrap()))

@@ -426,6 +426,8 @@ pub(crate) struct Recorder {
 /// Identifies the physics of a run: a checkpoint resumes only a run with the same
 /// fingerprint (end time, snapshots and step limits may differ).
 pub fn fingerprint(case: &Case, cfg: &sph_kernel::SceneConfig<'_>) -> String {
+    // The default speed of sound written out, so that a run's case.resolved.toml resumes it.
+    let cfg = crate::resolved::with_speed_of_sound(cfg);
     format!("name={};precision={:?};{cfg:?}", case.name, case.precision)
 }
 
@@ -505,12 +507,16 @@ fn simulate<R: Real>(
     } else {
         None
     };
+    if opts.write_files {
+        crate::resolved::write(case, &cfg, &opts.out)?;
+        crate::snapshot::start(&opts.out, opts.resume.is_some());
+    }
 
     if cfg.ramp.is_some() && cfg.ramp_walls == sph_kernel::RampWalls::Mirror {
         err_line(
             "warning: ramp.walls = \"mirror\" reproduces the paper's unstable case (SPEC 3.3): \
              the pressure along the slope is noisier than with the dummy ramp and still water \
-             is not at rest at the slope's foot (README, Boundary treatment); \
+             is not at rest at the slope's foot (docs/validation.md, the ramp); \
              ramp.walls = \"dummy\" with walls.method = \"dummy\" is the stable choice",
         );
     }
@@ -898,21 +904,9 @@ fn etas(rec: &Recorder) -> Vec<Vec<f64>> {
 
 fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError> {
     let eta = etas(rec);
-    let mut s = String::from("t");
-    for k in 0..eta.len() {
-        let _ = write!(s, ",WG{}", k + 1);
-    }
-    s.push('\n');
-    for (i, t) in rec.gauge_t.iter().enumerate() {
-        let _ = write!(s, "{t:.6}");
-        for e in &eta {
-            let _ = write!(s, ",{:.6e}", e[i]);
-        }
-        s.push('\n');
-    }
+    let csv = crate::gauges::gauges_csv(&rec.gauge_t, &eta);
     let path = out.join("gauges.csv");
-    write_atomic(&path, s.as_bytes())
-        .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
+    write_atomic(&path, &csv).map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
     // The eight gauge series in the layout of the paper's Fig. 10 (two columns).
     let panels: Vec<crate::plot::Panel> = eta
         .iter()
@@ -939,6 +933,11 @@ fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError>
     );
     let path = out.join("gauges.svg");
     write_atomic(&path, svg.as_bytes())
+        .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
+    let labels: Vec<String> = panels.iter().map(|p| p.title.clone()).collect();
+    let title = format!("{}: free-surface elevation", case.name);
+    let path = out.join("gauges_stacked.svg");
+    crate::gauges::write_stacked(out, &title, &labels, &rec.gauge_t, &eta)
         .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))
 }
 
@@ -962,10 +961,10 @@ impl<R: Real> crate::column::Column for Rows<'_, R> {
     }
 }
 
-/// Writes the fluid state as CSV (`x,y,vx,vy,rho,p`, shortest round-trip decimals), as legacy
-/// VTK with the ghost points of the last step (kind 0 = fluid, 1 = ghost or dummy), and, for a
-/// scene with a plate, pictures of the pressure and the vertical velocity near the plate
-/// (the paper's Figs 15-17).
+/// Writes a snapshot ([`crate::snapshot`]): the fluid as CSV (`id,x,y,vx,vy,rho,p`), the fluid
+/// and the boundary points of the last step as VTK XML PolyData, the snapshot's time and step
+/// in the run's index and collection, and, for a scene with a plate, pictures of the pressure
+/// and the vertical velocity near the plate (the paper's Figs 15-17).
 fn write_snapshot<R: Real>(
     sim: &Simulation<'_, R>,
     out: &Path,
@@ -978,77 +977,20 @@ fn write_snapshot<R: Real>(
     let f = sim.fluid();
     let eos = sim.scene().eos;
     let t = sim.time().to_f64();
-    // Rows by particle number (the kernel stores the fluid in cell order), then the boundary
-    // points. The files stream to disk (the text of a 250,000-particle snapshot is about
-    // 65 MB), each value read from the kernel's arrays through the order: no copy of a field.
+    // Rows by particle number (the kernel stores the fluid in cell order).
     let order = id_order(f.id);
-    let b = sim.boundary();
     let n = order.len();
+    crate::snapshot::write_csv(sim, &order, out, stem)?;
+    crate::snapshot::write_vtp(sim, &order, out, stem)?;
     let field = |fluid, bnd| Rows {
         order: &order,
         fluid,
         bnd,
     };
-    let (x, y, vx, vy, rho) = (
-        field(f.x, b.x),
-        field(f.y, b.y),
-        field(f.vx, b.vx),
-        field(f.vy, b.vy),
-        field(f.rho, b.rho),
-    );
-    let p = crate::column::Indexed(n + b.p.len(), |i: usize| match order.get(i) {
-        Some(&s) => eos.pressure(f.rho[s as usize]).to_f64(),
-        None => b.p[i - n].to_f64(),
+    let p = crate::column::Indexed(n, |i: usize| {
+        eos.pressure(f.rho[order[i] as usize]).to_f64()
     });
     use crate::column::Column;
-    write_atomic_with(&out.join(format!("{stem}.csv")), |w| {
-        writeln!(w, "# t = {t} s, step {}", sim.steps())?;
-        w.write_all(b"x,y,vx,vy,rho,p\n")?;
-        for i in 0..n {
-            writeln!(
-                w,
-                "{},{},{},{},{},{}",
-                x.at(i),
-                y.at(i),
-                vx.at(i),
-                vy.at(i),
-                rho.at(i),
-                p.at(i)
-            )?;
-        }
-        Ok(())
-    })
-    .map_err(io_err(format!("{stem}.csv")))?;
-
-    // VTK: fluid then boundary points.
-    let mut kinds = vec![0u8; n];
-    kinds.resize(x.len(), 1);
-    write_atomic_with(&out.join(format!("{stem}.vtk")), |w| {
-        crate::vtk::polydata(
-            w,
-            &format!("sph snapshot t = {t} s"),
-            &x,
-            &y,
-            &[
-                crate::vtk::PointField {
-                    name: "pressure",
-                    values: &p,
-                },
-                crate::vtk::PointField {
-                    name: "density",
-                    values: &rho,
-                },
-            ],
-            &[crate::vtk::VectorField {
-                name: "velocity",
-                x: &vx,
-                y: &vy,
-            }],
-            &kinds,
-        )
-    })
-    .map_err(io_err(format!("{stem}.vtk")))?;
-    drop(kinds);
 
     if let Some(plate) = &sim.scene().plate {
         let x1 = plate.x1.to_f64();
