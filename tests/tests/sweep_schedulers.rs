@@ -304,14 +304,32 @@ fn a_sweep_killed_at_random_moments_and_rerun_gives_the_same_table() {
     let tmp = tempfile::tempdir().unwrap();
     let reference = single(tmp.path());
     let out = tmp.path().join("killed");
+    // How long a whole sweep takes on this machine (it varies by more than 10x between an
+    // idle machine and a loaded one): the kills are drawn within that time.
+    let timed = tmp.path().join("timed");
+    let t0 = std::time::Instant::now();
+    expect(
+        &[
+            "sweep",
+            &smoke(),
+            "--jobs",
+            "2",
+            "--out",
+            timed.to_str().unwrap(),
+        ],
+        &[],
+        0,
+    );
+    let whole_ms = (t0.elapsed().as_millis() as u64).max(20);
     let mut seed = 0x5eed_2026_1217_u64;
     let mut kills = Vec::new();
     let mut killed = 0;
     for trial in 0..12 {
-        // Each point takes about 0.3 s: a kill within 0.35 s of the start lands before, in or
-        // after a point's run, its summary, its record or the table, and the next trial
-        // resumes where it stopped.
-        let ms = lcg(&mut seed) % 350;
+        // A kill within the time of a whole sweep lands before, in or after a point's run, its
+        // summary, its record or the table, and the next trial resumes where it stopped. A
+        // trial that finished the sweep starts the next one on a fresh folder, so that every
+        // trial has work left to interrupt.
+        let ms = lcg(&mut seed) % whole_ms;
         let mut child = Command::new(sph())
             .args(["sweep", &smoke(), "--jobs", "2", "--out"])
             .arg(&out)
@@ -327,6 +345,9 @@ fn a_sweep_killed_at_random_moments_and_rerun_gives_the_same_table() {
             killed += 1;
         }
         let status = child.wait().unwrap();
+        if finished && trial + 1 < 12 {
+            std::fs::remove_dir_all(&out).unwrap();
+        }
         kills.push(format!(
             "trial {trial}: {ms} ms, {}",
             if finished {
@@ -359,8 +380,9 @@ fn a_sweep_killed_at_random_moments_and_rerun_gives_the_same_table() {
 }
 
 /// The same sweep started twice on one folder by mistake: neither corrupts the other's points
-/// (each point's run is atomic, and takes the output folder's lock of `sph run`); a point that lost the race may be reported failed (exit 4), and the next
-/// run gives the whole, right table.
+/// (each point's run is atomic, and takes the output folder's lock of `sph run`); a point
+/// that lost the race may be reported failed (exit 4), and the next run gives the whole,
+/// right table.
 #[test]
 fn the_same_sweep_started_twice_on_one_folder_corrupts_nothing() {
     let tmp = tempfile::tempdir().unwrap();
