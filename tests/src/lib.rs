@@ -62,3 +62,30 @@ pub fn workspace_root() -> std::path::PathBuf {
 pub fn cases_dir() -> std::path::PathBuf {
     workspace_root().join("cases")
 }
+
+/// The `sph` binary of the profile these tests run under, built once per test binary (by
+/// `cargo build`, so a test that runs the command line always runs the current code).
+pub fn sph_binary() -> &'static std::path::Path {
+    use std::path::{Path, PathBuf};
+    use std::process::Command;
+    static BIN: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    BIN.get_or_init(|| {
+        let mut cmd = Command::new(env!("CARGO"));
+        cmd.current_dir(workspace_root())
+            .args(["build", "--quiet", "-p", "sph-host", "--bin", "sph"]);
+        if !cfg!(debug_assertions) {
+            cmd.arg("--release");
+        }
+        let status = cmd.status().expect("cargo runs");
+        assert!(status.success(), "cargo build -p sph-host failed: {status}");
+        // A test binary is target/<profile>/deps/NAME-<hash>; sph is in target/<profile>.
+        let exe = std::env::current_exe().expect("test binary path");
+        let dir = exe
+            .parent()
+            .and_then(Path::parent)
+            .expect("target/<profile>/deps");
+        let bin = dir.join(format!("sph{}", std::env::consts::EXE_SUFFIX));
+        assert!(bin.is_file(), "no sph binary at {}", bin.display());
+        bin
+    })
+}

@@ -4,11 +4,10 @@
 //! Every bad case file is a full copy of `cases/fault_rupture.toml` with one line changed, and
 //! the shipped `plate_displacement.csv` is copied beside it unless the test is about the CSV.
 
-use sph_tests::{cases_dir, workspace_root};
+use sph_tests::cases_dir;
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
-use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 use tempfile::TempDir;
 
@@ -16,28 +15,9 @@ use tempfile::TempDir;
 /// killed after this long (so a regression fails instead of hanging).
 const TIMEOUT: Duration = Duration::from_secs(300);
 
-/// The `sph` binary of the profile these tests run under, built once.
+/// The `sph` binary of the profile these tests run under.
 fn sph() -> &'static Path {
-    static BIN: OnceLock<PathBuf> = OnceLock::new();
-    BIN.get_or_init(|| {
-        let mut cmd = Command::new(env!("CARGO"));
-        cmd.current_dir(workspace_root())
-            .args(["build", "--quiet", "-p", "sph-host", "--bin", "sph"]);
-        if !cfg!(debug_assertions) {
-            cmd.arg("--release");
-        }
-        let status = cmd.status().expect("cargo runs");
-        assert!(status.success(), "cargo build -p sph-host failed: {status}");
-        // This test binary is target/<profile>/deps/bad_input-<hash>; sph is in target/<profile>.
-        let exe = std::env::current_exe().expect("test binary path");
-        let dir = exe
-            .parent()
-            .and_then(Path::parent)
-            .expect("target/<profile>/deps");
-        let bin = dir.join(format!("sph{}", std::env::consts::EXE_SUFFIX));
-        assert!(bin.is_file(), "no sph binary at {}", bin.display());
-        bin
-    })
+    sph_tests::sph_binary()
 }
 
 /// What a refused run left behind.

@@ -8,38 +8,19 @@
 //! The scene is the still-water tank, small: `dx = 0.02` runs 0.3 s in well under a second,
 //! `dx = 0.01` runs 0.4 s in a few seconds (long enough to be signalled part way).
 
-use sph_tests::{cases_dir, workspace_root};
+use sph_tests::cases_dir;
 use std::fs;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
-use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 /// A run that should finish (or be refused) is killed after this long.
 const TIMEOUT: Duration = Duration::from_secs(120);
 
-/// The `sph` binary of the profile these tests run under, built once.
+/// The `sph` binary of the profile these tests run under.
 fn sph() -> &'static Path {
-    static BIN: OnceLock<PathBuf> = OnceLock::new();
-    BIN.get_or_init(|| {
-        let mut cmd = Command::new(env!("CARGO"));
-        cmd.current_dir(workspace_root())
-            .args(["build", "--quiet", "-p", "sph-host", "--bin", "sph"]);
-        if !cfg!(debug_assertions) {
-            cmd.arg("--release");
-        }
-        let status = cmd.status().expect("cargo runs");
-        assert!(status.success(), "cargo build -p sph-host failed: {status}");
-        let exe = std::env::current_exe().expect("test binary path");
-        let dir = exe
-            .parent()
-            .and_then(Path::parent)
-            .expect("target/<profile>/deps");
-        let bin = dir.join(format!("sph{}", std::env::consts::EXE_SUFFIX));
-        assert!(bin.is_file(), "no sph binary at {}", bin.display());
-        bin
-    })
+    sph_tests::sph_binary()
 }
 
 fn still_water() -> String {

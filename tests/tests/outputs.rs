@@ -11,27 +11,11 @@ use sph_tests::{workspace_root, Heap};
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::OnceLock;
 use vtkio::model::{Attribute, DataSet, IOBuffer, Piece, VertexNumbers};
 
-/// The `sph` binary of the profile these tests run under, built once.
+/// The `sph` binary of the profile these tests run under.
 fn sph() -> &'static Path {
-    static BIN: OnceLock<PathBuf> = OnceLock::new();
-    BIN.get_or_init(|| {
-        let mut cmd = Command::new(env!("CARGO"));
-        cmd.current_dir(workspace_root())
-            .args(["build", "--quiet", "-p", "sph-host", "--bin", "sph"]);
-        if !cfg!(debug_assertions) {
-            cmd.arg("--release");
-        }
-        assert!(cmd.status().expect("cargo runs").success());
-        let exe = std::env::current_exe().expect("test binary path");
-        let dir = exe
-            .parent()
-            .and_then(Path::parent)
-            .expect("target/<profile>");
-        dir.join(format!("sph{}", std::env::consts::EXE_SUFFIX))
-    })
+    sph_tests::sph_binary()
 }
 
 /// Runs `sph ARGS` and returns the `state-hash:` line's hash.

@@ -5,33 +5,13 @@
 
 use sph_tests::workspace_root;
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
-use std::sync::OnceLock;
 use std::time::Duration;
 
-/// The `sph` binary of the profile these tests run under, built once.
+/// The `sph` binary of the profile these tests run under.
 fn sph() -> &'static Path {
-    static BIN: OnceLock<PathBuf> = OnceLock::new();
-    BIN.get_or_init(|| {
-        let mut cmd = Command::new(env!("CARGO"));
-        cmd.current_dir(workspace_root())
-            .args(["build", "--quiet", "-p", "sph-host", "--bin", "sph"]);
-        if !cfg!(debug_assertions) {
-            cmd.arg("--release");
-        }
-        let status = cmd.status().expect("cargo runs");
-        assert!(status.success(), "cargo build -p sph-host failed: {status}");
-        // This test binary is target/<profile>/deps/NAME-<hash>; sph is in target/<profile>.
-        let exe = std::env::current_exe().expect("test binary path");
-        let dir = exe
-            .parent()
-            .and_then(Path::parent)
-            .expect("target/<profile>/deps");
-        let bin = dir.join(format!("sph{}", std::env::consts::EXE_SUFFIX));
-        assert!(bin.is_file(), "no sph binary at {}", bin.display());
-        bin
-    })
+    sph_tests::sph_binary()
 }
 
 fn smoke() -> String {
