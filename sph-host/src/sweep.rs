@@ -547,7 +547,7 @@ fn run_point(
         // Messages name files under the sweep's folder relative to it, so that a table does
         // not depend on where the sweep ran.
         let prefix = format!("{}/", out.components().as_path().display());
-        let m = m.replace(&prefix, "").replace(',', ";");
+        let m = m.replace(&prefix, "");
         vec![("status".to_string(), format!("failed: {m}"))]
     };
     match found(&dir, fingerprint) {
@@ -674,10 +674,7 @@ pub fn run(
         match checked {
             Ok((case, fp)) if owned => cases.push((k, case, fp)),
             Err(e) if owned => {
-                refused.push((
-                    k,
-                    vec![("status".into(), format!("refused: {e}").replace(',', ";"))],
-                ));
+                refused.push((k, vec![("status".into(), format!("refused: {e}"))]));
                 first_err.get_or_insert((k, e));
             }
             Err(e) => {
@@ -782,14 +779,42 @@ fn cell<'a>(c: &'a Cells, key: &str) -> &'a str {
         .map_or("", |(_, b)| b.as_str())
 }
 
+/// The records of a CSV text, header included, as the `csv` crate reads them (quoted cells
+/// with commas or quotes come back whole); `None` if a record is not valid CSV.
+fn csv_rows(text: &str) -> Option<Vec<Vec<String>>> {
+    csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(text.as_bytes())
+        .records()
+        .map(|r| r.ok().map(|r| r.iter().map(str::to_string).collect()))
+        .collect()
+}
+
+/// CSV text of `rows` through the `csv` crate (cells quoted where they need it).
+fn csv_text<I, R>(rows: I) -> String
+where
+    I: IntoIterator<Item = R>,
+    R: IntoIterator,
+    R::Item: AsRef<[u8]>,
+{
+    let mut w = csv::WriterBuilder::new()
+        .flexible(true)
+        .from_writer(Vec::new());
+    for r in rows {
+        // Writing into memory cannot fail.
+        let _ = w.write_record(r);
+    }
+    String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
+}
+
 fn parse_summary(text: &str) -> Option<Vec<(String, String)>> {
-    let mut lines = text.lines();
-    (lines.next()? == "key,value").then(|| {
-        lines
-            .filter_map(|l| {
-                l.split_once(',')
-                    .map(|(a, b)| (a.to_string(), b.to_string()))
-            })
+    let rows = csv_rows(text)?;
+    let (header, rows) = rows.split_first()?;
+    (header == &["key", "value"]).then(|| {
+        rows.iter()
+            .filter(|r| r.len() == 2)
+            .map(|r| (r[0].clone(), r[1].clone()))
             .collect()
     })
 }
@@ -815,20 +840,15 @@ fn render(keys: &[String], points: &[Vec<String>], results: &[(usize, Cells)]) -
     header.extend(keys.iter().map(String::as_str));
     header.extend(COMMON);
     header.extend(metrics.iter().copied());
-    let mut text = header.join(",") + "\n";
+    let mut table: Vec<Vec<String>> = vec![header.iter().map(|h| h.to_string()).collect()];
     for (k, c) in rows {
         let mut row = vec![k.to_string()];
-        row.extend(
-            points[*k]
-                .iter()
-                .map(|v| v.replace(',', ";").replace('"', "")),
-        );
+        row.extend(points[*k].iter().cloned());
         row.extend(COMMON.iter().map(|h| cell(c, h).to_string()));
         row.extend(metrics.iter().map(|h| cell(c, h).to_string()));
-        text.push_str(&row.join(","));
-        text.push('\n');
+        table.push(row);
     }
-    text
+    csv_text(table)
 }
 
 /// Lists point indices for a message: all of them up to 20, else the first 20 and a count.
@@ -1061,21 +1081,22 @@ pub fn merge(dir: &Path, partial: bool) -> Result<Report, InputError> {
             ));
         }
         let text = String::from_utf8_lossy(&bytes);
-        let mut lines = text.lines();
-        let header: Vec<&str> = lines.next().unwrap_or_default().split(',').collect();
+        let table = csv_rows(&text).ok_or_else(|| err(&tfile, "", "expected a CSV table"))?;
+        let (header, body) = table
+            .split_first()
+            .map_or((&[][..], &[][..]), |(h, b)| (&h[..], b));
         let skip = 1 + keys.len();
         let mut seen = Vec::new();
-        for (i, l) in lines.enumerate() {
-            let c: Vec<&str> = l.split(',').collect();
+        for (i, c) in body.iter().enumerate() {
             let k: usize = c
                 .first()
                 .and_then(|v| v.parse().ok())
                 .ok_or_else(|| err(&tfile, &format!("line {}", i + 2), "expected a point index"))?;
             let cells: Cells = header
                 .iter()
-                .zip(&c)
+                .zip(c)
                 .skip(skip)
-                .filter(|(h, _)| **h != GAUGE_RMS_VS_FINEST)
+                .filter(|(h, _)| h.as_str() != GAUGE_RMS_VS_FINEST)
                 .map(|(h, v)| (h.to_string(), v.to_string()))
                 .collect();
             seen.push(k);
@@ -1139,17 +1160,15 @@ type GaugeRecord = (Vec<f64>, Vec<Vec<f64>>);
 
 fn read_gauges(dir: &Path) -> Option<GaugeRecord> {
     let text = std::fs::read_to_string(dir.join("gauges.csv")).ok()?;
-    let mut lines = text.lines();
-    let gauges = lines.next()?.split(',').count().checked_sub(1)?;
+    let rows = csv_rows(&text)?;
+    let (header, body) = rows.split_first()?;
+    let gauges = header.len().checked_sub(1)?;
     if gauges == 0 {
         return None;
     }
     let (mut t, mut eta) = (Vec::new(), vec![Vec::new(); gauges]);
-    for l in lines {
-        let v: Vec<f64> = l
-            .split(',')
-            .map(|c| c.parse().unwrap_or(f64::NAN))
-            .collect();
+    for r in body {
+        let v: Vec<f64> = r.iter().map(|c| c.parse().unwrap_or(f64::NAN)).collect();
         if v.len() != gauges + 1 {
             return None;
         }
@@ -1165,20 +1184,21 @@ fn read_gauges(dir: &Path) -> Option<GaugeRecord> {
 /// docs) from the point folders under `dir`. The table is returned unchanged when no
 /// successful point has a gauge record.
 pub fn with_gauge_rms_vs_finest(dir: &Path, text: &str) -> String {
-    let mut lines = text.lines();
-    let Some(header) = lines.next() else {
+    let Some(table) = csv_rows(text) else {
         return text.to_string();
     };
-    let mut cols: Vec<&str> = header.split(',').collect();
+    let Some((header, rows)) = table.split_first() else {
+        return text.to_string();
+    };
+    let mut cols: Vec<&str> = header.iter().map(String::as_str).collect();
     let existing = cols.iter().position(|c| *c == GAUGE_RMS_VS_FINEST);
     let Some(status) = cols.iter().position(|c| *c == "status") else {
         return text.to_string();
     };
-    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
     // (row, dx, gauge record) of every successful point with gauges.
     let mut runs: Vec<(usize, f64, GaugeRecord)> = Vec::new();
     for (i, r) in rows.iter().enumerate() {
-        if r.get(status) != Some(&"ok") {
+        if r.get(status).map(String::as_str) != Some("ok") {
             continue;
         }
         let Some(k) = r.first().and_then(|k| k.parse::<usize>().ok()) else {
@@ -1215,15 +1235,14 @@ pub fn with_gauge_rms_vs_finest(dir: &Path, text: &str) -> String {
             cols.len() - 1
         }
     };
-    let mut out = cols.join(",") + "\n";
+    let mut out: Vec<Vec<&str>> = vec![cols];
     for (i, r) in rows.iter().enumerate() {
-        let mut r: Vec<&str> = r.clone();
+        let mut r: Vec<&str> = r.iter().map(String::as_str).collect();
         while r.len() <= col {
             r.push("");
         }
         r[col] = &value[i];
-        out.push_str(&r.join(","));
-        out.push('\n');
+        out.push(r);
     }
-    out
+    csv_text(out)
 }

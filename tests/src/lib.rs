@@ -89,3 +89,25 @@ pub fn sph_binary() -> &'static std::path::Path {
         bin
     })
 }
+
+/// A sweep table read with the `csv` crate (quoted cells whole), without its timing columns
+/// (`wall_s`, `particle_steps_per_s`), which differ from run to run.
+pub fn untimed(path: &std::path::Path) -> Vec<Vec<String>> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let rows: Vec<Vec<String>> = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .from_reader(text.as_bytes())
+        .records()
+        .map(|r| {
+            let r = r.unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            r.iter().map(str::to_string).collect()
+        })
+        .collect();
+    let keep: Vec<usize> = (0..rows[0].len())
+        .filter(|&i| rows[0][i] != "wall_s" && rows[0][i] != "particle_steps_per_s")
+        .collect();
+    rows.iter()
+        .map(|r| keep.iter().map(|&i| r[i].clone()).collect())
+        .collect()
+}

@@ -30,18 +30,7 @@ fn shard(index: usize, count: usize) -> Option<Shard> {
 
 /// The table without the timing columns.
 fn untimed(path: &Path) -> Vec<Vec<String>> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let keep: Vec<usize> = (0..header.len())
-        .filter(|&i| header[i] != "wall_s" && header[i] != "particle_steps_per_s")
-        .collect();
-    std::iter::once(keep.iter().map(|&i| header[i].to_string()).collect())
-        .chain(lines.map(|l| {
-            let c: Vec<&str> = l.split(',').collect();
-            keep.iter().map(|&i| c[i].to_string()).collect()
-        }))
-        .collect()
+    sph_tests::untimed(path)
 }
 
 /// Column `name` of a table, by header.

@@ -65,18 +65,7 @@ fn expect(args: &[&str], env: &[(&str, String)], code: i32) -> String {
 
 /// The table without the timing columns.
 fn untimed(path: &Path) -> Vec<Vec<String>> {
-    let text = fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let keep: Vec<usize> = (0..header.len())
-        .filter(|&i| header[i] != "wall_s" && header[i] != "particle_steps_per_s")
-        .collect();
-    std::iter::once(keep.iter().map(|&i| header[i].to_string()).collect())
-        .chain(lines.map(|l| {
-            let c: Vec<&str> = l.split(',').collect();
-            keep.iter().map(|&i| c[i].to_string()).collect()
-        }))
-        .collect()
+    sph_tests::untimed(path)
 }
 
 /// The smoke sweep's table from one process, into `dir/single`.
