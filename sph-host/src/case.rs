@@ -556,13 +556,21 @@ pub fn load_case(path: &Path, overrides: &[String]) -> Result<Case, InputError> 
 pub fn read_motion_csv(name: &str, text: &str) -> Result<Vec<(f64, f64)>, InputError> {
     let mut rows = Vec::new();
     let mut header_seen = false;
-    for (k, line) in text.lines().enumerate() {
-        let lineno = format!("line {}", k + 1);
-        let l = line.trim();
-        if l.is_empty() || l.starts_with('#') {
-            continue;
-        }
-        let cells: Vec<&str> = l.split(',').map(str::trim).collect();
+    // The csv crate reads the file (quoting, blank lines, `#` comment lines); cells are
+    // trimmed.
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    for record in reader.records() {
+        let record = record.map_err(|e| {
+            let line = e.position().map_or(0, |p| p.line());
+            input_err(name, &format!("line {line}"), format!("not valid CSV: {e}"))
+        })?;
+        let lineno = format!("line {}", record.position().map_or(0, |p| p.line()));
+        let cells: Vec<&str> = record.iter().collect();
         if !header_seen {
             if cells != ["t", "displacement"] {
                 return Err(input_err(
