@@ -105,37 +105,16 @@ pub fn write_vtp<R: Real>(
         eos.pressure(f.rho[order[i] as usize]).to_f64()
     });
     let id = |i: usize| i as i32;
-    let fluid_file = format!("{stem}_fluid.vtp");
-    let path = out.join(&fluid_file);
-    write_atomic_with(&path, |w| {
-        vtk::polydata(
-            w,
-            t,
-            step,
-            &x,
-            &y,
-            &[IdField {
-                name: "id",
-                values: &id,
-            }],
-            &[
-                PointField {
-                    name: "pressure",
-                    values: &p,
-                },
-                PointField {
-                    name: "density",
-                    values: &rho,
-                },
-            ],
-            &[VectorField {
-                name: "velocity",
-                x: &vx,
-                y: &vy,
-            }],
-        )
-    })
-    .map_err(io_err(&path))?;
+    let fields = Points {
+        x: &x,
+        y: &y,
+        id: &id,
+        p: &p,
+        rho: &rho,
+        vx: &vx,
+        vy: &vy,
+    };
+    points_file(&out.join(format!("{stem}_fluid.vtp")), t, step, &fields)?;
 
     let col = plain;
     let (x, y, vx, vy, rho, p) = (
@@ -150,38 +129,62 @@ pub fn write_vtp<R: Real>(
         u32::MAX => -1,
         s => s as i32,
     };
-    let boundary_file = format!("{stem}_boundary.vtp");
-    let path = out.join(&boundary_file);
-    write_atomic_with(&path, |w| {
+    let fields = Points {
+        x: &x,
+        y: &y,
+        id: &source,
+        p: &p,
+        rho: &rho,
+        vx: &vx,
+        vy: &vy,
+    };
+    points_file(&out.join(format!("{stem}_boundary.vtp")), t, step, &fields)?;
+    record(out, stem, t, step)
+}
+
+/// The columns of one `.vtp` point set.
+struct Points<'a> {
+    x: &'a dyn Column,
+    y: &'a dyn Column,
+    id: &'a dyn Fn(usize) -> i32,
+    p: &'a dyn Column,
+    rho: &'a dyn Column,
+    vx: &'a dyn Column,
+    vy: &'a dyn Column,
+}
+
+/// Writes one point set as a `.vtp` file at `path`: `id`, `pressure` \[Pa\], `density`
+/// \[kg/m^3\], `velocity` \[m/s\].
+fn points_file(path: &Path, t: f64, step: u64, f: &Points<'_>) -> Result<(), RunError> {
+    write_atomic_with(path, |w| {
         vtk::polydata(
             w,
             t,
             step,
-            &x,
-            &y,
+            f.x,
+            f.y,
             &[IdField {
                 name: "id",
-                values: &source,
+                values: f.id,
             }],
             &[
                 PointField {
                     name: "pressure",
-                    values: &p,
+                    values: f.p,
                 },
                 PointField {
                     name: "density",
-                    values: &rho,
+                    values: f.rho,
                 },
             ],
             &[VectorField {
                 name: "velocity",
-                x: &vx,
-                y: &vy,
+                x: f.vx,
+                y: f.vy,
             }],
         )
     })
-    .map_err(io_err(&path))?;
-    record(out, stem, t, step)
+    .map_err(io_err(path))
 }
 
 /// The values of `a` by particle number (`order[i]` is the slot of particle `i`).
