@@ -111,3 +111,24 @@ pub fn untimed(path: &std::path::Path) -> Vec<Vec<String>> {
         .map(|r| keep.iter().map(|&i| r[i].clone()).collect())
         .collect()
 }
+
+/// Waits for `child`, polling every `poll`; after `timeout` kills it and returns `None`, so
+/// that a run that should end fails its test instead of hanging it.
+pub fn wait_or_kill(
+    child: &mut std::process::Child,
+    start: std::time::Instant,
+    timeout: std::time::Duration,
+    poll: std::time::Duration,
+) -> Option<std::process::ExitStatus> {
+    loop {
+        if let Some(s) = child.try_wait().expect("the child can be waited for") {
+            return Some(s);
+        }
+        if start.elapsed() > timeout {
+            let _ = child.kill();
+            let _ = child.wait();
+            return None;
+        }
+        std::thread::sleep(poll);
+    }
+}

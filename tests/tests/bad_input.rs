@@ -54,17 +54,10 @@ fn refused_by(dir: &Path, sub: &str, args: &[&str], tail: &[&str]) -> Outcome {
         .stderr(fs::File::create(&se).unwrap())
         .spawn()
         .expect("sph starts");
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if start.elapsed() > TIMEOUT {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("sph {sub} {args:?} still running after {TIMEOUT:?}: not refused");
-        }
-        std::thread::sleep(Duration::from_millis(5));
-    };
+    let status = sph_tests::wait_or_kill(&mut child, start, TIMEOUT, Duration::from_millis(5))
+        .unwrap_or_else(|| {
+            panic!("sph {sub} {args:?} still running after {TIMEOUT:?}: not refused")
+        });
     let elapsed = start.elapsed();
     let stdout = fs::read_to_string(&so).unwrap();
     let stderr = fs::read_to_string(&se).unwrap();

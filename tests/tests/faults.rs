@@ -61,17 +61,8 @@ impl Done {
 
 /// Waits for `child` (killing it after [`TIMEOUT`]), its output captured in `dir`.
 fn wait(mut child: Child, so: &Path, se: &Path, start: Instant) -> Done {
-    let status = loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            break s;
-        }
-        if start.elapsed() > TIMEOUT {
-            let _ = child.kill();
-            let _ = child.wait();
-            panic!("sph did not finish within {TIMEOUT:?}");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
+    let status = sph_tests::wait_or_kill(&mut child, start, TIMEOUT, Duration::from_millis(20))
+        .unwrap_or_else(|| panic!("sph did not finish within {TIMEOUT:?}"));
     Done {
         status,
         stdout: fs::read_to_string(so).unwrap_or_default(),
