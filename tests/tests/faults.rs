@@ -159,9 +159,14 @@ fn a_folder_lock_excludes_a_second_holder_and_temporaries_are_unique() {
         .unwrap()
         .is_none());
     drop(l1);
-    assert!(sph_host::io::FolderLock::try_new(tmp.path())
-        .unwrap()
-        .is_some());
+    // Freed once dropped. Not at once, though: a child that another test thread is forking at
+    // this moment holds a copy of the folder's descriptor (and so its lock) until its exec
+    // closes it, so wait for the release instead of asserting it on the first try.
+    wait_until("the dropped lock's release", || {
+        sph_host::io::FolderLock::try_new(tmp.path())
+            .unwrap()
+            .is_some()
+    });
     // A failed write leaves nothing behind (10), and no fixed `<file>.tmp` name is used (1, 9).
     let p = tmp.path().join("x.csv");
     let e = sph_host::io::write_atomic_with(&p, |w| {
