@@ -2,36 +2,31 @@
 //! (`studies/effects_callgrind.sh` counts its instructions under callgrind).
 //!
 //! Usage: `cargo run --release -p sph-host --example effects -- VARIANT` with VARIANT one of
-//! `off`, `laminar`, `artificial`, `xsph`, `shepard`, `hydrostatic`, `gravity`, `all`,
-//! `baseline` or `structured`; or `-- time [ROUNDS]` for wall-time figures of every variant.
+//! `off`, `laminar`, `artificial`, `xsph`, `shepard`, `hydrostatic`, `gravity`, `all` or
+//! `baseline`; or `-- time [ROUNDS]` for wall-time figures of every variant.
 //!
 //! `off` is the bare scheme: continuity and pressure only, no gravity (the tank is then at
 //! uniform pressure), every optional effect absent. `baseline` runs `off` and, after each
 //! step, two pair loops over the neighbourhood that step's pair loop read: [`baseline_rates`],
-//! written by hand with continuity and pressure and no generic terms at all, and
-//! [`generic_off_rates`], the kernel's generic loop with its "off" terms, and
-//! [`structured_rates`], the kernel loop's own structure with the two term calls deleted; it
-//! checks that all three give the same bits. Callgrind's inclusive counts of the three
-//! functions are the "an effect switched off costs the same as code without it" evidence
-//! (`structured` is the same run). In `time`, `baseline` and `structured` time those loops on
-//! the `off` state.
+//! written by hand with continuity and pressure, one neighbour at a time in the kernel's order
+//! of sums, and no generic terms at all, and [`generic_off_rates`], the kernel's generic loop
+//! with its "off" terms on the CPU's widest vector path; it checks that both give the same
+//! bits. In `time`, `baseline` times the hand-written loop on the `off` state.
 //!
 //! `time` runs every variant interleaved over ROUNDS rounds (default 15) and prints, per
 //! variant, the median wall time of the whole run (100 steps) and of one pair loop on the
 //! state after them (the generic loop with the variant's terms; for `baseline` the
 //! hand-written loop on the `off` state), with ratios to `off` from the same run.
 
-use sph_kernel::forces::{rates, Neighbourhood, Points};
+use sph_kernel::forces::{rates, Neighbourhood};
 use sph_kernel::scene::ViscosityModel;
-use sph_kernel::terms::{continuity, pressure, Own, Pair};
 use sph_kernel::{Buffers, Deriv, Scene, SceneConfig, Sequential, Simulation, Viscosity};
 use std::hint::black_box;
 use std::time::Instant;
 
-const VARIANTS: [&str; 10] = [
+const VARIANTS: [&str; 9] = [
     "off",
     "baseline",
-    "structured",
     "laminar",
     "artificial",
     "xsph",
@@ -104,19 +99,20 @@ impl Store {
 }
 
 /// The pair loop written by hand: continuity and the pressure gradient (SPEC 1.2, 1.3), the
-/// same arithmetic in the same order as the kernel's `continuity` and `pressure` terms
-/// (the fluid runs of the three stencil rows, then the boundary runs), and nothing else: no
-/// term types, no dispatch.
+/// same arithmetic in the same order as the kernel's `continuity` and `pressure` terms, one
+/// neighbour at a time in the kernel's lane-blocked order (the fluid runs of the three stencil
+/// rows, then the boundary runs, each source's k-th neighbour into lane k % 8, the lanes
+/// combined by the fixed tree), and nothing else: no term types, no lanes, no dispatch.
 #[inline(never)]
 pub fn baseline_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
     let k = &nb.kernel;
     let (f, g) = (&nb.fluid, &nb.bnd);
+    let tree = |l: [f64; 8]| ((l[0] + l[1]) + (l[2] + l[3])) + ((l[4] + l[5]) + (l[6] + l[7]));
     for (s, d) in out.iter_mut().enumerate() {
         let reg = nb.region[s];
         let (xa, ya, vxa, vya) = (f.x[s], f.y[s], f.vx[s], f.vy[s]);
         let (rho_a, p_a) = (f.rho[s], f.p[s]);
-        let mut drho = 0.0;
-        let (mut ax, mut ay) = (0.0, 0.0);
+        let (mut drho, mut ax, mut ay) = ([0.0; 8], [0.0; 8], [0.0; 8]);
         let cell = nb
             .geo
             .cell(xa, ya)
@@ -125,6 +121,7 @@ pub fn baseline_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
             (f, nb.cell_start, None),
             (g, nb.bnd_cell_start, Some(nb.bnd_tag)),
         ] {
+            let mut l = 0;
             for (lo, hi) in nb.geo.stencil(cell, starts) {
                 for b in lo..hi {
                     let rx = xa - pts.x[b];
@@ -133,86 +130,28 @@ pub fn baseline_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
                     if r2 < k.support2 {
                         let t = tags.map_or(0, |t| t[b]);
                         if t == 0 || t == reg {
-                            let q = k.q(r2.sqrt());
+                            let q = r2.sqrt() * k.inv_h();
                             let (_, fk) = k.t_and_f(q);
                             let m_b = nb.m;
                             let (ux, uy) = (vxa - pts.vx[b], vya - pts.vy[b]);
-                            drho += m_b * fk * (ux * rx + uy * ry);
-                            let c = m_b * (p_a + pts.p[b]) / (rho_a * pts.rho[b]) * fk;
-                            ax -= c * rx;
-                            ay -= c * ry;
-                        }
-                    }
-                }
-            }
-        }
-        *d = Deriv { drho, ax, ay };
-    }
-}
-
-/// The kernel's loop structure (`rates_chunk`: the neighbour visitor closure, the `Own` and
-/// `Pair` records, the `continuity` and `pressure` term functions) with the two generic term
-/// calls deleted from the source: what the generic loop's "off" combination should compile to.
-#[inline(never)]
-pub fn structured_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
-    let k = &nb.kernel;
-    let (f, g) = (&nb.fluid, &nb.bnd);
-    for (s, d) in out.iter_mut().enumerate() {
-        let reg = nb.region[s];
-        let a = Own {
-            rho: f.rho[s],
-            p: f.p[s],
-            vx: f.vx[s],
-            vy: f.vy[s],
-        };
-        let mut drho = 0.0;
-        let mut acc = (0.0, 0.0);
-        let mut visit = |pts: &Points<'_, f64>, b: usize, rx: f64, ry: f64, r2: f64| {
-            let q = k.q(r2.sqrt());
-            let (t, fk) = k.t_and_f(q);
-            let pr = Pair {
-                rx,
-                ry,
-                r2,
-                q,
-                t,
-                f: fk,
-                m_b: nb.m,
-                rho_b: pts.rho[b],
-                p_b: pts.p[b],
-                ux: a.vx - pts.vx[b],
-                uy: a.vy - pts.vy[b],
-            };
-            drho += continuity(&pr);
-            pressure(&a, &pr, &mut acc);
-        };
-        let (xa, ya) = (f.x[s], f.y[s]);
-        let cell = nb
-            .geo
-            .cell(xa, ya)
-            .expect("a sorted particle is in the grid");
-        for (pts, starts, tags) in [
-            (f, nb.cell_start, None),
-            (g, nb.bnd_cell_start, Some(nb.bnd_tag)),
-        ] {
-            for (lo, hi) in nb.geo.stencil(cell, starts) {
-                for b in lo..hi {
-                    let rx = xa - pts.x[b];
-                    let ry = ya - pts.y[b];
-                    let r2 = rx * rx + ry * ry;
-                    if r2 < k.support2 {
-                        let t = tags.map_or(0, |t| t[b]);
-                        if t == 0 || t == reg {
-                            visit(pts, b, rx, ry, r2);
+                            drho[l] += m_b * fk * (ux * rx + uy * ry);
+                            // 1/(rho_a rho_b) from the pair's one division (terms::Factors).
+                            let (sum, prod) = (rho_a + pts.rho[b], rho_a * pts.rho[b]);
+                            let d2 = r2 + k.eta2;
+                            let inv = 1.0 / ((prod * d2) * sum);
+                            let c = m_b * (p_a + pts.p[b]) * ((inv * sum) * d2) * fk;
+                            ax[l] -= c * rx;
+                            ay[l] -= c * ry;
+                            l = (l + 1) % 8;
                         }
                     }
                 }
             }
         }
         *d = Deriv {
-            drho,
-            ax: acc.0,
-            ay: acc.1,
+            drho: tree(drho),
+            ax: tree(ax),
+            ay: tree(ay),
         };
     }
 }
@@ -220,7 +159,15 @@ pub fn structured_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
 /// The kernel's generic pair loop with no viscosity and no XSPH (the `off` combination).
 #[inline(never)]
 pub fn generic_off_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
-    rates(nb, ViscosityModel::None, false, 0, out, (&mut [], &mut []));
+    rates(
+        nb,
+        sph_kernel::VectorPath::best(),
+        ViscosityModel::None,
+        false,
+        0,
+        out,
+        (&mut [], &mut []),
+    );
 }
 
 /// The variant's pair loop on the current neighbourhood.
@@ -228,8 +175,6 @@ fn pair_loop(v: &str, sim: &Simulation<'_, f64>, out: &mut [Deriv<f64>]) {
     let nb = sim.neighbourhood();
     if v == "baseline" {
         baseline_rates(&nb, out);
-    } else if v == "structured" {
-        structured_rates(&nb, out);
     } else {
         let sc = sim.scene();
         // XSPH sums are not compared: a scratch pair for the variants with XSPH.
@@ -239,7 +184,8 @@ fn pair_loop(v: &str, sim: &Simulation<'_, f64>, out: &mut [Deriv<f64>]) {
         } else {
             (&mut [][..], &mut [][..])
         };
-        rates(&nb, sc.viscosity, sc.xsph_eps.is_some(), 0, out, xs);
+        let path = sim.vector_path();
+        rates(&nb, path, sc.viscosity, sc.xsph_eps.is_some(), 0, out, xs);
     }
 }
 
@@ -266,15 +212,13 @@ fn run(v: &str) {
     let mut b = Vec::new();
     for _ in 0..STEPS {
         sim.step(&Sequential).unwrap();
-        if v == "baseline" || v == "structured" {
+        if v == "baseline" {
             let nb = sim.neighbourhood();
             let n = points(&sim);
             a.resize(n, Deriv::ZERO);
             b.resize(n, Deriv::ZERO);
             baseline_rates(&nb, &mut a);
             generic_off_rates(&nb, &mut b);
-            check(&a, &b);
-            structured_rates(&nb, &mut a);
             check(&a, &b);
         }
     }
@@ -321,7 +265,7 @@ fn time(rounds: usize) {
     );
     println!("|---|---|---|---|---|");
     for (i, v) in VARIANTS.iter().enumerate() {
-        let hand = *v == "baseline" || *v == "structured";
+        let hand = *v == "baseline";
         let whole = if hand {
             "(= off)".to_string()
         } else {

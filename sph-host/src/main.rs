@@ -138,6 +138,11 @@ enum Command {
             allow_negative_numbers = true
         )]
         checkpoint_every_wall: Option<f64>,
+        /// The pair loop's instruction set: auto (the widest this CPU has), scalar (the
+        /// reference, one neighbour at a time), avx2, avx512. Every path gives the same bits;
+        /// only the speed differs (docs/performance.md).
+        #[arg(long = "vector-path", value_name = "PATH", default_value = "auto")]
+        vector_path: String,
         /// Continue from a checkpoint (written by --checkpoint-every*, or by SIGINT, SIGTERM or
         /// SIGHUP) with the same case and settings; --t-end may be later and run.snapshots may
         /// gain later times. The result equals the uninterrupted run bit for bit.
@@ -327,6 +332,37 @@ fn man(dir: Option<&std::path::Path>) -> ExitCode {
     }
 }
 
+/// `--vector-path`: `auto` (`None`: the widest this CPU has), or a path this CPU can run.
+fn parse_vector_path(name: &str) -> Result<Option<sph_kernel::Checked>, InputError> {
+    use sph_kernel::VectorPath;
+    if name == "auto" {
+        return Ok(None);
+    }
+    let bad = |message: String| InputError {
+        file: "command line".into(),
+        key: "--vector-path".into(),
+        message,
+    };
+    let names: Vec<&str> = VectorPath::ALL.into_iter().map(VectorPath::name).collect();
+    let path = VectorPath::from_name(name).ok_or_else(|| {
+        bad(format!(
+            "expected auto or one of {}, got `{name}`",
+            names.join(", ")
+        ))
+    })?;
+    let available: Vec<&str> = VectorPath::ALL
+        .into_iter()
+        .filter(|p| p.check().is_some())
+        .map(VectorPath::name)
+        .collect();
+    path.check().map(Some).ok_or_else(|| {
+        bad(format!(
+            "this CPU cannot run `{name}` (available here: auto, {})",
+            available.join(", ")
+        ))
+    })
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
@@ -384,6 +420,7 @@ fn main() -> ExitCode {
             checkpoint_every,
             checkpoint_every_t,
             checkpoint_every_wall,
+            vector_path,
             resume,
         } => {
             let result = (|| -> Result<Option<i32>, RunError> {
@@ -453,6 +490,7 @@ fn main() -> ExitCode {
                 let extra = RunExtra {
                     checkpoint_every_t,
                     checkpoint_every_wall: checkpoint_every_wall.map(Duration::from_secs_f64),
+                    vector_path: parse_vector_path(&vector_path)?,
                 };
                 if let Err(e) = sph_host::run::catch_signals() {
                     err_line(&format!(

@@ -35,8 +35,6 @@ pub const VERSION_LINE: &str = concat!(
     env!("SPH_RUSTC"),
     ")"
 );
-/// The pair loop's code path recorded in `[provenance]`.
-pub const VECTOR_PATH: &str = "scalar";
 
 /// The file name of the resolved case in an output folder.
 pub const FILE: &str = "case.resolved.toml";
@@ -68,7 +66,14 @@ fn floats(v: &[f64]) -> Value {
 
 /// The resolved case as a TOML table (see the module documentation). `motion_file` is the
 /// name under which the plate record is stored beside the file.
-pub fn resolved_table(case: &Case, cfg: &SceneConfig<'_>, motion_file: &str) -> Table {
+/// `vector_path` is the pair loop's instruction set, recorded in `[provenance]` (every path
+/// gives the same bits).
+pub fn resolved_table(
+    case: &Case,
+    cfg: &SceneConfig<'_>,
+    motion_file: &str,
+    vector_path: &str,
+) -> Table {
     let mut t = Table::new();
     let mut put = |k: &str, v: Value| {
         t.insert(k.to_string(), v);
@@ -203,7 +208,7 @@ pub fn resolved_table(case: &Case, cfg: &SceneConfig<'_>, motion_file: &str) -> 
             ("commit", Value::String(COMMIT.into())),
             ("compiler", Value::String(COMPILER.into())),
             ("precision", Value::String(precision.into())),
-            ("vector_path", Value::String(VECTOR_PATH.into())),
+            ("vector_path", Value::String(vector_path.into())),
             ("source", Value::String(case.source.clone())),
         ]),
     );
@@ -211,8 +216,8 @@ pub fn resolved_table(case: &Case, cfg: &SceneConfig<'_>, motion_file: &str) -> 
 }
 
 /// The text of `case.resolved.toml`: a comment header, then [`resolved_table`].
-pub fn resolved_text(case: &Case, cfg: &SceneConfig<'_>) -> String {
-    let body = toml::to_string(&resolved_table(case, cfg, MOTION_FILE))
+pub fn resolved_text(case: &Case, cfg: &SceneConfig<'_>, vector_path: &str) -> String {
+    let body = toml::to_string(&resolved_table(case, cfg, MOTION_FILE, vector_path))
         .expect("a table of numbers, strings and booleans serialises");
     format!(
         "# The case as it ran: every default and override applied (written by sph {VERSION_LINE}).\n\
@@ -223,7 +228,12 @@ pub fn resolved_text(case: &Case, cfg: &SceneConfig<'_>) -> String {
 }
 
 /// Writes `case.resolved.toml` (and `plate_motion.csv` for a moving plate) into `out`.
-pub fn write(case: &Case, cfg: &SceneConfig<'_>, out: &Path) -> Result<(), RunError> {
+pub fn write(
+    case: &Case,
+    cfg: &SceneConfig<'_>,
+    out: &Path,
+    vector_path: &str,
+) -> Result<(), RunError> {
     let io = |p: &Path| {
         let p = p.to_path_buf();
         move |e: std::io::Error| RunError::Io(format!("{}: {e}", p.display()))
@@ -246,5 +256,5 @@ pub fn write(case: &Case, cfg: &SceneConfig<'_>, out: &Path) -> Result<(), RunEr
         }
     }
     let path = out.join(FILE);
-    write_atomic(&path, resolved_text(case, cfg).as_bytes()).map_err(io(&path))
+    write_atomic(&path, resolved_text(case, cfg, vector_path).as_bytes()).map_err(io(&path))
 }

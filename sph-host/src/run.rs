@@ -68,6 +68,9 @@ pub struct RunExtra {
     /// Write `checkpoint.bin` after the first step once this much wall-clock time has passed
     /// since the run started or since the last checkpoint.
     pub checkpoint_every_wall: Option<Duration>,
+    /// The pair loop's instruction set (`None`: the widest this CPU has). Every path gives the
+    /// same bits; only the speed differs.
+    pub vector_path: Option<sph_kernel::Checked>,
 }
 
 /// What a finished run reports.
@@ -466,6 +469,9 @@ fn simulate<R: Real>(
     let mut sim = store
         .simulation(scene)
         .map_err(|e| RunError::Io(format!("internal: {e}")))?;
+    if let Some(path) = extra.vector_path {
+        sim.set_vector_path(path);
+    }
     let fingerprint = fingerprint(case, &cfg);
     let mut rec = Recorder {
         gauge_t: Vec::new(),
@@ -508,7 +514,7 @@ fn simulate<R: Real>(
         None
     };
     if opts.write_files {
-        crate::resolved::write(case, &cfg, &opts.out)?;
+        crate::resolved::write(case, &cfg, &opts.out, sim.vector_path().path().name())?;
         crate::snapshot::start(&opts.out, opts.resume.is_some());
     }
 
@@ -647,6 +653,7 @@ fn simulate<R: Real>(
         ("steps".into(), steps.to_string()),
         ("t_end".into(), sim.time().to_f64().to_string()),
         ("threads".into(), opts.threads.to_string()),
+        ("vector_path".into(), sim.vector_path().path().name().into()),
         ("wall_s".into(), format!("{wall_s:.3}")),
         (
             "particle_steps_per_s".into(),

@@ -80,6 +80,8 @@ impl Real for Fx {
     const ONE: Self = Fx(I32F32::ONE);
     const BYTES: usize = 8;
     const NAME: &'static str = "fixed";
+    // rho_a rho_b (rho_a + rho_b) ~ 2e9 is at the end of the I32F32 range.
+    const ONE_DIVISION: bool = false;
     fn from_f64(v: f64) -> Self {
         if v.is_nan() {
             Fx(I32F32::MAX)

@@ -5,10 +5,12 @@
 //! boundary runs of the three rows, each in cell order; each `a` writes only its own output
 //! slot. The sums therefore have one fixed order whatever the executor does.
 //!
-//! Lanes: consecutive particles of one cell share the stencil, so up to eight of them go
-//! through it together (each candidate's fields are loaded once and its distance to all of
-//! them tested at once). Each particle still gets its neighbours one at a time in its own fixed
-//! order, so a particle's sums have the same bits whatever group it was computed in.
+//! The rates (continuity, momentum, XSPH) use the lane-blocked order of [`crate::simd`]: a
+//! particle's k-th neighbour from each source is added to lane `k % 8`, and the lanes are
+//! combined by one fixed tree, on every path. The Shepard filter and the point interpolations
+//! sum in plain neighbour order; their groups of up to eight consecutive particles of one cell
+//! go through the stencil together (each candidate loaded once and tested against all of them),
+//! and each particle still gets its neighbours one at a time in its own fixed order.
 //!
 //! A boundary point `b` with tag `k != 0` is seen only by fluid particles of region `k`
 //! (SPEC 2.2). Fluid particles and untagged boundary points are seen by all.
@@ -20,9 +22,10 @@ use crate::grid::GridGeometry;
 use crate::particles::Deriv;
 use crate::real::Real;
 use crate::scene::ViscosityModel;
+use crate::simd::{filter, tree, Checked, Fields4, Lanes, List, OnLanes, Query, BLOCK, CAP, PIECE};
 use crate::terms::{
-    continuity, pressure, ArtificialViscosity, MorrisViscosity, NoViscosity, NoXsph, Own, Pair,
-    ViscosityTerm, Xsph, XsphTerm,
+    continuity, pressure, ArtificialViscosity, MorrisViscosity, Neighbour, NoViscosity, NoXsph,
+    Own, Pair, ViscosityTerm, Xsph, XsphTerm,
 };
 use crate::wendland::WendlandC2;
 
@@ -107,7 +110,7 @@ impl<R: Real> Neighbourhood<'_, R> {
         &self,
         s: usize,
         rows: &StencilRows,
-        mut visit: impl FnMut(usize, &Neighbour<R>),
+        mut visit: impl FnMut(usize, &Near<R>),
     ) {
         let xa: [R; L] = core::array::from_fn(|l| self.fluid.x[s + l]);
         let ya: [R; L] = core::array::from_fn(|l| self.fluid.y[s + l]);
@@ -143,7 +146,7 @@ impl<R: Real> Neighbourhood<'_, R> {
                     let t = tag.map_or(0, |t| t[j]);
                     for l in 0..L {
                         if r2[l] < support2 && (t == 0 || t == reg[l]) {
-                            let nb = Neighbour {
+                            let nb = Near {
                                 rx: rx[l],
                                 ry: ry[l],
                                 r2: r2[l],
@@ -183,49 +186,6 @@ impl<R: Real> Neighbourhood<'_, R> {
                 _ => group.run::<8>(i, s, &rows),
             };
         }
-    }
-
-    /// Rates of the fluid particles `start..start + out.len()`; the XSPH sums go to `xs`
-    /// (two slices of the same chunk, empty when XSPH is off).
-    fn rates_chunk<V: ViscosityTerm<R>, X: XsphTerm<R>>(
-        &self,
-        visc: V,
-        xsph: X,
-        start: usize,
-        out: &mut [Deriv<R>],
-        xs_out: (&mut [R], &mut [R]),
-    ) {
-        struct Group<'g, 'n, 's, R: Real, V, X> {
-            nb: &'n Neighbourhood<'s, R>,
-            visc: V,
-            xsph: X,
-            out: &'g mut [Deriv<R>],
-            xs_out: (&'g mut [R], &'g mut [R]),
-        }
-        impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>> LaneGroups for Group<'_, '_, '_, R, V, X> {
-            #[inline(always)]
-            fn run<const L: usize>(&mut self, i: usize, s: usize, rows: &StencilRows) -> usize {
-                let (nb, k) = (self.nb, &self.nb.kernel);
-                let mut r: [Rates<R>; L] = core::array::from_fn(|l| Rates::new(nb, s + l));
-                nb.for_neighbours::<L>(s, rows, |l, b| r[l].add(k, self.visc, self.xsph, b));
-                for (l, r) in r.iter().enumerate() {
-                    r.write(i + l, self.out, &mut self.xs_out);
-                }
-                L
-            }
-        }
-        let len = out.len();
-        self.for_groups(
-            start,
-            len,
-            Group {
-                nb: self,
-                visc,
-                xsph,
-                out,
-                xs_out,
-            },
-        );
     }
 
     /// Shepard-filtered density of the fluid particles of `out` (SPEC 1.5), stored in `drho`:
@@ -311,76 +271,6 @@ trait LaneGroups {
     fn run<const L: usize>(&mut self, i: usize, s: usize, rows: &StencilRows) -> usize;
 }
 
-/// The sums of one particle's rates while its neighbours are visited.
-struct Rates<R> {
-    a: Own<R>,
-    drho: R,
-    acc: (R, R),
-    xs: (R, R),
-}
-
-impl<R: Real> Rates<R> {
-    #[inline(always)]
-    fn new(nb: &Neighbourhood<'_, R>, s: usize) -> Self {
-        let f = &nb.fluid;
-        Rates {
-            a: Own {
-                rho: f.rho[s],
-                p: f.p[s],
-                vx: f.vx[s],
-                vy: f.vy[s],
-            },
-            drho: R::ZERO,
-            acc: (R::ZERO, R::ZERO),
-            xs: (R::ZERO, R::ZERO),
-        }
-    }
-
-    /// Adds neighbour `nb`'s terms (SPEC 1.2, 1.3, 1.6).
-    #[inline(always)]
-    fn add<V: ViscosityTerm<R>, X: XsphTerm<R>>(
-        &mut self,
-        k: &WendlandC2<R>,
-        visc: V,
-        xsph: X,
-        nb: &Neighbour<R>,
-    ) {
-        let a = &self.a;
-        let q = k.q(nb.r2.sqrt());
-        let (t, f) = k.t_and_f(q);
-        let pr = Pair {
-            rx: nb.rx,
-            ry: nb.ry,
-            r2: nb.r2,
-            q,
-            t,
-            f,
-            m_b: nb.m,
-            rho_b: nb.rho,
-            p_b: nb.p,
-            ux: a.vx - nb.vx,
-            uy: a.vy - nb.vy,
-        };
-        self.drho += continuity(&pr);
-        pressure(a, &pr, &mut self.acc);
-        visc.add(a, &pr, &mut self.acc);
-        xsph.add(k, a, &pr, &mut self.xs);
-    }
-
-    #[inline(always)]
-    fn write(&self, i: usize, out: &mut [Deriv<R>], xs_out: &mut (&mut [R], &mut [R])) {
-        out[i] = Deriv {
-            drho: self.drho,
-            ax: self.acc.0,
-            ay: self.acc.1,
-        };
-        if let (Some(x), Some(y)) = (xs_out.0.get_mut(i), xs_out.1.get_mut(i)) {
-            *x = self.xs.0;
-            *y = self.xs.1;
-        }
-    }
-}
-
 /// The stencil runs of the cell a loop is in, kept while consecutive fluid particles share
 /// the cell (the fluid is in cell order: about eight particles a cell at h = 1.4 dx).
 struct StencilRows {
@@ -433,9 +323,11 @@ impl StencilRows {
     }
 }
 
-/// A neighbour b of a particle a, as the loops read it: `r_ab = r_a - r_b` \[m\], `|r_ab|^2`
-/// \[m^2\], and b's mass \[kg/m\], density \[kg/m^3\], pressure \[Pa\] and velocity \[m/s\].
-struct Neighbour<R> {
+/// A neighbour b of a particle a, as the Shepard loop reads it: `r_ab = r_a - r_b` \[m\],
+/// `|r_ab|^2` \[m^2\], and b's mass \[kg/m\], density \[kg/m^3\], pressure \[Pa\] and
+/// velocity \[m/s\].
+#[allow(dead_code)]
+struct Near<R> {
     rx: R,
     ry: R,
     r2: R,
@@ -446,37 +338,244 @@ struct Neighbour<R> {
     vy: R,
 }
 
-/// The rates for one chunk under the scene's viscosity and XSPH choice (the one dispatch point).
+/// The rates of one chunk of fluid particles, `start..start + out.len()`, on lanes `L`; the
+/// XSPH sums go to `xs_out` (empty when XSPH is off).
+struct RatesOp<'g, 'n, 's, R: Real, V, X> {
+    nb: &'n Neighbourhood<'s, R>,
+    visc: V,
+    xsph: X,
+    start: usize,
+    out: &'g mut [Deriv<R>],
+    xs_out: (&'g mut [R], &'g mut [R]),
+}
+
+/// A particle's lane partial sums (one value of `L` covers `L::WIDTH` lanes).
+#[derive(Clone, Copy)]
+struct Sums<L> {
+    drho: L,
+    acc: (L, L),
+    xs: (L, L),
+}
+
+impl<L: Lanes> Sums<L> {
+    #[inline(always)]
+    fn zero() -> Self {
+        let z = L::splat(L::R::ZERO);
+        Sums {
+            drho: z,
+            acc: (z, z),
+            xs: (z, z),
+        }
+    }
+
+    #[inline(always)]
+    fn select(m: L::Mask, a: Self, b: Self) -> Self {
+        Sums {
+            drho: L::select(m, a.drho, b.drho),
+            acc: (
+                L::select(m, a.acc.0, b.acc.0),
+                L::select(m, a.acc.1, b.acc.1),
+            ),
+            xs: (L::select(m, a.xs.0, b.xs.0), L::select(m, a.xs.1, b.xs.1)),
+        }
+    }
+}
+
+impl<L: Lanes> Sums<L> {
+    /// Quantity `k`: 0 drho, 1 and 2 the acceleration, 3 and 4 the XSPH sum.
+    #[inline(always)]
+    fn part(&self, k: usize) -> L {
+        match k {
+            0 => self.drho,
+            1 => self.acc.0,
+            2 => self.acc.1,
+            3 => self.xs.0,
+            _ => self.xs.1,
+        }
+    }
+}
+
+/// The eight lane partials of quantity `k` ([`Sums::part`]) of a particle's sums, combined by
+/// the fixed tree. (An index, not a closure: a closure would be compiled apart, without the
+/// vector path's target features.)
+#[inline(always)]
+fn combine<L: Lanes>(sums: &[Sums<L>; BLOCK], k: usize) -> L::R {
+    let mut lanes = [L::R::ZERO; BLOCK];
+    for (j, s) in sums.iter().take(BLOCK / L::WIDTH).enumerate() {
+        s.part(k).store(&mut lanes[j * L::WIDTH..]);
+    }
+    tree(lanes)
+}
+
+impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>> RatesOp<'_, '_, '_, R, V, X> {
+    /// Adds the neighbours of `list` (from source `pts`) to `sums` a block at a time: all of
+    /// them if `all`, else the whole blocks, keeping the rest in the list.
+    #[inline(always)]
+    fn sum_blocks<L: Lanes<R = R>>(
+        &self,
+        list: &mut List<R>,
+        pts: &Points<'_, R>,
+        a: &Own<L>,
+        sums: &mut [Sums<L>; BLOCK],
+        all: bool,
+    ) {
+        let end = if all { list.n } else { list.n / BLOCK * BLOCK };
+        let k = &self.nb.kernel;
+        let m = L::splat(self.nb.m);
+        let src = Fields4::new(pts.rho, pts.p, pts.vx, pts.vy);
+        let mut b0 = 0;
+        while b0 < end {
+            let valid = end - b0;
+            for (sb, sum) in sums.iter_mut().take(BLOCK / L::WIDTH).enumerate() {
+                let lo = sb * L::WIDTH;
+                if lo >= valid {
+                    break;
+                }
+                let at = b0 + lo;
+                let g = L::gather(&src, &list.idx, at);
+                let b = Neighbour {
+                    rx: L::load(&list.rx, at),
+                    ry: L::load(&list.ry, at),
+                    r2: L::load(&list.r2, at),
+                    m,
+                    rho: g.rho,
+                    p: g.p,
+                    vx: g.vx,
+                    vy: g.vy,
+                };
+                let pr = Pair::new(k, a, &b);
+                let mut new = *sum;
+                new.drho = new.drho + continuity(&pr);
+                pressure(a, &pr, &mut new.acc);
+                self.visc.add(&pr, &mut new.acc);
+                self.xsph.add(k, &pr, &mut new.xs);
+                *sum = if valid - lo >= L::WIDTH {
+                    new
+                } else {
+                    Sums::select(L::first(valid - lo), new, *sum)
+                };
+            }
+            b0 += BLOCK;
+        }
+        list.keep_from(end);
+    }
+}
+
+impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>> OnLanes<R> for RatesOp<'_, '_, '_, R, V, X> {
+    type Output = ();
+
+    #[inline(always)]
+    fn go<L: Lanes<R = R>>(self) {
+        let nb = self.nb;
+        let f = &nb.fluid;
+        let mut list = List::<R>::new();
+        let mut rows = StencilRows::at(nb, self.start);
+        for i in 0..self.out.len() {
+            let s = self.start + i;
+            rows.advance(nb, s);
+            let a = Own {
+                rho: L::splat(f.rho[s]),
+                p: L::splat(f.p[s]),
+                vx: L::splat(f.vx[s]),
+                vy: L::splat(f.vy[s]),
+            };
+            let q = Query {
+                x: f.x[s],
+                y: f.y[s],
+                support2: nb.kernel.support2,
+                region: nb.region[s],
+            };
+            let mut sums = [Sums::<L>::zero(); BLOCK];
+            for (pts, runs, tags) in [
+                (&nb.fluid, &rows.fluid, None),
+                (&nb.bnd, &rows.bnd, Some(nb.bnd_tag)),
+            ] {
+                // Each source's neighbours are dealt from lane 0.
+                list.n = 0;
+                for &(lo, hi) in runs {
+                    let mut j = lo;
+                    while j < hi {
+                        let e = hi.min(j + PIECE);
+                        if list.n > CAP - PIECE {
+                            self.sum_blocks(&mut list, pts, &a, &mut sums, false);
+                        }
+                        filter::<L>(&q, pts.x, pts.y, tags, (j, e), &mut list);
+                        j = e;
+                    }
+                }
+                self.sum_blocks(&mut list, pts, &a, &mut sums, true);
+            }
+            self.out[i] = Deriv {
+                drho: combine(&sums, 0),
+                ax: combine(&sums, 1),
+                ay: combine(&sums, 2),
+            };
+            if let (Some(x), Some(y)) = (self.xs_out.0.get_mut(i), self.xs_out.1.get_mut(i)) {
+                *x = combine(&sums, 3);
+                *y = combine(&sums, 4);
+            }
+        }
+    }
+}
+
+/// The rates for one chunk under the scene's viscosity and XSPH choice (the one dispatch point),
+/// on the lanes of `path` (every path gives the same bits).
 pub fn rates<R: Real>(
     nb: &Neighbourhood<'_, R>,
+    path: Checked,
     visc: ViscosityModel<R>,
     xsph: bool,
     start: usize,
     out: &mut [Deriv<R>],
-    xs: (&mut [R], &mut [R]),
+    xs_out: (&mut [R], &mut [R]),
 ) {
+    fn go<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>>(
+        nb: &Neighbourhood<'_, R>,
+        path: Checked,
+        (visc, xsph): (V, X),
+        start: usize,
+        out: &mut [Deriv<R>],
+        xs_out: (&mut [R], &mut [R]),
+    ) {
+        let op = RatesOp {
+            nb,
+            visc,
+            xsph,
+            start,
+            out,
+            xs_out,
+        };
+        R::on_lanes(path, op)
+    }
     match (visc, xsph) {
-        (ViscosityModel::None, false) => nb.rates_chunk(NoViscosity, NoXsph, start, out, xs),
-        (ViscosityModel::None, true) => nb.rates_chunk(NoViscosity, Xsph, start, out, xs),
-        (ViscosityModel::Laminar { nu, eta2 }, false) => {
-            nb.rates_chunk(MorrisViscosity { nu, eta2 }, NoXsph, start, out, xs)
-        }
-        (ViscosityModel::Laminar { nu, eta2 }, true) => {
-            nb.rates_chunk(MorrisViscosity { nu, eta2 }, Xsph, start, out, xs)
-        }
-        (ViscosityModel::Artificial { alpha_c_h, eta2 }, false) => nb.rates_chunk(
-            ArtificialViscosity { alpha_c_h, eta2 },
-            NoXsph,
+        (ViscosityModel::None, false) => go(nb, path, (NoViscosity, NoXsph), start, out, xs_out),
+        (ViscosityModel::None, true) => go(nb, path, (NoViscosity, Xsph), start, out, xs_out),
+        (ViscosityModel::Laminar { nu, .. }, false) => go(
+            nb,
+            path,
+            (MorrisViscosity { nu }, NoXsph),
             start,
             out,
-            xs,
+            xs_out,
         ),
-        (ViscosityModel::Artificial { alpha_c_h, eta2 }, true) => nb.rates_chunk(
-            ArtificialViscosity { alpha_c_h, eta2 },
-            Xsph,
+        (ViscosityModel::Laminar { nu, .. }, true) => {
+            go(nb, path, (MorrisViscosity { nu }, Xsph), start, out, xs_out)
+        }
+        (ViscosityModel::Artificial { alpha_c_h, .. }, false) => go(
+            nb,
+            path,
+            (ArtificialViscosity { alpha_c_h }, NoXsph),
             start,
             out,
-            xs,
+            xs_out,
+        ),
+        (ViscosityModel::Artificial { alpha_c_h, .. }, true) => go(
+            nb,
+            path,
+            (ArtificialViscosity { alpha_c_h }, Xsph),
+            start,
+            out,
+            xs_out,
         ),
     }
 }

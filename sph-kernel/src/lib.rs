@@ -57,6 +57,7 @@ pub mod parallel;
 pub mod particles;
 pub mod real;
 pub mod scene;
+pub mod simd;
 pub mod simulation;
 pub mod terms;
 pub mod wendland;
@@ -70,4 +71,5 @@ pub use scene::{
     Integrator, PlateConfig, RampConfig, RampWalls, Scene, SceneConfig, Sizes, Viscosity,
     WallMethod,
 };
+pub use simd::{Checked, VectorPath};
 pub use simulation::{FluidView, GaugeSample, Simulation, StepInfo};

@@ -37,6 +37,17 @@ pub trait Real:
     const BYTES: usize;
     /// Short name used in output headers (`f64`, `f32`, ...).
     const NAME: &'static str;
+    /// The pair loop may form the product of a pair's denominators and divide once
+    /// ([`crate::terms::Factors`]): true for floating point, false where the product would
+    /// leave the type's range (fixed point).
+    const ONE_DIVISION: bool = true;
+
+    /// Runs `op` on the lanes of `path` for this type (the scalar lanes where the type has
+    /// no vector path).
+    #[inline]
+    fn on_lanes<Op: crate::simd::OnLanes<Self>>(_path: crate::simd::Checked, op: Op) -> Op::Output {
+        op.go::<crate::simd::One<Self>>()
+    }
 
     /// Converts from f64 (rounding to nearest). Used only when a scene is built.
     fn from_f64(v: f64) -> Self;
@@ -149,6 +160,10 @@ impl Real for f64 {
     const ONE: Self = 1.0;
     const BYTES: usize = 8;
     const NAME: &'static str = "f64";
+    #[inline]
+    fn on_lanes<Op: crate::simd::OnLanes<f64>>(path: crate::simd::Checked, op: Op) -> Op::Output {
+        crate::simd::run_f64(path, op)
+    }
     #[inline]
     fn from_f64(v: f64) -> Self {
         v

@@ -33,6 +33,7 @@ use crate::parallel::Executor;
 use crate::particles::{Buffers, Deriv};
 use crate::real::Real;
 use crate::scene::{Integrator, Scene, WallMethod, MAX_GAUGES};
+use crate::simd::{Checked, VectorPath};
 use heapless::Vec;
 
 /// What one step did.
@@ -97,6 +98,8 @@ pub struct Simulation<'a, R: Real> {
     /// The Shepard filter of the current step has replaced the density (the unfiltered one is
     /// kept; see `unfiltered`).
     filtered_now: bool,
+    /// The instruction set of the pair loop (every path gives the same bits).
+    vector_path: Checked,
 }
 
 impl<'a, R: Real> Simulation<'a, R> {
@@ -141,6 +144,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             reflections: 0,
             sorted: false,
             filtered_now: false,
+            vector_path: VectorPath::best(),
         };
         let mut n = 0;
         for j in 0..ny {
@@ -197,6 +201,17 @@ impl<'a, R: Real> Simulation<'a, R> {
     pub fn time(&self) -> R {
         self.t
     }
+    /// Chooses the instruction set of the pair loop (the default is the widest this CPU has,
+    /// [`VectorPath::best`]). Every path gives the same bits; this changes only the speed.
+    pub fn set_vector_path(&mut self, path: Checked) {
+        self.vector_path = path;
+    }
+
+    /// The instruction set of the pair loop.
+    pub fn vector_path(&self) -> Checked {
+        self.vector_path
+    }
+
     /// Steps taken.
     pub fn steps(&self) -> u64 {
         self.step
@@ -859,9 +874,10 @@ impl<'a, R: Real> Simulation<'a, R> {
     fn pair_loop<E: Executor>(&mut self, exec: &E) {
         let visc = self.scene.viscosity;
         let xsph = self.scene.xsph_eps.is_some();
+        let path = self.vector_path;
         let (nb, out, xs) = self.split_for_loop();
         exec.for_each_split((out, xs), &|start, (chunk, xs)| {
-            rates(&nb, visc, xsph, start, chunk, xs)
+            rates(&nb, path, visc, xsph, start, chunk, xs)
         });
     }
 

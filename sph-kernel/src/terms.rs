@@ -4,50 +4,159 @@
 //! are generic term types with a zero-sized "off" type, so a term that a scene leaves out is
 //! absent from the machine code of the loop (see [`crate::forces`] for the dispatch).
 //!
+//! Every term is written once over [`Lanes`]: for one pair at a time ([`crate::simd::One`]) or
+//! for a register of pairs, with the same operations on each lane, so every vector path gives
+//! the bits of the scalar one. A term's `if` is a [`Lanes::select`].
+//!
 //! Notation: `a` is the particle whose rates are summed, `b` the neighbour,
 //! `r_ab = r_a - r_b`, `u_ab = u_a - u_b`, `grad_a W_ab = F(r) r_ab` (see [`crate::wendland`]).
+//!
+//! Divisions: one per pair. A pair's denominators (`rho_a rho_b`, `rho_bar_ab`,
+//! `|r_ab|^2 + eta^2`) come from the one reciprocal `1 / (rho_a rho_b (|r_ab|^2 + eta^2)
+//! (rho_a + rho_b))` ([`Factors`]); a division costs as much as ten multiplications, and the
+//! loop is bound by them. The fixed-point backend, whose range cannot hold that product, divides
+//! by each denominator instead ([`Real::ONE_DIVISION`]).
 
 use crate::real::Real;
+use crate::simd::Lanes;
 use crate::wendland::WendlandC2;
 
 /// What the pair loop knows of particle `a`.
 #[derive(Clone, Copy, Debug)]
-pub struct Own<R> {
+pub struct Own<L> {
     /// Density \[kg/m^3\].
-    pub rho: R,
+    pub rho: L,
     /// Pressure \[Pa\].
-    pub p: R,
+    pub p: L,
     /// Velocity \[m/s\].
-    pub vx: R,
+    pub vx: L,
     /// Velocity \[m/s\].
-    pub vy: R,
+    pub vy: L,
+}
+
+/// A neighbour b of a particle a, as the loop reads it.
+#[derive(Clone, Copy, Debug)]
+pub struct Neighbour<L> {
+    /// r_ab, x \[m\].
+    pub rx: L,
+    /// r_ab, y \[m\].
+    pub ry: L,
+    /// |r_ab|^2 \[m^2\].
+    pub r2: L,
+    /// Mass of b \[kg/m\].
+    pub m: L,
+    /// Density of b \[kg/m^3\].
+    pub rho: L,
+    /// Pressure of b \[Pa\].
+    pub p: L,
+    /// Velocity of b \[m/s\].
+    pub vx: L,
+    /// Velocity of b \[m/s\].
+    pub vy: L,
+}
+
+/// The reciprocal denominators of a pair.
+#[derive(Clone, Copy, Debug)]
+pub struct Factors<L> {
+    /// `1 / (rho_a rho_b)` \[m^6/kg^2\].
+    pub inv_rho_ab: L,
+    /// `1 / rho_bar_ab`, `rho_bar_ab = (rho_a + rho_b)/2` \[m^3/kg\].
+    pub inv_rho_bar: L,
+    /// `1 / (rho_bar_ab (|r_ab|^2 + eta^2))`.
+    pub inv_rho_bar_d2: L,
+    /// `1 / (|r_ab|^2 + eta^2)` \[1/m^2\].
+    pub inv_d2: L,
+    /// `(rho_a + rho_b) / (rho_a rho_b)` \[m^3/kg\].
+    pub sum_over_prod: L,
+}
+
+impl<L: Lanes> Factors<L> {
+    /// The factors of densities `rho_a`, `rho_b` at `d2 = |r_ab|^2 + eta^2`.
+    #[inline(always)]
+    pub fn new(rho_a: L, rho_b: L, d2: L) -> Self {
+        let one = L::splat(L::R::ONE);
+        let two = one + one;
+        let sum = rho_a + rho_b;
+        let prod = rho_a * rho_b;
+        if L::R::ONE_DIVISION {
+            let pd = prod * d2;
+            let inv = one / (pd * sum);
+            let inv_rho_bar_d2 = two * (inv * prod);
+            let inv_rho_ab = (inv * sum) * d2;
+            Factors {
+                inv_rho_ab,
+                sum_over_prod: inv_rho_ab * sum,
+                inv_rho_bar: inv_rho_bar_d2 * d2,
+                inv_rho_bar_d2,
+                inv_d2: (inv * prod) * sum,
+            }
+        } else {
+            Factors {
+                inv_rho_ab: one / prod,
+                inv_rho_bar: two / sum,
+                inv_rho_bar_d2: two / (sum * d2),
+                inv_d2: one / d2,
+                sum_over_prod: sum / prod,
+            }
+        }
+    }
 }
 
 /// One interacting pair (a, b) with `r_ab < 2h`.
 #[derive(Clone, Copy, Debug)]
-pub struct Pair<R> {
+pub struct Pair<L> {
     /// r_ab, x \[m\].
-    pub rx: R,
+    pub rx: L,
     /// r_ab, y \[m\].
-    pub ry: R,
+    pub ry: L,
     /// |r_ab|^2 \[m^2\].
-    pub r2: R,
+    pub r2: L,
     /// q = |r_ab|/h.
-    pub q: R,
+    pub q: L,
     /// t = 1 - q/2.
-    pub t: R,
+    pub t: L,
     /// Gradient factor F \[1/m^4\]: grad_a W_ab = F r_ab.
-    pub f: R,
+    pub f: L,
     /// Mass of b \[kg/m\].
-    pub m_b: R,
+    pub m_b: L,
     /// Density of b \[kg/m^3\].
-    pub rho_b: R,
+    pub rho_b: L,
     /// Pressure of b \[Pa\].
-    pub p_b: R,
+    pub p_b: L,
     /// u_ab, x \[m/s\].
-    pub ux: R,
+    pub ux: L,
     /// u_ab, y \[m/s\].
-    pub uy: R,
+    pub uy: L,
+    /// u_ab . r_ab \[m^2/s\].
+    pub ur: L,
+    /// The reciprocal denominators.
+    pub inv: Factors<L>,
+}
+
+impl<L: Lanes> Pair<L> {
+    /// The pair of `a` and its neighbour `b` under kernel `k`.
+    #[inline(always)]
+    pub fn new(k: &WendlandC2<L::R>, a: &Own<L>, b: &Neighbour<L>) -> Self {
+        let q = b.r2.sqrt() * L::splat(k.inv_h());
+        let (t, f) = k.t_and_f_lanes(q);
+        let ux = a.vx - b.vx;
+        let uy = a.vy - b.vy;
+        Pair {
+            rx: b.rx,
+            ry: b.ry,
+            r2: b.r2,
+            q,
+            t,
+            f,
+            m_b: b.m,
+            rho_b: b.rho,
+            p_b: b.p,
+            ux,
+            uy,
+            ur: ux * b.rx + uy * b.ry,
+            inv: Factors::new(a.rho, b.rho, b.r2 + L::splat(k.eta2)),
+        }
+    }
 }
 
 /// A viscous acceleration term added to du_a/dt.
@@ -55,7 +164,7 @@ pub trait ViscosityTerm<R: Real>: Copy + Send + Sync {
     /// Name in output headers.
     const NAME: &'static str;
     /// Adds this pair's contribution to `acc` \[m/s^2\].
-    fn add(&self, a: &Own<R>, pr: &Pair<R>, acc: &mut (R, R));
+    fn add<L: Lanes<R = R>>(&self, pr: &Pair<L>, acc: &mut (L, L));
 }
 
 /// No viscosity: adds nothing (and compiles to nothing).
@@ -65,56 +174,48 @@ pub struct NoViscosity;
 impl<R: Real> ViscosityTerm<R> for NoViscosity {
     const NAME: &'static str = "none";
     #[inline(always)]
-    fn add(&self, _: &Own<R>, _: &Pair<R>, _: &mut (R, R)) {}
+    fn add<L: Lanes<R = R>>(&self, _: &Pair<L>, _: &mut (L, L)) {}
 }
 
-/// Morris, Fox & Zhu (1997) laminar viscosity, SPEC 1.3:
-/// `visc_a = sum_b m_b (mu_a + mu_b) (r_ab . grad_a W_ab) / (rho_a rho_b (|r_ab|^2 + eta^2)) u_ab`
-/// with `mu = rho nu`, so `(mu_a + mu_b)/(rho_a rho_b) = nu (rho_a + rho_b)/(rho_a rho_b)`.
+/// Morris laminar viscosity, SPEC 1.3:
+/// `du_a/dt += m_b nu (rho_a + rho_b)/(rho_a rho_b) (r_ab . grad_a W_ab)/(r^2 + eta^2) u_ab`.
 #[derive(Clone, Copy, Debug)]
 pub struct MorrisViscosity<R> {
     /// Kinematic viscosity nu \[m^2/s\].
     pub nu: R,
-    /// eta^2 = 0.01 h^2 \[m^2\].
-    pub eta2: R,
 }
 
 impl<R: Real> ViscosityTerm<R> for MorrisViscosity<R> {
     const NAME: &'static str = "laminar";
     #[inline(always)]
-    fn add(&self, a: &Own<R>, pr: &Pair<R>, acc: &mut (R, R)) {
-        let mu_term = self.nu * (a.rho + pr.rho_b) / (a.rho * pr.rho_b);
+    fn add<L: Lanes<R = R>>(&self, pr: &Pair<L>, acc: &mut (L, L)) {
+        let mu_term = L::splat(self.nu) * pr.inv.sum_over_prod;
         let r_dot_grad = pr.f * pr.r2;
-        let s = pr.m_b * mu_term * r_dot_grad / (pr.r2 + self.eta2);
-        acc.0 += s * pr.ux;
-        acc.1 += s * pr.uy;
+        let s = pr.m_b * mu_term * r_dot_grad * pr.inv.inv_d2;
+        acc.0 = acc.0 + s * pr.ux;
+        acc.1 = acc.1 + s * pr.uy;
     }
 }
 
-/// Monaghan's artificial viscosity (alpha form, no beta term), SPEC 1.3:
-/// `Pi_ab = -alpha c_s h (u_ab . r_ab) / (rho_bar_ab (|r_ab|^2 + eta^2))` for approaching pairs
-/// (`u_ab . r_ab < 0`), else 0; `visc_a = -sum_b m_b Pi_ab grad_a W_ab`.
+/// Monaghan's artificial viscosity, SPEC 1.3: for approaching pairs (u_ab . r_ab < 0),
+/// `Pi_ab = -alpha c_s h (u_ab . r_ab) / (rho_bar (r^2 + eta^2))` and
+/// `du_a/dt -= m_b Pi_ab grad_a W_ab`.
 #[derive(Clone, Copy, Debug)]
 pub struct ArtificialViscosity<R> {
     /// alpha c_s h \[m^2/s\].
     pub alpha_c_h: R,
-    /// eta^2 = 0.01 h^2 \[m^2\].
-    pub eta2: R,
 }
 
 impl<R: Real> ViscosityTerm<R> for ArtificialViscosity<R> {
     const NAME: &'static str = "artificial";
     #[inline(always)]
-    fn add(&self, a: &Own<R>, pr: &Pair<R>, acc: &mut (R, R)) {
-        let ur = pr.ux * pr.rx + pr.uy * pr.ry;
-        if ur < R::ZERO {
-            let two = R::ONE + R::ONE;
-            let rho_bar = (a.rho + pr.rho_b) / two;
-            let pi_ab = -self.alpha_c_h * ur / (rho_bar * (pr.r2 + self.eta2));
-            let s = pr.m_b * pi_ab * pr.f;
-            acc.0 -= s * pr.rx;
-            acc.1 -= s * pr.ry;
-        }
+    fn add<L: Lanes<R = R>>(&self, pr: &Pair<L>, acc: &mut (L, L)) {
+        let zero = L::splat(R::ZERO);
+        let approaching = pr.ur.lt(zero);
+        let pi_ab = zero - L::splat(self.alpha_c_h) * pr.ur * pr.inv.inv_rho_bar_d2;
+        let s = pr.m_b * pi_ab * pr.f;
+        acc.0 = L::select(approaching, acc.0 - s * pr.rx, acc.0);
+        acc.1 = L::select(approaching, acc.1 - s * pr.ry, acc.1);
     }
 }
 
@@ -124,7 +225,7 @@ pub trait XsphTerm<R: Real>: Copy + Send + Sync {
     /// Name in output headers.
     const NAME: &'static str;
     /// Adds this pair's contribution to `sum` \[m/s\].
-    fn add(&self, k: &WendlandC2<R>, a: &Own<R>, pr: &Pair<R>, sum: &mut (R, R));
+    fn add<L: Lanes<R = R>>(&self, k: &WendlandC2<R>, pr: &Pair<L>, sum: &mut (L, L));
 }
 
 /// No XSPH.
@@ -134,7 +235,7 @@ pub struct NoXsph;
 impl<R: Real> XsphTerm<R> for NoXsph {
     const NAME: &'static str = "off";
     #[inline(always)]
-    fn add(&self, _: &WendlandC2<R>, _: &Own<R>, _: &Pair<R>, _: &mut (R, R)) {}
+    fn add<L: Lanes<R = R>>(&self, _: &WendlandC2<R>, _: &Pair<L>, _: &mut (L, L)) {}
 }
 
 /// XSPH on.
@@ -144,25 +245,24 @@ pub struct Xsph;
 impl<R: Real> XsphTerm<R> for Xsph {
     const NAME: &'static str = "xsph";
     #[inline(always)]
-    fn add(&self, k: &WendlandC2<R>, a: &Own<R>, pr: &Pair<R>, sum: &mut (R, R)) {
-        let two = R::ONE + R::ONE;
-        let s = pr.m_b * two / (a.rho + pr.rho_b) * k.w_qt(pr.q, pr.t);
+    fn add<L: Lanes<R = R>>(&self, k: &WendlandC2<R>, pr: &Pair<L>, sum: &mut (L, L)) {
+        let s = pr.m_b * pr.inv.inv_rho_bar * k.w_qt_lanes(pr.q, pr.t);
         // u_b - u_a = -u_ab
-        sum.0 -= s * pr.ux;
-        sum.1 -= s * pr.uy;
+        sum.0 = sum.0 - s * pr.ux;
+        sum.1 = sum.1 - s * pr.uy;
     }
 }
 
 /// Continuity, SPEC 1.2: `d rho_a/dt += m_b u_ab . grad_a W_ab`.
 #[inline(always)]
-pub fn continuity<R: Real>(pr: &Pair<R>) -> R {
-    pr.m_b * pr.f * (pr.ux * pr.rx + pr.uy * pr.ry)
+pub fn continuity<L: Lanes>(pr: &Pair<L>) -> L {
+    pr.m_b * pr.f * pr.ur
 }
 
 /// Pressure gradient, SPEC 1.3: `du_a/dt -= m_b (P_a + P_b)/(rho_a rho_b) grad_a W_ab`.
 #[inline(always)]
-pub fn pressure<R: Real>(a: &Own<R>, pr: &Pair<R>, acc: &mut (R, R)) {
-    let s = pr.m_b * (a.p + pr.p_b) / (a.rho * pr.rho_b) * pr.f;
-    acc.0 -= s * pr.rx;
-    acc.1 -= s * pr.ry;
+pub fn pressure<L: Lanes>(a: &Own<L>, pr: &Pair<L>, acc: &mut (L, L)) {
+    let s = pr.m_b * (a.p + pr.p_b) * pr.inv.inv_rho_ab * pr.f;
+    acc.0 = acc.0 - s * pr.rx;
+    acc.1 = acc.1 - s * pr.ry;
 }

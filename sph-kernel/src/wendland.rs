@@ -10,6 +10,7 @@
 //! Support radius `2h`; units: `h` in m, `W` in 1/m^2, `F` in 1/m^4.
 
 use crate::real::Real;
+use crate::simd::Lanes;
 
 /// The Wendland C2 kernel for one smoothing length, with its constants precomputed.
 #[derive(Clone, Copy, Debug)]
@@ -23,6 +24,9 @@ pub struct WendlandC2<R> {
     a_d: R,
     /// -5 a_D / h^2 \[1/m^4\].
     grad_coef: R,
+    /// The regularisation of the pair denominators `|r_ab|^2 + eta^2`, `eta^2 = 0.01 h^2`
+    /// \[m^2\] (SPEC 1.3).
+    pub eta2: R,
 }
 
 impl<R: Real> WendlandC2<R> {
@@ -35,7 +39,28 @@ impl<R: Real> WendlandC2<R> {
             inv_h: R::from_f64(1.0 / h),
             a_d: R::from_f64(a_d),
             grad_coef: R::from_f64(-5.0 * a_d / (h * h)),
+            eta2: R::from_f64(0.01 * h * h),
         }
+    }
+
+    /// `1/h` \[1/m\].
+    #[inline(always)]
+    pub fn inv_h(&self) -> R {
+        self.inv_h
+    }
+
+    /// [`WendlandC2::t_and_f`] on lanes (the same operations, lane by lane).
+    #[inline(always)]
+    pub fn t_and_f_lanes<L: Lanes<R = R>>(&self, q: L) -> (L, L) {
+        let t = L::splat(R::ONE) - q * L::splat(R::from_f64(0.5));
+        (t, L::splat(self.grad_coef) * (t * t * t))
+    }
+
+    /// [`WendlandC2::w_qt`] on lanes (the same operations, lane by lane).
+    #[inline(always)]
+    pub fn w_qt_lanes<L: Lanes<R = R>>(&self, q: L, t: L) -> L {
+        let t2 = t * t;
+        L::splat(self.a_d) * (t2 * t2) * (q + q + L::splat(R::ONE))
     }
 
     /// `W` at distance `r` (for `r >= 2h` it is zero).

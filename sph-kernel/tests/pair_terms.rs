@@ -11,9 +11,10 @@
 
 use core::f64::consts::PI;
 use sph_kernel::eos::{Tait, GAMMA};
+use sph_kernel::simd::One;
 use sph_kernel::terms::{
-    continuity, pressure, ArtificialViscosity, MorrisViscosity, NoViscosity, NoXsph, Own, Pair,
-    ViscosityTerm, Xsph, XsphTerm,
+    continuity, pressure, ArtificialViscosity, MorrisViscosity, Neighbour, NoViscosity, NoXsph,
+    Own, Pair, ViscosityTerm, Xsph, XsphTerm,
 };
 use sph_kernel::wendland::WendlandC2;
 
@@ -199,9 +200,14 @@ impl Case {
         WendlandC2::new(self.h)
     }
 
-    fn own(&self) -> Own<f64> {
+    fn own(&self) -> Own<One<f64>> {
         let (_, _, vx, vy, rho, p) = self.a;
-        Own { rho, p, vx, vy }
+        Own {
+            rho: One(rho),
+            p: One(p),
+            vx: One(vx),
+            vy: One(vy),
+        }
     }
 
     /// r_ab, u_ab, |r_ab|.
@@ -211,26 +217,22 @@ impl Case {
         ((rx, ry), (ux, uy), rx.hypot(ry))
     }
 
-    /// The pair as the loop builds it, from the kernel's own q, t and F.
-    fn pair(&self) -> Pair<f64> {
-        let k = self.kernel();
-        let ((rx, ry), (ux, uy), _) = self.geometry();
-        let r2 = rx * rx + ry * ry;
-        let q = k.q(r2.sqrt());
-        let (t, f) = k.t_and_f(q);
-        Pair {
-            rx,
-            ry,
-            r2,
-            q,
-            t,
-            f,
-            m_b: self.m_b,
-            rho_b: self.b.4,
-            p_b: self.b.5,
-            ux,
-            uy,
-        }
+    /// The pair as the loop builds it (`Pair::new`: the kernel's own q, t and F, and the
+    /// pair's reciprocal denominators).
+    fn pair(&self) -> Pair<One<f64>> {
+        let ((rx, ry), _, _) = self.geometry();
+        let (_, _, vx, vy, rho, p) = self.b;
+        let b = Neighbour {
+            rx: One(rx),
+            ry: One(ry),
+            r2: One(rx * rx + ry * ry),
+            m: One(self.m_b),
+            rho: One(rho),
+            p: One(p),
+            vx: One(vx),
+            vy: One(vy),
+        };
+        Pair::new(&self.kernel(), &self.own(), &b)
     }
 
     /// grad_a W_ab = dW/dr r_ab / |r_ab| (SPEC 1.1).
@@ -272,16 +274,21 @@ fn continuity_is_m_b_u_ab_dot_grad_w() {
         let (gx, gy) = c.grad_w();
         let expected = c.m_b * (ux * gx + uy * gy);
         let scale = c.grad_scale() * ux.hypot(uy);
-        close(continuity(&c.pair()), expected, scale, &format!("case {i}"));
+        close(
+            continuity(&c.pair()).0,
+            expected,
+            scale,
+            &format!("case {i}"),
+        );
     }
 }
 
 /// Runs an accumulating term from a non-zero start (a term must add, not overwrite) and returns
 /// what it added.
-fn added(start: (f64, f64), f: impl FnOnce(&mut (f64, f64))) -> (f64, f64) {
-    let mut acc = start;
+fn added(start: (f64, f64), f: impl FnOnce(&mut (One<f64>, One<f64>))) -> (f64, f64) {
+    let mut acc = (One(start.0), One(start.1));
     f(&mut acc);
-    (acc.0 - start.0, acc.1 - start.1)
+    (acc.0 .0 - start.0, acc.1 .0 - start.1)
 }
 
 const START: (f64, f64) = (0.0037, -0.0125);
@@ -305,7 +312,7 @@ fn morris_viscosity_is_the_spec_formula_with_its_denominator() {
     let nu = 1.0e-6;
     for (i, c) in CASES.iter().enumerate() {
         let eta2 = 0.01 * c.h * c.h;
-        let term = MorrisViscosity { nu, eta2 };
+        let term = MorrisViscosity { nu };
         let ((rx, ry), (ux, uy), r) = c.geometry();
         let (gx, gy) = c.grad_w();
         let (ra, rb) = (c.a.4, c.b.4);
@@ -313,7 +320,7 @@ fn morris_viscosity_is_the_spec_formula_with_its_denominator() {
         let (mu_a, mu_b) = (ra * nu, rb * nu);
         let s = c.m_b * (mu_a + mu_b) * (rx * gx + ry * gy) / (ra * rb * (r * r + eta2));
         let (ex, ey) = (s * ux, s * uy);
-        let got = added(START, |acc| term.add(&c.own(), &c.pair(), acc));
+        let got = added(START, |acc| term.add(&c.pair(), acc));
         let scale = s.abs() * ux.hypot(uy);
         close(got.0, ex, scale, &format!("case {i}, x"));
         close(got.1, ey, scale, &format!("case {i}, y"));
@@ -336,7 +343,6 @@ fn artificial_viscosity_acts_on_approaching_pairs_only() {
         let eta2 = 0.01 * c.h * c.h;
         let term = ArtificialViscosity {
             alpha_c_h: alpha * c_s * c.h,
-            eta2,
         };
         let ((rx, ry), (ux, uy), r) = c.geometry();
         let (gx, gy) = c.grad_w();
@@ -348,7 +354,7 @@ fn artificial_viscosity_acts_on_approaching_pairs_only() {
             0.0
         };
         let (ex, ey) = (-c.m_b * pi_ab * gx, -c.m_b * pi_ab * gy);
-        let got = added(START, |acc| term.add(&c.own(), &c.pair(), acc));
+        let got = added(START, |acc| term.add(&c.pair(), acc));
         if ur < 0.0 {
             assert!(pi_ab > 0.0, "case {i}: Pi_ab > 0 for an approaching pair");
             let scale = (c.m_b * pi_ab * gx.hypot(gy)).abs();
@@ -377,7 +383,7 @@ fn xsph_pulls_towards_the_neighbours_velocity() {
         // (m_b / rho_bar) (u_b - u_a) W_ab
         let s = c.m_b / rho_bar * w_spec(r, c.h);
         let (ex, ey) = (-s * ux, -s * uy);
-        let got = added(START, |acc| Xsph.add(&k, &c.own(), &c.pair(), acc));
+        let got = added(START, |acc| Xsph.add(&k, &c.pair(), acc));
         let scale = s * ux.hypot(uy);
         close(got.0, ex, scale, &format!("case {i}, x"));
         close(got.1, ey, scale, &format!("case {i}, y"));
@@ -391,9 +397,9 @@ fn xsph_pulls_towards_the_neighbours_velocity() {
 fn the_off_terms_add_nothing() {
     let c = CASES[0];
     let k = c.kernel();
-    let got = added(START, |acc| NoViscosity.add(&c.own(), &c.pair(), acc));
+    let got = added(START, |acc| NoViscosity.add(&c.pair(), acc));
     assert_eq!(got, (0.0, 0.0));
-    let got = added(START, |acc| NoXsph.add(&k, &c.own(), &c.pair(), acc));
+    let got = added(START, |acc| NoXsph.add(&k, &c.pair(), acc));
     assert_eq!(got, (0.0, 0.0));
     assert_eq!(<NoViscosity as ViscosityTerm<f64>>::NAME, "none");
     assert_eq!(<NoXsph as XsphTerm<f64>>::NAME, "off");
@@ -410,18 +416,16 @@ fn the_pair_terms_conserve_momentum_and_mass_between_a_and_b() {
             b: c.a,
             ..*c
         };
-        let eta2 = 0.01 * c.h * c.h;
         let terms = |c: &Case| {
             let (own, pr) = (c.own(), c.pair());
-            let mut acc = (0.0, 0.0);
+            let mut acc = (One(0.0), One(0.0));
             pressure(&own, &pr, &mut acc);
-            MorrisViscosity { nu, eta2 }.add(&own, &pr, &mut acc);
+            MorrisViscosity { nu }.add(&pr, &mut acc);
             ArtificialViscosity {
                 alpha_c_h: 0.01 * 17.0 * c.h,
-                eta2,
             }
-            .add(&own, &pr, &mut acc);
-            (continuity(&pr), acc)
+            .add(&pr, &mut acc);
+            (continuity(&pr).0, (acc.0 .0, acc.1 .0))
         };
         let ((d_ab, f_ab), (d_ba, f_ba)) = (terms(c), terms(&swapped));
         let scale = f_ab.0.hypot(f_ab.1);

@@ -113,6 +113,7 @@ fn all_rates(nb: &Neighbourhood<'_, f64>) -> Vec<Deriv<f64>> {
     let mut out = vec![Deriv::ZERO; nb.fluid.x.len()];
     rates(
         nb,
+        sph_kernel::VectorPath::best(),
         ViscosityModel::None,
         false,
         0,

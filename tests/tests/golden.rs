@@ -11,7 +11,7 @@
 //! `.ci/run` runs this test in the release build, in the debug build and in a release build with
 //! `-C target-cpu=native`: all three must give the same bits.
 
-use sph_kernel::{PlateConfig, Real, Scene, SceneConfig, Sequential};
+use sph_kernel::{Checked, PlateConfig, Real, Scene, SceneConfig, Sequential, VectorPath};
 use sph_tests::{still_water, Heap};
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -32,11 +32,12 @@ fn motion() -> Vec<(f64, f64)> {
 
 const GAUGES: [f64; 3] = [0.6, 0.9, 1.3];
 
-/// Runs `cfg` for `steps` steps and renders the golden text.
-fn render<R: Real>(name: &str, cfg: &SceneConfig<'_>, steps: u64) -> String {
+/// Runs `cfg` for `steps` steps on vector path `path` and renders the golden text.
+fn render<R: Real>(name: &str, cfg: &SceneConfig<'_>, steps: u64, path: Checked) -> String {
     let scene = Scene::<R>::new(cfg).unwrap();
     let mut heap = Heap::for_scene(&scene);
     let mut sim = heap.simulation(scene);
+    sim.set_vector_path(path);
     let mut gauges = String::new();
     for _ in 0..steps {
         sim.step(&Sequential).unwrap();
@@ -120,9 +121,36 @@ fn bless() -> bool {
     }
 }
 
-/// Compares with the stored file; on a mismatch, names the first differing line, particle and
-/// field, and the ULP distance.
-fn check(name: &str, actual: String) {
+/// Runs `render` on every vector path this CPU has (naming on stderr those it has not) and
+/// compares each with the stored file; a bless writes the scalar path's text and requires the
+/// others to equal it.
+fn check(name: &str, render: impl Fn(Checked) -> String) {
+    let scalar = render(Checked::SCALAR);
+    for p in VectorPath::ALL.into_iter().skip(1) {
+        let Some(path) = p.check() else {
+            eprintln!(
+                "{name}: vector path {} is not available on this CPU: not checked",
+                p.name()
+            );
+            continue;
+        };
+        let out = render(path);
+        if bless() {
+            assert!(
+                out == scalar,
+                "{name}: path {} differs from the scalar path",
+                p.name()
+            );
+        } else {
+            compare(&format!("{name} on path {}", p.name()), name, out);
+        }
+    }
+    compare(&format!("{name} on path scalar"), name, scalar);
+}
+
+/// Compares with the stored file `name.golden` (or blesses it); on a mismatch, names the
+/// first differing line, particle and field, and the ULP distance.
+fn compare(what: &str, name: &str, actual: String) {
     let path = golden_dir().join(format!("{name}.golden"));
     if bless() {
         let before = std::fs::read_to_string(&path).ok();
@@ -154,18 +182,18 @@ fn check(name: &str, actual: String) {
         if ew.len() == 6 && aw.len() == 6 && ew[0] == aw[0] && ew[0].parse::<usize>().is_ok() {
             let j = (1..6).find(|&j| ew[j] != aw[j]).unwrap();
             panic!(
-                "{name}: first difference at particle {}, field {}: expected {} got {} ({} ULPs); line {} of {}",
+                "{what}: first difference at particle {}, field {}: expected {} got {} ({} ULPs); line {} of {}",
                 ew[0], fields[j], ew[j], aw[j], ulps(ew[j], aw[j]), k + 1, path.display()
             );
         }
         panic!(
-            "{name}: line {} of {} differs:\n  expected: {e}\n  actual:   {a}",
+            "{what}: line {} of {} differs:\n  expected: {e}\n  actual:   {a}",
             k + 1,
             path.display()
         );
     }
     panic!(
-        "{name}: {} has {} lines, the run gives {}",
+        "{what}: {} has {} lines, the run gives {}",
         path.display(),
         expected.lines().count(),
         actual.lines().count()
@@ -174,26 +202,38 @@ fn check(name: &str, actual: String) {
 
 #[test]
 fn still_water_f64_golden() {
-    check(
-        "still_water_f64",
-        render::<f64>("still_water dx 0.025, 300 steps", &still_water(0.025), 300),
-    );
+    check("still_water_f64", |path| {
+        render::<f64>(
+            "still_water dx 0.025, 300 steps",
+            &still_water(0.025),
+            300,
+            path,
+        )
+    });
 }
 
 #[test]
 fn still_water_f32_golden() {
-    check(
-        "still_water_f32",
-        render::<f32>("still_water dx 0.025, 300 steps", &still_water(0.025), 300),
-    );
+    check("still_water_f32", |path| {
+        render::<f32>(
+            "still_water dx 0.025, 300 steps",
+            &still_water(0.025),
+            300,
+            path,
+        )
+    });
 }
 
 #[test]
 fn still_water_fixed_golden() {
-    check(
-        "still_water_fixed",
-        render::<sph_kernel::Fx>("still_water dx 0.025, 300 steps", &still_water(0.025), 300),
-    );
+    check("still_water_fixed", |path| {
+        render::<sph_kernel::Fx>(
+            "still_water dx 0.025, 300 steps",
+            &still_water(0.025),
+            300,
+            path,
+        )
+    });
 }
 
 #[test]
@@ -212,10 +252,14 @@ fn fault_rupture_f64_golden() {
         ..still_water(0.03)
     };
     // 2,700 steps reach t = 1.4 s: the plate has risen and the wave passes the gauges.
-    check(
-        "fault_rupture_f64",
-        render::<f64>("fault_rupture 2 m tank, dx 0.03, 2700 steps", &cfg, 2700),
-    );
+    check("fault_rupture_f64", |path| {
+        render::<f64>(
+            "fault_rupture 2 m tank, dx 0.03, 2700 steps",
+            &cfg,
+            2700,
+            path,
+        )
+    });
 }
 
 #[test]
@@ -232,10 +276,9 @@ fn dam_break_f64_golden() {
         shepard_period: Some(30),
         ..still_water(0.05)
     };
-    check(
-        "dam_break_f64",
-        render::<f64>("dam_break dx 0.05, 600 steps", &cfg, 600),
-    );
+    check("dam_break_f64", |path| {
+        render::<f64>("dam_break dx 0.05, 600 steps", &cfg, 600, path)
+    });
 }
 
 #[test]

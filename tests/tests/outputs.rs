@@ -90,11 +90,11 @@ fn the_resolved_case_repeats_the_run_from_its_folder() {
     ] {
         assert!(text.contains(key), "{key} missing from\n{text}");
     }
-    for key in [
-        "commit = ",
-        "compiler = \"rustc ",
-        "vector_path = \"scalar\"",
-    ] {
+    let path = format!(
+        "vector_path = \"{}\"",
+        sph_kernel::VectorPath::best().path().name()
+    );
+    for key in ["commit = ", "compiler = \"rustc ", &path] {
         assert!(text.contains(key), "provenance {key} missing from\n{text}");
     }
     assert!(a.join("plate_motion.csv").is_file());

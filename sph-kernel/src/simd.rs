@@ -1,0 +1,937 @@
+//! Vector paths of the pair loop: the lane-blocked order of sums, the arithmetic on lanes, and
+//! the instruction set chosen once per run.
+//!
+//! # The order of sums
+//! A particle's neighbours come in one fixed order (the stencil's fluid runs, then its
+//! boundary runs; [`crate::forces`]). They are dealt into [`BLOCK`] = 8 lanes: the k-th
+//! fluid neighbour goes to lane `k % 8`, and so does the k-th boundary neighbour. Each lane
+//! keeps its own partial sums, and the eight partials are combined by one fixed tree,
+//! `((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))` ([`tree`]). `BLOCK` is a constant of
+//! the code, not the CPU's vector width, so the order is a function of the data alone.
+//!
+//! # Same bits on every path
+//! Every path computes the same partial sums with the same `+ - * /` and square roots, lane
+//! by lane: IEEE 754 makes each of them correctly rounded in scalar and vector instructions
+//! alike, and Rust never fuses a multiply and an add. The pair terms are written once, over
+//! the [`Lanes`] trait ([`crate::terms`]), so a path changes only how many lanes one
+//! instruction covers:
+//!
+//! - [`VectorPath::Scalar`]: one lane at a time ([`One`]). The reference, the scalar twin of
+//!   the others, and the only path of f32, fixed point, Miri and non-x86 targets.
+//! - [`VectorPath::Avx2`]: four f64 lanes per register, two registers a block.
+//! - [`VectorPath::Avx512`]: eight f64 lanes, one register a block.
+//!
+//! A path has two stages per particle and source: the candidates of each stencil run are
+//! tested (`r^2 < 4 h^2` and visibility) a register at a time and the neighbours compacted into
+//! a [`List`] (a compress instruction, or a permutation table on AVX2), then the list is taken
+//! a block at a time: its `r_ab` loaded, the neighbours' fields gathered, the terms computed
+//! and added to the lane sums (the last block's missing lanes are masked, never added).
+//!
+//! # Safety
+//! This module holds the pair loop's audited `unsafe`, in `mod x86`. Its intrinsics need AVX2
+//! or AVX-512F; their lane types have private fields, are named nowhere outside this module,
+//! and are only made inside functions compiled with `#[target_feature]`, which are only called
+//! with a [`Checked`] path, made only by [`VectorPath::check`] after the CPU itself said it has
+//! the instructions. Memory is touched only through bounds-checked slices of exactly one
+//! register's length, or by gathers whose indices are first clamped to the slice.
+
+use crate::real::Real;
+use core::ops::{Add, Div, Mul, Sub};
+
+/// Lanes of the lane-blocked order of sums (see the module documentation).
+pub const BLOCK: usize = 8;
+
+/// Candidates one [`filter`] call may test (the caller empties the list first when it
+/// has less room than that).
+pub const PIECE: usize = 64;
+
+/// Neighbours a [`List`] holds before it is emptied (plus one register of slack for stores).
+pub const CAP: usize = 128;
+
+/// An instruction set for the pair loop (all give the same bits; see the module documentation).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum VectorPath {
+    /// One lane at a time: the reference.
+    Scalar,
+    /// AVX2, four f64 lanes a register (x86_64).
+    Avx2,
+    /// AVX-512F, eight f64 lanes a register (x86_64).
+    Avx512,
+}
+
+impl VectorPath {
+    /// Every path, from the reference to the widest.
+    pub const ALL: [VectorPath; 3] = [VectorPath::Scalar, VectorPath::Avx2, VectorPath::Avx512];
+
+    /// The name used on the command line and in outputs.
+    pub const fn name(self) -> &'static str {
+        match self {
+            VectorPath::Scalar => "scalar",
+            VectorPath::Avx2 => "avx2",
+            VectorPath::Avx512 => "avx512",
+        }
+    }
+
+    /// The path named `name` ([`VectorPath::name`]).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == name)
+    }
+
+    /// This path, if the CPU running the code can execute it.
+    pub fn check(self) -> Option<Checked> {
+        let ok = match self {
+            VectorPath::Scalar => true,
+            VectorPath::Avx2 => cpu::has_avx2(),
+            VectorPath::Avx512 => cpu::has_avx512f(),
+        };
+        ok.then_some(Checked(self))
+    }
+
+    /// The widest path this CPU can execute (what a run uses unless told otherwise).
+    pub fn best() -> Checked {
+        [VectorPath::Avx512, VectorPath::Avx2]
+            .into_iter()
+            .find_map(VectorPath::check)
+            .unwrap_or(Checked::SCALAR)
+    }
+}
+
+/// A [`VectorPath`] that the CPU running the code has: made only by [`VectorPath::check`] or
+/// [`VectorPath::best`], so holding one is the proof that its instructions can run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Checked(VectorPath);
+
+impl Checked {
+    /// The reference path, available everywhere.
+    pub const SCALAR: Checked = Checked(VectorPath::Scalar);
+
+    /// The path.
+    pub const fn path(self) -> VectorPath {
+        self.0
+    }
+}
+
+/// Combines the eight lane partials of a sum in the one fixed order.
+#[inline(always)]
+pub fn tree<R: Real>(s: [R; BLOCK]) -> R {
+    ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]))
+}
+
+/// One particle's view of its candidates: where it is, how far it sees, its region.
+#[derive(Clone, Copy, Debug)]
+pub struct Query<R> {
+    /// Position \[m\].
+    pub x: R,
+    /// Position \[m\].
+    pub y: R,
+    /// The support radius squared, `4 h^2` \[m^2\].
+    pub support2: R,
+    /// The particle's region (a boundary point tagged `k != 0` is seen only by region `k`).
+    pub region: u8,
+}
+
+/// A particle's neighbours from one source, compacted: `r_ab` and `|r_ab|^2` and each
+/// neighbour's index in the source.
+pub struct List<R> {
+    /// Neighbours held.
+    pub n: usize,
+    /// `x_a - x_b` \[m\].
+    pub rx: [R; CAP + BLOCK],
+    /// `y_a - y_b` \[m\].
+    pub ry: [R; CAP + BLOCK],
+    /// `|r_ab|^2` \[m^2\].
+    pub r2: [R; CAP + BLOCK],
+    /// Index of b in its source.
+    pub idx: [u32; CAP + BLOCK],
+}
+
+impl<R: Real> List<R> {
+    /// An empty list (every slot a finite zero, so masked lanes never read garbage).
+    pub fn new() -> Self {
+        List {
+            n: 0,
+            rx: [R::ZERO; CAP + BLOCK],
+            ry: [R::ZERO; CAP + BLOCK],
+            r2: [R::ZERO; CAP + BLOCK],
+            idx: [0; CAP + BLOCK],
+        }
+    }
+
+    /// Moves the entries from `from` on to the front (after the blocks before it were summed).
+    #[inline(always)]
+    pub fn keep_from(&mut self, from: usize) {
+        let n = self.n;
+        if from >= n {
+            self.n = 0;
+            return;
+        }
+        self.rx.copy_within(from..n, 0);
+        self.ry.copy_within(from..n, 0);
+        self.r2.copy_within(from..n, 0);
+        self.idx.copy_within(from..n, 0);
+        self.n = n - from;
+    }
+}
+
+impl<R: Real> Default for List<R> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Which of the candidates `j..j + 8` of a boundary run a particle of region `region` may see
+/// (bit `l` for candidate `j + l`; candidates past `tags` count as unseen). Eight bytes at once:
+/// a byte of `v` is non-zero iff the top bit of `((v & 0x7f..) + 0x7f..) | v` is set there.
+#[inline(always)]
+fn visible(tags: &[u8], j: usize, region: u8) -> u32 {
+    let v = match tags.get(j..j + 8) {
+        Some(t) => u64::from_le_bytes(t.try_into().unwrap_or([0xff; 8])),
+        None => {
+            let mut b = [0xffu8; 8];
+            for (l, b) in b.iter_mut().enumerate() {
+                if let Some(&t) = tags.get(j + l) {
+                    *b = t;
+                }
+            }
+            u64::from_le_bytes(b)
+        }
+    };
+    const LOW7: u64 = 0x7f7f_7f7f_7f7f_7f7f;
+    const TOP: u64 = 0x8080_8080_8080_8080;
+    #[inline(always)]
+    fn nonzero(v: u64) -> u64 {
+        (((v & LOW7) + LOW7) | v) & TOP
+    }
+    let other = v ^ (region as u64 * 0x0101_0101_0101_0101);
+    // Top bit set where the tag is 0 or the region's; gather the eight top bits.
+    let seen = !(nonzero(v) & nonzero(other)) & TOP;
+    ((seen >> 7).wrapping_mul(0x0102_0408_1020_4080) >> 56) as u32
+}
+
+/// The lanes below `k` of `w`, as bits.
+#[inline(always)]
+fn below(k: usize, w: usize) -> u32 {
+    if k >= w {
+        (1 << w) - 1
+    } else {
+        (1 << k) - 1
+    }
+}
+
+/// Four equal-length fields of one source, as the pair loop gathers them.
+#[derive(Clone, Copy)]
+pub struct Fields4<'s, R> {
+    rho: &'s [R],
+    p: &'s [R],
+    vx: &'s [R],
+    vy: &'s [R],
+}
+
+impl<'s, R> Fields4<'s, R> {
+    /// Density, pressure and velocity of a source, cut to their common length.
+    pub fn new(rho: &'s [R], p: &'s [R], vx: &'s [R], vy: &'s [R]) -> Self {
+        let n = rho.len().min(p.len()).min(vx.len()).min(vy.len());
+        Fields4 {
+            rho: &rho[..n],
+            p: &p[..n],
+            vx: &vx[..n],
+            vy: &vy[..n],
+        }
+    }
+
+    /// The common length.
+    pub fn len(&self) -> usize {
+        self.rho.len()
+    }
+
+    /// Whether the source is empty.
+    pub fn is_empty(&self) -> bool {
+        self.rho.is_empty()
+    }
+}
+
+/// Density, pressure and velocity of a register of neighbours.
+#[derive(Clone, Copy)]
+pub struct Gathered<L> {
+    /// Density \[kg/m^3\].
+    pub rho: L,
+    /// Pressure \[Pa\].
+    pub p: L,
+    /// Velocity \[m/s\].
+    pub vx: L,
+    /// Velocity \[m/s\].
+    pub vy: L,
+}
+
+impl<L: Copy> Gathered<L> {
+    /// Every field `v`.
+    #[inline(always)]
+    pub fn all(v: L) -> Self {
+        Gathered {
+            rho: v,
+            p: v,
+            vx: v,
+            vy: v,
+        }
+    }
+}
+
+/// `W` lanes of reals, element by element (`W` = [`Lanes::WIDTH`] divides [`BLOCK`]). The pair
+/// terms are written once over this trait; each path implements it with its own registers.
+pub trait Lanes:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
+{
+    /// The element type.
+    type R: Real;
+    /// The result of a comparison, lane by lane.
+    type Mask: Copy;
+    /// Lanes per value.
+    const WIDTH: usize;
+    /// Every lane `v`.
+    fn splat(v: Self::R) -> Self;
+    /// Correctly rounded square root of each lane.
+    fn sqrt(self) -> Self;
+    /// `self < o` in each lane (false for NaN).
+    fn lt(self, o: Self) -> Self::Mask;
+    /// The mask as bits (bit `l` for lane `l`).
+    fn bits(m: Self::Mask) -> u32;
+    /// The lanes below `n` (`n >= 1`).
+    fn first(n: usize) -> Self::Mask;
+    /// `if m { a } else { b }`, lane by lane.
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// `s[at..at + WIDTH]`, each lane past the end of `s` +inf.
+    fn load(s: &[Self::R], at: usize) -> Self;
+    /// The lanes of `s` (`s.len() == WIDTH`; otherwise every lane +inf).
+    fn load_exact(s: &[Self::R]) -> Self;
+    /// Writes the lanes to `out[..WIDTH]`.
+    fn store(self, out: &mut [Self::R]);
+    /// Appends the lanes whose bit is set in `m` to `list`, in order, with indices `j + l`
+    /// (`list.n + WIDTH <= CAP + BLOCK`).
+    fn append(list: &mut List<Self::R>, m: u32, rx: Self, ry: Self, r2: Self, j: usize);
+    /// The fields of the neighbours `list.idx[at..at + WIDTH]` (an index past the source reads
+    /// its last point; an empty source reads zeros).
+    fn gather(src: &Fields4<'_, Self::R>, idx: &[u32], at: usize) -> Gathered<Self>;
+}
+
+/// Appends to `list`, in order, the candidates `b` in `run` of a source (its positions `x`,
+/// `y`, and `tags` for the boundary) with `|r_ab|^2 < support2` that `q` may see, a register of
+/// `L` at a time. At most [`PIECE`] candidates; `list.n <= CAP - PIECE` on entry.
+#[inline(always)]
+pub fn filter<L: Lanes>(
+    q: &Query<L::R>,
+    x: &[L::R],
+    y: &[L::R],
+    tags: Option<&[u8]>,
+    (lo, hi): (usize, usize),
+    list: &mut List<L::R>,
+) {
+    let (xa, ya, s2) = (L::splat(q.x), L::splat(q.y), L::splat(q.support2));
+    // Not a closure: a closure would be compiled apart, without the path's target features.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn test<L: Lanes>(
+        (xa, ya, s2): (L, L, L),
+        px: L,
+        py: L,
+        j: usize,
+        hi: usize,
+        (tags, region): (Option<&[u8]>, u8),
+        list: &mut List<L::R>,
+    ) {
+        let rx = xa - px;
+        let ry = ya - py;
+        let r2 = rx * rx + ry * ry;
+        let mut m = L::bits(r2.lt(s2)) & below(hi - j, L::WIDTH);
+        if let Some(t) = tags {
+            m &= visible(t, j, region);
+        }
+        if m != 0 {
+            L::append(list, m, rx, ry, r2, j);
+        }
+    }
+    let a = (xa, ya, s2);
+    let t = (tags, q.region);
+    // The run in whole registers (the last one reaching past the run into the source, masked),
+    // without bounds checks in the loop; a run at the very end of its source goes lane by lane.
+    let end = lo + (hi - lo).div_ceil(L::WIDTH) * L::WIDTH;
+    if let (Some(xs), Some(ys)) = (x.get(lo..end), y.get(lo..end)) {
+        let regs = xs.chunks_exact(L::WIDTH).zip(ys.chunks_exact(L::WIDTH));
+        for (k, (cx, cy)) in regs.enumerate() {
+            test(
+                a,
+                L::load_exact(cx),
+                L::load_exact(cy),
+                lo + k * L::WIDTH,
+                hi,
+                t,
+                list,
+            );
+        }
+    } else {
+        let mut j = lo;
+        while j < hi {
+            test(a, L::load(x, j), L::load(y, j), j, hi, t, list);
+            j += L::WIDTH;
+        }
+    }
+}
+
+/// One lane: the scalar reference ([`VectorPath::Scalar`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct One<R>(pub R);
+
+macro_rules! one_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl<R: Real> $tr for One<R> {
+            type Output = Self;
+            #[inline(always)]
+            fn $f(self, o: Self) -> Self {
+                One(self.0 $op o.0)
+            }
+        }
+    };
+}
+one_op!(Add, add, +);
+one_op!(Sub, sub, -);
+one_op!(Mul, mul, *);
+one_op!(Div, div, /);
+
+impl<R: Real> Lanes for One<R> {
+    type R = R;
+    type Mask = bool;
+    const WIDTH: usize = 1;
+    #[inline(always)]
+    fn splat(v: R) -> Self {
+        One(v)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        One(self.0.sqrt())
+    }
+    #[inline(always)]
+    fn lt(self, o: Self) -> bool {
+        self.0 < o.0
+    }
+    #[inline(always)]
+    fn bits(m: bool) -> u32 {
+        m as u32
+    }
+    #[inline(always)]
+    fn first(n: usize) -> bool {
+        n >= 1
+    }
+    #[inline(always)]
+    fn select(m: bool, a: Self, b: Self) -> Self {
+        if m {
+            a
+        } else {
+            b
+        }
+    }
+    #[inline(always)]
+    fn load(s: &[R], at: usize) -> Self {
+        One(s.get(at).copied().unwrap_or(R::from_f64(f64::INFINITY)))
+    }
+    #[inline(always)]
+    fn load_exact(s: &[R]) -> Self {
+        Self::load(s, 0)
+    }
+    #[inline(always)]
+    fn store(self, out: &mut [R]) {
+        out[0] = self.0;
+    }
+    #[inline(always)]
+    fn append(list: &mut List<R>, m: u32, rx: Self, ry: Self, r2: Self, j: usize) {
+        if m & 1 != 0 {
+            let k = list.n;
+            list.rx[k] = rx.0;
+            list.ry[k] = ry.0;
+            list.r2[k] = r2.0;
+            list.idx[k] = j as u32;
+            list.n = k + 1;
+        }
+    }
+    #[inline(always)]
+    fn gather(src: &Fields4<'_, R>, idx: &[u32], at: usize) -> Gathered<Self> {
+        let Some(last) = src.len().checked_sub(1) else {
+            return Gathered::all(One(R::ZERO));
+        };
+        let i = (idx[at] as usize).min(last);
+        Gathered {
+            rho: One(src.rho[i]),
+            p: One(src.p[i]),
+            vx: One(src.vx[i]),
+            vy: One(src.vy[i]),
+        }
+    }
+}
+
+/// A computation compiled for each path's lane type ([`run_f64`], [`Real::on_lanes`]). `go` and everything it calls in
+/// the hot loop must be `#[inline(always)]`, so that it is compiled inside the path's
+/// `#[target_feature]` function.
+pub trait OnLanes<R: Real> {
+    /// What the computation returns.
+    type Output;
+    /// Runs it on lanes `L`.
+    fn go<L: Lanes<R = R>>(self) -> Self::Output;
+}
+
+/// Runs `op` on `path`'s f64 lanes.
+#[inline]
+pub fn run_f64<Op: OnLanes<f64>>(path: Checked, op: Op) -> Op::Output {
+    match path.0 {
+        VectorPath::Scalar => op.go::<One<f64>>(),
+        VectorPath::Avx2 => x86::avx2_f64(op),
+        VectorPath::Avx512 => x86::avx512_f64(op),
+    }
+}
+
+#[cfg(all(target_arch = "x86_64", not(miri)))]
+#[allow(unsafe_code)]
+mod x86 {
+    //! The AVX2 and AVX-512F lanes. Every `unsafe` block here calls intrinsics of the feature
+    //! its type is named after; values of these types exist only inside `on_avx2`/`on_avx512`
+    //! (their fields are private and nothing outside this module names the types), which run
+    //! only on a CPU that has the feature (see `avx2_f64`), so each instruction can execute.
+    //! Memory operands are slices of exactly one register, bounds-checked when sliced.
+
+    use super::{Fields4, Gathered, Lanes, List, OnLanes, BLOCK};
+    use core::arch::x86_64::*;
+    use core::ops::{Add, Div, Mul, Sub};
+
+    #[target_feature(enable = "avx2,popcnt")]
+    fn on_avx2<Op: OnLanes<f64>>(op: Op) -> Op::Output {
+        op.go::<Avx2F64>()
+    }
+
+    #[target_feature(enable = "avx512f,popcnt")]
+    fn on_avx512<Op: OnLanes<f64>>(op: Op) -> Op::Output {
+        op.go::<Avx512F64>()
+    }
+
+    /// Runs `op` on AVX2 lanes. Reached only through a checked AVX2 path ([`super::run_f64`]).
+    #[inline]
+    pub fn avx2_f64<Op: OnLanes<f64>>(op: Op) -> Op::Output {
+        // SAFETY: a `Checked(VectorPath::Avx2)` exists only after `cpu::has_avx2()` returned
+        // true on this CPU (its field is private to the parent module and set only in
+        // `VectorPath::check`), so every AVX2 instruction in `on_avx2` can execute. The
+        // function has no other precondition.
+        unsafe { on_avx2(op) }
+    }
+
+    /// Runs `op` on AVX-512F lanes. Reached only through a checked AVX-512 path.
+    #[inline]
+    pub fn avx512_f64<Op: OnLanes<f64>>(op: Op) -> Op::Output {
+        // SAFETY: as for `avx2_f64`, with `cpu::has_avx512f()`.
+        unsafe { on_avx512(op) }
+    }
+
+    /// Four f64 lanes in an AVX register (a block is two of them).
+    #[derive(Clone, Copy)]
+    struct Avx2F64(__m256d);
+
+    /// Eight f64 lanes in an AVX-512 register.
+    #[derive(Clone, Copy)]
+    struct Avx512F64(__m512d);
+
+    macro_rules! ops {
+        ($t:ident, $add:ident, $sub:ident, $mul:ident, $div:ident) => {
+            impl Add for $t {
+                type Output = Self;
+                #[inline(always)]
+                fn add(self, o: Self) -> Self {
+                    // SAFETY: see the module documentation (register operands only).
+                    unsafe { $t($add(self.0, o.0)) }
+                }
+            }
+            impl Sub for $t {
+                type Output = Self;
+                #[inline(always)]
+                fn sub(self, o: Self) -> Self {
+                    // SAFETY: see the module documentation (register operands only).
+                    unsafe { $t($sub(self.0, o.0)) }
+                }
+            }
+            impl Mul for $t {
+                type Output = Self;
+                #[inline(always)]
+                fn mul(self, o: Self) -> Self {
+                    // SAFETY: see the module documentation (register operands only).
+                    unsafe { $t($mul(self.0, o.0)) }
+                }
+            }
+            impl Div for $t {
+                type Output = Self;
+                #[inline(always)]
+                fn div(self, o: Self) -> Self {
+                    // SAFETY: see the module documentation (register operands only).
+                    unsafe { $t($div(self.0, o.0)) }
+                }
+            }
+        };
+    }
+    ops!(
+        Avx2F64,
+        _mm256_add_pd,
+        _mm256_sub_pd,
+        _mm256_mul_pd,
+        _mm256_div_pd
+    );
+    ops!(
+        Avx512F64,
+        _mm512_add_pd,
+        _mm512_sub_pd,
+        _mm512_mul_pd,
+        _mm512_div_pd
+    );
+
+    /// `s[at..at + W]`, each lane past the end of `s` +inf (never in range): lanes past a run
+    /// are real points masked off by the caller, so only a source's last register is copied.
+    #[inline(always)]
+    fn window<const W: usize>(s: &[f64], at: usize) -> [f64; W] {
+        match s.get(at..at + W) {
+            Some(s) => s.try_into().unwrap_or([f64::INFINITY; W]),
+            None => {
+                let mut p = [f64::INFINITY; W];
+                for (l, p) in p.iter_mut().enumerate() {
+                    if let Some(&v) = s.get(at + l) {
+                        *p = v;
+                    }
+                }
+                p
+            }
+        }
+    }
+
+    /// For each 4-bit mask, the `permutevar8x32` indices that move the selected f64 lanes to
+    /// the front, in order.
+    const COMPRESS4: [[i32; 8]; 16] = {
+        let mut t = [[0i32; 8]; 16];
+        let mut m = 0;
+        while m < 16 {
+            let mut o = 0;
+            let mut l = 0usize;
+            while l < 4 {
+                if m & (1 << l) != 0 {
+                    t[m][2 * o] = 2 * l as i32;
+                    t[m][2 * o + 1] = 2 * l as i32 + 1;
+                    o += 1;
+                }
+                l += 1;
+            }
+            m += 1;
+        }
+        t
+    };
+
+    /// For each 4-bit mask, the lane numbers of the selected lanes, in order.
+    const LANES4: [[i32; 4]; 16] = {
+        let mut t = [[0i32; 4]; 16];
+        let mut m = 0;
+        while m < 16 {
+            let mut o = 0;
+            let mut l = 0usize;
+            while l < 4 {
+                if m & (1 << l) != 0 {
+                    t[m][o] = l as i32;
+                    o += 1;
+                }
+                l += 1;
+            }
+            m += 1;
+        }
+        t
+    };
+
+    /// The lanes of `v` permuted by `p` (a [`COMPRESS4`] row). A function, not a closure: a
+    /// closure would be compiled apart, without the caller's target features.
+    #[inline(always)]
+    unsafe fn pack(v: __m256d, p: __m256i) -> __m256d {
+        // SAFETY: the caller runs with AVX2 (register operands only).
+        unsafe { _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(_mm256_castpd_si256(v), p)) }
+    }
+
+    /// The largest index a gather may use in `src` as a lane value, `None` if `src` is empty.
+    #[inline(always)]
+    fn last_index(src: &Fields4<'_, f64>) -> Option<i32> {
+        let last = src.len().checked_sub(1)?;
+        Some(last.min(i32::MAX as usize) as i32)
+    }
+
+    /// The methods of [`Lanes`] that are one intrinsic on a register of `$w` f64.
+    macro_rules! register_ops {
+        ($t:ident, $w:literal, $set1:ident, $sqrt:ident, $load:ident, $store:ident) => {
+            #[inline(always)]
+            fn splat(v: f64) -> Self {
+                // SAFETY: see the module documentation (register operands only).
+                unsafe { $t($set1(v)) }
+            }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                // SAFETY: see the module documentation (register operands only).
+                unsafe { $t($sqrt(self.0)) }
+            }
+            #[inline(always)]
+            fn load(s: &[f64], at: usize) -> Self {
+                let w = window::<$w>(s, at);
+                // SAFETY: `w` is `$w` readable f64 (an unaligned load is allowed).
+                unsafe { $t($load(w.as_ptr())) }
+            }
+            #[inline(always)]
+            fn load_exact(s: &[f64]) -> Self {
+                let w: &[f64; $w] = s.try_into().unwrap_or(&[f64::INFINITY; $w]);
+                // SAFETY: `w` is `$w` readable f64 (an unaligned load is allowed).
+                unsafe { $t($load(w.as_ptr())) }
+            }
+            #[inline(always)]
+            fn store(self, out: &mut [f64]) {
+                let o: &mut [f64; $w] = (&mut out[..$w]).try_into().expect("one register");
+                // SAFETY: `o` is `$w` writable f64.
+                unsafe { $store(o.as_mut_ptr(), self.0) }
+            }
+        };
+    }
+
+    impl Lanes for Avx2F64 {
+        type R = f64;
+        type Mask = __m256d;
+        const WIDTH: usize = 4;
+        register_ops!(
+            Avx2F64,
+            4,
+            _mm256_set1_pd,
+            _mm256_sqrt_pd,
+            _mm256_loadu_pd,
+            _mm256_storeu_pd
+        );
+        #[inline(always)]
+        fn lt(self, o: Self) -> __m256d {
+            // SAFETY: see the module documentation (register operands only).
+            unsafe { _mm256_cmp_pd::<_CMP_LT_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn bits(m: __m256d) -> u32 {
+            // SAFETY: see the module documentation (register operands only).
+            unsafe { _mm256_movemask_pd(m) as u32 }
+        }
+        #[inline(always)]
+        fn first(n: usize) -> __m256d {
+            // SAFETY: see the module documentation (register operands only).
+            unsafe {
+                let lane = _mm256_setr_pd(0.0, 1.0, 2.0, 3.0);
+                _mm256_cmp_pd::<_CMP_LT_OQ>(lane, _mm256_set1_pd(n as f64))
+            }
+        }
+        #[inline(always)]
+        fn select(m: __m256d, a: Self, b: Self) -> Self {
+            // SAFETY: see the module documentation (register operands only).
+            unsafe { Avx2F64(_mm256_blendv_pd(b.0, a.0, m)) }
+        }
+        #[inline(always)]
+        fn append(list: &mut List<f64>, m: u32, rx: Self, ry: Self, r2: Self, j: usize) {
+            let m = (m & 0xf) as usize;
+            let at = list.n;
+            // SAFETY: see the module documentation; each store is to a slice of exactly one
+            // register, bounds-checked when sliced.
+            unsafe {
+                let p = _mm256_loadu_si256(COMPRESS4[m].as_ptr().cast());
+                let o: &mut [f64; 4] = (&mut list.rx[at..at + 4]).try_into().expect("4");
+                _mm256_storeu_pd(o.as_mut_ptr(), pack(rx.0, p));
+                let o: &mut [f64; 4] = (&mut list.ry[at..at + 4]).try_into().expect("4");
+                _mm256_storeu_pd(o.as_mut_ptr(), pack(ry.0, p));
+                let o: &mut [f64; 4] = (&mut list.r2[at..at + 4]).try_into().expect("4");
+                _mm256_storeu_pd(o.as_mut_ptr(), pack(r2.0, p));
+                let l = _mm_loadu_si128(LANES4[m].as_ptr().cast());
+                let ix = _mm_add_epi32(l, _mm_set1_epi32(j as i32));
+                let o: &mut [u32; 4] = (&mut list.idx[at..at + 4]).try_into().expect("4");
+                _mm_storeu_si128(o.as_mut_ptr().cast(), ix);
+            }
+            list.n = at + m.count_ones() as usize;
+        }
+        #[inline(always)]
+        fn gather(src: &Fields4<'_, f64>, idx: &[u32], at: usize) -> Gathered<Self> {
+            let i: &[u32; 4] = idx[at..at + 4].try_into().expect("four indices");
+            let Some(last) = last_index(src) else {
+                return Gathered::all(Self::splat(0.0));
+            };
+            // SAFETY: `i` is four readable u32; each index is clamped to `last`, and the four
+            // fields of a `Fields4` have one length `last + 1`, so every lane reads inside its
+            // slice (scale 8 = size of an f64).
+            unsafe {
+                let v = _mm_loadu_si128(i.as_ptr().cast());
+                let v = _mm_min_epu32(v, _mm_set1_epi32(last));
+                Gathered {
+                    rho: Avx2F64(_mm256_i32gather_pd::<8>(src.rho.as_ptr(), v)),
+                    p: Avx2F64(_mm256_i32gather_pd::<8>(src.p.as_ptr(), v)),
+                    vx: Avx2F64(_mm256_i32gather_pd::<8>(src.vx.as_ptr(), v)),
+                    vy: Avx2F64(_mm256_i32gather_pd::<8>(src.vy.as_ptr(), v)),
+                }
+            }
+        }
+    }
+
+    impl Lanes for Avx512F64 {
+        type R = f64;
+        type Mask = __mmask8;
+        const WIDTH: usize = 8;
+        register_ops!(
+            Avx512F64,
+            8,
+            _mm512_set1_pd,
+            _mm512_sqrt_pd,
+            _mm512_loadu_pd,
+            _mm512_storeu_pd
+        );
+        #[inline(always)]
+        fn lt(self, o: Self) -> __mmask8 {
+            // SAFETY: see the module documentation (register operands only).
+            unsafe { _mm512_cmp_pd_mask::<_CMP_LT_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn bits(m: __mmask8) -> u32 {
+            m as u32
+        }
+        #[inline(always)]
+        fn first(n: usize) -> __mmask8 {
+            super::below(n, BLOCK) as u8
+        }
+        #[inline(always)]
+        fn select(m: __mmask8, a: Self, b: Self) -> Self {
+            // SAFETY: see the module documentation (register operands only).
+            unsafe { Avx512F64(_mm512_mask_blend_pd(m, b.0, a.0)) }
+        }
+        #[inline(always)]
+        fn append(list: &mut List<f64>, m: u32, rx: Self, ry: Self, r2: Self, j: usize) {
+            let m = m as u8;
+            let at = list.n;
+            // SAFETY: see the module documentation; each store is to a slice of exactly one
+            // register, bounds-checked when sliced.
+            unsafe {
+                let o: &mut [f64; 8] = (&mut list.rx[at..at + 8]).try_into().expect("8");
+                _mm512_storeu_pd(o.as_mut_ptr(), _mm512_maskz_compress_pd(m, rx.0));
+                let o: &mut [f64; 8] = (&mut list.ry[at..at + 8]).try_into().expect("8");
+                _mm512_storeu_pd(o.as_mut_ptr(), _mm512_maskz_compress_pd(m, ry.0));
+                let o: &mut [f64; 8] = (&mut list.r2[at..at + 8]).try_into().expect("8");
+                _mm512_storeu_pd(o.as_mut_ptr(), _mm512_maskz_compress_pd(m, r2.0));
+                let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+                let ix = _mm256_add_epi32(lane, _mm256_set1_epi32(j as i32));
+                let ix = _mm512_maskz_compress_epi32(m as u16, _mm512_castsi256_si512(ix));
+                let o: &mut [u32; 8] = (&mut list.idx[at..at + 8]).try_into().expect("8");
+                _mm256_storeu_si256(o.as_mut_ptr().cast(), _mm512_castsi512_si256(ix));
+            }
+            list.n = at + m.count_ones() as usize;
+        }
+        #[inline(always)]
+        fn gather(src: &Fields4<'_, f64>, idx: &[u32], at: usize) -> Gathered<Self> {
+            let i: &[u32; 8] = idx[at..at + 8].try_into().expect("eight indices");
+            let Some(last) = last_index(src) else {
+                return Gathered::all(Self::splat(0.0));
+            };
+            // SAFETY: `i` is eight readable u32; each index is clamped to `last`, and the four
+            // fields of a `Fields4` have one length `last + 1`, so every lane reads inside its
+            // slice (scale 8 = size of an f64).
+            unsafe {
+                let v = _mm256_loadu_si256(i.as_ptr().cast());
+                let v = _mm256_min_epu32(v, _mm256_set1_epi32(last));
+                Gathered {
+                    rho: Avx512F64(_mm512_i32gather_pd::<8>(v, src.rho.as_ptr())),
+                    p: Avx512F64(_mm512_i32gather_pd::<8>(v, src.p.as_ptr())),
+                    vx: Avx512F64(_mm512_i32gather_pd::<8>(v, src.vx.as_ptr())),
+                    vy: Avx512F64(_mm512_i32gather_pd::<8>(v, src.vy.as_ptr())),
+                }
+            }
+        }
+    }
+}
+
+#[cfg(not(all(target_arch = "x86_64", not(miri))))]
+mod x86 {
+    use super::{OnLanes, One};
+
+    // Never reached: `VectorPath::check` refuses these paths off x86_64 and under Miri; the
+    // reference lanes are the safe answer all the same.
+    pub fn avx2_f64<Op: OnLanes<f64>>(op: Op) -> Op::Output {
+        op.go::<One<f64>>()
+    }
+
+    pub fn avx512_f64<Op: OnLanes<f64>>(op: Op) -> Op::Output {
+        op.go::<One<f64>>()
+    }
+}
+
+#[cfg(all(target_arch = "x86_64", not(miri)))]
+#[allow(unsafe_code)]
+mod cpu {
+    //! The CPU's own answer (CPUID, and XGETBV for what the OS saves), so that a [`Checked`]
+    //! path never depends on what a caller claims.
+    //!
+    //! [`Checked`]: super::Checked
+
+    use core::arch::x86_64::{__cpuid, __cpuid_count, _xgetbv};
+
+    /// The OS saves the register state whose bits are all set in `mask` (XCR0: 1 SSE, 2 AVX,
+    /// 5-7 AVX-512).
+    fn os_saves(mask: u64) -> bool {
+        if __cpuid(1).ecx & (1 << 27) == 0 {
+            return false;
+        }
+        // SAFETY: `xgetbv` needs XSAVE enabled by the OS, which CPUID.1:ECX.OSXSAVE (checked
+        // above) reports; it only reads a register.
+        let xcr0 = unsafe { _xgetbv(0) };
+        xcr0 & mask == mask
+    }
+
+    fn leaf7_ebx() -> u32 {
+        if __cpuid(0).eax < 7 {
+            return 0;
+        }
+        __cpuid_count(7, 0).ebx
+    }
+
+    /// AVX2 (CPUID.7:EBX bit 5) and POPCNT, with AVX and its register state saved by the OS.
+    pub fn has_avx2() -> bool {
+        let ecx = __cpuid(1).ecx;
+        let (avx, popcnt) = (ecx & (1 << 28) != 0, ecx & (1 << 23) != 0);
+        avx && popcnt && leaf7_ebx() & (1 << 5) != 0 && os_saves(0b110)
+    }
+
+    /// AVX-512F (CPUID.7:EBX bit 16), with the opmask and upper registers saved by the OS.
+    pub fn has_avx512f() -> bool {
+        has_avx2() && leaf7_ebx() & (1 << 16) != 0 && os_saves(0b1110_0110)
+    }
+}
+
+#[cfg(not(all(target_arch = "x86_64", not(miri))))]
+mod cpu {
+    pub fn has_avx2() -> bool {
+        false
+    }
+    pub fn has_avx512f() -> bool {
+        false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip_and_the_reference_path_always_exists() {
+        for p in VectorPath::ALL {
+            assert_eq!(VectorPath::from_name(p.name()), Some(p));
+        }
+        assert_eq!(VectorPath::Scalar.check(), Some(Checked::SCALAR));
+        assert_eq!(VectorPath::from_name("sse9"), None);
+    }
+
+    #[test]
+    fn the_tree_is_the_documented_order() {
+        // Partial sums chosen so that any other order rounds differently.
+        let s = [1.0e16, 1.0, -1.0e16, 1.0, 3.0, 0.5, 0.25, 1.0e-3];
+        assert_eq!(
+            tree(s),
+            ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]))
+        );
+        assert_ne!(tree(s), s.iter().sum::<f64>());
+    }
+}
