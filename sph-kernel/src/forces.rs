@@ -22,7 +22,7 @@ use crate::grid::GridGeometry;
 use crate::particles::Deriv;
 use crate::real::Real;
 use crate::scene::ViscosityModel;
-use crate::simd::{filter, tree, Checked, Fields4, Lanes, List, OnLanes, Query, BLOCK, CAP, PIECE};
+use crate::simd::{filter, Checked, Fields4, Lanes, List, OnLanes, Query, BLOCK, CAP, PIECE};
 use crate::terms::{
     continuity, pressure, ArtificialViscosity, MorrisViscosity, Neighbour, NoViscosity, NoXsph,
     Own, Pair, ViscosityTerm, Xsph, XsphTerm,
@@ -399,12 +399,12 @@ impl<L: Lanes> Sums<L> {
 /// the fixed tree. (An index, not a closure: a closure would be compiled apart, without the
 /// vector path's target features.)
 #[inline(always)]
-fn combine<L: Lanes>(sums: &[Sums<L>; BLOCK], k: usize) -> L::R {
-    let mut lanes = [L::R::ZERO; BLOCK];
-    for (j, s) in sums.iter().take(BLOCK / L::WIDTH).enumerate() {
-        s.part(k).store(&mut lanes[j * L::WIDTH..]);
+fn combine<L: Lanes>(sums: &L::Block<Sums<L>>, k: usize) -> L::R {
+    let mut regs = L::block(L::splat(L::R::ZERO));
+    for (r, s) in regs.as_mut().iter_mut().zip(sums.as_ref()) {
+        *r = s.part(k);
     }
-    tree(lanes)
+    L::tree(&regs)
 }
 
 impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>> RatesOp<'_, '_, '_, R, V, X> {
@@ -416,7 +416,7 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>> RatesOp<'_, '_, '_, R, V, X> 
         list: &mut List<R>,
         pts: &Points<'_, R>,
         a: &Own<L>,
-        sums: &mut [Sums<L>; BLOCK],
+        sums: &mut L::Block<Sums<L>>,
         all: bool,
     ) {
         let end = if all { list.n } else { list.n / BLOCK * BLOCK };
@@ -426,7 +426,7 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>> RatesOp<'_, '_, '_, R, V, X> 
         let mut b0 = 0;
         while b0 < end {
             let valid = end - b0;
-            for (sb, sum) in sums.iter_mut().take(BLOCK / L::WIDTH).enumerate() {
+            for (sb, sum) in sums.as_mut().iter_mut().enumerate() {
                 let lo = sb * L::WIDTH;
                 if lo >= valid {
                     break;
@@ -485,7 +485,7 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>> OnLanes<R> for RatesOp<'_, '_
                 support2: nb.kernel.support2,
                 region: nb.region[s],
             };
-            let mut sums = [Sums::<L>::zero(); BLOCK];
+            let mut sums = L::block(Sums::<L>::zero());
             for (pts, runs, tags) in [
                 (&nb.fluid, &rows.fluid, None),
                 (&nb.bnd, &rows.bnd, Some(nb.bnd_tag)),
@@ -506,13 +506,13 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>> OnLanes<R> for RatesOp<'_, '_
                 self.sum_blocks(&mut list, pts, &a, &mut sums, true);
             }
             self.out[i] = Deriv {
-                drho: combine(&sums, 0),
-                ax: combine(&sums, 1),
-                ay: combine(&sums, 2),
+                drho: combine::<L>(&sums, 0),
+                ax: combine::<L>(&sums, 1),
+                ay: combine::<L>(&sums, 2),
             };
             if let (Some(x), Some(y)) = (self.xs_out.0.get_mut(i), self.xs_out.1.get_mut(i)) {
-                *x = combine(&sums, 3);
-                *y = combine(&sums, 4);
+                *x = combine::<L>(&sums, 3);
+                *y = combine::<L>(&sums, 4);
             }
         }
     }

@@ -305,6 +305,19 @@ pub trait Lanes:
     fn load_exact(s: &[Self::R]) -> Self;
     /// Writes the lanes to `out[..WIDTH]`.
     fn store(self, out: &mut [Self::R]);
+    /// One `T` per register of a block (`BLOCK / WIDTH` of them).
+    type Block<T: Copy>: Copy + AsRef<[T]> + AsMut<[T]>;
+    /// A block of `v`.
+    fn block<T: Copy>(v: T) -> Self::Block<T>;
+    /// The eight lanes of a block's registers combined by the fixed tree ([`tree`]).
+    #[inline(always)]
+    fn tree(regs: &Self::Block<Self>) -> Self::R {
+        let mut lanes = [Self::R::ZERO; BLOCK];
+        for (k, r) in regs.as_ref().iter().enumerate() {
+            r.store(&mut lanes[k * Self::WIDTH..]);
+        }
+        tree(lanes)
+    }
     /// Appends the lanes whose bit is set in `m` to `list`, in order, with indices `j + l`
     /// (`list.n + WIDTH <= CAP + BLOCK`).
     fn append(list: &mut List<Self::R>, m: u32, rx: Self, ry: Self, r2: Self, j: usize);
@@ -322,55 +335,74 @@ pub fn filter<L: Lanes>(
     x: &[L::R],
     y: &[L::R],
     tags: Option<&[u8]>,
+    run: (usize, usize),
+    list: &mut List<L::R>,
+) {
+    // Two copies of the loop: the fluid's (no visibility test) and the boundary's.
+    match tags {
+        None => filter_source::<L, false>(q, x, y, &[], run, list),
+        Some(t) => filter_source::<L, true>(q, x, y, t, run, list),
+    }
+}
+
+/// [`filter`] for one kind of source.
+#[inline(always)]
+fn filter_source<L: Lanes, const TAGGED: bool>(
+    q: &Query<L::R>,
+    x: &[L::R],
+    y: &[L::R],
+    tags: &[u8],
     (lo, hi): (usize, usize),
     list: &mut List<L::R>,
 ) {
-    let (xa, ya, s2) = (L::splat(q.x), L::splat(q.y), L::splat(q.support2));
+    let a = (L::splat(q.x), L::splat(q.y), L::splat(q.support2));
     // Not a closure: a closure would be compiled apart, without the path's target features.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn test<L: Lanes>(
+    fn test<L: Lanes, const TAGGED: bool>(
         (xa, ya, s2): (L, L, L),
-        px: L,
-        py: L,
+        (px, py): (L, L),
         j: usize,
-        hi: usize,
-        (tags, region): (Option<&[u8]>, u8),
+        lanes: u32,
+        (tags, region): (&[u8], u8),
         list: &mut List<L::R>,
     ) {
         let rx = xa - px;
         let ry = ya - py;
         let r2 = rx * rx + ry * ry;
-        let mut m = L::bits(r2.lt(s2)) & below(hi - j, L::WIDTH);
-        if let Some(t) = tags {
-            m &= visible(t, j, region);
+        let mut m = L::bits(r2.lt(s2)) & lanes;
+        if TAGGED {
+            m &= visible(tags, j, region);
         }
         if m != 0 {
             L::append(list, m, rx, ry, r2, j);
         }
     }
-    let a = (xa, ya, s2);
     let t = (tags, q.region);
-    // The run in whole registers (the last one reaching past the run into the source, masked),
-    // without bounds checks in the loop; a run at the very end of its source goes lane by lane.
-    let end = lo + (hi - lo).div_ceil(L::WIDTH) * L::WIDTH;
+    let all = below(L::WIDTH, L::WIDTH);
+    // The run in whole registers (the last one reaching past the run into the source, its
+    // extra lanes masked), without bounds checks in the loop; a run at the very end of its
+    // source goes by padded registers.
+    if lo >= hi {
+        return;
+    }
+    let regs = (hi - lo).div_ceil(L::WIDTH);
+    let end = lo + regs * L::WIDTH;
     if let (Some(xs), Some(ys)) = (x.get(lo..end), y.get(lo..end)) {
-        let regs = xs.chunks_exact(L::WIDTH).zip(ys.chunks_exact(L::WIDTH));
-        for (k, (cx, cy)) in regs.enumerate() {
-            test(
-                a,
-                L::load_exact(cx),
-                L::load_exact(cy),
-                lo + k * L::WIDTH,
-                hi,
-                t,
-                list,
-            );
+        let last = regs - 1;
+        let (xs, ys) = (xs.chunks_exact(L::WIDTH), ys.chunks_exact(L::WIDTH));
+        for (k, (cx, cy)) in xs.zip(ys).enumerate().take(last) {
+            let p = (L::load_exact(cx), L::load_exact(cy));
+            test::<L, TAGGED>(a, p, lo + k * L::WIDTH, all, t, list);
         }
+        let j = lo + last * L::WIDTH;
+        let p = (L::load(x, j), L::load(y, j));
+        test::<L, TAGGED>(a, p, j, below(hi - j, L::WIDTH), t, list);
     } else {
         let mut j = lo;
         while j < hi {
-            test(a, L::load(x, j), L::load(y, j), j, hi, t, list);
+            let p = (L::load(x, j), L::load(y, j));
+            test::<L, TAGGED>(a, p, j, below(hi - j, L::WIDTH), t, list);
             j += L::WIDTH;
         }
     }
@@ -439,6 +471,11 @@ impl<R: Real> Lanes for One<R> {
     #[inline(always)]
     fn store(self, out: &mut [R]) {
         out[0] = self.0;
+    }
+    type Block<T: Copy> = [T; BLOCK];
+    #[inline(always)]
+    fn block<T: Copy>(v: T) -> [T; BLOCK] {
+        [v; BLOCK]
     }
     #[inline(always)]
     fn append(list: &mut List<R>, m: u32, rx: Self, ry: Self, r2: Self, j: usize) {
@@ -692,6 +729,23 @@ mod x86 {
         };
     }
 
+    /// [`super::tree`] of lanes `lo = [s0..s3]` and `hi = [s4..s7]` in registers, each sum with
+    /// the tree's operands in the tree's order: `[s0 + s1, s4 + s5, s2 + s3, s6 + s7]`, then
+    /// `[(s0 + s1) + (s2 + s3), (s4 + s5) + (s6 + s7)]`, then their sum.
+    #[inline(always)]
+    fn tree8(lo: __m256d, hi: __m256d) -> f64 {
+        // SAFETY: called from the AVX2 and AVX-512 lanes only (register operands only).
+        unsafe {
+            let pairs = _mm256_add_pd(_mm256_unpacklo_pd(lo, hi), _mm256_unpackhi_pd(lo, hi));
+            let (a, b) = (
+                _mm256_castpd256_pd128(pairs),
+                _mm256_extractf128_pd::<1>(pairs),
+            );
+            let quads = _mm_add_pd(a, b);
+            _mm_cvtsd_f64(_mm_add_sd(quads, _mm_unpackhi_pd(quads, quads)))
+        }
+    }
+
     impl Lanes for Avx2F64 {
         type R = f64;
         type Mask = __m256d;
@@ -704,6 +758,15 @@ mod x86 {
             _mm256_loadu_pd,
             _mm256_storeu_pd
         );
+        type Block<T: Copy> = [T; 2];
+        #[inline(always)]
+        fn block<T: Copy>(v: T) -> [T; 2] {
+            [v; 2]
+        }
+        #[inline(always)]
+        fn tree(regs: &[Self; 2]) -> f64 {
+            tree8(regs[0].0, regs[1].0)
+        }
         #[inline(always)]
         fn lt(self, o: Self) -> __m256d {
             // SAFETY: see the module documentation (register operands only).
@@ -782,6 +845,19 @@ mod x86 {
             _mm512_loadu_pd,
             _mm512_storeu_pd
         );
+        type Block<T: Copy> = [T; 1];
+        #[inline(always)]
+        fn block<T: Copy>(v: T) -> [T; 1] {
+            [v]
+        }
+        #[inline(always)]
+        fn tree(regs: &[Self; 1]) -> f64 {
+            // SAFETY: see the module documentation (register operands only).
+            unsafe {
+                let v = regs[0].0;
+                tree8(_mm512_castpd512_pd256(v), _mm512_extractf64x4_pd::<1>(v))
+            }
+        }
         #[inline(always)]
         fn lt(self, o: Self) -> __mmask8 {
             // SAFETY: see the module documentation (register operands only).
