@@ -1,10 +1,10 @@
 //! Steps a case a given number of times, for callgrind and side-by-side timing:
-//! `steps CASE WARMUP STEPS THREADS [PATH] [KEY=VALUE]...`; prints the time of the measured
-//! steps, particle-steps per second, the pairs per particle and the state hash.
-use sph_host::case::parse_case;
+//! `steps CASE WARMUP STEPS THREADS [PATH] [KEY=VALUE]...` (`precision=f32` for f32); prints
+//! the time of the measured steps, particle-steps per second and the state hash.
+use sph_host::case::{parse_case, Precision};
 use sph_host::exec::Threads;
 use sph_host::run::HostStore;
-use sph_kernel::{Scene, Simulation};
+use sph_kernel::{Real, Scene, SceneConfig, VectorPath};
 use std::path::Path;
 use std::time::Instant;
 
@@ -23,10 +23,32 @@ fn main() {
     let text = std::fs::read_to_string(case_path).unwrap();
     let name = case_path.file_stem().unwrap().to_str().unwrap();
     let case = parse_case(name, &text, case_path.parent(), &sets).unwrap();
-    let scene: Scene<f64> = Scene::new(&case.scene_config().unwrap()).unwrap();
+    let cfg = case.scene_config().unwrap();
+    match case.precision {
+        Precision::F32 => run::<f32>(&cfg, path.as_deref(), warm, steps, threads),
+        _ => run::<f64>(&cfg, path.as_deref(), warm, steps, threads),
+    }
+}
+
+fn run<R: Real>(
+    cfg: &SceneConfig<'_>,
+    path: Option<&str>,
+    warm: usize,
+    steps: usize,
+    threads: usize,
+) {
+    let scene: Scene<R> = Scene::new(cfg).unwrap();
     let mut heap = HostStore::for_scene(&scene);
     let mut sim = heap.simulation(scene).unwrap();
-    set_path(&mut sim, path.as_deref());
+    if let Some(p) = path {
+        let p = VectorPath::from_name(p).expect("path name");
+        sim.set_vector_path(p.check().expect("path not on this CPU"));
+    }
+    eprintln!(
+        "vector path {} {}",
+        sim.vector_path().path().name(),
+        R::NAME
+    );
     let exec = Threads::new(threads).unwrap();
     for _ in 0..warm {
         exec.step(&mut sim).unwrap();
@@ -42,12 +64,4 @@ fn main() {
         (n * steps) as f64 / dt / 1e6,
         sim.state_hash_fnv()
     );
-}
-
-fn set_path(sim: &mut Simulation<'_, f64>, path: Option<&str>) {
-    if let Some(p) = path {
-        let p = sph_kernel::simd::VectorPath::from_name(p).expect("path name");
-        sim.set_vector_path(p.check().expect("path not on this CPU"));
-    }
-    eprintln!("vector path {}", sim.vector_path().path().name());
 }

@@ -196,6 +196,10 @@ impl Real for f32 {
     const BYTES: usize = 4;
     const NAME: &'static str = "f32";
     #[inline]
+    fn on_lanes<Op: crate::simd::OnLanes<f32>>(path: crate::simd::Checked, op: Op) -> Op::Output {
+        crate::simd::run_f32(path, op)
+    }
+    #[inline]
     fn from_f64(v: f64) -> Self {
         v as f32
     }

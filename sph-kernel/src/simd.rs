@@ -17,9 +17,11 @@
 //! instruction covers:
 //!
 //! - [`VectorPath::Scalar`]: one lane at a time ([`One`]). The reference, the scalar twin of
-//!   the others, and the only path of f32, fixed point, Miri and non-x86 targets.
-//! - [`VectorPath::Avx2`]: four f64 lanes per register, two registers a block.
-//! - [`VectorPath::Avx512`]: eight f64 lanes, one register a block.
+//!   the others, and the only path of fixed point, Miri and non-x86 targets.
+//! - [`VectorPath::Avx2`]: four f64 lanes per register, two registers a block; eight f32 lanes,
+//!   one register a block.
+//! - [`VectorPath::Avx512`]: eight f64 lanes, one register a block; f32 as on AVX2 (a block
+//!   of eight f32 is one AVX register).
 //!
 //! A path has two stages per particle and source: the candidates of each stencil run are
 //! tested (`r^2 < 4 h^2` and visibility) a register at a time and the neighbours compacted into
@@ -523,6 +525,15 @@ pub fn run_f64<Op: OnLanes<f64>>(path: Checked, op: Op) -> Op::Output {
     }
 }
 
+/// Runs `op` on `path`'s f32 lanes (eight f32 in one AVX register on both vector paths).
+#[inline]
+pub fn run_f32<Op: OnLanes<f32>>(path: Checked, op: Op) -> Op::Output {
+    match path.0 {
+        VectorPath::Scalar => op.go::<One<f32>>(),
+        VectorPath::Avx2 | VectorPath::Avx512 => x86::avx2_f32(op),
+    }
+}
+
 #[cfg(all(target_arch = "x86_64", not(miri)))]
 #[allow(unsafe_code)]
 mod x86 {
@@ -544,6 +555,21 @@ mod x86 {
     #[target_feature(enable = "avx512f,popcnt")]
     fn on_avx512<Op: OnLanes<f64>>(op: Op) -> Op::Output {
         op.go::<Avx512F64>()
+    }
+
+    #[target_feature(enable = "avx2,popcnt")]
+    fn on_avx2_f32<Op: OnLanes<f32>>(op: Op) -> Op::Output {
+        op.go::<Avx2F32>()
+    }
+
+    /// Runs `op` on AVX2 f32 lanes (also the f32 lanes of the AVX-512 path: eight f32 are one
+    /// AVX register). Reached only through a checked AVX2 or AVX-512 path ([`super::run_f32`]).
+    #[inline]
+    pub fn avx2_f32<Op: OnLanes<f32>>(op: Op) -> Op::Output {
+        // SAFETY: a checked AVX2 or AVX-512 path exists only after `cpu::has_avx2()` returned
+        // true on this CPU (`has_avx512f` requires it too), so every AVX2 instruction in
+        // `on_avx2_f32` can execute.
+        unsafe { on_avx2_f32(op) }
     }
 
     /// Runs `op` on AVX2 lanes. Reached only through a checked AVX2 path ([`super::run_f64`]).
@@ -625,11 +651,11 @@ mod x86 {
     /// `s[at..at + W]`, each lane past the end of `s` +inf (never in range): lanes past a run
     /// are real points masked off by the caller, so only a source's last register is copied.
     #[inline(always)]
-    fn window<const W: usize>(s: &[f64], at: usize) -> [f64; W] {
+    fn window<T: Copy, const W: usize>(s: &[T], at: usize, inf: T) -> [T; W] {
         match s.get(at..at + W) {
-            Some(s) => s.try_into().unwrap_or([f64::INFINITY; W]),
+            Some(s) => s.try_into().unwrap_or([inf; W]),
             None => {
-                let mut p = [f64::INFINITY; W];
+                let mut p = [inf; W];
                 for (l, p) in p.iter_mut().enumerate() {
                     if let Some(&v) = s.get(at + l) {
                         *p = v;
@@ -690,7 +716,7 @@ mod x86 {
 
     /// The largest index a gather may use in `src` as a lane value, `None` if `src` is empty.
     #[inline(always)]
-    fn last_index(src: &Fields4<'_, f64>) -> Option<i32> {
+    fn last_index<R>(src: &Fields4<'_, R>) -> Option<i32> {
         let last = src.len().checked_sub(1)?;
         Some(last.min(i32::MAX as usize) as i32)
     }
@@ -710,7 +736,7 @@ mod x86 {
             }
             #[inline(always)]
             fn load(s: &[f64], at: usize) -> Self {
-                let w = window::<$w>(s, at);
+                let w = window::<f64, $w>(s, at, f64::INFINITY);
                 // SAFETY: `w` is `$w` readable f64 (an unaligned load is allowed).
                 unsafe { $t($load(w.as_ptr())) }
             }
@@ -918,6 +944,140 @@ mod x86 {
             }
         }
     }
+
+    /// Eight f32 lanes in an AVX register (a block is one of them).
+    #[derive(Clone, Copy)]
+    struct Avx2F32(__m256);
+
+    ops!(
+        Avx2F32,
+        _mm256_add_ps,
+        _mm256_sub_ps,
+        _mm256_mul_ps,
+        _mm256_div_ps
+    );
+
+    /// For each 8-bit mask, the `permutevar8x32` indices that move the selected lanes to the
+    /// front, in order (also the selected lanes' numbers).
+    const COMPRESS8: [[i32; 8]; 256] = {
+        let mut t = [[0i32; 8]; 256];
+        let mut m = 0;
+        while m < 256 {
+            let mut o = 0;
+            let mut l = 0usize;
+            while l < 8 {
+                if m & (1 << l) != 0 {
+                    t[m][o] = l as i32;
+                    o += 1;
+                }
+                l += 1;
+            }
+            m += 1;
+        }
+        t
+    };
+
+    impl Lanes for Avx2F32 {
+        type R = f32;
+        type Mask = __m256;
+        const WIDTH: usize = 8;
+        type Block<T: Copy> = [T; 1];
+        #[inline(always)]
+        fn block<T: Copy>(v: T) -> [T; 1] {
+            [v]
+        }
+        #[inline(always)]
+        fn splat(v: f32) -> Self {
+            // SAFETY: see the module documentation (register operands only).
+            unsafe { Avx2F32(_mm256_set1_ps(v)) }
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            // SAFETY: see the module documentation (register operands only).
+            unsafe { Avx2F32(_mm256_sqrt_ps(self.0)) }
+        }
+        #[inline(always)]
+        fn lt(self, o: Self) -> __m256 {
+            // SAFETY: see the module documentation (register operands only).
+            unsafe { _mm256_cmp_ps::<_CMP_LT_OQ>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn bits(m: __m256) -> u32 {
+            // SAFETY: see the module documentation (register operands only).
+            unsafe { _mm256_movemask_ps(m) as u32 }
+        }
+        #[inline(always)]
+        fn first(n: usize) -> __m256 {
+            // SAFETY: see the module documentation (register operands only).
+            unsafe {
+                let lane = _mm256_setr_ps(0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0);
+                _mm256_cmp_ps::<_CMP_LT_OQ>(lane, _mm256_set1_ps(n.min(8) as f32))
+            }
+        }
+        #[inline(always)]
+        fn select(m: __m256, a: Self, b: Self) -> Self {
+            // SAFETY: see the module documentation (register operands only).
+            unsafe { Avx2F32(_mm256_blendv_ps(b.0, a.0, m)) }
+        }
+        #[inline(always)]
+        fn load(s: &[f32], at: usize) -> Self {
+            let w = window::<f32, 8>(s, at, f32::INFINITY);
+            // SAFETY: `w` is eight readable f32 (an unaligned load is allowed).
+            unsafe { Avx2F32(_mm256_loadu_ps(w.as_ptr())) }
+        }
+        #[inline(always)]
+        fn load_exact(s: &[f32]) -> Self {
+            let w: &[f32; 8] = s.try_into().unwrap_or(&[f32::INFINITY; 8]);
+            // SAFETY: `w` is eight readable f32 (an unaligned load is allowed).
+            unsafe { Avx2F32(_mm256_loadu_ps(w.as_ptr())) }
+        }
+        #[inline(always)]
+        fn store(self, out: &mut [f32]) {
+            let o: &mut [f32; 8] = (&mut out[..8]).try_into().expect("one register");
+            // SAFETY: `o` is eight writable f32.
+            unsafe { _mm256_storeu_ps(o.as_mut_ptr(), self.0) }
+        }
+        #[inline(always)]
+        fn append(list: &mut List<f32>, m: u32, rx: Self, ry: Self, r2: Self, j: usize) {
+            let m = (m & 0xff) as usize;
+            let at = list.n;
+            // SAFETY: see the module documentation; each store is to a slice of exactly one
+            // register, bounds-checked when sliced.
+            unsafe {
+                let p = _mm256_loadu_si256(COMPRESS8[m].as_ptr().cast());
+                let o: &mut [f32; 8] = (&mut list.rx[at..at + 8]).try_into().expect("8");
+                _mm256_storeu_ps(o.as_mut_ptr(), _mm256_permutevar8x32_ps(rx.0, p));
+                let o: &mut [f32; 8] = (&mut list.ry[at..at + 8]).try_into().expect("8");
+                _mm256_storeu_ps(o.as_mut_ptr(), _mm256_permutevar8x32_ps(ry.0, p));
+                let o: &mut [f32; 8] = (&mut list.r2[at..at + 8]).try_into().expect("8");
+                _mm256_storeu_ps(o.as_mut_ptr(), _mm256_permutevar8x32_ps(r2.0, p));
+                let ix = _mm256_add_epi32(p, _mm256_set1_epi32(j as i32));
+                let o: &mut [u32; 8] = (&mut list.idx[at..at + 8]).try_into().expect("8");
+                _mm256_storeu_si256(o.as_mut_ptr().cast(), ix);
+            }
+            list.n = at + m.count_ones() as usize;
+        }
+        #[inline(always)]
+        fn gather(src: &Fields4<'_, f32>, idx: &[u32], at: usize) -> Gathered<Self> {
+            let i: &[u32; 8] = idx[at..at + 8].try_into().expect("eight indices");
+            let Some(last) = last_index(src) else {
+                return Gathered::all(Self::splat(0.0));
+            };
+            // SAFETY: `i` is eight readable u32; each index is clamped to `last`, and the four
+            // fields of a `Fields4` have one length `last + 1`, so every lane reads inside its
+            // slice (scale 4 = size of an f32).
+            unsafe {
+                let v = _mm256_loadu_si256(i.as_ptr().cast());
+                let v = _mm256_min_epu32(v, _mm256_set1_epi32(last));
+                Gathered {
+                    rho: Avx2F32(_mm256_i32gather_ps::<4>(src.rho.as_ptr(), v)),
+                    p: Avx2F32(_mm256_i32gather_ps::<4>(src.p.as_ptr(), v)),
+                    vx: Avx2F32(_mm256_i32gather_ps::<4>(src.vx.as_ptr(), v)),
+                    vy: Avx2F32(_mm256_i32gather_ps::<4>(src.vy.as_ptr(), v)),
+                }
+            }
+        }
+    }
 }
 
 #[cfg(not(all(target_arch = "x86_64", not(miri))))]
@@ -932,6 +1092,10 @@ mod x86 {
 
     pub fn avx512_f64<Op: OnLanes<f64>>(op: Op) -> Op::Output {
         op.go::<One<f64>>()
+    }
+
+    pub fn avx2_f32<Op: OnLanes<f32>>(op: Op) -> Op::Output {
+        op.go::<One<f32>>()
     }
 }
 

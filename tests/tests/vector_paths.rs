@@ -4,8 +4,8 @@
 //! plate's edge regions and closer than dx to each other, are stepped on every path this CPU
 //! has; the whole state (every field of every particle, ghosts and gauges included through
 //! the state bytes) must be identical to the scalar reference's after each step. The golden
-//! files are checked on every path in `golden.rs`. (f32 and fixed point have only the scalar
-//! lanes today; their runs check that every path name dispatches to them.)
+//! files are checked on every path in `golden.rs`. f64 and f32 have vector lanes on AVX2 and
+//! AVX-512; fixed point has the scalar lanes on every path.
 
 use sph_kernel::{
     Integrator, PlateConfig, Real, Scene, SceneConfig, Sequential, VectorPath, Viscosity,
