@@ -55,6 +55,7 @@ pub mod grid;
 pub mod motion;
 pub mod parallel;
 pub mod particles;
+pub mod probe;
 pub mod real;
 pub mod scene;
 pub mod simd;
