@@ -173,8 +173,8 @@ mod tests {
             &mut perm,
         )
         .unwrap();
-        for s in 0..n {
-            let p = perm[s] as usize;
+        for (s, &p) in perm[..n].iter().enumerate() {
+            let p = p as usize;
             b.x[s] = raw.0[p];
             b.y[s] = raw.1[p];
             // The density whose Tait pressure is rho0 g (d - y).
