@@ -172,6 +172,20 @@ fn default_gauge_interval() -> f64 {
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
+struct ProbesToml {
+    /// Probe points `[x, y]` [m].
+    #[serde(default)]
+    points: Vec<[f64; 2]>,
+    /// Record the pressure force on each wall.
+    #[serde(default = "default_true")]
+    forces: bool,
+    /// Sampling interval [s]; default `gauges.interval`.
+    #[serde(default)]
+    interval: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct RunToml {
     t_end: f64,
     #[serde(default)]
@@ -233,6 +247,8 @@ struct CaseToml {
     ramp: Option<RampToml>,
     #[serde(default)]
     gauges: Option<GaugesToml>,
+    #[serde(default)]
+    probes: Option<ProbesToml>,
     run: RunToml,
     /// What produced a resolved case (`case.resolved.toml`, [`crate::resolved`]): read, not
     /// used.
@@ -296,6 +312,8 @@ pub struct Case {
     pub motion: Vec<(f64, f64)>,
     /// Gauge positions.
     pub gauges: Vec<f64>,
+    /// Pressure probes and wall forces (`[probes]`), if asked for.
+    pub probes: Option<crate::probes::ProbeSpec>,
     cfg: CaseToml,
 }
 
@@ -489,6 +507,10 @@ pub fn parse_case(
         _ => Vec::new(),
     };
     let gauges = cfg.gauges.as_ref().map(|g| g.x.clone()).unwrap_or_default();
+    let probes = match &cfg.probes {
+        None => None,
+        Some(p) => Some(probe_spec(&src, &cfg, p)?),
+    };
     Ok(Case {
         source: src,
         name: cfg.name.clone(),
@@ -500,7 +522,58 @@ pub fn parse_case(
         max_estimated_steps: cfg.run.max_estimated_steps,
         motion,
         gauges,
+        probes,
         cfg,
+    })
+}
+
+/// The most probe points a case may have (each is a column of `probes.csv`).
+pub const MAX_PROBES: usize = 64;
+
+/// Checks `[probes]`: points inside the tank, a sampling interval of at least 1 us.
+fn probe_spec(
+    src: &str,
+    cfg: &CaseToml,
+    p: &ProbesToml,
+) -> Result<crate::probes::ProbeSpec, InputError> {
+    if p.points.len() > MAX_PROBES {
+        return Err(input_err(
+            src,
+            "probes.points",
+            format!("{} points: expected at most {MAX_PROBES}", p.points.len()),
+        ));
+    }
+    let (l, h) = (cfg.tank.length, cfg.tank.height);
+    for (k, &[x, y]) in p.points.iter().enumerate() {
+        if !(x.is_finite() && y.is_finite() && (0.0..=l).contains(&x) && (0.0..=h).contains(&y)) {
+            return Err(input_err(
+                src,
+                &format!("probes.points[{k}]"),
+                format!("[{x}, {y}]: expected a point inside the tank, 0 <= x <= {l} m and 0 <= y <= {h} m"),
+            ));
+        }
+    }
+    let interval = p
+        .interval
+        .unwrap_or(cfg.gauges.as_ref().map_or(0.01, |g| g.interval));
+    if !(interval.is_finite() && interval >= 1e-6) {
+        return Err(input_err(
+            src,
+            "probes.interval",
+            format!("{interval}: expected a finite interval >= 1e-6 s"),
+        ));
+    }
+    if p.points.is_empty() && !p.forces {
+        return Err(input_err(
+            src,
+            "probes",
+            "no points and forces = false: expected probe points or forces (or no [probes] table)",
+        ));
+    }
+    Ok(crate::probes::ProbeSpec {
+        points: p.points.iter().map(|&[x, y]| (x, y)).collect(),
+        forces: p.forces,
+        interval,
     })
 }
 

@@ -1,10 +1,11 @@
 //! Checkpoints: the kernel state plus what the host recorded, written atomically.
 //!
-//! File layout (little endian): magic `SPHCKPT2`; the run's fingerprint (u64 length + UTF-8:
+//! File layout (little endian): magic `SPHCKPT3`; the run's fingerprint (u64 length + UTF-8:
 //! case name, precision and every physical setting); the step (u64); the recorder (gauge
 //! count, sample count, the samples as f64 bits; the time of the state before the last step,
 //! at which snapshots were last looked at, as f64 bits; the count and the times of the
-//! snapshots written; the dam-break samples); the kernel's checkpoint (u64 length + bytes, see
+//! snapshots written; the dam-break samples; the probe samples: their count, the values per
+//! sample, then each sample's time and values); the kernel's checkpoint (u64 length + bytes, see
 //! `Simulation::write_checkpoint`); and a SHA-256 of everything before it. A corrupt file, or
 //! one written for another case, is an error (exit status 2), never a silent restart.
 //!
@@ -22,7 +23,7 @@ use std::fs::File;
 use std::io::{self, BufReader, Read, Seek, SeekFrom};
 use std::path::Path;
 
-const MAGIC: &[u8; 8] = b"SPHCKPT2";
+const MAGIC: &[u8; 8] = b"SPHCKPT3";
 
 fn put_u64(out: &mut Vec<u8>, v: u64) {
     out.extend_from_slice(&v.to_le_bytes());
@@ -60,6 +61,17 @@ pub(crate) fn write<R: Real>(
     if let Some(p) = dam {
         for k in 0..p.times().len() {
             for v in [p.times()[k], p.fronts()[k], p.heights()[k]] {
+                put_u64(&mut out, v.to_bits());
+            }
+        }
+    }
+    let probes = rec.probes.as_ref();
+    put_u64(&mut out, probes.map_or(0, |p| p.t.len()) as u64);
+    put_u64(&mut out, probes.map_or(0, |p| p.channels()) as u64);
+    if let Some(p) = probes {
+        for (k, t) in p.t.iter().enumerate() {
+            put_u64(&mut out, t.to_bits());
+            for v in p.row(k) {
                 put_u64(&mut out, v.to_bits());
             }
         }
@@ -207,6 +219,22 @@ pub(crate) fn restore<R: Real>(
         }
         dam.push(v);
     }
+    let probe_samples = r.u64().ok_or_else(corrupt)?;
+    let channels = r.u64().ok_or_else(corrupt)?;
+    if channels != rec.probes.as_ref().map_or(0, |p| p.channels()) as u64
+        || probe_samples > body / (8 * (channels + 1))
+    {
+        return Err(corrupt());
+    }
+    let mut probe_rows = Vec::with_capacity(probe_samples as usize);
+    for _ in 0..probe_samples {
+        let t = f64::from_bits(r.u64().ok_or_else(corrupt)?);
+        let mut row = Vec::with_capacity(channels as usize);
+        for _ in 0..channels {
+            row.push(f64::from_bits(r.u64().ok_or_else(corrupt)?));
+        }
+        probe_rows.push((t, row));
+    }
     let klen = r.u64().ok_or_else(corrupt)?;
     let offset = r.pos;
     drop(r);
@@ -243,6 +271,18 @@ pub(crate) fn restore<R: Real>(
         *p = crate::dambreak::DamBreakProbe::new(p.a, p.n2, p.g, p.dx);
         for [t, front, height] in dam {
             p.push_raw(t, front, height);
+        }
+    }
+    if let Some(p) = rec.probes.as_mut() {
+        *p = crate::probes::ProbeRecord {
+            t: Vec::new(),
+            p: vec![Vec::new(); p.p.len()],
+            force: vec![Vec::new(); p.force.len()],
+            walls: p.walls.clone(),
+            spec: p.spec.clone(),
+        };
+        for (t, row) in probe_rows {
+            p.push_row(t, &row);
         }
     }
     Ok(())

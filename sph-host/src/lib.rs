@@ -16,6 +16,7 @@ pub mod io;
 pub mod metrics;
 pub mod pareto;
 pub mod plot;
+pub mod probes;
 pub mod progress;
 pub mod resolved;
 pub mod run;

@@ -83,7 +83,7 @@ enum Command {
         shepard.period (0 = off), walls.method (ghost|dummy), walls.hydrostatic_correction,\n  \
         plate.enabled, plate.x0, plate.x1, plate.motion (CSV t,displacement),\n  \
         ramp.enabled, ramp.x0, ramp.height, ramp.length, ramp.walls (dummy|mirror),\n  \
-        gauges.x, gauges.interval,\n  \
+        gauges.x, gauges.interval, probes.points ([[x, y], ...]), probes.forces, probes.interval,\n  \
         run.t_end, run.snapshots, run.max_steps, run.max_estimated_steps\n\
         Example: sph run cases/fault_rupture.toml --set tank.length=7.5 --dx 0.003"
     )]

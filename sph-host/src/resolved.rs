@@ -192,6 +192,21 @@ pub fn resolved_table(
             ("interval", Value::Float(cfg.gauge_interval)),
         ]),
     );
+    if let Some(p) = &case.probes {
+        let points = p
+            .points
+            .iter()
+            .map(|&(x, y)| floats(&[x, y]))
+            .collect::<Vec<_>>();
+        put(
+            "probes",
+            table(vec![
+                ("points", Value::Array(points)),
+                ("forces", Value::Boolean(p.forces)),
+                ("interval", Value::Float(p.interval)),
+            ]),
+        );
+    }
     let mut run = vec![
         ("t_end", Value::Float(case.t_end)),
         ("snapshots", floats(&case.snapshots)),

@@ -424,6 +424,8 @@ pub(crate) struct Recorder {
     pub(crate) snapshots_written: Vec<f64>,
     /// The dam-break probe (kind = "dam_break"), sampled every `gauges.interval`.
     pub(crate) dam: Option<crate::dambreak::DamBreakProbe>,
+    /// The pressure probes and wall forces (`[probes]`), sampled every `probes.interval`.
+    pub(crate) probes: Option<crate::probes::ProbeRecord>,
 }
 
 /// Identifies the physics of a run: a checkpoint resumes only a run with the same
@@ -431,7 +433,13 @@ pub(crate) struct Recorder {
 pub fn fingerprint(case: &Case, cfg: &sph_kernel::SceneConfig<'_>) -> String {
     // The default speed of sound written out, so that a run's case.resolved.toml resumes it.
     let cfg = crate::resolved::with_speed_of_sound(cfg);
-    format!("name={};precision={:?};{cfg:?}", case.name, case.precision)
+    let mut fp = format!("name={};precision={:?};{cfg:?}", case.name, case.precision);
+    // What is probed is part of what a checkpoint holds (a case without probes keeps the
+    // fingerprint it always had).
+    if let Some(p) = &case.probes {
+        let _ = write!(fp, ";probes={p:?}");
+    }
+    fp
 }
 
 fn simulate<R: Real>(
@@ -480,6 +488,10 @@ fn simulate<R: Real>(
         snapshots_written: Vec::new(),
         dam: (case.kind == CaseKind::DamBreak)
             .then(|| crate::dambreak::DamBreakProbe::for_scene(&cfg)),
+        probes: case
+            .probes
+            .clone()
+            .map(|spec| crate::probes::ProbeRecord::new(spec, &sim)),
     };
     if let Some(path) = &opts.resume {
         crate::checkpoint::restore(path, &fingerprint, &mut sim, &mut rec)?;
@@ -569,6 +581,27 @@ fn simulate<R: Real>(
         probe.sample(t, &x, &y);
     };
     dam_sample(&sim, &mut rec);
+    // Probe samples at k * probes.interval (the first step at or after each), from t = 0.
+    let probe_interval = case.probes.as_ref().map_or(f64::INFINITY, |p| p.interval);
+    let mut probe_next = rec
+        .probes
+        .as_ref()
+        .and_then(|p| p.t.last())
+        .map_or(0, |&t| (t / probe_interval).floor() as u64 + 1);
+    let mut probe_sample = |sim: &Simulation<'_, R>, rec: &mut Recorder| {
+        let Some(probes) = rec.probes.as_mut() else {
+            return;
+        };
+        let t = sim.time().to_f64();
+        if t < probe_next as f64 * probe_interval {
+            return;
+        }
+        while probe_next as f64 * probe_interval <= t {
+            probe_next += 1;
+        }
+        probes.sample(sim);
+    };
+    probe_sample(&sim, &mut rec);
     let mut next_snapshot = 0;
     while sim.time() < t_end && sim.steps() < max_steps {
         // Between two steps: a caught signal stops the run here (with the state of a whole
@@ -605,6 +638,7 @@ fn simulate<R: Real>(
             break;
         }
         dam_sample(&sim, &mut rec);
+        probe_sample(&sim, &mut rec);
         if let Some(s) = sim.gauge_sample() {
             rec.gauge_t.push(s.t.to_f64());
             for (k, y) in s.y.iter().enumerate() {
@@ -693,6 +727,12 @@ fn simulate<R: Real>(
         if let Some(p) = &rec.dam {
             note(
                 p.write_outputs(&opts.out)
+                    .map_err(|e| RunError::Io(format!("{}: {e}", opts.out.display()))),
+            );
+        }
+        if let Some(p) = &rec.probes {
+            note(
+                p.write_outputs(&opts.out, &case.name)
                     .map_err(|e| RunError::Io(format!("{}: {e}", opts.out.display()))),
             );
         }
