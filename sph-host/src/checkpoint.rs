@@ -4,7 +4,7 @@
 //! case name, precision and every physical setting); the step (u64); the recorder (gauge
 //! count, sample count, the samples as f64 bits; the time of the state before the last step,
 //! at which snapshots were last looked at, as f64 bits; the count and the times of the
-//! snapshots written; the dam-break samples; the probe samples: their count, the values per
+//! snapshots written; the dam-break samples (time, front, height, sheet front); the probe samples: their count, the values per
 //! sample, then each sample's time and values); the kernel's checkpoint (u64 length + bytes, see
 //! `Simulation::write_checkpoint`); and a SHA-256 of everything before it. A corrupt file, or
 //! one written for another case, is an error (exit status 2), never a silent restart.
@@ -60,7 +60,12 @@ pub(crate) fn write<R: Real>(
     put_u64(&mut out, dam.map_or(0, |p| p.times().len()) as u64);
     if let Some(p) = dam {
         for k in 0..p.times().len() {
-            for v in [p.times()[k], p.fronts()[k], p.heights()[k]] {
+            for v in [
+                p.times()[k],
+                p.fronts()[k],
+                p.heights()[k],
+                p.sheet_fronts()[k],
+            ] {
                 put_u64(&mut out, v.to_bits());
             }
         }
@@ -208,12 +213,12 @@ pub(crate) fn restore<R: Real>(
         written.push(f64::from_bits(r.u64().ok_or_else(corrupt)?));
     }
     let dam_samples = r.u64().ok_or_else(corrupt)? as usize;
-    if dam_samples as u64 > body / 24 || (dam_samples > 0 && rec.dam.is_none()) {
+    if dam_samples as u64 > body / 32 || (dam_samples > 0 && rec.dam.is_none()) {
         return Err(corrupt());
     }
     let mut dam = Vec::with_capacity(dam_samples);
     for _ in 0..dam_samples {
-        let mut v = [0.0; 3];
+        let mut v = [0.0; 4];
         for x in v.iter_mut() {
             *x = f64::from_bits(r.u64().ok_or_else(corrupt)?);
         }
@@ -268,9 +273,9 @@ pub(crate) fn restore<R: Real>(
     rec.snap_checked = snap_checked;
     rec.snapshots_written = written;
     if let Some(p) = rec.dam.as_mut() {
-        *p = crate::dambreak::DamBreakProbe::new(p.a, p.n2, p.g, p.dx);
-        for [t, front, height] in dam {
-            p.push_raw(t, front, height);
+        *p = crate::dambreak::DamBreakProbe::new(p.a, p.n2, p.g, p.dx).in_tank(p.length);
+        for [t, front, height, sheet] in dam {
+            p.push_raw(t, front, height, sheet);
         }
     }
     if let Some(p) = rec.probes.as_mut() {

@@ -19,6 +19,12 @@
 //!
 //! - Front `z`: the largest x among attached particles in contact with the bed (`y < 2 dx`,
 //!   the two bottom layers), plus `dx/2`.
+//! - Sheet front `z_sheet`: the front of the water at least [`SHEET_MIN_A`]` a` deep. The bed
+//!   is cut into strips `dx` wide; the depth of a strip is the area of the particles in it
+//!   below `2 SHEET_MIN_A a` (their number times `dx^2`) over its width; `z_sheet` is the right
+//!   edge of the farthest strip at least that deep. On a frictionless (slip) bed the detected
+//!   front is a tongue one or two particles thick that runs ahead of the water behind it; the
+//!   sheet front is where the water is deep enough to be seen as the surge.
 //! - Wall height `eta`: the largest y among attached particles in contact with the back wall
 //!   (`x < 2 dx`), plus `dx/2`.
 //!
@@ -28,13 +34,19 @@
 //!
 //! # Metrics (`summary.csv` keys, see [`DamBreakProbe::metrics`])
 //!
-//! - `front_rms_error`: RMS over the Martin & Moyce n^2 = 2 front points with `T <= 3`
-//!   ([`MM_FRONT_TABLE2`]) of `Z_sim(T) - Z_exp`, with `Z_sim` linearly interpolated between
-//!   samples at each data T. Data points outside the sampled time span are skipped and
-//!   `front_points` counts those used.
-//! - `height_rms_error`: the same for `H` against [`MM_HEIGHT_TABLE6`], over the points with
-//!   `tau` within the run (`height_points`).
-//! - `front_t_end_Z`, `height_t_end_H`: the last sampled Z and H.
+//! The reference follows the column's aspect ratio ([`Column::of`]): for n^2 = 2 Martin &
+//! Moyce's Table 2 front ([`MM_FRONT_TABLE2`]) and Table 6 height ([`MM_HEIGHT_TABLE6`]), for
+//! the square column (n^2 = 1) their square-column front ([`MM_N2SQ1_FRONT`]) and height
+//! ([`MM_N2SQ1_HEIGHT`]). A column of any other shape has no data: its metrics are `nan`.
+//!
+//! - `front_rms_error`: RMS over the front points with `T <= 3` that lie at least a/4 from the
+//!   far wall (`Z <= L/a - 1/4`) of `Z_sim(T) - Z_exp`, with `Z_sim` linearly interpolated
+//!   between samples at each data T. Data points outside the sampled time span are skipped
+//!   and `front_points` counts those used.
+//! - `front_sheet_rms_error`: the same for the sheet front.
+//! - `height_rms_error`: the same for `H` against the height data, over the points with `tau`
+//!   within the run (`height_points`).
+//! - `front_t_end_Z`, `front_sheet_t_end_Z`, `height_t_end_H`: the last sampled values.
 //! - `front_shift_T_best`, `front_rms_error_shifted`: the delay `s` in [0, 0.5] (steps of
 //!   0.01) that minimises the RMS of `Z_sim(T - s) - Z_exp`, and that RMS. For information only.
 //!
@@ -163,6 +175,112 @@ pub const DSPH_COLUMN_WIDTH: f64 = 1.0;
 /// Gravity \[m/s^2\] of [`DSPH_FRONT_L1M`].
 pub const DSPH_GRAVITY: f64 = 9.81;
 
+/// Martin & Moyce (1952), the square column (n^2 = 1, a = 2.25 in): surge front `(T, Z)`,
+/// `T = t sqrt(g/a)`, `Z = z/a`. From refdata `dambreak/MM1952_n2sq1_front_jaxsph.csv`,
+/// transcribed in tumaer/jax-sph `validation/ref/dambreak_data.py` @25a0ee1ba6da
+/// (`time_front`, `y_front`).
+pub const MM_N2SQ1_FRONT: [(f64, f64); 20] = [
+    (0.43, 1.11),
+    (0.62, 1.22),
+    (0.80, 1.44),
+    (0.97, 1.67),
+    (1.14, 1.89),
+    (1.29, 2.11),
+    (1.45, 2.33),
+    (1.62, 2.56),
+    (1.76, 2.78),
+    (1.93, 3.00),
+    (2.07, 3.22),
+    (2.24, 3.44),
+    (2.40, 3.67),
+    (2.54, 3.89),
+    (2.71, 4.11),
+    (2.87, 4.33),
+    (3.04, 4.56),
+    (3.21, 4.78),
+    (3.29, 4.89),
+    (3.32, 5.00),
+];
+
+/// Martin & Moyce (1952), the square column: height on the back wall `(tau, H)`,
+/// `tau = t sqrt(g/a)`, `H = eta/a`. From refdata `dambreak/MM1952_n2sq1_height_jaxsph.csv`,
+/// tumaer/jax-sph `validation/ref/dambreak_data.py` @25a0ee1ba6da (`time_height`,
+/// `y_height`).
+pub const MM_N2SQ1_HEIGHT: [(f64, f64); 9] = [
+    (0.00, 1.00),
+    (0.80, 0.89),
+    (1.29, 0.78),
+    (1.74, 0.67),
+    (2.15, 0.56),
+    (2.57, 0.44),
+    (3.08, 0.33),
+    (4.27, 0.22),
+    (6.29, 0.11),
+];
+
+/// The square column's front digitised separately by the TrixiParticles.jl developers
+/// (`(T, Z)`, first 10 points): refdata `dambreak/MM1952_n2sq1_front_trixiparticles.csv`,
+/// trixi-framework/TrixiParticles.jl `validation/dam_break_2d/exp_surge_front.csv`
+/// @56bd567b0d25. It agrees with [`MM_N2SQ1_FRONT`] within 0.01 (drawn, not used in metrics).
+pub const TRIXI_N2SQ1_FRONT: [(f64, f64); 10] = [
+    (0.43012, 1.10782),
+    (0.61418, 1.218),
+    (0.79556, 1.43732),
+    (0.97016, 1.67128),
+    (1.13698, 1.89286),
+    (1.29153, 2.10882),
+    (1.44156, 2.33378),
+    (1.62065, 2.56436),
+    (1.75728, 2.78708),
+    (1.92861, 3.00078),
+];
+
+/// The column shapes that have data.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Column {
+    /// Twice as high as wide (n^2 = 2).
+    Tall,
+    /// Square (n^2 = 1).
+    Square,
+}
+
+/// How far, relatively, a scene's n^2 may be from a data set's (1 %).
+pub const ASPECT_TOLERANCE: f64 = 0.01;
+
+impl Column {
+    /// The data set of a column of aspect ratio `n2`, if there is one.
+    pub fn of(n2: f64) -> Option<Column> {
+        let near = |v: f64| (n2 - v).abs() <= ASPECT_TOLERANCE * v;
+        if near(2.0) {
+            Some(Column::Tall)
+        } else if near(1.0) {
+            Some(Column::Square)
+        } else {
+            None
+        }
+    }
+
+    /// The front data `(T, Z)` the metrics use.
+    pub fn front(self) -> &'static [(f64, f64)] {
+        match self {
+            Column::Tall => &MM_FRONT_TABLE2,
+            Column::Square => &MM_N2SQ1_FRONT,
+        }
+    }
+
+    /// The height data `(tau, H)` the metrics use.
+    pub fn height(self) -> &'static [(f64, f64)] {
+        match self {
+            Column::Tall => &MM_HEIGHT_TABLE6,
+            Column::Square => &MM_N2SQ1_HEIGHT,
+        }
+    }
+}
+
+/// The sheet front's minimum depth, as a fraction of the column width a (module docs): 0.05 a
+/// is 2.9 mm in Martin & Moyce's 2.25 in column, 2.5 spacings at the shipped cases' a/50.
+pub const SHEET_MIN_A: f64 = 0.05;
+
 /// The front metric uses the data points up to this T (the front reaches the far wall of a
 /// 4a tank at about T = 3.3).
 pub const FRONT_T_MAX: f64 = 3.0;
@@ -186,9 +304,12 @@ pub struct DamBreakProbe {
     pub g: f64,
     /// Particle spacing \[m\].
     pub dx: f64,
+    /// Tank length \[m\] (the far wall).
+    pub length: f64,
     t: Vec<f64>,
     front: Vec<f64>,
     height: Vec<f64>,
+    sheet: Vec<f64>,
 }
 
 /// The largest `u + dx/2` over points with `v < band` that have another point within `r`
@@ -234,6 +355,29 @@ pub fn surge_front(x: &[f64], y: &[f64], dx: f64) -> Option<f64> {
 /// `x < 2 dx`, plus `dx/2` (module docs). `None` when no particle qualifies.
 pub fn wall_height(x: &[f64], y: &[f64], dx: f64) -> Option<f64> {
     attached_extreme(y, x, dx)
+}
+
+/// Front z \[m\] of the water at least `min_depth` deep on the bed (module docs): strips of
+/// width `dx` from x = 0, each as deep as the area of its particles below `2 min_depth`
+/// (`dx^2` each) over `dx`; the right edge of the farthest strip at least `min_depth` deep.
+/// `None` when no strip is.
+pub fn sheet_front(x: &[f64], y: &[f64], dx: f64, min_depth: f64) -> Option<f64> {
+    let cap = 2.0 * min_depth;
+    let mut strips: Vec<u32> = Vec::new();
+    for (&xp, &yp) in x.iter().zip(y) {
+        if !(xp.is_finite() && yp.is_finite() && xp >= 0.0 && yp < cap) {
+            continue;
+        }
+        let k = (xp / dx) as usize;
+        if k >= strips.len() {
+            strips.resize(k + 1, 0);
+        }
+        strips[k] += 1;
+    }
+    strips
+        .iter()
+        .rposition(|&n| n as f64 * dx >= min_depth)
+        .map(|k| (k + 1) as f64 * dx)
 }
 
 /// `v` at `at` by linear interpolation of the series `(t, v)` (`t` increasing); `None` outside
@@ -282,23 +426,41 @@ impl DamBreakProbe {
             n2,
             g,
             dx,
+            length: f64::INFINITY,
             t: Vec::new(),
             front: Vec::new(),
             height: Vec::new(),
+            sheet: Vec::new(),
         }
+    }
+
+    /// The same probe in a tank `length` \[m\] long (the front metrics skip the data points
+    /// within a/4 of the far wall).
+    pub fn in_tank(self, length: f64) -> Self {
+        DamBreakProbe { length, ..self }
+    }
+
+    /// The data set of this column's shape ([`Column::of`]).
+    pub fn column(&self) -> Option<Column> {
+        Column::of(self.n2)
+    }
+
+    /// The sheet front's minimum depth \[m\].
+    pub fn sheet_min_depth(&self) -> f64 {
+        SHEET_MIN_A * self.a
     }
 
     /// A probe for a scene: `a = fluid_x1` (the column must stand against the left wall,
     /// `fluid_x0 = 0`), `n2 = depth / a`, the scene's g and dx.
     pub fn for_scene(cfg: &sph_kernel::SceneConfig<'_>) -> Self {
         let a = cfg.fluid_x1;
-        Self::new(a, cfg.depth / a, cfg.g, cfg.dx)
+        Self::new(a, cfg.depth / a, cfg.g, cfg.dx).in_tank(cfg.tank_length)
     }
 
     /// Points farther than this from both the floor and the back wall \[m\] play no part in a
     /// sample (a caller may leave them out, which keeps a large run's copies small).
     pub fn reach(&self) -> f64 {
-        (CONTACT_BAND_DX + SPRAY_RADIUS_DX) * self.dx
+        ((CONTACT_BAND_DX + SPRAY_RADIUS_DX) * self.dx).max(2.0 * self.sheet_min_depth())
     }
 
     /// Records the front and the wall height of the fluid positions `x`, `y` \[m\] at time `t`
@@ -309,19 +471,22 @@ impl DamBreakProbe {
         }
         let front = surge_front(x, y, self.dx).unwrap_or(f64::NAN);
         let height = wall_height(x, y, self.dx).unwrap_or(f64::NAN);
-        self.push_raw(t, front, height);
+        let sheet = sheet_front(x, y, self.dx, self.sheet_min_depth()).unwrap_or(f64::NAN);
+        self.push_raw(t, front, height, sheet);
     }
 
-    /// Appends an already measured sample: time \[s\], front z \[m\] and wall height eta \[m\]
-    /// (NaN for not found), e.g. when restoring a checkpoint from [`Self::times`],
-    /// [`Self::fronts`] and [`Self::heights`]. Ignored unless `t` is after the last sample.
-    pub fn push_raw(&mut self, t: f64, front: f64, height: f64) {
+    /// Appends an already measured sample: time \[s\], front z \[m\], wall height eta \[m\]
+    /// and sheet front \[m\] (NaN for not found), e.g. when restoring a checkpoint from
+    /// [`Self::times`], [`Self::fronts`], [`Self::heights`] and [`Self::sheet_fronts`].
+    /// Ignored unless `t` is after the last sample.
+    pub fn push_raw(&mut self, t: f64, front: f64, height: f64, sheet: f64) {
         if self.t.last().is_some_and(|&last| t <= last) {
             return;
         }
         self.t.push(t);
         self.front.push(front);
         self.height.push(height);
+        self.sheet.push(sheet);
     }
 
     /// Sample times \[s\].
@@ -335,6 +500,25 @@ impl DamBreakProbe {
     /// Back-wall heights eta \[m\] at [`Self::times`].
     pub fn heights(&self) -> &[f64] {
         &self.height
+    }
+    /// Sheet fronts \[m\] at [`Self::times`].
+    pub fn sheet_fronts(&self) -> &[f64] {
+        &self.sheet
+    }
+    /// `Z_sheet = z_sheet/a` of each sample.
+    pub fn big_z_sheet(&self) -> Vec<f64> {
+        self.sheet.iter().map(|z| z / self.a).collect()
+    }
+
+    /// The front data points the metrics use: `T <= 3`, at least a/4 from the far wall.
+    fn front_data(&self) -> Vec<(f64, f64)> {
+        let z_max = self.length / self.a - 0.25;
+        self.column()
+            .map_or(&[][..], Column::front)
+            .iter()
+            .copied()
+            .filter(|p| p.0 <= FRONT_T_MAX && p.1 <= z_max)
+            .collect()
     }
 
     /// `T = n t sqrt(g/a)` of each sample.
@@ -358,17 +542,17 @@ impl DamBreakProbe {
 
     /// The figures of merit for `summary.csv`, in order (keys in the module docs):
     /// `front_rms_error`, `front_points`, `height_rms_error`, `height_points`,
-    /// `front_t_end_Z`, `height_t_end_H`, `front_shift_T_best`, `front_rms_error_shifted`.
-    /// A value that cannot be computed is `nan`.
+    /// `front_t_end_Z`, `height_t_end_H`, `front_shift_T_best`, `front_rms_error_shifted`,
+    /// `front_sheet_rms_error`, `front_sheet_t_end_Z`. A value that cannot be computed (or a
+    /// column shape without data) is `nan`.
     pub fn metrics(&self) -> Vec<(String, String)> {
         let (tt, z, tau, h) = (self.big_t(), self.big_z(), self.tau(), self.big_h());
-        let front_data: Vec<(f64, f64)> = MM_FRONT_TABLE2
-            .iter()
-            .copied()
-            .filter(|p| p.0 <= FRONT_T_MAX)
-            .collect();
+        let zs = self.big_z_sheet();
+        let front_data = self.front_data();
         let front = rms_error(&tt, &z, &front_data);
-        let height = rms_error(&tau, &h, &MM_HEIGHT_TABLE6);
+        let sheet = rms_error(&tt, &zs, &front_data);
+        let height_data = self.column().map_or(&[][..], Column::height);
+        let height = rms_error(&tau, &h, height_data);
         // Best delay: Z_sim(T - s) = the series shifted right by s.
         let mut best: Option<(f64, f64)> = None;
         for k in 0..=50 {
@@ -393,26 +577,50 @@ impl DamBreakProbe {
                 best.map_or("nan".into(), |b| format!("{:.2}", b.0)),
             ),
             ("front_rms_error_shifted".into(), fmt_opt(best.map(|b| b.1))),
+            ("front_sheet_rms_error".into(), fmt_opt(sheet.map(|r| r.0))),
+            ("front_sheet_t_end_Z".into(), fmt_opt(zs.last().copied())),
         ]
     }
 
-    /// The time series as CSV: `t,T,front_m,Z,height_m,H`.
+    /// The time series as CSV: `t,T,front_m,Z,height_m,H,front_sheet_m,Z_sheet`.
     pub fn csv(&self) -> String {
-        let (tt, z, h) = (self.big_t(), self.big_z(), self.big_h());
+        let (tt, z, h, zs) = (self.big_t(), self.big_z(), self.big_h(), self.big_z_sheet());
         let mut w = csv::Writer::from_writer(Vec::new());
         let rows = (0..self.t.len()).map(|i| {
-            [self.t[i], tt[i], self.front[i], z[i], self.height[i], h[i]].map(|v| format!("{v:.6}"))
+            [
+                self.t[i],
+                tt[i],
+                self.front[i],
+                z[i],
+                self.height[i],
+                h[i],
+                self.sheet[i],
+                zs[i],
+            ]
+            .map(|v| format!("{v:.6}"))
         });
-        let header = ["t", "T", "front_m", "Z", "height_m", "H"].map(String::from);
+        let header = [
+            "t",
+            "T",
+            "front_m",
+            "Z",
+            "height_m",
+            "H",
+            "front_sheet_m",
+            "Z_sheet",
+        ]
+        .map(String::from);
         for r in std::iter::once(header).chain(rows) {
             w.write_record(&r).expect("a CSV in memory");
         }
         String::from_utf8(w.into_inner().expect("a CSV in memory")).expect("ASCII")
     }
 
-    /// The two-panel picture (front Z against T, height H against tau) as SVG text.
+    /// The two-panel picture (front Z against T, height H against tau) as SVG text, with the
+    /// data of the column's shape ([`Column::of`]; none for another shape).
     pub fn svg(&self) -> String {
         let (tt, z, tau, h) = (self.big_t(), self.big_z(), self.tau(), self.big_h());
+        let zs = self.big_z_sheet();
         let t_last = tt.last().copied().unwrap_or(0.0);
         // Show the data up to the run's end, and at least over the span of the front metric.
         let t_max = t_last.max(FRONT_T_MAX + 0.4);
@@ -434,72 +642,108 @@ impl DamBreakProbe {
                 t_max,
             )
         };
-        let dsph_scale = (2.0 * DSPH_GRAVITY / DSPH_COLUMN_WIDTH).sqrt();
-        let dsph = upto(
-            DSPH_FRONT_L1M
-                .iter()
-                .map(|p| (p.0 * dsph_scale, p.1 / DSPH_COLUMN_WIDTH)),
-            t_max,
-        );
-        let table2 = upto(MM_FRONT_TABLE2.iter().copied(), t_max);
+        // Drawn in order, the metric's data (black) last so that it stays on top.
+        let (front_data, height_data): (Vec<Series>, Vec<Series>) = match self.column() {
+            Some(Column::Tall) => {
+                let dsph_scale = (2.0 * DSPH_GRAVITY / DSPH_COLUMN_WIDTH).sqrt();
+                let dsph = upto(
+                    DSPH_FRONT_L1M
+                        .iter()
+                        .map(|p| (p.0 * dsph_scale, p.1 / DSPH_COLUMN_WIDTH)),
+                    t_max,
+                );
+                (
+                    vec![
+                        // The K&O points coincide with Table 2: dashed to stay visible.
+                        Series {
+                            dashed: true,
+                            ..marker("K&O 1996 exp. (DualSPHysics file)", dsph, "#ff7f0e")
+                        },
+                        marker("M&M 1952 Fig. 3 (a = 1.125 in)", fig3(1.125), "#2ca02c"),
+                        marker("M&M 1952 Fig. 3 (a = 2.25 in)", fig3(2.25), "#9467bd"),
+                        marker(
+                            "M&M 1952 Table 2 (a = 2.25 in)",
+                            upto(MM_FRONT_TABLE2.iter().copied(), t_max),
+                            "black",
+                        ),
+                    ],
+                    vec![marker(
+                        "M&M 1952 Table 6 (a = 2.25 in)",
+                        upto(MM_HEIGHT_TABLE6.iter().copied(), tau_max),
+                        "black",
+                    )],
+                )
+            }
+            Some(Column::Square) => (
+                vec![
+                    Series {
+                        dashed: true,
+                        ..marker(
+                            "M&M 1952 n^2 = 1 (TrixiParticles copy)",
+                            upto(TRIXI_N2SQ1_FRONT.iter().copied(), t_max),
+                            "#2ca02c",
+                        )
+                    },
+                    marker(
+                        "M&M 1952 n^2 = 1 (a = 2.25 in)",
+                        upto(MM_N2SQ1_FRONT.iter().copied(), t_max),
+                        "black",
+                    ),
+                ],
+                vec![marker(
+                    "M&M 1952 n^2 = 1 (a = 2.25 in)",
+                    upto(MM_N2SQ1_HEIGHT.iter().copied(), tau_max),
+                    "black",
+                )],
+            ),
+            None => (Vec::new(), Vec::new()),
+        };
         let sim_label = format!("SPH, dx/a = {}", fmt_g(self.dx / self.a));
+        let line = |label: String, x: Vec<f64>, y: Vec<f64>, dashed: bool| Series {
+            label,
+            x,
+            y,
+            dashed,
+            markers: false,
+            color: Some("#1f77b4".into()),
+        };
         // Ritter's ideal front Z = 1 + 2T (docs/refdata/README.md 1.3) is not drawn: it is far
         // ahead of every data set and would fill the free corner the legend needs.
-        let z_max = table2
+        let z_max = front_data
             .iter()
-            .chain(&dsph)
-            .chain(&fig3(1.125))
-            .chain(&fig3(2.25))
-            .map(|p| p.1)
+            .flat_map(|s| s.y.iter().copied())
             .chain(z.iter().copied())
             .filter(|v| v.is_finite())
             .fold(1.0, f64::max);
+        let mut front_series = front_data;
+        front_series.push(line(
+            format!("{sim_label}, sheet >= {} a", fmt_g(SHEET_MIN_A)),
+            tt.clone(),
+            zs,
+            true,
+        ));
+        front_series.push(line(sim_label.clone(), tt, z, false));
+        let no_data = if self.column().is_none() {
+            " (no data for this n^2)"
+        } else {
+            ""
+        };
         let front_panel = Panel {
-            title: format!("Surge front, n^2 = {}", fmt_g(self.n2)),
+            title: format!("Surge front, n^2 = {}{no_data}", fmt_g(self.n2)),
             x_label: format!("T = t sqrt({} g/a)", fmt_g(self.n2)),
             y_label: "Z = z/a".into(),
-            // Drawn in this order so that the metric's data (Table 2, black) stays on top of
-            // the K&O points, which coincide with it; K&O gets a dashed line to stay visible.
-            series: vec![
-                Series {
-                    dashed: true,
-                    ..marker("K&O 1996 exp. (DualSPHysics file)", dsph, "#ff7f0e")
-                },
-                marker("M&M 1952 Fig. 3 (a = 1.125 in)", fig3(1.125), "#2ca02c"),
-                marker("M&M 1952 Fig. 3 (a = 2.25 in)", fig3(2.25), "#9467bd"),
-                marker("M&M 1952 Table 2 (a = 2.25 in)", table2, "black"),
-                Series {
-                    label: sim_label.clone(),
-                    x: tt,
-                    y: z,
-                    dashed: false,
-                    markers: false,
-                    color: Some("#1f77b4".into()),
-                },
-            ],
+            series: front_series,
             x_range: Some((0.0, t_max)),
             y_range: Some((0.8, 1.12 * z_max)),
             ..Default::default()
         };
+        let mut height_series = height_data;
+        height_series.push(line(sim_label, tau, h, false));
         let height_panel = Panel {
             title: "Water height on the back wall".into(),
             x_label: "tau = t sqrt(g/a)".into(),
             y_label: "H = eta/(n^2 a)".into(),
-            series: vec![
-                marker(
-                    "M&M 1952 Table 6 (a = 2.25 in)",
-                    upto(MM_HEIGHT_TABLE6.iter().copied(), tau_max),
-                    "black",
-                ),
-                Series {
-                    label: sim_label,
-                    x: tau,
-                    y: h,
-                    dashed: false,
-                    markers: false,
-                    color: Some("#1f77b4".into()),
-                },
-            ],
+            series: height_series,
             x_range: Some((0.0, tau_max)),
             y_range: Some((0.0, 1.05)),
             ..Default::default()
@@ -576,6 +820,80 @@ mod tests {
     }
 
     #[test]
+    fn the_sheet_front_ignores_a_tongue_thinner_than_the_minimum() {
+        // a = 1 m, dx = 0.02: the minimum depth 0.05 m is 2.5 rows.
+        let dx = 0.02;
+        let (mut x, mut y) = block(0.0, 1.0, 1.0, dx);
+        let p = DamBreakProbe::new(1.0, 1.0, 9.81, dx);
+        let d = p.sheet_min_depth();
+        let sheet = |x: &[f64], y: &[f64]| sheet_front(x, y, dx, d).unwrap();
+        assert!((sheet(&x, &y) - 1.0).abs() < 1e-12);
+        // A tongue two rows thick out to 2 m: the detected front runs to its tip, the sheet
+        // front stays at the column.
+        let (tx, ty) = block(1.0, 2.0, 2.0 * dx, dx);
+        x.extend(&tx);
+        y.extend(&ty);
+        assert!((surge_front(&x, &y, dx).unwrap() - 2.0).abs() < 1e-12);
+        assert!((sheet(&x, &y) - 1.0).abs() < 1e-12);
+        // Three rows (0.06 m >= 0.05 m) out to 1.5 m: the sheet front follows them.
+        let (tx, ty) = block(1.0, 1.5, 3.0 * dx, dx);
+        x.extend(&tx);
+        y.extend(&ty);
+        assert!((sheet(&x, &y) - 1.5).abs() < 1e-12);
+        // Spray high above the bed does not count, nor does anything when nothing is deep.
+        x.extend([3.0; 10]);
+        y.extend([0.5; 10]);
+        assert!((sheet(&x, &y) - 1.5).abs() < 1e-12);
+        assert!(sheet_front(&[0.1], &[0.01], dx, d).is_none());
+        // The host keeps the points the sheet needs (up to twice the minimum depth).
+        assert!(p.reach() >= 2.0 * d);
+    }
+
+    #[test]
+    fn the_reference_follows_the_aspect_ratio() {
+        // A square column whose front and height are the square column's data: zero error;
+        // against the n^2 = 2 tables (what was reported before) it would not be.
+        let (a, g) = (1.0, 9.81);
+        let mut p = DamBreakProbe::new(a, 1.0, g, 0.02).in_tank(6.0);
+        assert_eq!(p.column(), Some(Column::Square));
+        let s = (g / a).sqrt();
+        let (ft, fz): (Vec<f64>, Vec<f64>) = MM_N2SQ1_FRONT.iter().copied().unzip();
+        let (ht, hh): (Vec<f64>, Vec<f64>) = MM_N2SQ1_HEIGHT.iter().copied().unzip();
+        for k in 0..=340 {
+            let tt = k as f64 * 0.01;
+            let z = interpolate(&ft, &fz, tt.clamp(ft[0], 3.32)).unwrap();
+            let h = interpolate(&ht, &hh, tt).unwrap();
+            p.push_raw(tt / s, z * a, h * a, z * a);
+        }
+        assert!(metric(&p, "front_rms_error") < 1e-9);
+        assert!(metric(&p, "front_sheet_rms_error") < 1e-9);
+        assert!(metric(&p, "height_rms_error") < 1e-9);
+        assert_eq!(metric(&p, "front_points"), 16.0); // T <= 3
+        let on_tall: Vec<(f64, f64)> = MM_FRONT_TABLE2
+            .iter()
+            .copied()
+            .filter(|d| d.0 <= FRONT_T_MAX)
+            .collect();
+        let (e, _) = rms_error(&p.big_t(), &p.big_z(), &on_tall).unwrap();
+        assert!(
+            e > 0.3,
+            "the n^2 = 2 table differs from the square column's: {e}"
+        );
+        let svg = p.svg();
+        assert!(svg.contains("n^2 = 1 (a = 2.25 in)") && !svg.contains("Table 2"));
+        // In a 4 m tank the points within a/4 of the far wall are left out.
+        let q = p.clone().in_tank(4.0);
+        assert_eq!(metric(&q, "front_points"), 13.0);
+        // Another shape has no data: nan, and the picture says so.
+        let mut r = DamBreakProbe::new(a, 1.5, g, 0.02);
+        r.push_raw(0.0, 1.0, 1.5, 1.0);
+        r.push_raw(0.5, 2.0, 1.0, 2.0);
+        assert_eq!(r.column(), None);
+        assert!(metric(&r, "front_rms_error").is_nan() && metric(&r, "height_rms_error").is_nan());
+        assert!(r.svg().contains("no data for this n^2"));
+    }
+
+    #[test]
     fn spray_is_ignored() {
         let dx = 0.02;
         let (mut x, mut y) = block(0.0, 1.0, 2.0, dx);
@@ -637,6 +955,8 @@ mod tests {
             p.front.push(p.a * (clamp(&front_t, &front_z, t * st) + dz));
             p.height
                 .push(p.n2 * p.a * (clamp(&h_t, &h_h, t * stau) + dh));
+            p.sheet
+                .push(p.a * (clamp(&front_t, &front_z, t * st) + 2.0 * dz));
         }
         p
     }
@@ -679,14 +999,19 @@ mod tests {
         // A copy rebuilt from the recorded series (a checkpoint) reports the same metrics.
         let mut q = DamBreakProbe::new(p.a, p.n2, p.g, p.dx);
         for k in 0..p.times().len() {
-            q.push_raw(p.times()[k], p.fronts()[k], p.heights()[k]);
+            q.push_raw(
+                p.times()[k],
+                p.fronts()[k],
+                p.heights()[k],
+                p.sheet_fronts()[k],
+            );
         }
         assert_eq!(q.metrics(), p.metrics());
         assert_eq!(q.csv(), p.csv());
         let dir = tempfile::tempdir().unwrap();
         p.write_outputs(dir.path()).unwrap();
         let csv = std::fs::read_to_string(dir.path().join("dam_break.csv")).unwrap();
-        assert!(csv.starts_with("t,T,front_m,Z,height_m,H\n"));
+        assert!(csv.starts_with("t,T,front_m,Z,height_m,H,front_sheet_m,Z_sheet\n"));
         assert_eq!(csv.lines().count(), 21);
         let svg = std::fs::read_to_string(dir.path().join("dam_break.svg")).unwrap();
         assert!(svg.starts_with("<svg") || svg.starts_with("<?xml"));
@@ -732,5 +1057,11 @@ mod tests {
             .map(|r| (r[0].unwrap(), r[1].unwrap(), r[2].unwrap()))
             .collect();
         assert_eq!(triples, MM_FRONT_FIG3.to_vec());
+        let sq = read_refdata("MM1952_n2sq1_front_jaxsph.csv").unwrap();
+        assert_eq!(pairs(&sq), MM_N2SQ1_FRONT.to_vec());
+        let sq = read_refdata("MM1952_n2sq1_height_jaxsph.csv").unwrap();
+        assert_eq!(pairs(&sq), MM_N2SQ1_HEIGHT.to_vec());
+        let sq = read_refdata("MM1952_n2sq1_front_trixiparticles.csv").unwrap();
+        assert_eq!(pairs(&sq), TRIXI_N2SQ1_FRONT.to_vec());
     }
 }

@@ -155,3 +155,49 @@ fn the_coarse_dam_break_follows_martin_and_moyce() {
     let height_err = get("height_rms_error");
     assert!(height_err < 0.03, "height_rms_error = {height_err}");
 }
+
+#[test]
+fn the_square_column_is_measured_against_the_square_columns_data() {
+    // `cases/dam_break_square.toml` (n^2 = 1) at dx = 0.04 m (625 particles, ~6,000 steps),
+    // through the host as `sph run` drives it.
+    use sph_host::run::{run_case, RunOptions};
+    let case = load_case(
+        &cases_dir().join("dam_break_square.toml"),
+        &[format!("dx={DX}"), "run.snapshots=[]".into()],
+    )
+    .expect("cases/dam_break_square.toml parses");
+    let dir = tempfile::tempdir().unwrap();
+    let opts = RunOptions {
+        out: dir.path().to_path_buf(),
+        threads: 1,
+        quiet: true,
+        force: false,
+        write_files: false,
+        checkpoint_every: None,
+        resume: None,
+    };
+    let out = run_case(&case, &opts).expect("the square column runs to its end");
+    let get = |key: &str| -> f64 {
+        out.get(key)
+            .unwrap_or_else(|| panic!("no {key}"))
+            .parse()
+            .unwrap()
+    };
+    eprintln!("{:?}", out.summary);
+    // The square column's 16 front points with T <= 3 (the n^2 = 2 table has 13 there).
+    assert_eq!(get("front_points"), 16.0);
+    assert_eq!(get("height_points"), 7.0);
+    // Measured at dx = 0.04: front_rms_error 0.459, front_sheet_rms_error 0.289 (the sheet
+    // at least 0.05 a deep trails the one-particle tongue), height_rms_error 0.020. Bounds:
+    // the measured values plus about 20 %.
+    let (front, sheet) = (get("front_rms_error"), get("front_sheet_rms_error"));
+    assert!(front < 0.55, "front_rms_error = {front}");
+    assert!(sheet < 0.35, "front_sheet_rms_error = {sheet}");
+    assert!(
+        sheet < front,
+        "the sheet front {sheet} should trail the detected front {front}"
+    );
+    assert!(get("front_sheet_t_end_Z") <= get("front_t_end_Z"));
+    let height = get("height_rms_error");
+    assert!(height < 0.03, "height_rms_error = {height}");
+}
