@@ -549,7 +549,10 @@ fn probe_spec(
             return Err(input_err(
                 src,
                 &format!("probes.points[{k}]"),
-                format!("[{x}, {y}]: expected a point inside the tank, 0 <= x <= {l} m and 0 <= y <= {h} m"),
+                format!(
+                    "[{x}, {y}]: expected a point inside the tank, 0 <= x <= {l} m and \
+                     0 <= y <= {h} m"
+                ),
             ));
         }
     }

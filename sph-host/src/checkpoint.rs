@@ -4,10 +4,11 @@
 //! case name, precision and every physical setting); the step (u64); the recorder (gauge
 //! count, sample count, the samples as f64 bits; the time of the state before the last step,
 //! at which snapshots were last looked at, as f64 bits; the count and the times of the
-//! snapshots written; the dam-break samples (time, front, height, sheet front); the probe samples: their count, the values per
-//! sample, then each sample's time and values); the kernel's checkpoint (u64 length + bytes, see
-//! `Simulation::write_checkpoint`); and a SHA-256 of everything before it. A corrupt file, or
-//! one written for another case, is an error (exit status 2), never a silent restart.
+//! snapshots written; the dam-break samples (time, front, height, sheet front); the probe
+//! samples: their count, the values per sample, then each sample's time and values); the
+//! kernel's checkpoint (u64 length + bytes, see `Simulation::write_checkpoint`); and a SHA-256
+//! of everything before it. A corrupt file, or one written for another case, is an error (exit
+//! status 2), never a silent restart.
 //!
 //! Reading checks before it hashes: the file must be a regular file (a FIFO would block), and
 //! its length must be the one its header implies, with the kernel's part exactly the length
