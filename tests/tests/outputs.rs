@@ -150,7 +150,7 @@ fn the_resolved_case_repeats_the_run_from_its_folder() {
 fn resolved_cases_of_other_backends_and_walls_repeat_their_runs() {
     let dir = tempfile::tempdir().unwrap();
     let root = workspace_root().join("cases");
-    let variants: [(&str, &[&str]); 3] = [
+    let variants: [(&str, &[&str]); 4] = [
         (
             "still_water.toml",
             &[
@@ -176,6 +176,15 @@ fn resolved_cases_of_other_backends_and_walls_repeat_their_runs() {
                 "run.snapshots=[]",
             ],
         ),
+        (
+            "still_water.toml",
+            &[
+                "dx=0.03",
+                "run.max_steps=20",
+                "probes.points=[[0.5, 0.1], [0.0, 0.05]]",
+                "probes.interval=0.003",
+            ],
+        ),
     ];
     for (k, (file, sets)) in variants.iter().enumerate() {
         let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -196,6 +205,7 @@ fn resolved_cases_of_other_backends_and_walls_repeat_their_runs() {
         assert_eq!(first.state_hash, again.state_hash, "{file} {sets:?}");
         assert_eq!(first.get("effects"), again.get("effects"), "{file}");
         assert_eq!(first.get("steps"), again.get("steps"), "{file}");
+        assert_eq!(c.probes, r.probes, "{file}: [probes] as it ran");
     }
 }
 
