@@ -55,7 +55,8 @@ enum Command {
     /// `sph sweep merge DIR` joins shards.
     Sweep(SweepArgs),
     /// Plot gauge series of several runs in one SVG, one panel per gauge, optionally with the
-    /// linear-theory reference (a CSV with columns t_s, eta_x0.600_m, ...).
+    /// linear-theory reference (a CSV with columns t_s, eta_x0.600_m, ...). The gauges'
+    /// positions are the first run's (its case.resolved.toml), else the paper's.
     Compare {
         /// Output SVG file.
         out: PathBuf,
@@ -399,7 +400,15 @@ fn main() -> ExitCode {
             } else {
                 gauges
             };
-            let xs = [0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3];
+            // The gauges of the first run's resolved case; the paper's without one.
+            let xs = runs
+                .first()
+                .map(|r| r.join(sph_host::resolved::FILE))
+                .filter(|p| p.is_file())
+                .and_then(|p| sph_host::case::load_case(&p, &[]).ok())
+                .map(|c| c.gauges)
+                .filter(|g| !g.is_empty())
+                .unwrap_or_else(|| vec![0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3]);
             match sph_host::compare::compare(&out, &runs, &gauges, linear.as_deref(), &xs, &title) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
