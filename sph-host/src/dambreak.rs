@@ -679,7 +679,7 @@ impl DamBreakProbe {
                     Series {
                         dashed: true,
                         ..marker(
-                            "M&M 1952 n^2 = 1 (TrixiParticles copy)",
+                            "M&M 1952 (TrixiParticles)",
                             upto(TRIXI_N2SQ1_FRONT.iter().copied(), t_max),
                             "#2ca02c",
                         )
