@@ -6,7 +6,8 @@
 
 use serde::Deserialize;
 use sph_kernel::{
-    Integrator, PlateConfig, RampConfig, RampWalls, SceneConfig, Viscosity, WallMethod,
+    DensityFilter, Integrator, PlateConfig, RampConfig, RampWalls, SceneConfig, Viscosity,
+    WallMethod,
 };
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -99,6 +100,9 @@ struct XsphToml {
 #[serde(deny_unknown_fields)]
 struct ShepardToml {
     period: u32,
+    /// `shepard` (SPEC 1.5, the default) or `mls` (first order, keeps a hydrostatic surface).
+    #[serde(default)]
+    method: Option<String>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -692,7 +696,10 @@ impl Case {
             self.precision,
             c.xsph.as_ref().map(|x| x.eps.to_string()).unwrap_or("off".into()),
             // Period 0 is off, as no table is.
-            c.shepard.as_ref().filter(|s| s.period > 0).map(|s| s.period.to_string()).unwrap_or("off".into()),
+            c.shepard.as_ref().filter(|s| s.period > 0).map(|s| match s.method.as_deref() {
+                Some("mls") => format!("mls({})", s.period),
+                _ => s.period.to_string(),
+            }).unwrap_or("off".into()),
             if c.gravity > 0.0 { c.gravity.to_string() } else { "off".into() },
             walls.method,
             walls.hydrostatic_correction,
@@ -789,6 +796,11 @@ impl Case {
             },
             None => RampWalls::Dummy,
         };
+        let density_filter = match c.shepard.as_ref().and_then(|s| s.method.as_deref()) {
+            None | Some("shepard") => DensityFilter::Shepard,
+            Some("mls") => DensityFilter::Mls,
+            Some(_) => return Err(input_err(src, "shepard.method", "expected shepard or mls")),
+        };
         Ok(SceneConfig {
             ramp,
             ramp_walls,
@@ -809,6 +821,7 @@ impl Case {
                 Some(s) if s.period > 0 => Some(s.period),
                 _ => None,
             },
+            density_filter,
             cfl: c.cfl,
             hydrostatic_ghosts,
             walls,

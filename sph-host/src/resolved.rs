@@ -15,7 +15,7 @@
 use crate::case::{Case, CaseKind, Precision};
 use crate::io::write_atomic;
 use crate::run::RunError;
-use sph_kernel::{Integrator, RampWalls, SceneConfig, Viscosity, WallMethod};
+use sph_kernel::{DensityFilter, Integrator, RampWalls, SceneConfig, Viscosity, WallMethod};
 use std::path::Path;
 use toml::{Table, Value};
 
@@ -142,7 +142,11 @@ pub fn resolved_table(
         put("xsph", table(vec![("eps", Value::Float(eps))]));
     }
     if let Some(p) = cfg.shepard_period {
-        put("shepard", table(vec![("period", Value::Integer(p.into()))]));
+        let mut t = vec![("period", Value::Integer(p.into()))];
+        if cfg.density_filter == DensityFilter::Mls {
+            t.push(("method", Value::String("mls".into())));
+        }
+        put("shepard", table(t));
     }
     let method = match cfg.walls {
         WallMethod::Ghost => "ghost",

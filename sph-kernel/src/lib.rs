@@ -48,6 +48,7 @@ pub mod checksum;
 pub mod dummies;
 pub mod eos;
 pub mod error;
+pub mod filter;
 pub mod fixed_point;
 pub mod forces;
 pub mod gauge;
@@ -68,8 +69,8 @@ pub use parallel::{Executor, Sequential, CHUNK};
 pub use particles::{Buffers, Deriv, Storage};
 pub use real::Real;
 pub use scene::{
-    Integrator, PlateConfig, RampConfig, RampWalls, Scene, SceneConfig, Sizes, Viscosity,
-    WallMethod,
+    DensityFilter, Integrator, PlateConfig, RampConfig, RampWalls, Scene, SceneConfig, Sizes,
+    Viscosity, WallMethod,
 };
 pub use simd::{Checked, VectorPath};
 pub use simulation::{FluidView, GaugeSample, Simulation, StepInfo};

@@ -63,6 +63,20 @@ impl Integrator {
     }
 }
 
+/// The density filter run every `shepard_period` steps (SPEC 1.5): the scene picks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum DensityFilter {
+    /// Shepard's zeroth-order filter of SPEC 1.5 (the paper's):
+    /// `rho_a = sum_b m_b W_ab / sum_b (m_b/rho_b) W_ab`. At a free surface it raises the top
+    /// rows' density toward that of the rows below, and the level of a still tank falls
+    /// (docs/validation.md, "Still water").
+    #[default]
+    Shepard,
+    /// The first-order moving-least-squares filter ([`crate::filter`]): keeps any linear
+    /// density field, the hydrostatic one at a free surface included.
+    Mls,
+}
+
 /// How walls are represented (SPEC 2.1, 2.3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum WallMethod {
@@ -136,6 +150,8 @@ pub struct SceneConfig<'a> {
     pub xsph_eps: Option<f64>,
     /// Shepard filter period in steps (SPEC 1.5), `None` for no filter.
     pub shepard_period: Option<u32>,
+    /// Which filter runs every `shepard_period` steps (default: Shepard, SPEC 1.5).
+    pub density_filter: DensityFilter,
     /// Courant number C of the time step (SPEC 1.6).
     pub cfl: f64,
     /// Time integrator.
@@ -175,6 +191,7 @@ impl Default for SceneConfig<'_> {
             viscosity: Viscosity::Laminar { nu: 1.0e-6 },
             xsph_eps: Some(0.5),
             shepard_period: Some(10),
+            density_filter: DensityFilter::Shepard,
             cfl: 0.2,
             integrator: Integrator::Verlet { euler_every: 40 },
             hydrostatic_ghosts: true,
@@ -283,6 +300,8 @@ pub struct Scene<R> {
     pub xsph_eps: Option<R>,
     /// Shepard period (steps).
     pub shepard_period: Option<u32>,
+    /// The density filter run every `shepard_period` steps.
+    pub density_filter: DensityFilter,
     /// Courant number.
     pub cfl: R,
     /// Time integrator.
@@ -703,6 +722,7 @@ impl<R: Real> Scene<R> {
             viscosity,
             xsph_eps: c.xsph_eps.map(R::from_f64),
             shepard_period: c.shepard_period,
+            density_filter: c.density_filter,
             cfl: R::from_f64(c.cfl),
             integrator: c.integrator,
             hydrostatic_ghosts: c.hydrostatic_ghosts,

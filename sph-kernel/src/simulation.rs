@@ -25,6 +25,7 @@ use crate::checkpoint;
 use crate::checksum::Fnv1a;
 use crate::eos::Tait;
 use crate::error::{Buffer, CheckpointError, Error, Quantity};
+use crate::filter::mls_density;
 use crate::forces::{rates, Neighbourhood, Points};
 use crate::gauge::{surface_height, SURFACE_DENSITY};
 use crate::grid;
@@ -32,7 +33,7 @@ use crate::parallel::Chunks;
 use crate::parallel::Executor;
 use crate::particles::{Buffers, Deriv};
 use crate::real::Real;
-use crate::scene::{Integrator, Scene, WallMethod, MAX_GAUGES};
+use crate::scene::{DensityFilter, Integrator, Scene, WallMethod, MAX_GAUGES};
 use crate::simd::{Checked, VectorPath};
 use heapless::Vec;
 
@@ -848,11 +849,23 @@ impl<'a, R: Real> Simulation<'a, R> {
         );
     }
 
-    /// Step 4: Shepard filter; the filtered densities replace the fluid's (the unfiltered
+    /// Step 4: the density filter (Shepard, SPEC 1.5, or MLS, [`crate::filter`]); the filtered densities replace the fluid's (the unfiltered
     /// ones are kept in case the step fails).
     fn shepard<E: Executor>(&mut self, exec: &E) {
+        let mls = self.scene.density_filter == DensityFilter::Mls;
         let (nb, out, _) = self.split_for_loop();
-        exec.for_each_chunk(out, &|start, chunk| nb.shepard_chunk(start, chunk));
+        if mls {
+            exec.for_each_chunk(out, &|start, chunk| {
+                for (i, d) in chunk.iter_mut().enumerate() {
+                    *d = Deriv {
+                        drho: mls_density(&nb, start + i),
+                        ..Deriv::ZERO
+                    };
+                }
+            });
+        } else {
+            exec.for_each_chunk(out, &|start, chunk| nb.shepard_chunk(start, chunk));
+        }
         let n = self.n;
         let verlet = self.scene.integrator.is_verlet();
         let b = &mut self.buf;
