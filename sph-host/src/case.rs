@@ -100,7 +100,7 @@ struct XsphToml {
 #[serde(deny_unknown_fields)]
 struct ShepardToml {
     period: u32,
-    /// `shepard` (SPEC 1.5, the default) or `mls` (first order, keeps a hydrostatic surface).
+    /// `shepard` (SPEC 1.5, the default) or `mls` (first order: keeps a still tank's surface).
     #[serde(default)]
     method: Option<String>,
 }
@@ -168,6 +168,40 @@ struct GaugesToml {
     x: Vec<f64>,
     #[serde(default = "default_gauge_interval")]
     interval: f64,
+    /// What the elevation is measured against: `initial` or `depth` ([`GaugeLevel`]).
+    #[serde(default)]
+    level: Option<String>,
+}
+
+/// What a gauge's elevation eta is measured against (`gauges.level`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GaugeLevel {
+    /// `initial` (the default): `eta = y_surface(t) - y_surface(0)`, the surface height
+    /// against the level the same detector finds at t = 0. This cancels the detector's offset
+    /// below the true surface (about 0.5 h at 850 kg/m^3), not a drift of the level after t = 0.
+    #[default]
+    Initial,
+    /// `depth`: `eta = y_surface(t) - D`, SPEC 3.4's definition, with D the still-water depth
+    /// `fluid.depth`: the detector's offset stays in the record.
+    Depth,
+}
+
+impl GaugeLevel {
+    /// The key's value in a case file.
+    pub fn name(self) -> &'static str {
+        match self {
+            GaugeLevel::Initial => "initial",
+            GaugeLevel::Depth => "depth",
+        }
+    }
+
+    /// The definition of eta, for the headers and labels of the gauge outputs.
+    pub fn definition(self, depth: f64) -> String {
+        match self {
+            GaugeLevel::Initial => "eta = y_surface(t) - y_surface(0)".into(),
+            GaugeLevel::Depth => format!("eta = y_surface(t) - D, D = {depth} m"),
+        }
+    }
 }
 
 fn default_gauge_interval() -> f64 {
@@ -300,6 +334,8 @@ pub struct Case {
     pub motion: Vec<(f64, f64)>,
     /// Gauge positions.
     pub gauges: Vec<f64>,
+    /// What the gauges' elevations are measured against.
+    pub gauge_level: GaugeLevel,
     cfg: CaseToml,
 }
 
@@ -493,6 +529,11 @@ pub fn parse_case(
         _ => Vec::new(),
     };
     let gauges = cfg.gauges.as_ref().map(|g| g.x.clone()).unwrap_or_default();
+    let gauge_level = match cfg.gauges.as_ref().and_then(|g| g.level.as_deref()) {
+        None | Some("initial") => GaugeLevel::Initial,
+        Some("depth") => GaugeLevel::Depth,
+        Some(_) => return Err(input_err(&src, "gauges.level", "expected initial or depth")),
+    };
     Ok(Case {
         source: src,
         name: cfg.name.clone(),
@@ -504,6 +545,7 @@ pub fn parse_case(
         max_estimated_steps: cfg.run.max_estimated_steps,
         motion,
         gauges,
+        gauge_level,
         cfg,
     })
 }

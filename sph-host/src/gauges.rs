@@ -1,13 +1,16 @@
 //! The gauge files beside `gauges.svg`: `gauges.csv` and `gauges_stacked.svg`, the eight
 //! records stacked on one time axis as papers show them.
 
+use crate::case::GaugeLevel;
 use crate::io::write_atomic;
 use crate::plot::{stacked_svg, Series};
 use std::path::Path;
 
-/// `gauges.csv`: the header `t,WG1,...,WGn`, then one row per sample: t \[s\] with 6 decimals
-/// and each gauge's elevation \[m\] with 7 significant digits.
-pub fn gauges_csv(t: &[f64], eta: &[Vec<f64>]) -> Vec<u8> {
+/// `gauges.csv`: a comment line `# gauges.level = <level>: <definition of eta>`, the header
+/// `t,WG1,...,WGn`, then one row per sample: t \[s\] with 6 decimals and each gauge's elevation
+/// \[m\] with 7 significant digits.
+pub fn gauges_csv(t: &[f64], eta: &[Vec<f64>], level: GaugeLevel, definition: &str) -> Vec<u8> {
+    let mut out = format!("# gauges.level = {}: {definition}\n", level.name()).into_bytes();
     let mut w = csv::Writer::from_writer(Vec::new());
     let header = std::iter::once("t".to_string()).chain((1..=eta.len()).map(|k| format!("WG{k}")));
     w.write_record(header).expect("a CSV in memory");
@@ -16,14 +19,17 @@ pub fn gauges_csv(t: &[f64], eta: &[Vec<f64>]) -> Vec<u8> {
             std::iter::once(format!("{ti:.6}")).chain(eta.iter().map(|e| format!("{:.6e}", e[i])));
         w.write_record(row).expect("a CSV in memory");
     }
-    w.into_inner().expect("a CSV in memory")
+    out.extend(w.into_inner().expect("a CSV in memory"));
+    out
 }
 
 /// Writes `gauges_stacked.svg` into `out`: one strip per gauge, top to bottom, on one time axis
-/// and one elevation scale. `labels[k]` names gauge `k`.
+/// and one elevation scale, whose axis names the `definition` of eta. `labels[k]` names gauge
+/// `k`.
 pub fn write_stacked(
     out: &Path,
     title: &str,
+    definition: &str,
     labels: &[String],
     t: &[f64],
     eta: &[Vec<f64>],
@@ -40,6 +46,6 @@ pub fn write_stacked(
             color: Some("#1f3b73".into()),
         })
         .collect();
-    let svg = stacked_svg(title, "t [s]", "eta [m]", &rows);
+    let svg = stacked_svg(title, "t [s]", &format!("{definition} [m]"), &rows);
     write_atomic(&out.join("gauges_stacked.svg"), svg.as_bytes())
 }

@@ -1,6 +1,6 @@
 //! Drives the kernel: allocation, the time loop, progress, gauges, snapshots, the summary.
 
-use crate::case::{Case, CaseKind, InputError, Precision};
+use crate::case::{Case, CaseKind, GaugeLevel, InputError, Precision};
 use crate::exec::Threads;
 use crate::io::{err_line, key_value_csv, summary_case, write_atomic, write_atomic_with};
 use crate::metrics;
@@ -671,6 +671,9 @@ fn simulate<R: Real>(
         CaseKind::DamBreak => summary.extend(rec.dam.iter().flat_map(|p| p.metrics())),
         CaseKind::Generic => {}
     }
+    if !rec.gauge_t.is_empty() {
+        gauge_levels(case, &rec, &mut summary);
+    }
     // Output errors; after a numerical failure they are reported with it (exit status 3).
     let mut write_errors: Vec<String> = Vec::new();
     if opts.write_files {
@@ -850,7 +853,7 @@ fn still_water_metrics<R: Real>(
 }
 
 fn gauge_metrics(case: &Case, rec: &Recorder, summary: &mut Vec<(String, String)>) {
-    let eta = etas(rec);
+    let eta = etas(case, rec);
     let mut crests = Vec::new();
     for (k, e) in eta.iter().enumerate() {
         let c = metrics::crest(&rec.gauge_t, e);
@@ -897,21 +900,65 @@ fn gauge_metrics(case: &Case, rec: &Recorder, summary: &mut Vec<(String, String)
 /// The paper's SPH wave speed between WG4 and WG8 \[m/s\] (SPEC 3.5).
 const PAPER_SPEED: f64 = 1.74;
 
-/// Elevations: surface height minus the still-water level found by the same detector at the
-/// first sample (t = 0), which cancels the detector's offset below the true surface.
-fn etas(rec: &Recorder) -> Vec<Vec<f64>> {
+/// Elevations by `gauges.level`: the surface height minus the level found by the same
+/// detector at the first sample (t = 0), which cancels the detector's offset below the true
+/// surface (`initial`), or minus the still-water depth D (`depth`, SPEC 3.4).
+fn etas(case: &Case, rec: &Recorder) -> Vec<Vec<f64>> {
     rec.gauge_y
         .iter()
         .map(|ys| {
-            let y0 = ys.first().copied().unwrap_or(0.0);
-            ys.iter().map(|y| y - y0).collect()
+            let level = match case.gauge_level {
+                GaugeLevel::Initial => ys.first().copied().unwrap_or(0.0),
+                GaugeLevel::Depth => case.depth(),
+            };
+            ys.iter().map(|y| y - level).collect()
         })
         .collect()
 }
 
+/// The time the plate starts to move: the last point of its displacement series before the
+/// displacement first changes (`None` without a moving plate).
+fn motion_start(motion: &[(f64, f64)]) -> Option<f64> {
+    let d0 = motion.first()?.1;
+    let k = motion.iter().position(|&(_, d)| d != d0)?;
+    Some(motion[k - 1].0)
+}
+
+/// The gauges' reference and still-water drift, in the summary: `gauge_level` (what eta is
+/// measured against), and per gauge the detector's level at t = 0 against D
+/// (`gauge_offset_wgK`, m) and the still-water drift `gauge_still_drift_wgK` (m), the
+/// surface's change from t = 0 to `gauge_still_drift_t` (s): the last sample before the plate
+/// moves, or the last sample of a run without a moving plate.
+fn gauge_levels(case: &Case, rec: &Recorder, summary: &mut Vec<(String, String)>) {
+    summary.push(("gauge_level".into(), case.gauge_level.name().into()));
+    let t_move = motion_start(&case.motion);
+    let k = match t_move {
+        Some(tm) => rec.gauge_t.iter().rposition(|&t| t <= tm),
+        None => rec.gauge_t.len().checked_sub(1),
+    };
+    summary.push((
+        "gauge_still_drift_t".into(),
+        k.map(|k| format!("{:.6}", rec.gauge_t[k]))
+            .unwrap_or("nan".into()),
+    ));
+    for (g, ys) in rec.gauge_y.iter().enumerate() {
+        let y0 = ys.first().copied().unwrap_or(f64::NAN);
+        summary.push((
+            format!("gauge_offset_wg{}", g + 1),
+            format!("{:.6e}", y0 - case.depth()),
+        ));
+        let drift = k.and_then(|k| ys.get(k)).map(|y| y - y0);
+        summary.push((
+            format!("gauge_still_drift_wg{}", g + 1),
+            drift.map(|d| format!("{d:.6e}")).unwrap_or("nan".into()),
+        ));
+    }
+}
+
 fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError> {
-    let eta = etas(rec);
-    let csv = crate::gauges::gauges_csv(&rec.gauge_t, &eta);
+    let eta = etas(case, rec);
+    let definition = case.gauge_level.definition(case.depth());
+    let csv = crate::gauges::gauges_csv(&rec.gauge_t, &eta, case.gauge_level, &definition);
     let path = out.join("gauges.csv");
     write_atomic(&path, &csv).map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
     // The eight gauge series in the layout of the paper's Fig. 10 (two columns).
@@ -921,7 +968,7 @@ fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError>
         .map(|(k, e)| crate::plot::Panel {
             title: format!("WG{} (x = {} m)", k + 1, case.gauges[k]),
             x_label: "t [s]".into(),
-            y_label: "eta [m]".into(),
+            y_label: format!("{definition} [m]"),
             series: vec![crate::plot::Series {
                 label: String::new(),
                 x: rec.gauge_t.clone(),
@@ -944,7 +991,7 @@ fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError>
     let labels: Vec<String> = panels.iter().map(|p| p.title.clone()).collect();
     let title = format!("{}: free-surface elevation", case.name);
     let path = out.join("gauges_stacked.svg");
-    crate::gauges::write_stacked(out, &title, &labels, &rec.gauge_t, &eta)
+    crate::gauges::write_stacked(out, &title, &definition, &labels, &rec.gauge_t, &eta)
         .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))
 }
 

@@ -1160,6 +1160,12 @@ type GaugeRecord = (Vec<f64>, Vec<Vec<f64>>);
 
 fn read_gauges(dir: &Path) -> Option<GaugeRecord> {
     let text = std::fs::read_to_string(dir.join("gauges.csv")).ok()?;
+    // The first line names what eta is measured against (`# gauges.level = ...`).
+    let text: String = text
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .flat_map(|l| [l, "\n"])
+        .collect();
     let rows = csv_rows(&text)?;
     let (header, body) = rows.split_first()?;
     let gauges = header.len().checked_sub(1)?;

@@ -27,20 +27,20 @@ use crate::real::Real;
 /// positive definite A, equality for a neighbourhood symmetric about a).
 const SINGULAR: f64 = 1.0e-3;
 
-/// The MLS-filtered density \[kg/m^3\] of fluid slot `s`; its own density if it lies outside
-/// the grid.
-pub fn mls_density<R: Real>(nb: &Neighbourhood<'_, R>, s: usize) -> R {
+/// Calls `visit(rx, ry, m_b W_ab, rho_b)` for every point b within 2h of fluid slot `s` that
+/// it may see (itself included), with `r_ab = (rx, ry)`; `false` if `s` is outside the grid.
+#[inline(always)]
+fn for_neighbours<R: Real>(
+    nb: &Neighbourhood<'_, R>,
+    s: usize,
+    mut visit: impl FnMut(R, R, R, R),
+) -> bool {
     let (xa, ya) = (nb.fluid.x[s], nb.fluid.y[s]);
     let Some(cell) = nb.geo.cell(xa, ya) else {
-        return nb.fluid.rho[s];
+        return false;
     };
     let k = &nb.kernel;
-    let inv_h = R::ONE / k.h;
     let reg = nb.region.get(s).copied().unwrap_or(0);
-    // A (symmetric: six sums) and sum_b m_b W_ab p_ab (three sums).
-    let (mut a00, mut a01, mut a02, mut a11, mut a12, mut a22) =
-        (R::ZERO, R::ZERO, R::ZERO, R::ZERO, R::ZERO, R::ZERO);
-    let (mut s0, mut s1, mut s2) = (R::ZERO, R::ZERO, R::ZERO);
     for (pts, starts, tags) in [
         (&nb.fluid, nb.cell_start, None),
         (&nb.bnd, nb.bnd_cell_start, Some(nb.bnd_tag)),
@@ -62,20 +62,36 @@ pub fn mls_density<R: Real>(nb: &Neighbourhood<'_, R>, s: usize) -> R {
                 }
                 let q = k.q(r2.sqrt());
                 let (t, _) = k.t_and_f(q);
-                let mw = nb.m * k.w_qt(q, t);
-                let vw = mw / pts.rho[b];
-                let (x, y) = (rx * inv_h, ry * inv_h);
-                a00 += vw;
-                a01 += vw * x;
-                a02 += vw * y;
-                a11 += vw * x * x;
-                a12 += vw * x * y;
-                a22 += vw * y * y;
-                s0 += mw;
-                s1 += mw * x;
-                s2 += mw * y;
+                visit(rx, ry, nb.m * k.w_qt(q, t), pts.rho[b]);
             }
         }
+    }
+    true
+}
+
+/// The MLS-filtered density \[kg/m^3\] of fluid slot `s`; its own density if it lies outside
+/// the grid.
+pub fn mls_density<R: Real>(nb: &Neighbourhood<'_, R>, s: usize) -> R {
+    let inv_h = R::ONE / nb.kernel.h;
+    // A (symmetric: six sums) and sum_b m_b W_ab p_ab (three sums).
+    let (mut a00, mut a01, mut a02, mut a11, mut a12, mut a22) =
+        (R::ZERO, R::ZERO, R::ZERO, R::ZERO, R::ZERO, R::ZERO);
+    let (mut s0, mut s1, mut s2) = (R::ZERO, R::ZERO, R::ZERO);
+    let inside = for_neighbours(nb, s, |rx, ry, mw, rho_b| {
+        let vw = mw / rho_b;
+        let (x, y) = (rx * inv_h, ry * inv_h);
+        a00 += vw;
+        a01 += vw * x;
+        a02 += vw * y;
+        a11 += vw * x * x;
+        a12 += vw * x * y;
+        a22 += vw * y * y;
+        s0 += mw;
+        s1 += mw * x;
+        s2 += mw * y;
+    });
+    if !inside {
+        return nb.fluid.rho[s];
     }
     // beta = first column of A^-1: the cofactors of the first row over det A.
     let c0 = a11 * a22 - a12 * a12;
@@ -155,7 +171,11 @@ mod tests {
             let middle = (0.05..0.15).contains(&xi);
             if middle && (top || (0.04..0.06).contains(&yi)) {
                 let mls = mls_density(&nb, s);
-                assert!((mls - rs[s]).abs() < 1e-9, "({xi}, {yi}): {mls} vs {}", rs[s]);
+                assert!(
+                    (mls - rs[s]).abs() < 1e-9,
+                    "({xi}, {yi}): {mls} vs {}",
+                    rs[s]
+                );
                 checked += 1;
             }
             if middle && top {
@@ -166,6 +186,9 @@ mod tests {
         }
         assert!(checked >= 20, "{checked}");
         // Shepard, by contrast, raises the top row (by about half a row's density step).
-        assert!(shepard_off > 1.0, "Shepard's top row is {shepard_off} kg/m^3 high");
+        assert!(
+            shepard_off > 1.0,
+            "Shepard's top row is {shepard_off} kg/m^3 high"
+        );
     }
 }

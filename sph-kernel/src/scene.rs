@@ -72,8 +72,8 @@ pub enum DensityFilter {
     /// (docs/validation.md, "Still water").
     #[default]
     Shepard,
-    /// The first-order moving-least-squares filter ([`crate::filter`]): keeps any linear
-    /// density field, the hydrostatic one at a free surface included.
+    /// The first-order moving-least-squares filter ([`crate::filter::mls_density`]): keeps
+    /// any linear density field, the hydrostatic one at a free surface included.
     Mls,
 }
 

@@ -849,22 +849,24 @@ impl<'a, R: Real> Simulation<'a, R> {
         );
     }
 
-    /// Step 4: the density filter (Shepard, SPEC 1.5, or MLS, [`crate::filter`]); the filtered densities replace the fluid's (the unfiltered
-    /// ones are kept in case the step fails).
+    /// Step 4: the density filter (Shepard's, SPEC 1.5, or MLS, [`crate::filter`]); the
+    /// filtered densities replace the fluid's (the unfiltered ones are kept in case the step
+    /// fails).
     fn shepard<E: Executor>(&mut self, exec: &E) {
-        let mls = self.scene.density_filter == DensityFilter::Mls;
+        let filter = self.scene.density_filter;
         let (nb, out, _) = self.split_for_loop();
-        if mls {
-            exec.for_each_chunk(out, &|start, chunk| {
+        match filter {
+            DensityFilter::Shepard => {
+                exec.for_each_chunk(out, &|start, chunk| nb.shepard_chunk(start, chunk))
+            }
+            DensityFilter::Mls => exec.for_each_chunk(out, &|start, chunk| {
                 for (i, d) in chunk.iter_mut().enumerate() {
                     *d = Deriv {
                         drho: mls_density(&nb, start + i),
                         ..Deriv::ZERO
                     };
                 }
-            });
-        } else {
-            exec.for_each_chunk(out, &|start, chunk| nb.shepard_chunk(start, chunk));
+            }),
         }
         let n = self.n;
         let verlet = self.scene.integrator.is_verlet();

@@ -549,7 +549,27 @@ fn coarse_fault_rupture_run_sends_a_wave_past_the_gauges() {
     }
     let gauges = std::fs::read_to_string(out.join("gauges.csv")).expect("gauges.csv written");
     let mut lines = gauges.lines();
+    assert_eq!(
+        lines.next(),
+        Some("# gauges.level = initial: eta = y_surface(t) - y_surface(0)"),
+        "gauges.csv names its reference level"
+    );
     assert_eq!(lines.next(), Some("t,WG1,WG2,WG3,WG4,WG5,WG6,WG7,WG8"));
+    // The still-water drift before the plate moves (1.09 s), at every gauge: the level falls
+    // (the Shepard filter at the free surface, docs/validation.md "Still water"), by about a
+    // millimetre at this spacing; the detector's level at t = 0 is about half of h below D.
+    assert_eq!(o.get("gauge_level"), Some("initial"));
+    assert_eq!(num("gauge_still_drift_t"), 1.09);
+    for k in 1..=8 {
+        let d = num(&format!("gauge_still_drift_wg{k}"));
+        assert!((-3e-3..0.0).contains(&d), "still drift at WG{k}: {d} m");
+        let off = num(&format!("gauge_offset_wg{k}"));
+        let h = 1.5 * 0.015;
+        assert!(
+            (-0.8 * h..-0.3 * h).contains(&off),
+            "detector offset at WG{k}: {off} m"
+        );
+    }
     // Elevations are measured from the first sample (t = 0): a row of zeros.
     let first: Vec<f64> = lines
         .next()

@@ -1,0 +1,123 @@
+//! What the gauges' eta is measured against (`gauges.level`), named in every gauge output, and
+//! the still-water drift and detector offset in the summary; the density filter's case key
+//! (`shepard.method`).
+
+use sph_host::case::parse_case;
+use sph_host::run::{run_case, RunOptions};
+use std::path::Path;
+
+/// A small still tank (0.5 m by 0.2 m deep, dx = 0.02) with three gauges, to 0.3 s.
+const CASE: &str = r#"
+name = "still_gauges"
+kind = "still_water"
+dx = 0.02
+h_over_dx = 1.5
+[tank]
+length = 0.5
+height = 0.4
+[fluid]
+depth = 0.2
+[viscosity]
+model = "laminar"
+nu = 1.0e-6
+[xsph]
+eps = 0.5
+[shepard]
+period = 10
+[gauges]
+x = [0.125, 0.25, 0.375]
+interval = 0.05
+[run]
+t_end = 0.3
+"#;
+
+/// Runs CASE with `overrides` into `out`: the summary.
+fn run(out: &Path, overrides: &[&str]) -> std::collections::BTreeMap<String, String> {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let case = parse_case("still_gauges.toml", CASE, None, &o).expect("the case parses");
+    let opts = RunOptions {
+        out: out.to_path_buf(),
+        threads: 1,
+        quiet: true,
+        force: true,
+        write_files: true,
+        checkpoint_every: None,
+        resume: None,
+    };
+    let s = run_case(&case, &opts).expect("the run succeeds");
+    s.summary.into_iter().collect()
+}
+
+/// The rows of `gauges.csv` after its comment and header lines, and the comment line.
+fn gauges(out: &Path) -> (String, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(out.join("gauges.csv")).unwrap();
+    let mut lines = text.lines();
+    let comment = lines.next().unwrap().to_string();
+    assert_eq!(lines.next(), Some("t,WG1,WG2,WG3"));
+    let rows = lines
+        .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
+        .collect();
+    (comment, rows)
+}
+
+#[test]
+fn gauge_outputs_name_their_level_and_depth_keeps_the_detector_offset() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("initial"), dir.path().join("depth"));
+    let sa = run(&a, &[]);
+    let sb = run(&b, &["gauges.level=\"depth\""]);
+    assert_eq!(sa["gauge_level"], "initial");
+    assert_eq!(sb["gauge_level"], "depth");
+    let (ca, ra) = gauges(&a);
+    let (cb, rb) = gauges(&b);
+    assert_eq!(
+        ca,
+        "# gauges.level = initial: eta = y_surface(t) - y_surface(0)"
+    );
+    assert_eq!(
+        cb,
+        "# gauges.level = depth: eta = y_surface(t) - D, D = 0.2 m"
+    );
+    for name in ["gauges.svg", "gauges_stacked.svg"] {
+        let svg = std::fs::read_to_string(b.join(name)).unwrap();
+        assert!(svg.contains("eta = y_surface(t) - D"), "{name} names eta");
+    }
+    // Same run, other reference: eta(depth) - eta(initial) is each gauge's detector offset
+    // (its level at t = 0 against D), which the summary reports (about -h/2).
+    assert_eq!(ra.len(), rb.len());
+    for g in 1..=3 {
+        let off: f64 = sb[&format!("gauge_offset_wg{g}")].parse().unwrap();
+        assert!((-0.02..-0.01).contains(&off), "WG{g} offset {off} m");
+        assert_eq!(ra[0][g], 0.0, "initial: the first row is zero");
+        for (x, y) in ra.iter().zip(&rb) {
+            assert!(
+                (y[g] - x[g] - off).abs() < 1e-8,
+                "WG{g} at t = {}: {} vs {} + {off}",
+                x[0],
+                y[g],
+                x[g]
+            );
+        }
+        // The still drift: the last sample's change from t = 0, in both runs alike.
+        let d: f64 = sa[&format!("gauge_still_drift_wg{g}")].parse().unwrap();
+        let last = ra.last().unwrap();
+        assert!((d - last[g]).abs() < 1e-9, "WG{g} drift {d} vs {}", last[g]);
+        assert_eq!(sa["gauge_still_drift_t"], format!("{:.6}", last[0]));
+    }
+}
+
+#[test]
+fn gauge_level_and_filter_method_values_are_checked() {
+    let bad = |set: &str, key: &str| {
+        let e = parse_case("c.toml", CASE, None, &[set.to_string()])
+            .and_then(|c| c.scene_config().map(|_| ()))
+            .unwrap_err();
+        assert_eq!(e.key, key, "{set}: {e}");
+    };
+    bad("gauges.level=\"surface\"", "gauges.level");
+    bad("shepard.method=\"average\"", "shepard.method");
+    for ok in ["shepard.method=\"mls\"", "shepard.method=\"shepard\""] {
+        let c = parse_case("c.toml", CASE, None, &[ok.to_string()]).unwrap();
+        c.scene_config().expect("a valid filter");
+    }
+}
