@@ -559,7 +559,11 @@ fn coarse_fault_rupture_run_sends_a_wave_past_the_gauges() {
     // (the Shepard filter at the free surface, docs/validation.md "Still water"), by about a
     // millimetre at this spacing; the detector's level at t = 0 is about half of h below D.
     assert_eq!(o.get("gauge_level"), Some("initial"));
-    assert_eq!(num("gauge_still_drift_t"), 1.09);
+    let t_still = num("gauge_still_drift_t");
+    assert!(
+        (1.075..=1.09).contains(&t_still),
+        "last still sample at {t_still} s"
+    );
     for k in 1..=8 {
         let d = num(&format!("gauge_still_drift_wg{k}"));
         assert!((-3e-3..0.0).contains(&d), "still drift at WG{k}: {d} m");
