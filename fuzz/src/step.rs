@@ -210,6 +210,7 @@ impl Input {
             xsph_eps: self.xsph.map(|u| range(u, 0.01, 1.0)),
             shepard_period: self.shepard.map(|n| 1 + (n % 12) as u32),
             density_filter: Default::default(),
+            density_diffusion: Default::default(),
             cfl: range(self.cfl, 0.01, 1.0),
             integrator: match self.verlet {
                 None => Integrator::Euler,

@@ -6,7 +6,8 @@
 //! `xsph` eps or `off` \[0.5\], `shepard` period or `0` \[10\], `visc` `none` | `laminar` |
 //! `artificial` \[laminar\], `alpha` \[0.01\], `integ` `verlet` | `euler` | `symplectic`
 //! \[verlet\], `euler_every` \[40\], `walls` `ghost` | `dummy` \[ghost\], `filter`
-//! `shepard` | `mls` \[shepard\] (the filter run every `shepard` steps), `cfl` \[0.2\].
+//! `shepard` | `mls` \[shepard\] (the filter run every `shepard` steps), `cfl` \[0.2\],
+//! `diffusion` `none` | `molteni` | `fourtakas` \[none\], `delta` \[0.1\].
 //!
 //! Each row: t \[s\]; the gauges' level (three gauges at a quarter, half and three quarters of
 //! the tank) against the still-water depth D (SPEC 3.4) and against their own level at t = 0
@@ -17,7 +18,8 @@
 
 use sph_host::run::HostStore;
 use sph_kernel::{
-    DensityFilter, Integrator, Real, Scene, SceneConfig, Sequential, Viscosity, WallMethod,
+    DensityDiffusion, DensityFilter, Integrator, Real, Scene, SceneConfig, Sequential, Viscosity,
+    WallMethod,
 };
 use std::collections::HashMap;
 
@@ -82,6 +84,13 @@ fn main() {
         "shepard" => DensityFilter::Shepard,
         "mls" => DensityFilter::Mls,
         v => panic!("filter {v}"),
+    };
+    let delta = num("delta", "0.1");
+    c.density_diffusion = match get("diffusion", "none").as_str() {
+        "none" => DensityDiffusion::None,
+        "molteni" => DensityDiffusion::Molteni { delta },
+        "fourtakas" => DensityDiffusion::Fourtakas { delta },
+        v => panic!("diffusion {v}"),
     };
     let scene = Scene::<f64>::new(&c).expect("a valid scene");
     let mut store = HostStore::for_scene(&scene);

@@ -6,8 +6,8 @@
 
 use serde::Deserialize;
 use sph_kernel::{
-    DensityFilter, Integrator, PlateConfig, RampConfig, RampWalls, SceneConfig, Viscosity,
-    WallMethod,
+    DensityDiffusion, DensityFilter, Integrator, PlateConfig, RampConfig, RampWalls, SceneConfig,
+    Viscosity, WallMethod,
 };
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -103,6 +103,19 @@ struct ShepardToml {
     /// `shepard` (SPEC 1.5, the default) or `mls` (first order: keeps a still tank's surface).
     #[serde(default)]
     method: Option<String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DiffusionToml {
+    /// `none`, `molteni` or `fourtakas`.
+    model: String,
+    #[serde(default = "default_diffusion_delta")]
+    delta: f64,
+}
+
+fn default_diffusion_delta() -> f64 {
+    0.1
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -263,6 +276,8 @@ struct CaseToml {
     xsph: Option<XsphToml>,
     #[serde(default)]
     shepard: Option<ShepardToml>,
+    #[serde(default)]
+    density_diffusion: Option<DiffusionToml>,
     #[serde(default)]
     walls: Option<WallsToml>,
     #[serde(default)]
@@ -733,7 +748,7 @@ impl Case {
             Some(i) if i.scheme == "verlet" => format!("verlet({})", i.euler_every.unwrap_or(40)),
             Some(i) => i.scheme.clone(),
         };
-        format!(
+        let e = format!(
             "precision={:?};integrator={integ};viscosity={visc};xsph={};shepard={};gravity={};walls={};hydrostatic_ghosts={};plate={plate};ramp={};gauges={}",
             self.precision,
             c.xsph.as_ref().map(|x| x.eps.to_string()).unwrap_or("off".into()),
@@ -751,7 +766,14 @@ impl Case {
             },
             self.gauges.len(),
         )
-        .to_lowercase()
+        .to_lowercase();
+        // Density diffusion only when on (the effects of a case without it read as before).
+        match &c.density_diffusion {
+            Some(d) if d.model != "none" => {
+                format!("{e};density_diffusion={}({})", d.model, d.delta)
+            }
+            _ => e,
+        }
     }
 
     /// The kernel's scene configuration. Host-side choices (strings) are checked here.
@@ -843,6 +865,21 @@ impl Case {
             Some("mls") => DensityFilter::Mls,
             Some(_) => return Err(input_err(src, "shepard.method", "expected shepard or mls")),
         };
+        let density_diffusion = match &c.density_diffusion {
+            None => DensityDiffusion::None,
+            Some(d) => match d.model.as_str() {
+                "none" => DensityDiffusion::None,
+                "molteni" => DensityDiffusion::Molteni { delta: d.delta },
+                "fourtakas" => DensityDiffusion::Fourtakas { delta: d.delta },
+                _ => {
+                    return Err(input_err(
+                        src,
+                        "density_diffusion.model",
+                        "expected none, molteni or fourtakas",
+                    ))
+                }
+            },
+        };
         Ok(SceneConfig {
             ramp,
             ramp_walls,
@@ -864,6 +901,7 @@ impl Case {
                 _ => None,
             },
             density_filter,
+            density_diffusion,
             cfl: c.cfl,
             hydrostatic_ghosts,
             walls,

@@ -15,7 +15,9 @@
 use crate::case::{Case, CaseKind, Precision};
 use crate::io::write_atomic;
 use crate::run::RunError;
-use sph_kernel::{DensityFilter, Integrator, RampWalls, SceneConfig, Viscosity, WallMethod};
+use sph_kernel::{
+    DensityDiffusion, DensityFilter, Integrator, RampWalls, SceneConfig, Viscosity, WallMethod,
+};
 use std::path::Path;
 use toml::{Table, Value};
 
@@ -147,6 +149,20 @@ pub fn resolved_table(
             t.push(("method", Value::String("mls".into())));
         }
         put("shepard", table(t));
+    }
+    let diffusion = match cfg.density_diffusion {
+        DensityDiffusion::None => None,
+        DensityDiffusion::Molteni { delta } => Some(("molteni", delta)),
+        DensityDiffusion::Fourtakas { delta } => Some(("fourtakas", delta)),
+    };
+    if let Some((model, delta)) = diffusion {
+        put(
+            "density_diffusion",
+            table(vec![
+                ("model", Value::String(model.into())),
+                ("delta", Value::Float(delta)),
+            ]),
+        );
     }
     let method = match cfg.walls {
         WallMethod::Ghost => "ghost",

@@ -21,11 +21,11 @@
 use crate::grid::GridGeometry;
 use crate::particles::Deriv;
 use crate::real::Real;
-use crate::scene::ViscosityModel;
+use crate::scene::{DiffusionModel, ViscosityModel};
 use crate::simd::{filter, Checked, Fields4, Lanes, List, OnLanes, Query, BLOCK, CAP, PIECE};
 use crate::terms::{
-    continuity, pressure, ArtificialViscosity, MorrisViscosity, Neighbour, NoViscosity, NoXsph,
-    Own, Pair, ViscosityTerm, Xsph, XsphTerm,
+    continuity, pressure, ArtificialViscosity, DiffusionTerm, MorrisViscosity, Neighbour,
+    NoDiffusion, NoViscosity, NoXsph, Own, Pair, ViscosityTerm, Xsph, XsphTerm,
 };
 use crate::wendland::WendlandC2;
 
@@ -340,10 +340,11 @@ struct Near<R> {
 
 /// The rates of one chunk of fluid particles, `start..start + out.len()`, on lanes `L`; the
 /// XSPH sums go to `xs_out` (empty when XSPH is off).
-struct RatesOp<'g, 'n, 's, R: Real, V, X> {
+struct RatesOp<'g, 'n, 's, R: Real, V, X, D> {
     nb: &'n Neighbourhood<'s, R>,
     visc: V,
     xsph: X,
+    diff: D,
     start: usize,
     out: &'g mut [Deriv<R>],
     xs_out: (&'g mut [R], &'g mut [R]),
@@ -407,7 +408,9 @@ fn combine<L: Lanes>(sums: &L::Block<Sums<L>>, k: usize) -> L::R {
     L::tree(&regs)
 }
 
-impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>> RatesOp<'_, '_, '_, R, V, X> {
+impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
+    RatesOp<'_, '_, '_, R, V, X, D>
+{
     /// Adds the neighbours of `list` (from source `pts`) to `sums` a block at a time: all of
     /// them if `all`, else the whole blocks, keeping the rest in the list.
     #[inline(always)]
@@ -446,6 +449,7 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>> RatesOp<'_, '_, '_, R, V, X> 
                 let pr = Pair::new(k, a, &b);
                 let mut new = *sum;
                 new.drho = new.drho + continuity(&pr);
+                self.diff.add(a, &pr, &mut new.drho);
                 pressure(a, &pr, &mut new.acc);
                 self.visc.add(&pr, &mut new.acc);
                 self.xsph.add(k, &pr, &mut new.xs);
@@ -461,7 +465,9 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>> RatesOp<'_, '_, '_, R, V, X> 
     }
 }
 
-impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>> OnLanes<R> for RatesOp<'_, '_, '_, R, V, X> {
+impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>> OnLanes<R>
+    for RatesOp<'_, '_, '_, R, V, X, D>
+{
     type Output = ();
 
     #[inline(always)]
@@ -518,8 +524,8 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>> OnLanes<R> for RatesOp<'_, '_
     }
 }
 
-/// The rates for one chunk under the scene's viscosity and XSPH choice (the one dispatch point),
-/// on the lanes of `path` (every path gives the same bits).
+/// The rates for one chunk under the scene's viscosity and XSPH choice, without density
+/// diffusion ([`rates_with`]).
 pub fn rates<R: Real>(
     nb: &Neighbourhood<'_, R>,
     path: Checked,
@@ -529,10 +535,54 @@ pub fn rates<R: Real>(
     out: &mut [Deriv<R>],
     xs_out: (&mut [R], &mut [R]),
 ) {
-    fn go<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>>(
+    rates_with(
+        nb,
+        path,
+        visc,
+        xsph,
+        DiffusionModel::None,
+        start,
+        out,
+        xs_out,
+    )
+}
+
+/// The rates for one chunk under the scene's viscosity, XSPH and density diffusion choice (the
+/// one dispatch point), on the lanes of `path` (every path gives the same bits).
+#[allow(clippy::too_many_arguments)]
+pub fn rates_with<R: Real>(
+    nb: &Neighbourhood<'_, R>,
+    path: Checked,
+    visc: ViscosityModel<R>,
+    xsph: bool,
+    diffusion: DiffusionModel<R>,
+    start: usize,
+    out: &mut [Deriv<R>],
+    xs_out: (&mut [R], &mut [R]),
+) {
+    match diffusion {
+        DiffusionModel::None => rates_for(nb, path, visc, xsph, NoDiffusion, start, out, xs_out),
+        DiffusionModel::Molteni(d) => rates_for(nb, path, visc, xsph, d, start, out, xs_out),
+        DiffusionModel::Fourtakas(d) => rates_for(nb, path, visc, xsph, d, start, out, xs_out),
+    }
+}
+
+/// [`rates_with`] for one diffusion term type.
+#[allow(clippy::too_many_arguments)]
+fn rates_for<R: Real, D: DiffusionTerm<R>>(
+    nb: &Neighbourhood<'_, R>,
+    path: Checked,
+    visc: ViscosityModel<R>,
+    xsph: bool,
+    diff: D,
+    start: usize,
+    out: &mut [Deriv<R>],
+    xs_out: (&mut [R], &mut [R]),
+) {
+    fn go<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>(
         nb: &Neighbourhood<'_, R>,
         path: Checked,
-        (visc, xsph): (V, X),
+        (visc, xsph, diff): (V, X, D),
         start: usize,
         out: &mut [Deriv<R>],
         xs_out: (&mut [R], &mut [R]),
@@ -541,6 +591,7 @@ pub fn rates<R: Real>(
             nb,
             visc,
             xsph,
+            diff,
             start,
             out,
             xs_out,
@@ -548,23 +599,30 @@ pub fn rates<R: Real>(
         R::on_lanes(path, op)
     }
     match (visc, xsph) {
-        (ViscosityModel::None, false) => go(nb, path, (NoViscosity, NoXsph), start, out, xs_out),
-        (ViscosityModel::None, true) => go(nb, path, (NoViscosity, Xsph), start, out, xs_out),
+        (ViscosityModel::None, false) => {
+            go(nb, path, (NoViscosity, NoXsph, diff), start, out, xs_out)
+        }
+        (ViscosityModel::None, true) => go(nb, path, (NoViscosity, Xsph, diff), start, out, xs_out),
         (ViscosityModel::Laminar { nu, .. }, false) => go(
             nb,
             path,
-            (MorrisViscosity { nu }, NoXsph),
+            (MorrisViscosity { nu }, NoXsph, diff),
             start,
             out,
             xs_out,
         ),
-        (ViscosityModel::Laminar { nu, .. }, true) => {
-            go(nb, path, (MorrisViscosity { nu }, Xsph), start, out, xs_out)
-        }
+        (ViscosityModel::Laminar { nu, .. }, true) => go(
+            nb,
+            path,
+            (MorrisViscosity { nu }, Xsph, diff),
+            start,
+            out,
+            xs_out,
+        ),
         (ViscosityModel::Artificial { alpha_c_h, .. }, false) => go(
             nb,
             path,
-            (ArtificialViscosity { alpha_c_h }, NoXsph),
+            (ArtificialViscosity { alpha_c_h }, NoXsph, diff),
             start,
             out,
             xs_out,
@@ -572,7 +630,7 @@ pub fn rates<R: Real>(
         (ViscosityModel::Artificial { alpha_c_h, .. }, true) => go(
             nb,
             path,
-            (ArtificialViscosity { alpha_c_h }, Xsph),
+            (ArtificialViscosity { alpha_c_h }, Xsph, diff),
             start,
             out,
             xs_out,

@@ -77,6 +77,37 @@ pub enum DensityFilter {
     Mls,
 }
 
+/// The density diffusion term of continuity (delta-SPH): the scene picks; off by default.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum DensityDiffusion {
+    /// None (the paper's method).
+    #[default]
+    None,
+    /// Molteni & Colagrossi (2009): the whole density difference diffuses
+    /// ([`crate::terms::MolteniDiffusion`]).
+    Molteni {
+        /// Coefficient delta (0.1 is usual).
+        delta: f64,
+    },
+    /// Fourtakas et al. (2019): the density difference less its hydrostatic part
+    /// ([`crate::terms::FourtakasDiffusion`]).
+    Fourtakas {
+        /// Coefficient delta (0.1 is usual).
+        delta: f64,
+    },
+}
+
+/// Resolved density diffusion with constants in the run's type.
+#[derive(Clone, Copy, Debug)]
+pub enum DiffusionModel<R> {
+    /// Off.
+    None,
+    /// Molteni & Colagrossi.
+    Molteni(crate::terms::MolteniDiffusion<R>),
+    /// Fourtakas et al.
+    Fourtakas(crate::terms::FourtakasDiffusion<R>),
+}
+
 /// How walls are represented (SPEC 2.1, 2.3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum WallMethod {
@@ -152,6 +183,8 @@ pub struct SceneConfig<'a> {
     pub shepard_period: Option<u32>,
     /// Which filter runs every `shepard_period` steps (default: Shepard, SPEC 1.5).
     pub density_filter: DensityFilter,
+    /// Density diffusion in continuity (default: none).
+    pub density_diffusion: DensityDiffusion,
     /// Courant number C of the time step (SPEC 1.6).
     pub cfl: f64,
     /// Time integrator.
@@ -192,6 +225,7 @@ impl Default for SceneConfig<'_> {
             xsph_eps: Some(0.5),
             shepard_period: Some(10),
             density_filter: DensityFilter::Shepard,
+            density_diffusion: DensityDiffusion::None,
             cfl: 0.2,
             integrator: Integrator::Verlet { euler_every: 40 },
             hydrostatic_ghosts: true,
@@ -302,6 +336,8 @@ pub struct Scene<R> {
     pub shepard_period: Option<u32>,
     /// The density filter run every `shepard_period` steps.
     pub density_filter: DensityFilter,
+    /// Density diffusion.
+    pub density_diffusion: DiffusionModel<R>,
     /// Courant number.
     pub cfl: R,
     /// Time integrator.
@@ -456,6 +492,28 @@ impl<R: Real> Scene<R> {
         if let Some(n) = c.shepard_period {
             check(n >= 1, "shepard.period", "a period >= 1 step")?;
         }
+        let density_diffusion = match c.density_diffusion {
+            DensityDiffusion::None => DiffusionModel::None,
+            DensityDiffusion::Molteni { delta } | DensityDiffusion::Fourtakas { delta } => {
+                check(
+                    delta.is_finite() && delta > 0.0 && delta <= 1.0,
+                    "density_diffusion.delta",
+                    "a value in (0, 1]",
+                )?;
+                let coef = R::from_f64(2.0 * delta * h * c_s);
+                if let DensityDiffusion::Molteni { .. } = c.density_diffusion {
+                    DiffusionModel::Molteni(crate::terms::MolteniDiffusion { coef })
+                } else {
+                    let b = c_s * c_s * c.rho0 / crate::eos::GAMMA as f64;
+                    DiffusionModel::Fourtakas(crate::terms::FourtakasDiffusion {
+                        coef,
+                        x_per_m: R::from_f64(c.rho0 * c.g / b),
+                        k1: R::from_f64(c.rho0 / 7.0),
+                        k2: R::from_f64(3.0 * c.rho0 / 49.0),
+                    })
+                }
+            }
+        };
         check(
             c.cfl.is_finite() && c.cfl > 0.0 && c.cfl <= 1.0,
             "cfl",
@@ -723,6 +781,7 @@ impl<R: Real> Scene<R> {
             xsph_eps: c.xsph_eps.map(R::from_f64),
             shepard_period: c.shepard_period,
             density_filter: c.density_filter,
+            density_diffusion,
             cfl: R::from_f64(c.cfl),
             integrator: c.integrator,
             hydrostatic_ghosts: c.hydrostatic_ghosts,

@@ -266,3 +266,79 @@ pub fn pressure<L: Lanes>(a: &Own<L>, pr: &Pair<L>, acc: &mut (L, L)) {
     acc.0 = acc.0 - s * pr.rx;
     acc.1 = acc.1 - s * pr.ry;
 }
+
+/// A density diffusion term added to d rho_a/dt (delta-SPH): `D_a += sum_b delta h c_s psi_ab .
+/// grad_a W_ab V_b`, `psi_ab = 2 (rho_b - rho_a - rho^H_ab) (r_b - r_a) / (|r_ab|^2 + eta^2)`,
+/// `V_b = m_b / rho_b`. With `r_ab . grad_a W_ab = F |r_ab|^2` the pair adds
+/// `-2 delta h c_s V_b (rho_b - rho_a - rho^H_ab) F |r_ab|^2 / (|r_ab|^2 + eta^2)` (F < 0: a
+/// denser neighbour raises rho_a). `1/rho_b` is `rho_a / (rho_a rho_b)` (no division of its own).
+pub trait DiffusionTerm<R: Real>: Copy + Send + Sync {
+    /// Name in output headers.
+    const NAME: &'static str;
+    /// Adds this pair's contribution to `drho` \[kg/(m^3 s)\].
+    fn add<L: Lanes<R = R>>(&self, a: &Own<L>, pr: &Pair<L>, drho: &mut L);
+}
+
+/// No density diffusion: adds nothing (and compiles to nothing).
+#[derive(Clone, Copy, Debug)]
+pub struct NoDiffusion;
+
+impl<R: Real> DiffusionTerm<R> for NoDiffusion {
+    const NAME: &'static str = "none";
+    #[inline(always)]
+    fn add<L: Lanes<R = R>>(&self, _: &Own<L>, _: &Pair<L>, _: &mut L) {}
+}
+
+/// The pair's diffusive flux for a density difference `d_rho` \[kg/m^3\]: `-coef V_b d_rho F
+/// |r_ab|^2 / (|r_ab|^2 + eta^2)` with `coef = 2 delta h c_s`.
+#[inline(always)]
+fn diffusion_flux<L: Lanes>(coef: L::R, a: &Own<L>, pr: &Pair<L>, d_rho: L) -> L {
+    let v_b = pr.m_b * a.rho * pr.inv.inv_rho_ab;
+    let zero = L::splat(L::R::ZERO);
+    zero - L::splat(coef) * v_b * d_rho * pr.f * pr.r2 * pr.inv.inv_d2
+}
+
+/// Molteni & Colagrossi (2009, Comput. Phys. Commun. 180) density diffusion: `rho^H_ab = 0`,
+/// the whole density difference diffuses (the hydrostatic gradient included, which a truncated
+/// neighbourhood at the free surface does not cancel).
+#[derive(Clone, Copy, Debug)]
+pub struct MolteniDiffusion<R> {
+    /// 2 delta h c_s \[m^2/s\].
+    pub coef: R,
+}
+
+impl<R: Real> DiffusionTerm<R> for MolteniDiffusion<R> {
+    const NAME: &'static str = "molteni";
+    #[inline(always)]
+    fn add<L: Lanes<R = R>>(&self, a: &Own<L>, pr: &Pair<L>, drho: &mut L) {
+        *drho = *drho + diffusion_flux(self.coef, a, pr, pr.rho_b - a.rho);
+    }
+}
+
+/// Fourtakas et al. (2019, Comput. Fluids 190) density diffusion, as DualSPHysics uses it: the
+/// hydrostatic part of the density difference is taken out,
+/// `rho^H_ab = rho0 ((1 + rho0 g y_ab / B)^(1/7) - 1)` with `y_ab = y_a - y_b` (the hydrostatic
+/// density of b less that of a), here to second order in `x = rho0 g y_ab / B`:
+/// `rho0 (x/7 - 3 x^2/49)` (the next term is 13 x^2/49 of the first: below 3e-5 for
+/// |y_ab| < 2h in the shipped scenes, where x < 0.01).
+#[derive(Clone, Copy, Debug)]
+pub struct FourtakasDiffusion<R> {
+    /// 2 delta h c_s \[m^2/s\].
+    pub coef: R,
+    /// rho0 g / B \[1/m\].
+    pub x_per_m: R,
+    /// rho0 / 7 \[kg/m^3\].
+    pub k1: R,
+    /// 3 rho0 / 49 \[kg/m^3\].
+    pub k2: R,
+}
+
+impl<R: Real> DiffusionTerm<R> for FourtakasDiffusion<R> {
+    const NAME: &'static str = "fourtakas";
+    #[inline(always)]
+    fn add<L: Lanes<R = R>>(&self, a: &Own<L>, pr: &Pair<L>, drho: &mut L) {
+        let x = L::splat(self.x_per_m) * pr.ry;
+        let rho_h = x * (L::splat(self.k1) - L::splat(self.k2) * x);
+        *drho = *drho + diffusion_flux(self.coef, a, pr, pr.rho_b - a.rho - rho_h);
+    }
+}

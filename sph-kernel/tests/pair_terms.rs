@@ -13,8 +13,9 @@ use core::f64::consts::PI;
 use sph_kernel::eos::{Tait, GAMMA};
 use sph_kernel::simd::One;
 use sph_kernel::terms::{
-    continuity, pressure, ArtificialViscosity, MorrisViscosity, Neighbour, NoViscosity, NoXsph,
-    Own, Pair, ViscosityTerm, Xsph, XsphTerm,
+    continuity, pressure, ArtificialViscosity, DiffusionTerm, FourtakasDiffusion, MolteniDiffusion,
+    MorrisViscosity, Neighbour, NoDiffusion, NoViscosity, NoXsph, Own, Pair, ViscosityTerm, Xsph,
+    XsphTerm,
 };
 use sph_kernel::wendland::WendlandC2;
 
@@ -448,4 +449,93 @@ fn the_pair_terms_conserve_momentum_and_mass_between_a_and_b() {
             &format!("case {i}: force y antisymmetric"),
         );
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Density diffusion (delta-SPH), from Molteni & Colagrossi (2009) and Fourtakas et al. (2019).
+// ---------------------------------------------------------------------------------------------
+
+/// `delta h c_s psi_ab . grad_a W_ab V_b`, `psi_ab = 2 (rho_b - rho_a - rho_h) (r_b - r_a) /
+/// (|r_ab|^2 + eta^2)`, written out with the spec's gradient.
+fn diffusion_spec(c: &Case, delta: f64, c_s: f64, rho_h: f64) -> f64 {
+    let ((rx, ry), _, r) = c.geometry();
+    let (gx, gy) = c.grad_w();
+    let (ra, rb) = (c.a.4, c.b.4);
+    let eta2 = 0.01 * c.h * c.h;
+    let psi = 2.0 * (rb - ra - rho_h) / (r * r + eta2);
+    delta * c.h * c_s * psi * (-rx * gx - ry * gy) * c.m_b / rb
+}
+
+/// What `term` adds to a non-zero start (a term must add, not overwrite).
+fn diffusion_added(term: impl DiffusionTerm<f64>, a: &Own<One<f64>>, pr: &Pair<One<f64>>) -> f64 {
+    let start = One(0.37);
+    let mut d = start;
+    term.add(a, pr, &mut d);
+    d.0 - start.0
+}
+
+fn fourtakas(coef: f64, c_s: f64, rho0: f64, g: f64) -> FourtakasDiffusion<f64> {
+    let b = c_s * c_s * rho0 / GAMMA as f64;
+    FourtakasDiffusion {
+        coef,
+        x_per_m: rho0 * g / b,
+        k1: rho0 / 7.0,
+        k2: 3.0 * rho0 / 49.0,
+    }
+}
+
+#[test]
+fn density_diffusion_molteni_and_fourtakas_follow_their_formulas() {
+    let (delta, c_s, rho0, g) = (0.1, 17.2, 1000.0, 9.81);
+    let b = c_s * c_s * rho0 / GAMMA as f64;
+    for (i, c) in CASES.iter().enumerate() {
+        let coef = 2.0 * delta * c.h * c_s;
+        let (a, pr) = (c.own(), c.pair());
+        let got = diffusion_added(MolteniDiffusion { coef }, &a, &pr);
+        let want = diffusion_spec(c, delta, c_s, 0.0);
+        close(got, want, 1e-300, &format!("Molteni, case {i}"));
+        // A denser neighbour raises rho_a.
+        assert_eq!(got > 0.0, c.b.4 > c.a.4, "Molteni diffuses, case {i}");
+        let got = diffusion_added(fourtakas(coef, c_s, rho0, g), &a, &pr);
+        let y_ab = c.a.1 - c.b.1;
+        let rho_h = rho0 * ((1.0 + rho0 * g * y_ab / b).powf(1.0 / 7.0) - 1.0);
+        let want = diffusion_spec(c, delta, c_s, rho_h);
+        // The hydrostatic part to second order in x = rho0 g y_ab / B (x < 0.003 here): the
+        // third-order term is 13 x^2 / 49 of the first, below 1e-5 of the hydrostatic part.
+        let scale = (want - diffusion_spec(c, delta, c_s, 0.0)).abs() * 1e-5;
+        assert!(
+            (got - want).abs() <= scale.max(1e-12 * want.abs()),
+            "Fourtakas, case {i}: {got:e} vs {want:e}"
+        );
+        assert_eq!(diffusion_added(NoDiffusion, &a, &pr), 0.0);
+    }
+}
+
+#[test]
+fn fourtakas_diffusion_leaves_a_hydrostatic_pair_alone() {
+    // a above b, both at their hydrostatic densities: no flux, where Molteni's term has one.
+    let (c_s, rho0, g, h) = (17.2, 1000.0, 9.81, 0.015);
+    let (ya, yb) = (0.29, 0.278);
+    let rho = |y: f64| Tait::<f64>::hydrostatic_density(rho0, c_s, g, 0.3 - y);
+    let c = Case {
+        h,
+        m_b: 0.1,
+        a: (0.004, ya, 0.0, 0.0, rho(ya), 0.0),
+        b: (0.0, yb, 0.0, 0.0, rho(yb), 0.0),
+    };
+    let (a, pr) = (c.own(), c.pair());
+    let coef = 2.0 * 0.1 * h * c_s;
+    let d_m = diffusion_added(MolteniDiffusion { coef }, &a, &pr);
+    let d_f = diffusion_added(fourtakas(coef, c_s, rho0, g), &a, &pr);
+    assert!(
+        d_m > 0.0,
+        "Molteni diffuses the hydrostatic gradient: {d_m}"
+    );
+    // Fourtakas's rho^H_ab is the hydrostatic density at depth y_ab below a free surface, not
+    // the difference between a's and b's at their depths: the two differ by the profile's
+    // curvature, 2e-3 of the difference here.
+    assert!(
+        d_f.abs() < 5e-3 * d_m,
+        "Fourtakas: {d_f} against Molteni's {d_m}"
+    );
 }
