@@ -7,9 +7,9 @@
 # defaults are the shipped cases' settings: Shepard every 10 steps, XSPH 0.5, laminar
 # viscosity, Verlet with an Euler step every 40, ghost walls, h/dx = 1.5, C = 0.2).
 #
-# Usage: studies/still_water.sh [OUT_DIR]   (default target/studies/still_water; about 25 min
+# Usage: studies/still_water.sh [OUT_DIR]   (default target/studies/still_water; about 35 min
 # on one core). Each variant's full record is OUT_DIR/<name>.txt; the table goes to stdout and
-# OUT_DIR/table.md.
+# OUT_DIR/table.md. With REUSE=1, a variant whose record is complete is not run again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-target/studies/still_water}
@@ -36,10 +36,18 @@ variants=(
     "base40|as shipped|ppd=40"
     "shep0_40|no filter|ppd=40 shepard=0"
     "mls40|MLS filter|ppd=40 filter=mls"
+    "molteni20|no filter, Molteni diffusion (delta 0.1)|ppd=20 shepard=0 diffusion=molteni"
+    "fourtakas20|no filter, Fourtakas diffusion (delta 0.1)|ppd=20 shepard=0 diffusion=fourtakas"
+    "molteni40|no filter, Molteni diffusion|ppd=40 shepard=0 diffusion=molteni"
+    "fourtakas40|no filter, Fourtakas diffusion|ppd=40 shepard=0 diffusion=fourtakas"
+    "mls_fourtakas40|MLS filter and Fourtakas diffusion|ppd=40 filter=mls diffusion=fourtakas"
 )
 
 for v in "${variants[@]}"; do
     IFS='|' read -r name _ args <<<"$v"
+    if [ "${REUSE:-0}" = 1 ] && grep -q drift_rate "$out/$name.txt" 2>/dev/null; then
+        continue
+    fi
     # shellcheck disable=SC2086
     nice -n 19 "$bin" $args t_end=3 every=0.25 >"$out/$name.txt" 2>&1 || true
 done

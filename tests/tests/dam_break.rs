@@ -32,6 +32,8 @@ fn dam_break(dx: f64) -> SceneConfig<'static> {
         viscosity: Viscosity::Artificial { alpha: 0.02 },
         xsph_eps: None,
         shepard_period: Some(30),
+        density_filter: Default::default(),
+        density_diffusion: Default::default(),
         cfl: 0.2,
         integrator: Integrator::Verlet { euler_every: 40 },
         hydrostatic_ghosts: true,
