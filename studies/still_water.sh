@@ -7,7 +7,7 @@
 # defaults are the shipped cases' settings: Shepard every 10 steps, XSPH 0.5, laminar
 # viscosity, Verlet with an Euler step every 40, ghost walls, h/dx = 1.5, C = 0.2).
 #
-# Usage: studies/still_water.sh [OUT_DIR]   (default target/studies/still_water; about 35 min
+# Usage: studies/still_water.sh [OUT_DIR]   (default target/studies/still_water; about 50 min
 # on one core). Each variant's full record is OUT_DIR/<name>.txt; the table goes to stdout and
 # OUT_DIR/table.md. With REUSE=1, a variant whose record is complete is not run again.
 set -euo pipefail
@@ -41,6 +41,10 @@ variants=(
     "molteni40|no filter, Molteni diffusion|ppd=40 shepard=0 diffusion=molteni"
     "fourtakas40|no filter, Fourtakas diffusion|ppd=40 shepard=0 diffusion=fourtakas"
     "mls_fourtakas40|MLS filter and Fourtakas diffusion|ppd=40 filter=mls diffusion=fourtakas"
+    "mls_art40|MLS filter, artificial viscosity alpha = 0.01|ppd=40 filter=mls visc=artificial alpha=0.01"
+    "shep_h2_40|as shipped, h/dx = 2|ppd=40 h_over_dx=2"
+    "mls_h2_20|MLS filter, h/dx = 2|ppd=20 filter=mls h_over_dx=2"
+    "mls_h2_40|MLS filter, h/dx = 2|ppd=40 filter=mls h_over_dx=2"
 )
 
 for v in "${variants[@]}"; do
@@ -53,26 +57,30 @@ for v in "${variants[@]}"; do
 done
 
 # A row per variant: the mean level change from t = 0 over the three gauges at 1, 2 and 3 s
-# (and the range over the gauges at 3 s), the top row's gap to the second at 3 s, the fastest
+# (and the range over the gauges at 3 s), the largest change at any gauge and sample, the top
+# row's gap to the second at 3 s, the fastest
 # particle at 3 s, and the drift rate (least squares over 0-3 s).
 {
-    echo "| variant | ppd | level at 1 s [mm] | at 2 s | at 3 s (gauge range) | top-row gap at 3 s [dx] | fastest at 3 s [mm/s] | drift rate [mm/s] |"
-    echo "|---|---|---|---|---|---|---|---|"
+    echo "| variant | ppd | level at 1 s [mm] | at 2 s | at 3 s (gauge range) | largest at any gauge, 0-3 s | top-row gap at 3 s [dx] | fastest at 3 s [mm/s] | drift rate [mm/s] |"
+    echo "|---|---|---|---|---|---|---|---|---|"
     for v in "${variants[@]}"; do
         IFS='|' read -r name what args <<<"$v"
         f="$out/$name.txt"
         ppd=$(sed -n 's/.*ppd=\([0-9]*\).*/\1/p' <<<"$args")
         if grep -q '^# failed' "$f"; then
-            echo "| $what | $ppd | $(grep '^# failed' "$f" | sed 's/^# //') |||||"
+            echo "| $what | $ppd | $(grep '^# failed' "$f" | sed 's/^# //') ||||||"
             continue
         fi
         awk -v what="$what" -v ppd="$ppd" '
             /^ / { t = $1 + 0
+                   a = ($6 < 0 ? -$6 : $6); b = ($7 < 0 ? -$7 : $7)
+                   if (a > m) m = a
+                   if (b > m) m = b
                    if (t > 0.99 && t < 1.01) l1 = $5
                    if (t > 1.99 && t < 2.01) l2 = $5
                    if (t > 2.99 && t < 3.01) { l3 = $5; lo = $6; hi = $7; gap = $10; u = $12 } }
             /drift_rate/ { r = $3 }
-            END { printf "| %s | %s | %+.3f | %+.3f | %+.3f (%+.3f .. %+.3f) | %.3f | %.1f | %+.4f |\n",
-                         what, ppd, l1, l2, l3, lo, hi, gap, u, r }' "$f"
+            END { printf "| %s | %s | %+.3f | %+.3f | %+.3f (%+.3f .. %+.3f) | %.3f | %.3f | %.1f | %+.4f |\n",
+                         what, ppd, l1, l2, l3, lo, hi, m, gap, u, r }' "$f"
     done
 } | tee "$out/table.md"

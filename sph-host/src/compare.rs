@@ -76,6 +76,14 @@ pub fn read_table_with(
     Ok(Table { names, cols })
 }
 
+/// The `gauges.level` a gauges.csv names in its first line (`# gauges.level = <level>: ...`),
+/// if it names one.
+fn gauge_level(path: &Path) -> Option<String> {
+    let text = crate::case::read_text(path).ok()?;
+    let rest = text.lines().next()?.strip_prefix("# gauges.level = ")?;
+    Some(rest.split(':').next()?.trim().to_string())
+}
+
 /// Writes `out` (SVG) with panels for the given gauges (1-based) of each run folder, and the
 /// linear-theory columns `eta_x<x>_m` of `linear` for the gauge positions `gauge_x`. Bad
 /// inputs are [`crate::run::RunError::Input`], an SVG that cannot be written
@@ -90,12 +98,17 @@ pub fn compare(
 ) -> Result<(), crate::run::RunError> {
     let mut tables = Vec::new();
     for r in runs {
-        tables.push((
-            r.file_name()
-                .map(|s| s.to_string_lossy().to_string())
-                .unwrap_or_default(),
-            read_table(&r.join("gauges.csv"))?,
-        ));
+        let path = r.join("gauges.csv");
+        let name = r
+            .file_name()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_default();
+        // The run's gauge level (the first line of its gauges.csv) goes into its label.
+        let label = match gauge_level(&path) {
+            Some(level) => format!("{name} (gauges.level = {level})"),
+            None => name,
+        };
+        tables.push((label, read_table(&path)?));
     }
     let lin = match linear {
         Some(p) => Some(read_table(p)?),
@@ -164,5 +177,22 @@ mod tests {
         assert_eq!(e.key, "line 3", "{e}");
         std::fs::write(&p, "t,WG1\n0,1,2\n").unwrap();
         assert_eq!(read_table(&p).unwrap_err().key, "line 2");
+    }
+
+    #[test]
+    fn compared_runs_are_labelled_with_their_gauge_level() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+        std::fs::create_dir_all(&a).unwrap();
+        std::fs::create_dir_all(&b).unwrap();
+        let head = "# gauges.level = depth: eta = y_surface(t) - D, D = 0.3 m\n";
+        std::fs::write(a.join("gauges.csv"), format!("{head}t,WG1\n0,0\n1,0.01\n")).unwrap();
+        std::fs::write(b.join("gauges.csv"), "t,WG1\n0,0\n1,0.01\n").unwrap();
+        assert_eq!(gauge_level(&a.join("gauges.csv")).as_deref(), Some("depth"));
+        assert_eq!(gauge_level(&b.join("gauges.csv")), None);
+        let out = dir.path().join("c.svg");
+        compare(&out, &[a, b], &[1], None, &[0.6], "t").unwrap();
+        let svg = std::fs::read_to_string(&out).unwrap();
+        assert!(svg.contains("a (gauges.level = depth)"), "{svg}");
     }
 }
