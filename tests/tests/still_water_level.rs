@@ -7,9 +7,12 @@
 //! particles per depth, proportional to the filter's frequency). The first-order MLS filter
 //! (`shepard.method = "mls"`) keeps the hydrostatic density exactly and the level holds.
 //!
+//! The delta-SPH density diffusion of Molteni & Colagrossi behaves like Shepard's filter there;
+//! the variant of Fourtakas et al. does not.
+//!
 //! A 0.5 m tank, 0.2 m deep, dx = 0.02 (10 particles per depth), 2 s: small enough for CI.
 
-use sph_kernel::{DensityFilter, Real, SceneConfig, Sequential};
+use sph_kernel::{DensityDiffusion, DensityFilter, Real, SceneConfig, Sequential};
 use sph_tests::run;
 
 const GAUGES: [f64; 3] = [0.125, 0.25, 0.375];
@@ -34,11 +37,14 @@ fn tank(filter: DensityFilter) -> SceneConfig<'static> {
 /// Runs 2 s: each gauge's level change from t = 0 \[m\] at the last sample, and the top
 /// particle row's mean gap to the second row over dx at the end.
 fn drift_and_gap(filter: DensityFilter) -> (Vec<f64>, f64) {
-    let cfg = tank(filter);
+    drift_and_gap_of(&tank(filter))
+}
+
+fn drift_and_gap_of(cfg: &SceneConfig<'_>) -> (Vec<f64>, f64) {
     let (mut first, mut last) = (None::<Vec<f64>>, Vec::new());
     let mut rows = None;
     let mut gap = 0.0;
-    run::<f64, _>(&cfg, 2.0, u64::MAX, &Sequential, |sim| {
+    run::<f64, _>(cfg, 2.0, u64::MAX, &Sequential, |sim| {
         let f = sim.fluid();
         // The lattice's rows by particle number, from the first step (the particles have
         // moved by micrometres).
@@ -74,7 +80,7 @@ fn drift_and_gap(filter: DensityFilter) -> (Vec<f64>, f64) {
 fn still_water_level_holds_with_the_mls_filter() {
     let (drift, gap) = drift_and_gap(DensityFilter::Mls);
     println!("MLS: drift {drift:?} m, top-row gap {gap:.4} dx");
-    // Measured 2026-12-17: +0.05 mm at every gauge, gap 0.997 dx (Shepard: -5.9 mm, 1.21 dx).
+    // Measured 2026-12-17: +0.05 mm at every gauge, gap 0.997 dx (Shepard: -5.6 mm, 1.21 dx).
     for (k, d) in drift.iter().enumerate() {
         assert!(
             d.abs() < 0.2e-3,
@@ -103,4 +109,32 @@ fn shepard_filter_lifts_the_top_row_and_the_gauges_fall() {
             d * 1e3
         );
     }
+}
+
+/// Density diffusion instead of a filter: Molteni & Colagrossi's term diffuses the hydrostatic
+/// gradient at the surface as Shepard's filter averages it, and the level falls as fast;
+/// Fourtakas et al.'s takes the hydrostatic part out and the level holds to a fraction of a
+/// millimetre (measured 2026-12-17: Molteni -5.6 mm, gap 1.21 dx; Fourtakas +0.54 mm, gap
+/// 0.974 dx).
+#[test]
+fn fourtakas_diffusion_keeps_the_surface_where_molteni_lifts_the_top_row() {
+    let with = |d| SceneConfig {
+        shepard_period: None,
+        density_diffusion: d,
+        ..tank(DensityFilter::Shepard)
+    };
+    let (drift, gap) = drift_and_gap_of(&with(DensityDiffusion::Molteni { delta: 0.1 }));
+    println!("Molteni: drift {drift:?} m, top-row gap {gap:.4} dx");
+    assert!(gap > 1.1, "Molteni: the top row's gap is {gap:.4} dx");
+    assert!(drift.iter().all(|&d| d < -3e-3), "Molteni: {drift:?}");
+    let (drift, gap) = drift_and_gap_of(&with(DensityDiffusion::Fourtakas { delta: 0.1 }));
+    println!("Fourtakas: drift {drift:?} m, top-row gap {gap:.4} dx");
+    assert!(
+        (0.95..1.01).contains(&gap),
+        "Fourtakas: the top row's gap is {gap:.4} dx"
+    );
+    assert!(
+        drift.iter().all(|&d| d.abs() < 1e-3),
+        "Fourtakas: {drift:?}"
+    );
 }
