@@ -6,7 +6,8 @@
 
 use serde::Deserialize;
 use sph_kernel::{
-    Integrator, PlateConfig, RampConfig, RampWalls, SceneConfig, Viscosity, WallMethod,
+    DensityDiffusion, DensityFilter, Integrator, PlateConfig, RampConfig, RampWalls, SceneConfig,
+    Viscosity, WallMethod,
 };
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -99,6 +100,22 @@ struct XsphToml {
 #[serde(deny_unknown_fields)]
 struct ShepardToml {
     period: u32,
+    /// `shepard` (SPEC 1.5, the default) or `mls` (first order: keeps a still tank's surface).
+    #[serde(default)]
+    method: Option<String>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DiffusionToml {
+    /// `none`, `molteni` or `fourtakas`.
+    model: String,
+    #[serde(default = "default_diffusion_delta")]
+    delta: f64,
+}
+
+fn default_diffusion_delta() -> f64 {
+    0.1
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -164,6 +181,40 @@ struct GaugesToml {
     x: Vec<f64>,
     #[serde(default = "default_gauge_interval")]
     interval: f64,
+    /// What the elevation is measured against: `initial` or `depth` ([`GaugeLevel`]).
+    #[serde(default)]
+    level: Option<String>,
+}
+
+/// What a gauge's elevation eta is measured against (`gauges.level`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GaugeLevel {
+    /// `initial` (the default): `eta = y_surface(t) - y_surface(0)`, the surface height
+    /// against the level the same detector finds at t = 0. This cancels the detector's offset
+    /// below the true surface (about 0.5 h at 850 kg/m^3), not a drift of the level after t = 0.
+    #[default]
+    Initial,
+    /// `depth`: `eta = y_surface(t) - D`, SPEC 3.4's definition, with D the still-water depth
+    /// `fluid.depth`: the detector's offset stays in the record.
+    Depth,
+}
+
+impl GaugeLevel {
+    /// The key's value in a case file.
+    pub fn name(self) -> &'static str {
+        match self {
+            GaugeLevel::Initial => "initial",
+            GaugeLevel::Depth => "depth",
+        }
+    }
+
+    /// The definition of eta, for the headers and labels of the gauge outputs.
+    pub fn definition(self, depth: f64) -> String {
+        match self {
+            GaugeLevel::Initial => "eta = y_surface(t) - y_surface(0)".into(),
+            GaugeLevel::Depth => format!("eta = y_surface(t) - D, D = {depth} m"),
+        }
+    }
 }
 
 fn default_gauge_interval() -> f64 {
@@ -240,6 +291,8 @@ struct CaseToml {
     #[serde(default)]
     shepard: Option<ShepardToml>,
     #[serde(default)]
+    density_diffusion: Option<DiffusionToml>,
+    #[serde(default)]
     walls: Option<WallsToml>,
     #[serde(default)]
     plate: Option<PlateToml>,
@@ -314,6 +367,8 @@ pub struct Case {
     pub gauges: Vec<f64>,
     /// Pressure probes and wall forces (`[probes]`), if asked for.
     pub probes: Option<crate::probes::ProbeSpec>,
+    /// What the gauges' elevations are measured against.
+    pub gauge_level: GaugeLevel,
     cfg: CaseToml,
 }
 
@@ -511,6 +566,11 @@ pub fn parse_case(
         None => None,
         Some(p) => Some(probe_spec(&src, &cfg, p)?),
     };
+    let gauge_level = match cfg.gauges.as_ref().and_then(|g| g.level.as_deref()) {
+        None | Some("initial") => GaugeLevel::Initial,
+        Some("depth") => GaugeLevel::Depth,
+        Some(_) => return Err(input_err(&src, "gauges.level", "expected initial or depth")),
+    };
     Ok(Case {
         source: src,
         name: cfg.name.clone(),
@@ -523,6 +583,7 @@ pub fn parse_case(
         motion,
         gauges,
         probes,
+        gauge_level,
         cfg,
     })
 }
@@ -763,12 +824,15 @@ impl Case {
             Some(i) if i.scheme == "verlet" => format!("verlet({})", i.euler_every.unwrap_or(40)),
             Some(i) => i.scheme.clone(),
         };
-        format!(
+        let e = format!(
             "precision={:?};integrator={integ};viscosity={visc};xsph={};shepard={};gravity={};walls={};hydrostatic_ghosts={};plate={plate};ramp={};gauges={}",
             self.precision,
             c.xsph.as_ref().map(|x| x.eps.to_string()).unwrap_or("off".into()),
             // Period 0 is off, as no table is.
-            c.shepard.as_ref().filter(|s| s.period > 0).map(|s| s.period.to_string()).unwrap_or("off".into()),
+            c.shepard.as_ref().filter(|s| s.period > 0).map(|s| match s.method.as_deref() {
+                Some("mls") => format!("mls({})", s.period),
+                _ => s.period.to_string(),
+            }).unwrap_or("off".into()),
             if c.gravity > 0.0 { c.gravity.to_string() } else { "off".into() },
             walls.method,
             walls.hydrostatic_correction,
@@ -778,7 +842,14 @@ impl Case {
             },
             self.gauges.len(),
         )
-        .to_lowercase()
+        .to_lowercase();
+        // Density diffusion only when on (the effects of a case without it read as before).
+        match &c.density_diffusion {
+            Some(d) if d.model != "none" => {
+                format!("{e};density_diffusion={}({})", d.model, d.delta)
+            }
+            _ => e,
+        }
     }
 
     /// The kernel's scene configuration. Host-side choices (strings) are checked here.
@@ -865,6 +936,26 @@ impl Case {
             },
             None => RampWalls::Dummy,
         };
+        let density_filter = match c.shepard.as_ref().and_then(|s| s.method.as_deref()) {
+            None | Some("shepard") => DensityFilter::Shepard,
+            Some("mls") => DensityFilter::Mls,
+            Some(_) => return Err(input_err(src, "shepard.method", "expected shepard or mls")),
+        };
+        let density_diffusion = match &c.density_diffusion {
+            None => DensityDiffusion::None,
+            Some(d) => match d.model.as_str() {
+                "none" => DensityDiffusion::None,
+                "molteni" => DensityDiffusion::Molteni { delta: d.delta },
+                "fourtakas" => DensityDiffusion::Fourtakas { delta: d.delta },
+                _ => {
+                    return Err(input_err(
+                        src,
+                        "density_diffusion.model",
+                        "expected none, molteni or fourtakas",
+                    ))
+                }
+            },
+        };
         Ok(SceneConfig {
             ramp,
             ramp_walls,
@@ -885,6 +976,8 @@ impl Case {
                 Some(s) if s.period > 0 => Some(s.period),
                 _ => None,
             },
+            density_filter,
+            density_diffusion,
             cfl: c.cfl,
             hydrostatic_ghosts,
             walls,

@@ -63,6 +63,51 @@ impl Integrator {
     }
 }
 
+/// The density filter run every `shepard_period` steps (SPEC 1.5): the scene picks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum DensityFilter {
+    /// Shepard's zeroth-order filter of SPEC 1.5 (the paper's):
+    /// `rho_a = sum_b m_b W_ab / sum_b (m_b/rho_b) W_ab`. At a free surface it raises the top
+    /// rows' density toward that of the rows below, and the level of a still tank falls
+    /// (docs/validation.md, "Still water").
+    #[default]
+    Shepard,
+    /// The first-order moving-least-squares filter ([`crate::filter::mls_density`]): keeps
+    /// any linear density field, the hydrostatic one at a free surface included.
+    Mls,
+}
+
+/// The density diffusion term of continuity (delta-SPH): the scene picks; off by default.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum DensityDiffusion {
+    /// None (the paper's method).
+    #[default]
+    None,
+    /// Molteni & Colagrossi (2009): the whole density difference diffuses
+    /// ([`crate::terms::MolteniDiffusion`]).
+    Molteni {
+        /// Coefficient delta (0.1 is usual).
+        delta: f64,
+    },
+    /// Fourtakas et al. (2019): the density difference less its hydrostatic part
+    /// ([`crate::terms::FourtakasDiffusion`]).
+    Fourtakas {
+        /// Coefficient delta (0.1 is usual).
+        delta: f64,
+    },
+}
+
+/// Resolved density diffusion with constants in the run's type.
+#[derive(Clone, Copy, Debug)]
+pub enum DiffusionModel<R> {
+    /// Off.
+    None,
+    /// Molteni & Colagrossi.
+    Molteni(crate::terms::MolteniDiffusion<R>),
+    /// Fourtakas et al.
+    Fourtakas(crate::terms::FourtakasDiffusion<R>),
+}
+
 /// How walls are represented (SPEC 2.1, 2.3).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum WallMethod {
@@ -136,6 +181,10 @@ pub struct SceneConfig<'a> {
     pub xsph_eps: Option<f64>,
     /// Shepard filter period in steps (SPEC 1.5), `None` for no filter.
     pub shepard_period: Option<u32>,
+    /// Which filter runs every `shepard_period` steps (default: Shepard, SPEC 1.5).
+    pub density_filter: DensityFilter,
+    /// Density diffusion in continuity (default: none).
+    pub density_diffusion: DensityDiffusion,
     /// Courant number C of the time step (SPEC 1.6).
     pub cfl: f64,
     /// Time integrator.
@@ -175,6 +224,8 @@ impl Default for SceneConfig<'_> {
             viscosity: Viscosity::Laminar { nu: 1.0e-6 },
             xsph_eps: Some(0.5),
             shepard_period: Some(10),
+            density_filter: DensityFilter::Shepard,
+            density_diffusion: DensityDiffusion::None,
             cfl: 0.2,
             integrator: Integrator::Verlet { euler_every: 40 },
             hydrostatic_ghosts: true,
@@ -283,6 +334,10 @@ pub struct Scene<R> {
     pub xsph_eps: Option<R>,
     /// Shepard period (steps).
     pub shepard_period: Option<u32>,
+    /// The density filter run every `shepard_period` steps.
+    pub density_filter: DensityFilter,
+    /// Density diffusion.
+    pub density_diffusion: DiffusionModel<R>,
     /// Courant number.
     pub cfl: R,
     /// Time integrator.
@@ -437,6 +492,28 @@ impl<R: Real> Scene<R> {
         if let Some(n) = c.shepard_period {
             check(n >= 1, "shepard.period", "a period >= 1 step")?;
         }
+        let density_diffusion = match c.density_diffusion {
+            DensityDiffusion::None => DiffusionModel::None,
+            DensityDiffusion::Molteni { delta } | DensityDiffusion::Fourtakas { delta } => {
+                check(
+                    delta.is_finite() && delta > 0.0 && delta <= 1.0,
+                    "density_diffusion.delta",
+                    "a value in (0, 1]",
+                )?;
+                let coef = R::from_f64(2.0 * delta * h * c_s);
+                if let DensityDiffusion::Molteni { .. } = c.density_diffusion {
+                    DiffusionModel::Molteni(crate::terms::MolteniDiffusion { coef })
+                } else {
+                    let b = c_s * c_s * c.rho0 / crate::eos::GAMMA as f64;
+                    DiffusionModel::Fourtakas(crate::terms::FourtakasDiffusion {
+                        coef,
+                        x_per_m: R::from_f64(c.rho0 * c.g / b),
+                        k1: R::from_f64(c.rho0 / 7.0),
+                        k2: R::from_f64(3.0 * c.rho0 / 49.0),
+                    })
+                }
+            }
+        };
         check(
             c.cfl.is_finite() && c.cfl > 0.0 && c.cfl <= 1.0,
             "cfl",
@@ -703,6 +780,8 @@ impl<R: Real> Scene<R> {
             viscosity,
             xsph_eps: c.xsph_eps.map(R::from_f64),
             shepard_period: c.shepard_period,
+            density_filter: c.density_filter,
+            density_diffusion,
             cfl: R::from_f64(c.cfl),
             integrator: c.integrator,
             hydrostatic_ghosts: c.hydrostatic_ghosts,

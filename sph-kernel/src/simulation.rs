@@ -25,14 +25,15 @@ use crate::checkpoint;
 use crate::checksum::Fnv1a;
 use crate::eos::Tait;
 use crate::error::{Buffer, CheckpointError, Error, Quantity};
-use crate::forces::{rates, Neighbourhood, Points};
+use crate::filter::mls_density;
+use crate::forces::{rates_with, Neighbourhood, Points};
 use crate::gauge::{surface_height, SURFACE_DENSITY};
 use crate::grid;
 use crate::parallel::Chunks;
 use crate::parallel::Executor;
 use crate::particles::{Buffers, Deriv};
 use crate::real::Real;
-use crate::scene::{Integrator, Scene, WallMethod, MAX_GAUGES};
+use crate::scene::{DensityFilter, Integrator, Scene, WallMethod, MAX_GAUGES};
 use crate::simd::{Checked, VectorPath};
 use heapless::Vec;
 
@@ -848,11 +849,25 @@ impl<'a, R: Real> Simulation<'a, R> {
         );
     }
 
-    /// Step 4: Shepard filter; the filtered densities replace the fluid's (the unfiltered
-    /// ones are kept in case the step fails).
+    /// Step 4: the density filter (Shepard's, SPEC 1.5, or MLS, [`crate::filter`]); the
+    /// filtered densities replace the fluid's (the unfiltered ones are kept in case the step
+    /// fails).
     fn shepard<E: Executor>(&mut self, exec: &E) {
+        let filter = self.scene.density_filter;
         let (nb, out, _) = self.split_for_loop();
-        exec.for_each_chunk(out, &|start, chunk| nb.shepard_chunk(start, chunk));
+        match filter {
+            DensityFilter::Shepard => {
+                exec.for_each_chunk(out, &|start, chunk| nb.shepard_chunk(start, chunk))
+            }
+            DensityFilter::Mls => exec.for_each_chunk(out, &|start, chunk| {
+                for (i, d) in chunk.iter_mut().enumerate() {
+                    *d = Deriv {
+                        drho: mls_density(&nb, start + i),
+                        ..Deriv::ZERO
+                    };
+                }
+            }),
+        }
         let n = self.n;
         let verlet = self.scene.integrator.is_verlet();
         let b = &mut self.buf;
@@ -874,10 +889,11 @@ impl<'a, R: Real> Simulation<'a, R> {
     fn pair_loop<E: Executor>(&mut self, exec: &E) {
         let visc = self.scene.viscosity;
         let xsph = self.scene.xsph_eps.is_some();
+        let diffusion = self.scene.density_diffusion;
         let path = self.vector_path;
         let (nb, out, xs) = self.split_for_loop();
         exec.for_each_split((out, xs), &|start, (chunk, xs)| {
-            rates(&nb, path, visc, xsph, start, chunk, xs)
+            rates_with(&nb, path, visc, xsph, diffusion, start, chunk, xs)
         });
     }
 
