@@ -125,19 +125,15 @@ impl<R: Real> Neighbourhood<'_, R> {
                 let x = &pts.x[lo..hi];
                 let n = x.len();
                 let y = &pts.y[lo..hi][..n];
-                let (rho, pr) = (&pts.rho[lo..hi][..n], &pts.p[lo..hi][..n]);
-                let (vx, vy) = (&pts.vx[lo..hi][..n], &pts.vy[lo..hi][..n]);
+                let rho = &pts.rho[lo..hi][..n];
                 let tag = tags.map(|t| &t[lo..hi][..n]);
                 for j in 0..n {
                     let (xb, yb) = (x[j], y[j]);
-                    let mut rx = [R::ZERO; L];
-                    let mut ry = [R::ZERO; L];
                     let mut r2 = [R::ZERO; L];
                     let mut any = false;
                     for l in 0..L {
-                        rx[l] = xa[l] - xb;
-                        ry[l] = ya[l] - yb;
-                        r2[l] = rx[l] * rx[l] + ry[l] * ry[l];
+                        let (rx, ry) = (xa[l] - xb, ya[l] - yb);
+                        r2[l] = rx * rx + ry * ry;
                         any |= r2[l] < support2;
                     }
                     if !any {
@@ -147,14 +143,9 @@ impl<R: Real> Neighbourhood<'_, R> {
                     for l in 0..L {
                         if r2[l] < support2 && (t == 0 || t == reg[l]) {
                             let nb = Near {
-                                rx: rx[l],
-                                ry: ry[l],
                                 r2: r2[l],
                                 m,
                                 rho: rho[j],
-                                p: pr[j],
-                                vx: vx[j],
-                                vy: vy[j],
                             };
                             visit(l, &nb);
                         }
@@ -323,19 +314,12 @@ impl StencilRows {
     }
 }
 
-/// A neighbour b of a particle a, as the Shepard loop reads it: `r_ab = r_a - r_b` \[m\],
-/// `|r_ab|^2` \[m^2\], and b's mass \[kg/m\], density \[kg/m^3\], pressure \[Pa\] and
-/// velocity \[m/s\].
-#[allow(dead_code)]
+/// A neighbour b of a particle a, as the Shepard loop reads it: `|r_ab|^2` \[m^2\], and b's
+/// mass \[kg/m\] and density \[kg/m^3\].
 struct Near<R> {
-    rx: R,
-    ry: R,
     r2: R,
     m: R,
     rho: R,
-    p: R,
-    vx: R,
-    vy: R,
 }
 
 /// The rates of one chunk of fluid particles, `start..start + out.len()`, on lanes `L`; the
@@ -603,7 +587,7 @@ fn rates_for<R: Real, D: DiffusionTerm<R>>(
             go(nb, path, (NoViscosity, NoXsph, diff), start, out, xs_out)
         }
         (ViscosityModel::None, true) => go(nb, path, (NoViscosity, Xsph, diff), start, out, xs_out),
-        (ViscosityModel::Laminar { nu, .. }, false) => go(
+        (ViscosityModel::Laminar { nu }, false) => go(
             nb,
             path,
             (MorrisViscosity { nu }, NoXsph, diff),
@@ -611,7 +595,7 @@ fn rates_for<R: Real, D: DiffusionTerm<R>>(
             out,
             xs_out,
         ),
-        (ViscosityModel::Laminar { nu, .. }, true) => go(
+        (ViscosityModel::Laminar { nu }, true) => go(
             nb,
             path,
             (MorrisViscosity { nu }, Xsph, diff),
@@ -619,7 +603,7 @@ fn rates_for<R: Real, D: DiffusionTerm<R>>(
             out,
             xs_out,
         ),
-        (ViscosityModel::Artificial { alpha_c_h, .. }, false) => go(
+        (ViscosityModel::Artificial { alpha_c_h }, false) => go(
             nb,
             path,
             (ArtificialViscosity { alpha_c_h }, NoXsph, diff),
@@ -627,7 +611,7 @@ fn rates_for<R: Real, D: DiffusionTerm<R>>(
             out,
             xs_out,
         ),
-        (ViscosityModel::Artificial { alpha_c_h, .. }, true) => go(
+        (ViscosityModel::Artificial { alpha_c_h }, true) => go(
             nb,
             path,
             (ArtificialViscosity { alpha_c_h }, Xsph, diff),

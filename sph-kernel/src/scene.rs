@@ -297,19 +297,16 @@ impl Sizes {
 pub enum ViscosityModel<R> {
     /// Off.
     None,
-    /// Morris laminar: `nu` \[m^2/s\], `eta2 = 0.01 h^2` \[m^2\].
+    /// Morris laminar: `nu` \[m^2/s\] (the regularisation `eta^2` is the kernel's,
+    /// [`WendlandC2::eta2`]).
     Laminar {
         /// Kinematic viscosity.
         nu: R,
-        /// Regularisation 0.01 h^2.
-        eta2: R,
     },
-    /// Monaghan artificial: `alpha c_s h` \[m^2/s\], `eta2 = 0.01 h^2`.
+    /// Monaghan artificial: `alpha c_s h` \[m^2/s\] (`eta^2` as for laminar).
     Artificial {
         /// alpha c_s h.
         alpha_c_h: R,
-        /// Regularisation 0.01 h^2.
-        eta2: R,
     },
 }
 
@@ -460,14 +457,12 @@ impl<R: Real> Scene<R> {
                 10.0 * libm::sqrt(c.g * c.depth)
             }
         };
-        let eta2 = 0.01 * h * h;
         let viscosity = match c.viscosity {
             Viscosity::None => ViscosityModel::None,
             Viscosity::Laminar { nu } => {
                 check(positive(nu), "viscosity.nu", "a finite value > 0 m^2/s")?;
                 ViscosityModel::Laminar {
                     nu: R::from_f64(nu),
-                    eta2: R::from_f64(eta2),
                 }
             }
             Viscosity::Artificial { alpha } => {
@@ -478,7 +473,6 @@ impl<R: Real> Scene<R> {
                 )?;
                 ViscosityModel::Artificial {
                     alpha_c_h: R::from_f64(alpha * c_s * h),
-                    eta2: R::from_f64(eta2),
                 }
             }
         };

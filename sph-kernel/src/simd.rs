@@ -666,6 +666,12 @@ mod x86 {
         }
     }
 
+    /// The `W` slots of a list field from `at` (one register's store; bounds-checked).
+    #[inline(always)]
+    fn slot<T, const W: usize>(field: &mut [T], at: usize) -> &mut [T; W] {
+        (&mut field[at..at + W]).try_into().expect("one register")
+    }
+
     /// For each 4-bit mask, the `permutevar8x32` indices that move the selected f64 lanes to
     /// the front, in order.
     const COMPRESS4: [[i32; 8]; 16] = {
@@ -824,15 +830,15 @@ mod x86 {
             // register, bounds-checked when sliced.
             unsafe {
                 let p = _mm256_loadu_si256(COMPRESS4[m].as_ptr().cast());
-                let o: &mut [f64; 4] = (&mut list.rx[at..at + 4]).try_into().expect("4");
+                let o = slot::<f64, 4>(&mut list.rx, at);
                 _mm256_storeu_pd(o.as_mut_ptr(), pack(rx.0, p));
-                let o: &mut [f64; 4] = (&mut list.ry[at..at + 4]).try_into().expect("4");
+                let o = slot::<f64, 4>(&mut list.ry, at);
                 _mm256_storeu_pd(o.as_mut_ptr(), pack(ry.0, p));
-                let o: &mut [f64; 4] = (&mut list.r2[at..at + 4]).try_into().expect("4");
+                let o = slot::<f64, 4>(&mut list.r2, at);
                 _mm256_storeu_pd(o.as_mut_ptr(), pack(r2.0, p));
                 let l = _mm_loadu_si128(LANES4[m].as_ptr().cast());
                 let ix = _mm_add_epi32(l, _mm_set1_epi32(j as i32));
-                let o: &mut [u32; 4] = (&mut list.idx[at..at + 4]).try_into().expect("4");
+                let o = slot::<u32, 4>(&mut list.idx, at);
                 _mm_storeu_si128(o.as_mut_ptr().cast(), ix);
             }
             list.n = at + m.count_ones() as usize;
@@ -909,16 +915,16 @@ mod x86 {
             // SAFETY: see the module documentation; each store is to a slice of exactly one
             // register, bounds-checked when sliced.
             unsafe {
-                let o: &mut [f64; 8] = (&mut list.rx[at..at + 8]).try_into().expect("8");
+                let o = slot::<f64, 8>(&mut list.rx, at);
                 _mm512_storeu_pd(o.as_mut_ptr(), _mm512_maskz_compress_pd(m, rx.0));
-                let o: &mut [f64; 8] = (&mut list.ry[at..at + 8]).try_into().expect("8");
+                let o = slot::<f64, 8>(&mut list.ry, at);
                 _mm512_storeu_pd(o.as_mut_ptr(), _mm512_maskz_compress_pd(m, ry.0));
-                let o: &mut [f64; 8] = (&mut list.r2[at..at + 8]).try_into().expect("8");
+                let o = slot::<f64, 8>(&mut list.r2, at);
                 _mm512_storeu_pd(o.as_mut_ptr(), _mm512_maskz_compress_pd(m, r2.0));
                 let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
                 let ix = _mm256_add_epi32(lane, _mm256_set1_epi32(j as i32));
                 let ix = _mm512_maskz_compress_epi32(m as u16, _mm512_castsi256_si512(ix));
-                let o: &mut [u32; 8] = (&mut list.idx[at..at + 8]).try_into().expect("8");
+                let o = slot::<u32, 8>(&mut list.idx, at);
                 _mm256_storeu_si256(o.as_mut_ptr().cast(), _mm512_castsi512_si256(ix));
             }
             list.n = at + m.count_ones() as usize;
@@ -1045,14 +1051,14 @@ mod x86 {
             // register, bounds-checked when sliced.
             unsafe {
                 let p = _mm256_loadu_si256(COMPRESS8[m].as_ptr().cast());
-                let o: &mut [f32; 8] = (&mut list.rx[at..at + 8]).try_into().expect("8");
+                let o = slot::<f32, 8>(&mut list.rx, at);
                 _mm256_storeu_ps(o.as_mut_ptr(), _mm256_permutevar8x32_ps(rx.0, p));
-                let o: &mut [f32; 8] = (&mut list.ry[at..at + 8]).try_into().expect("8");
+                let o = slot::<f32, 8>(&mut list.ry, at);
                 _mm256_storeu_ps(o.as_mut_ptr(), _mm256_permutevar8x32_ps(ry.0, p));
-                let o: &mut [f32; 8] = (&mut list.r2[at..at + 8]).try_into().expect("8");
+                let o = slot::<f32, 8>(&mut list.r2, at);
                 _mm256_storeu_ps(o.as_mut_ptr(), _mm256_permutevar8x32_ps(r2.0, p));
                 let ix = _mm256_add_epi32(p, _mm256_set1_epi32(j as i32));
-                let o: &mut [u32; 8] = (&mut list.idx[at..at + 8]).try_into().expect("8");
+                let o = slot::<u32, 8>(&mut list.idx, at);
                 _mm256_storeu_si256(o.as_mut_ptr().cast(), ix);
             }
             list.n = at + m.count_ones() as usize;

@@ -10,7 +10,7 @@
 //! Support radius `2h`; units: `h` in m, `W` in 1/m^2, `F` in 1/m^4.
 
 use crate::real::Real;
-use crate::simd::Lanes;
+use crate::simd::{Lanes, One};
 
 /// The Wendland C2 kernel for one smoothing length, with its constants precomputed.
 #[derive(Clone, Copy, Debug)]
@@ -49,14 +49,14 @@ impl<R: Real> WendlandC2<R> {
         self.inv_h
     }
 
-    /// [`WendlandC2::t_and_f`] on lanes (the same operations, lane by lane).
+    /// `t = 1 - q/2` and `F` on lanes ([`WendlandC2::t_and_f`] is its one-lane case).
     #[inline(always)]
     pub fn t_and_f_lanes<L: Lanes<R = R>>(&self, q: L) -> (L, L) {
         let t = L::splat(R::ONE) - q * L::splat(R::from_f64(0.5));
         (t, L::splat(self.grad_coef) * (t * t * t))
     }
 
-    /// [`WendlandC2::w_qt`] on lanes (the same operations, lane by lane).
+    /// `W` from `q` and `t` on lanes ([`WendlandC2::w_qt`] is its one-lane case).
     #[inline(always)]
     pub fn w_qt_lanes<L: Lanes<R = R>>(&self, q: L, t: L) -> L {
         let t2 = t * t;
@@ -92,8 +92,7 @@ impl<R: Real> WendlandC2<R> {
     /// `W` from `q = r/h` and `t = 1 - q/2` already computed for the gradient.
     #[inline]
     pub fn w_qt(&self, q: R, t: R) -> R {
-        let t2 = t * t;
-        self.a_d * (t2 * t2) * (q + q + R::ONE)
+        self.w_qt_lanes(One(q), One(t)).0
     }
 
     /// `q = r/h`.
@@ -105,9 +104,8 @@ impl<R: Real> WendlandC2<R> {
     /// `t = 1 - q/2` and the gradient factor `F = -(5 a_D/h^2) t^3` for `q < 2`.
     #[inline]
     pub fn t_and_f(&self, q: R) -> (R, R) {
-        let half = R::from_f64(0.5);
-        let t = R::ONE - q * half;
-        (t, self.grad_coef * (t * t * t))
+        let (t, f) = self.t_and_f_lanes(One(q));
+        (t.0, f.0)
     }
 
     /// The gradient factor `F = (dW/dr)/r` at distance `r < 2h`.
