@@ -188,9 +188,19 @@ impl<R: Real> Walls<R> {
     /// wall. A particle that entered the plate through its vertical face (it was beside the
     /// plate at `x_old`) is reflected about the face, otherwise about the top. Returns whether
     /// a reflection happened (the host reports the count).
-    #[inline]
+    // Not inlined: the update's loop stays small enough to be inlined itself.
+    #[inline(never)]
     pub fn contain(&self, x_old: R, p: &mut (R, R, R, R)) -> bool {
+        // Nearly every particle is between the side walls and above every solid: no floor
+        // lookup. A NaN fails every test and takes the full path, as does anything near a wall.
         let zero = R::ZERO;
+        let above = p.1 >= zero
+            && self.plate.is_none_or(|(_, _, s)| p.1 >= s.top)
+            // The ramp's surface is `height (1 - t)` with `|1 - t| <= 1`: never above |height|.
+            && self.ramp.is_none_or(|r| p.1 >= r.height.abs());
+        if above && p.0 >= zero && p.0 <= self.length {
+            return false;
+        }
         let mut hit = false;
         if p.0 < zero {
             p.0 = mirror(zero, p.0);

@@ -22,7 +22,7 @@ use crate::grid::GridGeometry;
 use crate::particles::Deriv;
 use crate::real::Real;
 use crate::scene::{DiffusionModel, ViscosityModel};
-use crate::simd::{filter, Checked, Fields4, Lanes, List, OnLanes, Query, BLOCK, CAP, PIECE};
+use crate::simd::{filter, Checked, Lanes, List, OnLanes, Query, Source, BLOCK, CAP, PIECE};
 use crate::terms::{
     continuity, pressure, ArtificialViscosity, DiffusionTerm, MorrisViscosity, Neighbour,
     NoDiffusion, NoViscosity, NoXsph, Own, Pair, ViscosityTerm, Xsph, XsphTerm,
@@ -400,16 +400,16 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
     #[inline(always)]
     fn sum_blocks<L: Lanes<R = R>>(
         &self,
-        list: &mut List<R>,
+        list: &mut List,
         pts: &Points<'_, R>,
-        a: &Own<L>,
+        (a, (xa, ya)): (&Own<L>, (L, L)),
         sums: &mut L::Block<Sums<L>>,
         all: bool,
     ) {
         let end = if all { list.n } else { list.n / BLOCK * BLOCK };
         let k = &self.nb.kernel;
         let m = L::splat(self.nb.m);
-        let src = Fields4::new(pts.rho, pts.p, pts.vx, pts.vy);
+        let src = Source::new((pts.x, pts.y), pts.rho, pts.p, (pts.vx, pts.vy));
         let mut b0 = 0;
         while b0 < end {
             let valid = end - b0;
@@ -420,10 +420,12 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
                 }
                 let at = b0 + lo;
                 let g = L::gather(&src, &list.idx, at);
+                // As the filter computed them (`simd::filter`): the same bits.
+                let (rx, ry) = (xa - g.x, ya - g.y);
                 let b = Neighbour {
-                    rx: L::load(&list.rx, at),
-                    ry: L::load(&list.ry, at),
-                    r2: L::load(&list.r2, at),
+                    rx,
+                    ry,
+                    r2: rx * rx + ry * ry,
                     m,
                     rho: g.rho,
                     p: g.p,
@@ -449,16 +451,91 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
     }
 }
 
+impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
+    RatesOp<'_, '_, '_, R, V, X, D>
+{
+    /// Lists particle `i`'s neighbours from both sources into `lists` (fluid, boundary); a
+    /// list that would overflow is summed into `sums` as it goes, fluid before boundary.
+    #[inline(always)]
+    fn list<L: Lanes<R = R>>(
+        &self,
+        i: usize,
+        rows: &StencilRows,
+        (a, pos): (&Own<L>, (L, L)),
+        sums: &mut L::Block<Sums<L>>,
+        (fl, bl): (&mut List, &mut List),
+    ) {
+        let nb = self.nb;
+        let s = self.start + i;
+        let q = Query {
+            x: nb.fluid.x[s],
+            y: nb.fluid.y[s],
+            support2: nb.kernel.support2,
+            region: nb.region[s],
+        };
+        // Each source's neighbours are dealt from lane 0.
+        fl.n = 0;
+        for &(lo, hi) in &rows.fluid {
+            let mut j = lo;
+            while j < hi {
+                let e = hi.min(j + PIECE);
+                if fl.n > CAP - PIECE {
+                    self.sum_blocks(fl, &nb.fluid, (a, pos), sums, false);
+                }
+                filter::<L>(&q, nb.fluid.x, nb.fluid.y, None, (j, e), fl);
+                j = e;
+            }
+        }
+        bl.n = 0;
+        for &(lo, hi) in &rows.bnd {
+            let mut j = lo;
+            while j < hi {
+                let e = hi.min(j + PIECE);
+                if bl.n > CAP - PIECE {
+                    // The fluid's rest first (then empty), so the order of the sums holds.
+                    self.sum_blocks(fl, &nb.fluid, (a, pos), sums, true);
+                    self.sum_blocks(bl, &nb.bnd, (a, pos), sums, false);
+                }
+                filter::<L>(&q, nb.bnd.x, nb.bnd.y, Some(nb.bnd_tag), (j, e), bl);
+                j = e;
+            }
+        }
+    }
+
+    /// Sums what is left in particle `i`'s lists (fluid, then boundary) and writes its rates.
+    #[inline(always)]
+    fn finish<L: Lanes<R = R>>(
+        &mut self,
+        i: usize,
+        (a, pos): (&Own<L>, (L, L)),
+        mut sums: L::Block<Sums<L>>,
+        (fl, bl): (&mut List, &mut List),
+    ) {
+        let nb = self.nb;
+        self.sum_blocks(fl, &nb.fluid, (a, pos), &mut sums, true);
+        self.sum_blocks(bl, &nb.bnd, (a, pos), &mut sums, true);
+        self.out[i] = Deriv {
+            drho: combine::<L>(&sums, 0),
+            ax: combine::<L>(&sums, 1),
+            ay: combine::<L>(&sums, 2),
+        };
+        if let (Some(x), Some(y)) = (self.xs_out.0.get_mut(i), self.xs_out.1.get_mut(i)) {
+            *x = combine::<L>(&sums, 3);
+            *y = combine::<L>(&sums, 4);
+        }
+    }
+}
+
 impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>> OnLanes<R>
     for RatesOp<'_, '_, '_, R, V, X, D>
 {
     type Output = ();
 
     #[inline(always)]
-    fn go<L: Lanes<R = R>>(self) {
+    fn go<L: Lanes<R = R>>(mut self) {
         let nb = self.nb;
         let f = &nb.fluid;
-        let mut list = List::<R>::new();
+        let (mut fl, mut bl) = (List::new(), List::new());
         let mut rows = StencilRows::at(nb, self.start);
         for i in 0..self.out.len() {
             let s = self.start + i;
@@ -469,41 +546,10 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>> OnLanes<
                 vx: L::splat(f.vx[s]),
                 vy: L::splat(f.vy[s]),
             };
-            let q = Query {
-                x: f.x[s],
-                y: f.y[s],
-                support2: nb.kernel.support2,
-                region: nb.region[s],
-            };
+            let pos = (L::splat(f.x[s]), L::splat(f.y[s]));
             let mut sums = L::block(Sums::<L>::zero());
-            for (pts, runs, tags) in [
-                (&nb.fluid, &rows.fluid, None),
-                (&nb.bnd, &rows.bnd, Some(nb.bnd_tag)),
-            ] {
-                // Each source's neighbours are dealt from lane 0.
-                list.n = 0;
-                for &(lo, hi) in runs {
-                    let mut j = lo;
-                    while j < hi {
-                        let e = hi.min(j + PIECE);
-                        if list.n > CAP - PIECE {
-                            self.sum_blocks(&mut list, pts, &a, &mut sums, false);
-                        }
-                        filter::<L>(&q, pts.x, pts.y, tags, (j, e), &mut list);
-                        j = e;
-                    }
-                }
-                self.sum_blocks(&mut list, pts, &a, &mut sums, true);
-            }
-            self.out[i] = Deriv {
-                drho: combine::<L>(&sums, 0),
-                ax: combine::<L>(&sums, 1),
-                ay: combine::<L>(&sums, 2),
-            };
-            if let (Some(x), Some(y)) = (self.xs_out.0.get_mut(i), self.xs_out.1.get_mut(i)) {
-                *x = combine::<L>(&sums, 3);
-                *y = combine::<L>(&sums, 4);
-            }
+            self.list(i, &rows, (&a, pos), &mut sums, (&mut fl, &mut bl));
+            self.finish(i, (&a, pos), sums, (&mut fl, &mut bl));
         }
     }
 }

@@ -24,10 +24,11 @@
 //!   of eight f32 is one AVX register).
 //!
 //! A path has two stages per particle and source: the candidates of each stencil run are
-//! tested (`r^2 < 4 h^2` and visibility) a register at a time and the neighbours compacted into
-//! a [`List`] (a compress instruction, or a permutation table on AVX2), then the list is taken
-//! a block at a time: its `r_ab` loaded, the neighbours' fields gathered, the terms computed
-//! and added to the lane sums (the last block's missing lanes are masked, never added).
+//! tested (`r^2 < 4 h^2` and visibility) a register at a time and the neighbours' indices
+//! compacted into a [`List`] (a compress instruction, or a permutation table on AVX2), then the
+//! list is taken a block at a time: the neighbours' fields gathered, `r_ab` and `|r_ab|^2`
+//! computed again by the filter's own operations (the same bits), the terms computed and added
+//! to the lane sums (the last block's missing lanes are masked, never added).
 //!
 //! # Safety
 //! This module holds the pair loop's audited `unsafe`, in `mod x86`. Its intrinsics need AVX2
@@ -132,29 +133,21 @@ pub struct Query<R> {
     pub region: u8,
 }
 
-/// A particle's neighbours from one source, compacted: `r_ab` and `|r_ab|^2` and each
-/// neighbour's index in the source.
-pub struct List<R> {
+/// A particle's neighbours from one source, compacted: each neighbour's index in the source.
+/// (Only the index: the block gathers the position again and recomputes `r_ab` and `|r_ab|^2`
+/// with the filter's own operations, which is cheaper than compacting three more registers.)
+pub struct List {
     /// Neighbours held.
     pub n: usize,
-    /// `x_a - x_b` \[m\].
-    pub rx: [R; CAP + BLOCK],
-    /// `y_a - y_b` \[m\].
-    pub ry: [R; CAP + BLOCK],
-    /// `|r_ab|^2` \[m^2\].
-    pub r2: [R; CAP + BLOCK],
     /// Index of b in its source.
     pub idx: [u32; CAP + BLOCK],
 }
 
-impl<R: Real> List<R> {
-    /// An empty list (every slot a finite zero, so masked lanes never read garbage).
+impl List {
+    /// An empty list.
     pub fn new() -> Self {
         List {
             n: 0,
-            rx: [R::ZERO; CAP + BLOCK],
-            ry: [R::ZERO; CAP + BLOCK],
-            r2: [R::ZERO; CAP + BLOCK],
             idx: [0; CAP + BLOCK],
         }
     }
@@ -167,15 +160,12 @@ impl<R: Real> List<R> {
             self.n = 0;
             return;
         }
-        self.rx.copy_within(from..n, 0);
-        self.ry.copy_within(from..n, 0);
-        self.r2.copy_within(from..n, 0);
         self.idx.copy_within(from..n, 0);
         self.n = n - from;
     }
 }
 
-impl<R: Real> Default for List<R> {
+impl Default for List {
     fn default() -> Self {
         Self::new()
     }
@@ -220,20 +210,31 @@ fn below(k: usize, w: usize) -> u32 {
     }
 }
 
-/// Four equal-length fields of one source, as the pair loop gathers them.
+/// The six equal-length fields of one source, as the pair loop gathers them.
 #[derive(Clone, Copy)]
-pub struct Fields4<'s, R> {
+pub struct Source<'s, R> {
+    x: &'s [R],
+    y: &'s [R],
     rho: &'s [R],
     p: &'s [R],
     vx: &'s [R],
     vy: &'s [R],
 }
 
-impl<'s, R> Fields4<'s, R> {
-    /// Density, pressure and velocity of a source, cut to their common length.
-    pub fn new(rho: &'s [R], p: &'s [R], vx: &'s [R], vy: &'s [R]) -> Self {
-        let n = rho.len().min(p.len()).min(vx.len()).min(vy.len());
-        Fields4 {
+impl<'s, R> Source<'s, R> {
+    /// Position, density, pressure and velocity of a source, cut to their common length.
+    pub fn new(
+        (x, y): (&'s [R], &'s [R]),
+        rho: &'s [R],
+        p: &'s [R],
+        (vx, vy): (&'s [R], &'s [R]),
+    ) -> Self {
+        let n = [x.len(), y.len(), rho.len(), p.len(), vx.len()]
+            .into_iter()
+            .fold(vy.len(), usize::min);
+        Source {
+            x: &x[..n],
+            y: &y[..n],
             rho: &rho[..n],
             p: &p[..n],
             vx: &vx[..n],
@@ -252,9 +253,13 @@ impl<'s, R> Fields4<'s, R> {
     }
 }
 
-/// Density, pressure and velocity of a register of neighbours.
+/// Position, density, pressure and velocity of a register of neighbours.
 #[derive(Clone, Copy)]
 pub struct Gathered<L> {
+    /// Position \[m\].
+    pub x: L,
+    /// Position \[m\].
+    pub y: L,
     /// Density \[kg/m^3\].
     pub rho: L,
     /// Pressure \[Pa\].
@@ -270,6 +275,8 @@ impl<L: Copy> Gathered<L> {
     #[inline(always)]
     pub fn all(v: L) -> Self {
         Gathered {
+            x: v,
+            y: v,
             rho: v,
             p: v,
             vx: v,
@@ -320,12 +327,12 @@ pub trait Lanes:
         }
         tree(lanes)
     }
-    /// Appends the lanes whose bit is set in `m` to `list`, in order, with indices `j + l`
+    /// Appends the indices `j + l` of the lanes whose bit is set in `m` to `list`, in order
     /// (`list.n + WIDTH <= CAP + BLOCK`).
-    fn append(list: &mut List<Self::R>, m: u32, rx: Self, ry: Self, r2: Self, j: usize);
+    fn append(list: &mut List, m: u32, j: usize);
     /// The fields of the neighbours `list.idx[at..at + WIDTH]` (an index past the source reads
     /// its last point; an empty source reads zeros).
-    fn gather(src: &Fields4<'_, Self::R>, idx: &[u32], at: usize) -> Gathered<Self>;
+    fn gather(src: &Source<'_, Self::R>, idx: &[u32], at: usize) -> Gathered<Self>;
 }
 
 /// Appends to `list`, in order, the candidates `b` in `run` of a source (its positions `x`,
@@ -338,7 +345,7 @@ pub fn filter<L: Lanes>(
     y: &[L::R],
     tags: Option<&[u8]>,
     run: (usize, usize),
-    list: &mut List<L::R>,
+    list: &mut List,
 ) {
     // Two copies of the loop: the fluid's (no visibility test) and the boundary's.
     match tags {
@@ -355,7 +362,7 @@ fn filter_source<L: Lanes, const TAGGED: bool>(
     y: &[L::R],
     tags: &[u8],
     (lo, hi): (usize, usize),
-    list: &mut List<L::R>,
+    list: &mut List,
 ) {
     let a = (L::splat(q.x), L::splat(q.y), L::splat(q.support2));
     // Not a closure: a closure would be compiled apart, without the path's target features.
@@ -367,7 +374,7 @@ fn filter_source<L: Lanes, const TAGGED: bool>(
         j: usize,
         lanes: u32,
         (tags, region): (&[u8], u8),
-        list: &mut List<L::R>,
+        list: &mut List,
     ) {
         let rx = xa - px;
         let ry = ya - py;
@@ -377,7 +384,7 @@ fn filter_source<L: Lanes, const TAGGED: bool>(
             m &= visible(tags, j, region);
         }
         if m != 0 {
-            L::append(list, m, rx, ry, r2, j);
+            L::append(list, m, j);
         }
     }
     let t = (tags, q.region);
@@ -480,23 +487,22 @@ impl<R: Real> Lanes for One<R> {
         [v; BLOCK]
     }
     #[inline(always)]
-    fn append(list: &mut List<R>, m: u32, rx: Self, ry: Self, r2: Self, j: usize) {
+    fn append(list: &mut List, m: u32, j: usize) {
         if m & 1 != 0 {
             let k = list.n;
-            list.rx[k] = rx.0;
-            list.ry[k] = ry.0;
-            list.r2[k] = r2.0;
             list.idx[k] = j as u32;
             list.n = k + 1;
         }
     }
     #[inline(always)]
-    fn gather(src: &Fields4<'_, R>, idx: &[u32], at: usize) -> Gathered<Self> {
+    fn gather(src: &Source<'_, R>, idx: &[u32], at: usize) -> Gathered<Self> {
         let Some(last) = src.len().checked_sub(1) else {
             return Gathered::all(One(R::ZERO));
         };
         let i = (idx[at] as usize).min(last);
         Gathered {
+            x: One(src.x[i]),
+            y: One(src.y[i]),
             rho: One(src.rho[i]),
             p: One(src.p[i]),
             vx: One(src.vx[i]),
@@ -543,7 +549,7 @@ mod x86 {
     //! only on a CPU that has the feature (see `avx2_f64`), so each instruction can execute.
     //! Memory operands are slices of exactly one register, bounds-checked when sliced.
 
-    use super::{Fields4, Gathered, Lanes, List, OnLanes, BLOCK};
+    use super::{Gathered, Lanes, List, OnLanes, Source, BLOCK};
     use core::arch::x86_64::*;
     use core::ops::{Add, Div, Mul, Sub};
 
@@ -672,27 +678,6 @@ mod x86 {
         (&mut field[at..at + W]).try_into().expect("one register")
     }
 
-    /// For each 4-bit mask, the `permutevar8x32` indices that move the selected f64 lanes to
-    /// the front, in order.
-    const COMPRESS4: [[i32; 8]; 16] = {
-        let mut t = [[0i32; 8]; 16];
-        let mut m = 0;
-        while m < 16 {
-            let mut o = 0;
-            let mut l = 0usize;
-            while l < 4 {
-                if m & (1 << l) != 0 {
-                    t[m][2 * o] = 2 * l as i32;
-                    t[m][2 * o + 1] = 2 * l as i32 + 1;
-                    o += 1;
-                }
-                l += 1;
-            }
-            m += 1;
-        }
-        t
-    };
-
     /// For each 4-bit mask, the lane numbers of the selected lanes, in order.
     const LANES4: [[i32; 4]; 16] = {
         let mut t = [[0i32; 4]; 16];
@@ -712,17 +697,9 @@ mod x86 {
         t
     };
 
-    /// The lanes of `v` permuted by `p` (a [`COMPRESS4`] row). A function, not a closure: a
-    /// closure would be compiled apart, without the caller's target features.
-    #[inline(always)]
-    unsafe fn pack(v: __m256d, p: __m256i) -> __m256d {
-        // SAFETY: the caller runs with AVX2 (register operands only).
-        unsafe { _mm256_castsi256_pd(_mm256_permutevar8x32_epi32(_mm256_castpd_si256(v), p)) }
-    }
-
     /// The largest index a gather may use in `src` as a lane value, `None` if `src` is empty.
     #[inline(always)]
-    fn last_index<R>(src: &Fields4<'_, R>) -> Option<i32> {
+    fn last_index<R>(src: &Source<'_, R>) -> Option<i32> {
         let last = src.len().checked_sub(1)?;
         Some(last.min(i32::MAX as usize) as i32)
     }
@@ -823,19 +800,12 @@ mod x86 {
             unsafe { Avx2F64(_mm256_blendv_pd(b.0, a.0, m)) }
         }
         #[inline(always)]
-        fn append(list: &mut List<f64>, m: u32, rx: Self, ry: Self, r2: Self, j: usize) {
+        fn append(list: &mut List, m: u32, j: usize) {
             let m = (m & 0xf) as usize;
             let at = list.n;
-            // SAFETY: see the module documentation; each store is to a slice of exactly one
+            // SAFETY: see the module documentation; the store is to a slice of exactly one
             // register, bounds-checked when sliced.
             unsafe {
-                let p = _mm256_loadu_si256(COMPRESS4[m].as_ptr().cast());
-                let o = slot::<f64, 4>(&mut list.rx, at);
-                _mm256_storeu_pd(o.as_mut_ptr(), pack(rx.0, p));
-                let o = slot::<f64, 4>(&mut list.ry, at);
-                _mm256_storeu_pd(o.as_mut_ptr(), pack(ry.0, p));
-                let o = slot::<f64, 4>(&mut list.r2, at);
-                _mm256_storeu_pd(o.as_mut_ptr(), pack(r2.0, p));
                 let l = _mm_loadu_si128(LANES4[m].as_ptr().cast());
                 let ix = _mm_add_epi32(l, _mm_set1_epi32(j as i32));
                 let o = slot::<u32, 4>(&mut list.idx, at);
@@ -844,18 +814,20 @@ mod x86 {
             list.n = at + m.count_ones() as usize;
         }
         #[inline(always)]
-        fn gather(src: &Fields4<'_, f64>, idx: &[u32], at: usize) -> Gathered<Self> {
+        fn gather(src: &Source<'_, f64>, idx: &[u32], at: usize) -> Gathered<Self> {
             let i: &[u32; 4] = idx[at..at + 4].try_into().expect("four indices");
             let Some(last) = last_index(src) else {
                 return Gathered::all(Self::splat(0.0));
             };
-            // SAFETY: `i` is four readable u32; each index is clamped to `last`, and the four
-            // fields of a `Fields4` have one length `last + 1`, so every lane reads inside its
+            // SAFETY: `i` is four readable u32; each index is clamped to `last`, and the six
+            // fields of a `Source` have one length `last + 1`, so every lane reads inside its
             // slice (scale 8 = size of an f64).
             unsafe {
                 let v = _mm_loadu_si128(i.as_ptr().cast());
                 let v = _mm_min_epu32(v, _mm_set1_epi32(last));
                 Gathered {
+                    x: Avx2F64(_mm256_i32gather_pd::<8>(src.x.as_ptr(), v)),
+                    y: Avx2F64(_mm256_i32gather_pd::<8>(src.y.as_ptr(), v)),
                     rho: Avx2F64(_mm256_i32gather_pd::<8>(src.rho.as_ptr(), v)),
                     p: Avx2F64(_mm256_i32gather_pd::<8>(src.p.as_ptr(), v)),
                     vx: Avx2F64(_mm256_i32gather_pd::<8>(src.vx.as_ptr(), v)),
@@ -909,18 +881,12 @@ mod x86 {
             unsafe { Avx512F64(_mm512_mask_blend_pd(m, b.0, a.0)) }
         }
         #[inline(always)]
-        fn append(list: &mut List<f64>, m: u32, rx: Self, ry: Self, r2: Self, j: usize) {
+        fn append(list: &mut List, m: u32, j: usize) {
             let m = m as u8;
             let at = list.n;
-            // SAFETY: see the module documentation; each store is to a slice of exactly one
+            // SAFETY: see the module documentation; the store is to a slice of exactly one
             // register, bounds-checked when sliced.
             unsafe {
-                let o = slot::<f64, 8>(&mut list.rx, at);
-                _mm512_storeu_pd(o.as_mut_ptr(), _mm512_maskz_compress_pd(m, rx.0));
-                let o = slot::<f64, 8>(&mut list.ry, at);
-                _mm512_storeu_pd(o.as_mut_ptr(), _mm512_maskz_compress_pd(m, ry.0));
-                let o = slot::<f64, 8>(&mut list.r2, at);
-                _mm512_storeu_pd(o.as_mut_ptr(), _mm512_maskz_compress_pd(m, r2.0));
                 let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
                 let ix = _mm256_add_epi32(lane, _mm256_set1_epi32(j as i32));
                 let ix = _mm512_maskz_compress_epi32(m as u16, _mm512_castsi256_si512(ix));
@@ -930,18 +896,20 @@ mod x86 {
             list.n = at + m.count_ones() as usize;
         }
         #[inline(always)]
-        fn gather(src: &Fields4<'_, f64>, idx: &[u32], at: usize) -> Gathered<Self> {
+        fn gather(src: &Source<'_, f64>, idx: &[u32], at: usize) -> Gathered<Self> {
             let i: &[u32; 8] = idx[at..at + 8].try_into().expect("eight indices");
             let Some(last) = last_index(src) else {
                 return Gathered::all(Self::splat(0.0));
             };
-            // SAFETY: `i` is eight readable u32; each index is clamped to `last`, and the four
-            // fields of a `Fields4` have one length `last + 1`, so every lane reads inside its
+            // SAFETY: `i` is eight readable u32; each index is clamped to `last`, and the six
+            // fields of a `Source` have one length `last + 1`, so every lane reads inside its
             // slice (scale 8 = size of an f64).
             unsafe {
                 let v = _mm256_loadu_si256(i.as_ptr().cast());
                 let v = _mm256_min_epu32(v, _mm256_set1_epi32(last));
                 Gathered {
+                    x: Avx512F64(_mm512_i32gather_pd::<8>(v, src.x.as_ptr())),
+                    y: Avx512F64(_mm512_i32gather_pd::<8>(v, src.y.as_ptr())),
                     rho: Avx512F64(_mm512_i32gather_pd::<8>(v, src.rho.as_ptr())),
                     p: Avx512F64(_mm512_i32gather_pd::<8>(v, src.p.as_ptr())),
                     vx: Avx512F64(_mm512_i32gather_pd::<8>(v, src.vx.as_ptr())),
@@ -1044,19 +1012,13 @@ mod x86 {
             unsafe { _mm256_storeu_ps(o.as_mut_ptr(), self.0) }
         }
         #[inline(always)]
-        fn append(list: &mut List<f32>, m: u32, rx: Self, ry: Self, r2: Self, j: usize) {
+        fn append(list: &mut List, m: u32, j: usize) {
             let m = (m & 0xff) as usize;
             let at = list.n;
-            // SAFETY: see the module documentation; each store is to a slice of exactly one
+            // SAFETY: see the module documentation; the store is to a slice of exactly one
             // register, bounds-checked when sliced.
             unsafe {
                 let p = _mm256_loadu_si256(COMPRESS8[m].as_ptr().cast());
-                let o = slot::<f32, 8>(&mut list.rx, at);
-                _mm256_storeu_ps(o.as_mut_ptr(), _mm256_permutevar8x32_ps(rx.0, p));
-                let o = slot::<f32, 8>(&mut list.ry, at);
-                _mm256_storeu_ps(o.as_mut_ptr(), _mm256_permutevar8x32_ps(ry.0, p));
-                let o = slot::<f32, 8>(&mut list.r2, at);
-                _mm256_storeu_ps(o.as_mut_ptr(), _mm256_permutevar8x32_ps(r2.0, p));
                 let ix = _mm256_add_epi32(p, _mm256_set1_epi32(j as i32));
                 let o = slot::<u32, 8>(&mut list.idx, at);
                 _mm256_storeu_si256(o.as_mut_ptr().cast(), ix);
@@ -1064,18 +1026,20 @@ mod x86 {
             list.n = at + m.count_ones() as usize;
         }
         #[inline(always)]
-        fn gather(src: &Fields4<'_, f32>, idx: &[u32], at: usize) -> Gathered<Self> {
+        fn gather(src: &Source<'_, f32>, idx: &[u32], at: usize) -> Gathered<Self> {
             let i: &[u32; 8] = idx[at..at + 8].try_into().expect("eight indices");
             let Some(last) = last_index(src) else {
                 return Gathered::all(Self::splat(0.0));
             };
-            // SAFETY: `i` is eight readable u32; each index is clamped to `last`, and the four
-            // fields of a `Fields4` have one length `last + 1`, so every lane reads inside its
+            // SAFETY: `i` is eight readable u32; each index is clamped to `last`, and the six
+            // fields of a `Source` have one length `last + 1`, so every lane reads inside its
             // slice (scale 4 = size of an f32).
             unsafe {
                 let v = _mm256_loadu_si256(i.as_ptr().cast());
                 let v = _mm256_min_epu32(v, _mm256_set1_epi32(last));
                 Gathered {
+                    x: Avx2F32(_mm256_i32gather_ps::<4>(src.x.as_ptr(), v)),
+                    y: Avx2F32(_mm256_i32gather_ps::<4>(src.y.as_ptr(), v)),
                     rho: Avx2F32(_mm256_i32gather_ps::<4>(src.rho.as_ptr(), v)),
                     p: Avx2F32(_mm256_i32gather_ps::<4>(src.p.as_ptr(), v)),
                     vx: Avx2F32(_mm256_i32gather_ps::<4>(src.vx.as_ptr(), v)),

@@ -552,8 +552,10 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// putting a state back and sorting it again gives its slots back exactly. A stable
     /// counting sort by cell, then each cell's short run ordered by particle number
     /// (insertion sort: the runs are nearly in order), give the permutation (`buf.perm`: new
-    /// slot -> old slot); every per-particle array that lives across the phases of a step
-    /// is gathered through the rate buffer, three at a time, in parallel.
+    /// slot -> old slot). Every per-particle array that lives across the phases of a step is
+    /// gathered in parallel into a free array of its length, which then takes its place (the
+    /// XSPH sums are free here; without XSPH, through the rate buffer three at a time and
+    /// copied back).
     fn sort_fluid<E: Executor>(&mut self, exec: &E) -> Result<(), Error> {
         let n = self.n;
         let b = &mut self.buf;
@@ -592,27 +594,52 @@ impl<'a, R: Real> Simulation<'a, R> {
         }
         let perm = &*perm;
         let (f, sv) = (&mut b.fluid, &mut b.saved);
-        let scratch = &mut b.deriv[..n];
-        permute3(exec, perm, scratch, [&mut *f.x, &mut *f.y, &mut *f.vx]);
-        permute3(exec, perm, scratch, [&mut *f.vy, &mut *f.rho, &mut *f.p]);
-        permute3(
-            exec,
-            perm,
-            scratch,
-            [&mut *sv.vx, &mut *sv.vy, &mut *sv.rho],
-        );
-        permute3(exec, perm, scratch, [&mut *sv.x, &mut *sv.y, &mut []]);
-        // The particle numbers last, through the sort index itself (no longer needed).
-        let (perm, id) = (&mut b.perm[..n], &mut b.id[..n]);
+        let kept = [
+            &mut f.x,
+            &mut f.y,
+            &mut f.vx,
+            &mut f.vy,
+            &mut f.rho,
+            &mut f.p,
+            &mut sv.vx,
+            &mut sv.vy,
+            &mut sv.rho,
+            &mut sv.x,
+            &mut sv.y,
+        ];
+        let free = b.xsph_x.len();
+        if free >= n && kept.iter().all(|a| a.is_empty() || a.len() == free) {
+            // The XSPH sums are free until the next pair loop: each array is gathered into
+            // the free one, which then takes its place (one pass, no copy back).
+            for a in kept {
+                if !a.is_empty() {
+                    permute_into(exec, perm, a, b.xsph_x);
+                    core::mem::swap(a, &mut b.xsph_x);
+                }
+            }
+        } else {
+            let scratch = &mut b.deriv[..n];
+            let [x, y, vx, vy, rho, p, kvx, kvy, krho, kx, ky] = kept;
+            permute3(exec, perm, scratch, [&mut **x, &mut **y, &mut **vx]);
+            permute3(exec, perm, scratch, [&mut **vy, &mut **rho, &mut **p]);
+            permute3(exec, perm, scratch, [&mut **kvx, &mut **kvy, &mut **krho]);
+            permute3(exec, perm, scratch, [&mut **kx, &mut **ky, &mut []]);
+        }
+        // The particle numbers last, through the sort index itself (no longer needed), which
+        // then takes their place.
         {
-            let id = &*id;
-            exec.for_each_chunk(perm, &|_, chunk| {
+            let id = &*b.id;
+            exec.for_each_chunk(&mut b.perm[..n], &|_, chunk| {
                 for p in chunk.iter_mut() {
                     *p = id[*p as usize];
                 }
             });
         }
-        id.copy_from_slice(perm);
+        if b.perm.len() == b.id.len() {
+            core::mem::swap(&mut b.perm, &mut b.id);
+        } else {
+            b.id[..n].copy_from_slice(&b.perm[..n]);
+        }
         self.sorted = true;
         Ok(())
     }
@@ -1243,6 +1270,16 @@ fn unfiltered<'b, R>(
     } else {
         own
     }
+}
+
+/// `to[s] = from[perm[s]]` for every slot `s` of `perm`, in parallel chunks.
+fn permute_into<R: Real, E: Executor>(exec: &E, perm: &[u32], from: &[R], to: &mut [R]) {
+    let n = perm.len();
+    exec.for_each_chunk(&mut to[..n], &|start, out| {
+        for (o, &p) in out.iter_mut().zip(&perm[start..]) {
+            *o = from[p as usize];
+        }
+    });
 }
 
 /// `a[s] = a[perm[s]]` for each of three arrays (an empty one is skipped), gathered into
