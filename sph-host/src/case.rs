@@ -223,6 +223,19 @@ fn default_gauge_interval() -> f64 {
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
+struct InitialToml {
+    /// `none` (water at rest, the default) or `solitary` ([`crate::initial::Solitary`]).
+    wave: String,
+    /// Crest amplitude above the still level [m].
+    #[serde(default)]
+    amplitude: Option<f64>,
+    /// Crest position at t = 0 [m].
+    #[serde(default)]
+    x0: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct ProbesToml {
     /// Probe points `[x, y]` [m].
     #[serde(default)]
@@ -302,6 +315,8 @@ struct CaseToml {
     gauges: Option<GaugesToml>,
     #[serde(default)]
     probes: Option<ProbesToml>,
+    #[serde(default)]
+    initial: Option<InitialToml>,
     run: RunToml,
     /// What produced a resolved case (`case.resolved.toml`, [`crate::resolved`]): read, not
     /// used.
@@ -369,6 +384,8 @@ pub struct Case {
     pub probes: Option<crate::probes::ProbeSpec>,
     /// What the gauges' elevations are measured against.
     pub gauge_level: GaugeLevel,
+    /// The initial wave (`[initial]`), if any: `None` is water at rest.
+    pub initial: Option<crate::initial::Solitary>,
     cfg: CaseToml,
 }
 
@@ -571,6 +588,32 @@ pub fn parse_case(
         Some("depth") => GaugeLevel::Depth,
         Some(_) => return Err(input_err(&src, "gauges.level", "expected initial or depth")),
     };
+    let initial = match &cfg.initial {
+        None => None,
+        Some(i) => match i.wave.as_str() {
+            "none" => None,
+            "solitary" => {
+                let need = |v: Option<f64>, key: &str| {
+                    v.ok_or_else(|| {
+                        input_err(&src, key, "required with initial.wave = \"solitary\"")
+                    })
+                };
+                if cfg.gauges.is_some() && gauge_level != GaugeLevel::Depth {
+                    return Err(input_err(
+                        &src,
+                        "gauges.level",
+                        "expected \"depth\" with initial.wave = \"solitary\" (the surface at \
+                         t = 0 is the wave's, not the still level)",
+                    ));
+                }
+                Some(crate::initial::Solitary {
+                    amplitude: need(i.amplitude, "initial.amplitude")?,
+                    x0: need(i.x0, "initial.x0")?,
+                })
+            }
+            _ => return Err(input_err(&src, "initial.wave", "expected none or solitary")),
+        },
+    };
     Ok(Case {
         source: src,
         name: cfg.name.clone(),
@@ -584,6 +627,7 @@ pub fn parse_case(
         gauges,
         probes,
         gauge_level,
+        initial,
         cfg,
     })
 }
@@ -843,12 +887,17 @@ impl Case {
             self.gauges.len(),
         )
         .to_lowercase();
-        // Density diffusion only when on (the effects of a case without it read as before).
-        match &c.density_diffusion {
+        // Density diffusion and an initial wave only when on (the effects of a case without
+        // them read as before).
+        let e = match &c.density_diffusion {
             Some(d) if d.model != "none" => {
                 format!("{e};density_diffusion={}({})", d.model, d.delta)
             }
             _ => e,
+        };
+        match &self.initial {
+            Some(w) => format!("{e};initial=solitary(a={},x0={})", w.amplitude, w.x0),
+            None => e,
         }
     }
 
@@ -956,7 +1005,7 @@ impl Case {
                 }
             },
         };
-        Ok(SceneConfig {
+        let cfg = SceneConfig {
             ramp,
             ramp_walls,
             integrator,
@@ -985,7 +1034,11 @@ impl Case {
             gauges: &self.gauges,
             gauge_interval: c.gauges.as_ref().map(|g| g.interval).unwrap_or(0.01),
             density_bounds: (c.density_bounds[0], c.density_bounds[1]),
-        })
+        };
+        if let Some(w) = &self.initial {
+            w.check(src, &cfg)?;
+        }
+        Ok(cfg)
     }
 }
 

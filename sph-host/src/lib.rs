@@ -12,6 +12,7 @@ pub mod compare;
 pub mod dambreak;
 pub mod exec;
 pub mod gauges;
+pub mod initial;
 pub mod io;
 pub mod metrics;
 pub mod pareto;

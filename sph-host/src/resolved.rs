@@ -205,13 +205,25 @@ pub fn resolved_table(
             ]),
         );
     }
-    put(
-        "gauges",
-        table(vec![
-            ("x", floats(cfg.gauges)),
-            ("interval", Value::Float(cfg.gauge_interval)),
-        ]),
-    );
+    let mut gauges = vec![
+        ("x", floats(cfg.gauges)),
+        ("interval", Value::Float(cfg.gauge_interval)),
+    ];
+    // The level only when not the default (a case without it reads as before).
+    if case.gauge_level != crate::case::GaugeLevel::Initial {
+        gauges.push(("level", Value::String(case.gauge_level.name().into())));
+    }
+    put("gauges", table(gauges));
+    if let Some(w) = &case.initial {
+        put(
+            "initial",
+            table(vec![
+                ("wave", Value::String("solitary".into())),
+                ("amplitude", Value::Float(w.amplitude)),
+                ("x0", Value::Float(w.x0)),
+            ]),
+        );
+    }
     if let Some(p) = &case.probes {
         let points = p
             .points

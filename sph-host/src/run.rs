@@ -216,6 +216,8 @@ pub fn run_case_with(
 
 /// Validates a case's scene for its numeric backend without running it.
 pub fn validate(case: &Case, cfg: &sph_kernel::SceneConfig<'_>) -> Result<(), InputError> {
+    let block = case.initial.map(|w| w.block_config(cfg));
+    let cfg = block.as_ref().unwrap_or(cfg);
     match case.precision {
         Precision::F64 => Scene::<f64>::new(cfg)
             .map(|_| ())
@@ -439,6 +441,10 @@ pub fn fingerprint(case: &Case, cfg: &sph_kernel::SceneConfig<'_>) -> String {
     if let Some(p) = &case.probes {
         let _ = write!(fp, ";probes={p:?}");
     }
+    // Likewise the initial wave.
+    if let Some(w) = &case.initial {
+        let _ = write!(fp, ";initial={w:?}");
+    }
     fp
 }
 
@@ -448,7 +454,10 @@ fn simulate<R: Real>(
     extra: &RunExtra,
 ) -> Result<Outcome, RunError> {
     let cfg = case.scene_config()?;
-    let scene = Scene::<R>::new(&cfg).map_err(|e| scene_error::<R>(case, &cfg, e))?;
+    // An initial wave: the kernel builds a deeper block, the host places the wave over it.
+    let block = case.initial.map(|w| w.block_config(&cfg));
+    let kcfg = block.as_ref().unwrap_or(&cfg);
+    let scene = Scene::<R>::new(kcfg).map_err(|e| scene_error::<R>(case, kcfg, e))?;
     let sizes = scene.sizes;
     let need = bytes_needed::<R>(&sizes);
     if let Some(avail) = mem_available() {
@@ -479,6 +488,9 @@ fn simulate<R: Real>(
         .map_err(|e| RunError::Io(format!("internal: {e}")))?;
     if let Some(path) = extra.vector_path {
         sim.set_vector_path(path);
+    }
+    if let Some(w) = &case.initial {
+        w.place(&cfg, &mut sim);
     }
     let fingerprint = fingerprint(case, &cfg);
     let mut rec = Recorder {
