@@ -17,7 +17,9 @@ Per resolution (RUNS/solitary.csv):
   kept_20    the crest 20 depths on (the last gauge) over A, and over the crest 2 depths on
              (the first gauge after the start, where the initial transient has passed);
   c_fit      the celerity from a least-squares line through the crest times t_crest of the
-             gauges 2 to 20 depths on, over sqrt(g D); c_mid the same through t_mid; beside
+             gauges 2 to 20 depths on, over sqrt(g D); c_mid the same through t_mid (the gauges
+             4 to 20 depths on: 2 depths ahead of the crest the surface is above half the
+             crest at t = 0, so the series has no up-crossing); beside
              the relations at eps = A/D and at eps = the mean measured crest over D:
                linear       c/sqrt(gD) = 1
                Rayleigh     sqrt(1 + eps)                         (Boussinesq 1872, Rayleigh 1876)
@@ -127,7 +129,10 @@ def main():
             tms.append(tm)
             crests.append(c)
         c_fit = fit(xs[1:], tcs[1:])
-        c_mid = fit(xs[1:], tms[1:])
+        # The gauges the wave reaches after t = 0 (ahead of the crest by more than its half
+        # width): t_mid is defined there.
+        ok = [(x, tm) for x, tm in zip(xs, tms) if not math.isnan(tm)]
+        c_mid = fit([x for x, _ in ok], [tm for _, tm in ok])
         mean = sum(crests[1:]) / len(crests[1:])
         root = math.sqrt(G * DEPTH)
         row = [ppd, f"{crests[1] / AMPLITUDE:.3f}", f"{crests[-1] / AMPLITUDE:.3f}",

@@ -184,6 +184,34 @@ struct GaugesToml {
     /// What the elevation is measured against: `initial` or `depth` ([`GaugeLevel`]).
     #[serde(default)]
     level: Option<String>,
+    /// How the surface is found: `density` or `particles` ([`GaugeDetector`]).
+    #[serde(default)]
+    detector: Option<String>,
+}
+
+/// How a gauge finds the free surface (`gauges.detector`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GaugeDetector {
+    /// `density` (the default, SPEC 3.4): from the tank's top down, the first point where the
+    /// SPH-interpolated density reaches 850 kg/m^3 (the kernel's [`sph_kernel::gauge`]); it
+    /// reads about h/2 below the particles' surface and sees a gap under the top row.
+    #[default]
+    Density,
+    /// `particles`: the particles' own surface, the highest fluid particle within dx/2 of the
+    /// gauge's x plus dx/2 (the still block's top particle stands dx/2 below its surface), at
+    /// the end of the step that takes the sample; a column with no particle reads as the
+    /// density detector does (the solid under the gauge).
+    Particles,
+}
+
+impl GaugeDetector {
+    /// The key's value in a case file.
+    pub fn name(self) -> &'static str {
+        match self {
+            GaugeDetector::Density => "density",
+            GaugeDetector::Particles => "particles",
+        }
+    }
 }
 
 /// What a gauge's elevation eta is measured against (`gauges.level`).
@@ -208,11 +236,18 @@ impl GaugeLevel {
         }
     }
 
-    /// The definition of eta, for the headers and labels of the gauge outputs.
-    pub fn definition(self, depth: f64) -> String {
-        match self {
-            GaugeLevel::Initial => "eta = y_surface(t) - y_surface(0)".into(),
+    /// The definition of eta, for the headers and labels of the gauge outputs, with the
+    /// detector named when it is not the default.
+    pub fn definition(self, depth: f64, detector: GaugeDetector) -> String {
+        let eta = match self {
+            GaugeLevel::Initial => "eta = y_surface(t) - y_surface(0)".to_string(),
             GaugeLevel::Depth => format!("eta = y_surface(t) - D, D = {depth} m"),
+        };
+        match detector {
+            GaugeDetector::Density => eta,
+            GaugeDetector::Particles => {
+                format!("{eta}; gauges.detector = particles: highest particle within dx/2, + dx/2")
+            }
         }
     }
 }
@@ -384,6 +419,8 @@ pub struct Case {
     pub probes: Option<crate::probes::ProbeSpec>,
     /// What the gauges' elevations are measured against.
     pub gauge_level: GaugeLevel,
+    /// How the gauges find the surface.
+    pub gauge_detector: GaugeDetector,
     /// The initial wave (`[initial]`), if any: `None` is water at rest.
     pub initial: Option<crate::initial::Solitary>,
     cfg: CaseToml,
@@ -588,6 +625,17 @@ pub fn parse_case(
         Some("depth") => GaugeLevel::Depth,
         Some(_) => return Err(input_err(&src, "gauges.level", "expected initial or depth")),
     };
+    let gauge_detector = match cfg.gauges.as_ref().and_then(|g| g.detector.as_deref()) {
+        None | Some("density") => GaugeDetector::Density,
+        Some("particles") => GaugeDetector::Particles,
+        Some(_) => {
+            return Err(input_err(
+                &src,
+                "gauges.detector",
+                "expected density or particles",
+            ))
+        }
+    };
     let initial = match &cfg.initial {
         None => None,
         Some(i) => match i.wave.as_str() {
@@ -627,6 +675,7 @@ pub fn parse_case(
         gauges,
         probes,
         gauge_level,
+        gauge_detector,
         initial,
         cfg,
     })

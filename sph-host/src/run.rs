@@ -1,6 +1,6 @@
 //! Drives the kernel: allocation, the time loop, progress, gauges, snapshots, the summary.
 
-use crate::case::{Case, CaseKind, GaugeLevel, InputError, Precision};
+use crate::case::{Case, CaseKind, GaugeDetector, GaugeLevel, InputError, Precision};
 use crate::exec::Threads;
 use crate::io::{err_line, key_value_csv, summary_case, write_atomic, write_atomic_with};
 use crate::metrics;
@@ -441,7 +441,10 @@ pub fn fingerprint(case: &Case, cfg: &sph_kernel::SceneConfig<'_>) -> String {
     if let Some(p) = &case.probes {
         let _ = write!(fp, ";probes={p:?}");
     }
-    // Likewise the initial wave.
+    // Likewise the gauge detector and the initial wave.
+    if case.gauge_detector != crate::case::GaugeDetector::Density {
+        let _ = write!(fp, ";gauge_detector={:?}", case.gauge_detector);
+    }
     if let Some(w) = &case.initial {
         let _ = write!(fp, ";initial={w:?}");
     }
@@ -654,7 +657,13 @@ fn simulate<R: Real>(
         if let Some(s) = sim.gauge_sample() {
             rec.gauge_t.push(s.t.to_f64());
             for (k, y) in s.y.iter().enumerate() {
-                rec.gauge_y[k].push(y.to_f64());
+                let y = match case.gauge_detector {
+                    GaugeDetector::Density => y.to_f64(),
+                    GaugeDetector::Particles => {
+                        particle_surface(&sim, case.gauges[k], case.dx()).unwrap_or(y.to_f64())
+                    }
+                };
+                rec.gauge_y[k].push(y);
             }
         }
         if opts.write_files {
@@ -949,6 +958,18 @@ fn gauge_metrics(case: &Case, rec: &Recorder, summary: &mut Vec<(String, String)
     }
 }
 
+/// The particles' own surface at `x` (`gauges.detector = "particles"`): the highest fluid
+/// particle within `dx/2` of `x`, plus `dx/2`; `None` if no particle is that close.
+fn particle_surface<R: Real>(sim: &Simulation<'_, R>, x: f64, dx: f64) -> Option<f64> {
+    let f = sim.fluid();
+    f.x.iter()
+        .zip(f.y)
+        .filter(|(px, _)| (px.to_f64() - x).abs() <= 0.5 * dx)
+        .map(|(_, py)| py.to_f64())
+        .max_by(f64::total_cmp)
+        .map(|y| y + 0.5 * dx)
+}
+
 /// The paper's SPH wave speed between WG4 and WG8 \[m/s\] (SPEC 3.5).
 const PAPER_SPEED: f64 = 1.74;
 
@@ -983,6 +1004,10 @@ fn motion_start(motion: &[(f64, f64)]) -> Option<f64> {
 /// moves, or the last sample of a run without a moving plate.
 fn gauge_levels(case: &Case, rec: &Recorder, summary: &mut Vec<(String, String)>) {
     summary.push(("gauge_level".into(), case.gauge_level.name().into()));
+    // The detector only when not the default (a summary without it reads as before).
+    if case.gauge_detector != GaugeDetector::Density {
+        summary.push(("gauge_detector".into(), case.gauge_detector.name().into()));
+    }
     let t_move = motion_start(&case.motion);
     let k = match t_move {
         Some(tm) => rec.gauge_t.iter().rposition(|&t| t <= tm),
@@ -1009,7 +1034,9 @@ fn gauge_levels(case: &Case, rec: &Recorder, summary: &mut Vec<(String, String)>
 
 fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError> {
     let eta = etas(case, rec);
-    let definition = case.gauge_level.definition(case.depth());
+    let definition = case
+        .gauge_level
+        .definition(case.depth(), case.gauge_detector);
     let csv = crate::gauges::gauges_csv(&rec.gauge_t, &eta, case.gauge_level, &definition);
     let path = out.join("gauges.csv");
     write_atomic(&path, &csv).map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;

@@ -121,3 +121,44 @@ fn gauge_level_and_filter_method_values_are_checked() {
         c.scene_config().expect("a valid filter");
     }
 }
+
+#[test]
+fn the_particle_detector_reads_the_particles_surface_and_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("density"), dir.path().join("particles"));
+    let sa = run(&a, &["gauges.level=\"depth\""]);
+    let sb = run(
+        &b,
+        &["gauges.level=\"depth\"", "gauges.detector=\"particles\""],
+    );
+    assert!(
+        !sa.contains_key("gauge_detector"),
+        "the default is not named"
+    );
+    assert_eq!(sb["gauge_detector"], "particles");
+    let (ca, _) = gauges(&a);
+    let (cb, rb) = gauges(&b);
+    assert_eq!(
+        ca,
+        "# gauges.level = depth: eta = y_surface(t) - D, D = 0.2 m"
+    );
+    assert_eq!(
+        cb,
+        "# gauges.level = depth: eta = y_surface(t) - D, D = 0.2 m; gauges.detector = particles: \
+         highest particle within dx/2, + dx/2"
+    );
+    for g in 1..=3 {
+        // The lattice's top particle stands dx/2 below D: the particles' surface is D at t = 0,
+        // where the density detector reads about h/2 = 0.015 m lower.
+        assert!(rb[0][g].abs() < 1e-12, "WG{g} at t = 0: {}", rb[0][g]);
+        let off: f64 = sa[&format!("gauge_offset_wg{g}")].parse().unwrap();
+        assert!(
+            (-0.02..-0.01).contains(&off),
+            "WG{g} density offset {off} m"
+        );
+        // Still water: the top particles stay within a tenth of a spacing of their rows.
+        for r in &rb {
+            assert!(r[g].abs() < 0.002, "WG{g} at t = {}: {} m", r[0], r[g]);
+        }
+    }
+}

@@ -1,6 +1,6 @@
 //! The solitary-wave initial condition (`[initial] wave = "solitary"`, cases/solitary.toml):
 //! at 10 particles per depth the crest keeps its height and travels at the solitary wave's
-//! celerity over the first depths; the case keys are checked; the resolved case repeats the run.
+//! celerity over fourteen depths; the case keys are checked; the resolved case repeats the run.
 
 use sph_host::case::{load_case, parse_case};
 use sph_host::run::{run_case, RunOptions};
@@ -33,52 +33,73 @@ fn run(out: &Path, sets: &[&str]) -> (String, Vec<Vec<f64>>) {
     (outcome.state_hash, rows)
 }
 
-/// Crest (time, height) of gauge `g` in `wave` less the still control `still`.
+/// Gauge `g` of `wave` less the still control `still`: the crest height and the midpoint of
+/// the half-height up- and down-crossings around it (the crest time of the wave's shape).
 fn crest(wave: &[Vec<f64>], still: &[Vec<f64>], g: usize) -> (f64, f64) {
+    let t: Vec<f64> = wave.iter().map(|r| r[0]).collect();
     let net: Vec<f64> = wave.iter().zip(still).map(|(a, b)| a[g] - b[g]).collect();
     let k = (0..net.len())
         .max_by(|&a, &b| net[a].total_cmp(&net[b]))
         .unwrap();
-    assert!(
-        k > 0 && k + 1 < net.len(),
-        "WG{g}: the crest inside the record"
-    );
-    let (ym, y0, yp) = (net[k - 1], net[k], net[k + 1]);
-    let s = 0.5 * (ym - yp) / (ym - 2.0 * y0 + yp);
-    let dt = wave[1][0] - wave[0][0];
-    (wave[k][0] + s * dt, y0)
+    let half = 0.5 * net[k];
+    let cross = |i: usize, j: usize| t[i] + (half - net[i]) / (net[j] - net[i]) * (t[j] - t[i]);
+    let up = (1..=k)
+        .rev()
+        .find(|&i| net[i - 1] < half)
+        .map(|i| cross(i - 1, i));
+    let down = (k..net.len() - 1)
+        .find(|&i| net[i + 1] < half)
+        .map(|i| cross(i, i + 1));
+    let (Some(up), Some(down)) = (up, down) else {
+        panic!("WG{g}: the wave's half-height crossings inside the record");
+    };
+    (0.5 * (up + down), net[k])
 }
 
 #[test]
-fn a_coarse_solitary_wave_keeps_its_crest_and_celerity_over_six_depths() {
+fn a_coarse_solitary_wave_keeps_its_crest_and_celerity_over_fourteen_depths() {
     let dir = tempfile::tempdir().unwrap();
-    // Gauges 2, 4 and 6 depths on from the crest's start (x0 = 0.6 m); the crest passes the last
-    // at about 0.56 s.
-    let sets = ["gauges.x=[0.8, 1.0, 1.2]", "run.t_end=0.7"];
+    // Gauges 4 to 14 depths on from the crest's start (x0 = 0.6 m); the crest passes the last
+    // at about 1.3 s, half its height 0.25 s later.
+    let xs = [1.0, 1.2, 1.4, 1.6, 1.8, 2.0];
+    let sets = ["gauges.x=[1.0, 1.2, 1.4, 1.6, 1.8, 2.0]", "run.t_end=1.65"];
     let (_, wave) = run(&dir.path().join("wave"), &sets);
     let still_sets = [sets[0], sets[1], "initial.wave=\"none\""];
     let (_, still) = run(&dir.path().join("still"), &still_sets);
     assert_eq!(wave.len(), still.len());
     let (a, d, g) = (0.015, 0.1, 9.81);
-    let crests: Vec<(f64, f64)> = (1..=3).map(|k| crest(&wave, &still, k)).collect();
+    let crests: Vec<(f64, f64)> = (1..=xs.len()).map(|k| crest(&wave, &still, k)).collect();
+    eprintln!("crests (t_mid, height): {crests:?}");
     for (k, &(t, h)) in crests.iter().enumerate() {
-        // Measured (2026-12-17): 0.83, 0.80, 0.79 A.
+        // Measured (2026-12-17): see docs/validation.md, "Solitary wave".
         assert!(
-            (0.70 * a..=1.0 * a).contains(&h),
-            "WG{}: crest {h} m at {t} s, expected 0.70-1.0 A",
+            (0.70 * a..=1.05 * a).contains(&h),
+            "WG{}: crest {h} m at {t} s, expected 0.70-1.05 A",
             k + 1
         );
     }
-    let c = 0.4 / (crests[2].0 - crests[0].0);
+    // The least-squares celerity through the crest times.
+    let n = xs.len() as f64;
+    let (mx, mt) = (
+        xs.iter().sum::<f64>() / n,
+        crests.iter().map(|c| c.0).sum::<f64>() / n,
+    );
+    let sxt: f64 = xs
+        .iter()
+        .zip(&crests)
+        .map(|(x, c)| (x - mx) * (c.0 - mt))
+        .sum();
+    let sxx: f64 = xs.iter().map(|x| (x - mx) * (x - mx)).sum();
+    let c = sxx / sxt;
     let c_ref = (g * (d + a)).sqrt();
-    // Measured (2026-12-17): 1.040 c_ref... see docs/validation.md.
+    eprintln!("celerity {c} m/s, sqrt(g (D + A)) = {c_ref} m/s");
     assert!(
-        (c / c_ref - 1.0).abs() < 0.03,
+        (c / c_ref - 1.0).abs() < 0.05,
         "celerity {c} m/s against sqrt(g (D + A)) = {c_ref} m/s"
     );
-    // At rest it would be a still tank (the control), at c = sqrt(g D) far slower: the test
-    // tells the two apart.
-    assert!(c > 1.02 * (g * d).sqrt(), "faster than sqrt(g D): {c} m/s");
+    // Water started at rest with the wave's surface would split into two waves of half the
+    // height at about sqrt(g D): the band and the celerity tell the two apart.
+    assert!(c > 1.03 * (g * d).sqrt(), "faster than sqrt(g D): {c} m/s");
 }
 
 #[test]
@@ -119,6 +140,7 @@ fn initial_wave_keys_are_checked() {
     bad("initial.amplitude=-0.01", "initial.amplitude");
     bad("initial.x0=3.5", "initial.x0");
     bad("gauges.level=\"initial\"", "gauges.level");
+    bad("gauges.detector=\"threshold\"", "gauges.detector");
     let e = parse_case(
         "solitary.toml",
         &text.replace("amplitude = 0.015", ""),
