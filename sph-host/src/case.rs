@@ -197,8 +197,8 @@ pub enum GaugeDetector {
     /// reads about h/2 below the particles' surface and sees a gap under the top row.
     #[default]
     Density,
-    /// `particles`: the particles' own surface, the highest fluid particle within dx/2 of the
-    /// gauge's x plus dx/2 (the still block's top particle stands dx/2 below its surface), at
+    /// `particles`: the particles' own surface, the highest fluid particle within 3 dx/4 of
+    /// the gauge's x plus dx/2 (the still block's top particle stands dx/2 below its surface), at
     /// the end of the step that takes the sample; a column with no particle reads as the
     /// density detector does (the solid under the gauge).
     Particles,
@@ -246,7 +246,9 @@ impl GaugeLevel {
         match detector {
             GaugeDetector::Density => eta,
             GaugeDetector::Particles => {
-                format!("{eta}; gauges.detector = particles: highest particle within dx/2, + dx/2")
+                format!(
+                    "{eta}; gauges.detector = particles: highest particle within 3 dx/4, + dx/2"
+                )
             }
         }
     }

@@ -959,12 +959,15 @@ fn gauge_metrics(case: &Case, rec: &Recorder, summary: &mut Vec<(String, String)
 }
 
 /// The particles' own surface at `x` (`gauges.detector = "particles"`): the highest fluid
-/// particle within `dx/2` of `x`, plus `dx/2`; `None` if no particle is that close.
+/// particle within `3 dx/4` of `x`, plus `dx/2`; `None` if no particle is that close. The
+/// band holds one lattice column when the gauge stands on one and two when it stands between
+/// two, a quarter spacing from its edges either way (a band of `dx/2` has lattice columns on
+/// its edges and catches parts of them).
 fn particle_surface<R: Real>(sim: &Simulation<'_, R>, x: f64, dx: f64) -> Option<f64> {
     let f = sim.fluid();
     f.x.iter()
         .zip(f.y)
-        .filter(|(px, _)| (px.to_f64() - x).abs() <= 0.5 * dx)
+        .filter(|(px, _)| (px.to_f64() - x).abs() <= 0.75 * dx)
         .map(|(_, py)| py.to_f64())
         .max_by(f64::total_cmp)
         .map(|y| y + 0.5 * dx)

@@ -145,12 +145,13 @@ fn the_particle_detector_reads_the_particles_surface_and_is_named() {
     assert_eq!(
         cb,
         "# gauges.level = depth: eta = y_surface(t) - D, D = 0.2 m; gauges.detector = particles: \
-         highest particle within dx/2, + dx/2"
+         highest particle within 3 dx/4, + dx/2"
     );
     for g in 1..=3 {
-        // The lattice's top particle stands dx/2 below D: the particles' surface is D at t = 0,
-        // where the density detector reads about h/2 = 0.015 m lower.
-        assert!(rb[0][g].abs() < 1e-12, "WG{g} at t = 0: {}", rb[0][g]);
+        // The lattice's top particle stands dx/2 below D: the particles' surface is D at t = 0
+        // (read at the end of the first step: measured -7e-8 m, 2026-12-17), where the density
+        // detector reads about h/2 = 0.015 m lower.
+        assert!(rb[0][g].abs() < 1e-6, "WG{g} at t = 0: {}", rb[0][g]);
         let off: f64 = sa[&format!("gauge_offset_wg{g}")].parse().unwrap();
         assert!(
             (-0.02..-0.01).contains(&off),
