@@ -184,6 +184,34 @@ struct GaugesToml {
     /// What the elevation is measured against: `initial` or `depth` ([`GaugeLevel`]).
     #[serde(default)]
     level: Option<String>,
+    /// How the surface is found: `density` or `particles` ([`GaugeDetector`]).
+    #[serde(default)]
+    detector: Option<String>,
+}
+
+/// How a gauge finds the free surface (`gauges.detector`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GaugeDetector {
+    /// `density` (the default, SPEC 3.4): from the tank's top down, the first point where the
+    /// SPH-interpolated density reaches 850 kg/m^3 (the kernel's [`sph_kernel::gauge`]); it
+    /// reads about h/2 below the particles' surface and sees a gap under the top row.
+    #[default]
+    Density,
+    /// `particles`: the particles' own surface, the highest fluid particle within 3 dx/4 of
+    /// the gauge's x plus dx/2 (the still block's top particle stands dx/2 below its surface), at
+    /// the end of the step that takes the sample; a column with no particle reads as the
+    /// density detector does (the solid under the gauge).
+    Particles,
+}
+
+impl GaugeDetector {
+    /// The key's value in a case file.
+    pub fn name(self) -> &'static str {
+        match self {
+            GaugeDetector::Density => "density",
+            GaugeDetector::Particles => "particles",
+        }
+    }
 }
 
 /// What a gauge's elevation eta is measured against (`gauges.level`).
@@ -208,17 +236,39 @@ impl GaugeLevel {
         }
     }
 
-    /// The definition of eta, for the headers and labels of the gauge outputs.
-    pub fn definition(self, depth: f64) -> String {
-        match self {
-            GaugeLevel::Initial => "eta = y_surface(t) - y_surface(0)".into(),
+    /// The definition of eta, for the headers and labels of the gauge outputs, with the
+    /// detector named when it is not the default.
+    pub fn definition(self, depth: f64, detector: GaugeDetector) -> String {
+        let eta = match self {
+            GaugeLevel::Initial => "eta = y_surface(t) - y_surface(0)".to_string(),
             GaugeLevel::Depth => format!("eta = y_surface(t) - D, D = {depth} m"),
+        };
+        match detector {
+            GaugeDetector::Density => eta,
+            GaugeDetector::Particles => {
+                format!(
+                    "{eta}; gauges.detector = particles: highest particle within 3 dx/4, + dx/2"
+                )
+            }
         }
     }
 }
 
 fn default_gauge_interval() -> f64 {
     0.01
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct InitialToml {
+    /// `none` (water at rest, the default) or `solitary` ([`crate::initial::Solitary`]).
+    wave: String,
+    /// Crest amplitude above the still level [m].
+    #[serde(default)]
+    amplitude: Option<f64>,
+    /// Crest position at t = 0 [m].
+    #[serde(default)]
+    x0: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -302,6 +352,8 @@ struct CaseToml {
     gauges: Option<GaugesToml>,
     #[serde(default)]
     probes: Option<ProbesToml>,
+    #[serde(default)]
+    initial: Option<InitialToml>,
     run: RunToml,
     /// What produced a resolved case (`case.resolved.toml`, [`crate::resolved`]): read, not
     /// used.
@@ -369,6 +421,10 @@ pub struct Case {
     pub probes: Option<crate::probes::ProbeSpec>,
     /// What the gauges' elevations are measured against.
     pub gauge_level: GaugeLevel,
+    /// How the gauges find the surface.
+    pub gauge_detector: GaugeDetector,
+    /// The initial wave (`[initial]`), if any: `None` is water at rest.
+    pub initial: Option<crate::initial::Solitary>,
     cfg: CaseToml,
 }
 
@@ -571,6 +627,43 @@ pub fn parse_case(
         Some("depth") => GaugeLevel::Depth,
         Some(_) => return Err(input_err(&src, "gauges.level", "expected initial or depth")),
     };
+    let gauge_detector = match cfg.gauges.as_ref().and_then(|g| g.detector.as_deref()) {
+        None | Some("density") => GaugeDetector::Density,
+        Some("particles") => GaugeDetector::Particles,
+        Some(_) => {
+            return Err(input_err(
+                &src,
+                "gauges.detector",
+                "expected density or particles",
+            ))
+        }
+    };
+    let initial = match &cfg.initial {
+        None => None,
+        Some(i) => match i.wave.as_str() {
+            "none" => None,
+            "solitary" => {
+                let need = |v: Option<f64>, key: &str| {
+                    v.ok_or_else(|| {
+                        input_err(&src, key, "required with initial.wave = \"solitary\"")
+                    })
+                };
+                if cfg.gauges.is_some() && gauge_level != GaugeLevel::Depth {
+                    return Err(input_err(
+                        &src,
+                        "gauges.level",
+                        "expected \"depth\" with initial.wave = \"solitary\" (the surface at \
+                         t = 0 is the wave's, not the still level)",
+                    ));
+                }
+                Some(crate::initial::Solitary {
+                    amplitude: need(i.amplitude, "initial.amplitude")?,
+                    x0: need(i.x0, "initial.x0")?,
+                })
+            }
+            _ => return Err(input_err(&src, "initial.wave", "expected none or solitary")),
+        },
+    };
     Ok(Case {
         source: src,
         name: cfg.name.clone(),
@@ -584,6 +677,8 @@ pub fn parse_case(
         gauges,
         probes,
         gauge_level,
+        gauge_detector,
+        initial,
         cfg,
     })
 }
@@ -843,12 +938,17 @@ impl Case {
             self.gauges.len(),
         )
         .to_lowercase();
-        // Density diffusion only when on (the effects of a case without it read as before).
-        match &c.density_diffusion {
+        // Density diffusion and an initial wave only when on (the effects of a case without
+        // them read as before).
+        let e = match &c.density_diffusion {
             Some(d) if d.model != "none" => {
                 format!("{e};density_diffusion={}({})", d.model, d.delta)
             }
             _ => e,
+        };
+        match &self.initial {
+            Some(w) => format!("{e};initial=solitary(a={},x0={})", w.amplitude, w.x0),
+            None => e,
         }
     }
 
@@ -956,7 +1056,7 @@ impl Case {
                 }
             },
         };
-        Ok(SceneConfig {
+        let cfg = SceneConfig {
             ramp,
             ramp_walls,
             integrator,
@@ -985,7 +1085,11 @@ impl Case {
             gauges: &self.gauges,
             gauge_interval: c.gauges.as_ref().map(|g| g.interval).unwrap_or(0.01),
             density_bounds: (c.density_bounds[0], c.density_bounds[1]),
-        })
+        };
+        if let Some(w) = &self.initial {
+            w.check(src, &cfg)?;
+        }
+        Ok(cfg)
     }
 }
 
