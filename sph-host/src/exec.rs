@@ -32,6 +32,21 @@ impl Executor for Rayon {
             .for_each(|(k, (ca, cb))| f(k * CHUNK, ca, cb));
     }
 
+    fn reduce_chunks<T: Copy + Send + Sync>(
+        &self,
+        n: usize,
+        f: &(dyn Fn(usize, usize) -> T + Sync),
+        combine: &(dyn Fn(T, T) -> T + Sync),
+        empty: T,
+    ) -> T {
+        // `combine` is exact and order independent (the kernel's contract), so rayon's
+        // reduction tree changes no bit.
+        (0..n.div_ceil(CHUNK))
+            .into_par_iter()
+            .map(|k| f(k * CHUNK, CHUNK.min(n - k * CHUNK)))
+            .reduce(|| empty, combine)
+    }
+
     fn for_each_split<C: Chunks>(&self, data: C, f: &(dyn Fn(usize, C) + Sync)) {
         // The same CHUNK-sized partition as the sequential default, handed to the pool.
         let mut pieces = Vec::with_capacity(data.len() / CHUNK + 1);

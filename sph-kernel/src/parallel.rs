@@ -68,6 +68,22 @@ pub trait Executor {
         }
     }
 
+    /// `f(start, len)` for each [`CHUNK`]-sized chunk of `0..n`, combined by `combine`, which
+    /// must be exact, associative and commutative (a maximum, a logical and), so that any
+    /// schedule gives the same answer; `empty` is its identity. The default runs the chunks
+    /// in order on the calling thread.
+    fn reduce_chunks<T: Copy + Send + Sync>(
+        &self,
+        n: usize,
+        f: &(dyn Fn(usize, usize) -> T + Sync),
+        combine: &(dyn Fn(T, T) -> T + Sync),
+        empty: T,
+    ) -> T {
+        (0..n).step_by(CHUNK).fold(empty, |acc, start| {
+            combine(acc, f(start, CHUNK.min(n - start)))
+        })
+    }
+
     /// Calls `f(start, chunk)` over the [`CHUNK`]-sized chunks of several slices cut alike
     /// ([`Chunks`]). The default runs them in order on the calling thread.
     fn for_each_split<C: Chunks>(&self, data: C, f: &(dyn Fn(usize, C) + Sync)) {

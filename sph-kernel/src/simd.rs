@@ -223,6 +223,7 @@ pub struct Source<'s, R> {
 
 impl<'s, R> Source<'s, R> {
     /// Position, density, pressure and velocity of a source, cut to their common length.
+    #[inline(always)]
     pub fn new(
         (x, y): (&'s [R], &'s [R]),
         rho: &'s [R],
@@ -243,6 +244,7 @@ impl<'s, R> Source<'s, R> {
     }
 
     /// The common length.
+    #[inline(always)]
     pub fn len(&self) -> usize {
         self.rho.len()
     }
