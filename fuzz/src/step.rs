@@ -220,6 +220,7 @@ impl Input {
                 },
             },
             hydrostatic_ghosts: self.hydrostatic,
+            edge_bed_regions: false,
             walls: if ramp.is_some() {
                 WallMethod::Dummy
             } else {

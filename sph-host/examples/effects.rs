@@ -47,6 +47,7 @@ fn config(v: &str) -> SceneConfig<'static> {
         xsph_eps: None,
         shepard_period: None,
         hydrostatic_ghosts: false,
+        edge_bed_regions: false,
         ..SceneConfig::default()
     };
     let on = |name: &str| v == name || v == "all";

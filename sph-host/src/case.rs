@@ -125,6 +125,9 @@ struct WallsToml {
     method: String,
     #[serde(default = "default_true")]
     hydrostatic_correction: bool,
+    /// SPEC 2.2 to the letter at the plate's edges (`SceneConfig::edge_bed_regions`).
+    #[serde(default)]
+    edge_bed_regions: bool,
 }
 
 fn default_wall_method() -> String {
@@ -808,6 +811,7 @@ impl Case {
         let walls = c.walls.clone().unwrap_or(WallsToml {
             method: default_wall_method(),
             hydrostatic_correction: true,
+            edge_bed_regions: false,
         });
         let plate = match &c.plate {
             Some(p) if p.enabled => {
@@ -843,6 +847,12 @@ impl Case {
             self.gauges.len(),
         )
         .to_lowercase();
+        // Edge bed regions only when on (the effects of a case without them read as before).
+        let e = if walls.edge_bed_regions {
+            format!("{e};edge_bed_regions=true")
+        } else {
+            e
+        };
         // Density diffusion only when on (the effects of a case without it read as before).
         match &c.density_diffusion {
             Some(d) if d.model != "none" => {
@@ -980,6 +990,7 @@ impl Case {
             density_diffusion,
             cfl: c.cfl,
             hydrostatic_ghosts,
+            edge_bed_regions: c.walls.as_ref().is_some_and(|w| w.edge_bed_regions),
             walls,
             plate,
             gauges: &self.gauges,

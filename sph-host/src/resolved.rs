@@ -168,16 +168,18 @@ pub fn resolved_table(
         WallMethod::Ghost => "ghost",
         WallMethod::Dummy => "dummy",
     };
-    put(
-        "walls",
-        table(vec![
-            ("method", Value::String(method.into())),
-            (
-                "hydrostatic_correction",
-                Value::Boolean(cfg.hydrostatic_ghosts),
-            ),
-        ]),
-    );
+    let mut walls = vec![
+        ("method", Value::String(method.into())),
+        (
+            "hydrostatic_correction",
+            Value::Boolean(cfg.hydrostatic_ghosts),
+        ),
+    ];
+    // Only when on (the resolved file of a case without it reads as before).
+    if cfg.edge_bed_regions {
+        walls.push(("edge_bed_regions", Value::Boolean(true)));
+    }
+    put("walls", table(walls));
     if let Some(p) = cfg.plate {
         let mut v = vec![
             ("enabled", Value::Boolean(true)),

@@ -244,7 +244,29 @@ impl<R: Real> Walls<R> {
     /// ([`Walls::ramp_ghosts`]), then plate-edge ghosts. Over the ramp's span
     /// (`ramp.x0 <= x < ramp.x0 + ramp.length`) there is no bottom ghost: the slope is the wall.
     #[inline]
-    pub fn ghosts(&self, x: R, y: R, vx: R, vy: R, reg: u8, mut emit: impl FnMut(Ghost<R>)) {
+    pub fn ghosts(&self, x: R, y: R, vx: R, vy: R, reg: u8, emit: impl FnMut(Ghost<R>)) {
+        self.ghosts_with(x, y, vx, vy, reg, false, emit);
+    }
+
+    /// [`Walls::ghosts`], with the choice of SPEC 2.2 to the letter at the plate's edges
+    /// (`edge_bed_regions`, [`crate::SceneConfig::edge_bed_regions`]): while the plate's top is
+    /// less than 2h above the bed, the bed ghosts (and bed corner ghosts) of a particle of
+    /// region 4 or 5 are emitted twice, tagged with each of the two regions of its side, so
+    /// that regions 4 and 5 see them as before and the fluid over the plate (region 3) does
+    /// not. From 2h up nothing over the plate can reach them, and they are untagged as without
+    /// the choice.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub fn ghosts_with(
+        &self,
+        x: R,
+        y: R,
+        vx: R,
+        vy: R,
+        reg: u8,
+        edge_bed_regions: bool,
+        mut emit: impl FnMut(Ghost<R>),
+    ) {
         let zero = R::ZERO;
         let r = self.reach;
         let near_l = x < r;
@@ -274,30 +296,43 @@ impl<R: Real> Walls<R> {
         }
         if near_b {
             let (yb, vyb) = (mirror(lvl, y), mirror(vb, vy));
-            emit(Ghost {
-                x,
-                y: yb,
-                vx,
-                vy: vyb,
-                tag: tb,
-            });
-            if near_l {
+            let low_plate = matches!(self.plate, Some((_, _, s)) if s.top < r);
+            let tags = match reg {
+                region::RIGHT_FACE | region::RIGHT_DIAG if edge_bed_regions && low_plate => {
+                    [region::RIGHT_FACE, region::RIGHT_DIAG]
+                }
+                region::LEFT_FACE | region::LEFT_DIAG if edge_bed_regions && low_plate => {
+                    [region::LEFT_FACE, region::LEFT_DIAG]
+                }
+                _ => [tb, tb],
+            };
+            let copies = if tags[0] == tags[1] { 1 } else { 2 };
+            for &tag in &tags[..copies] {
                 emit(Ghost {
-                    x: xl,
+                    x,
                     y: yb,
-                    vx: vxm,
+                    vx,
                     vy: vyb,
-                    tag: tb,
+                    tag,
                 });
-            }
-            if near_r {
-                emit(Ghost {
-                    x: xr,
-                    y: yb,
-                    vx: vxm,
-                    vy: vyb,
-                    tag: tb,
-                });
+                if near_l {
+                    emit(Ghost {
+                        x: xl,
+                        y: yb,
+                        vx: vxm,
+                        vy: vyb,
+                        tag,
+                    });
+                }
+                if near_r {
+                    emit(Ghost {
+                        x: xr,
+                        y: yb,
+                        vx: vxm,
+                        vy: vyb,
+                        tag,
+                    });
+                }
             }
         }
         self.ramp_ghosts(x, y, vx, vy, &mut emit);

@@ -191,6 +191,11 @@ pub struct SceneConfig<'a> {
     pub integrator: Integrator,
     /// Hydrostatic correction of ghosts below the bed and the plate (SPEC 2.1).
     pub hydrostatic_ghosts: bool,
+    /// SPEC 2.2 to the letter at the plate's edges (default off): while the plate's top is less
+    /// than 2h above the bed, the bed ghosts of the fluid beside the plate (regions 4 and 5)
+    /// are seen by those two regions only, not by the fluid over the plate (region 3) across
+    /// the edge. Off, they are untagged and every particle sees them.
+    pub edge_bed_regions: bool,
     /// Wall method.
     pub walls: WallMethod,
     /// The moving plate, if any.
@@ -229,6 +234,7 @@ impl Default for SceneConfig<'_> {
             cfl: 0.2,
             integrator: Integrator::Verlet { euler_every: 40 },
             hydrostatic_ghosts: true,
+            edge_bed_regions: false,
             walls: WallMethod::Ghost,
             plate: None,
             ramp: None,
@@ -341,6 +347,9 @@ pub struct Scene<R> {
     pub integrator: Integrator,
     /// Hydrostatic ghost correction on.
     pub hydrostatic_ghosts: bool,
+    /// Bed ghosts beside the plate seen by regions 4 and 5 only
+    /// ([`SceneConfig::edge_bed_regions`]).
+    pub edge_bed_regions: bool,
     /// Wall method.
     pub walls: WallMethod,
     /// Where dummy particles go.
@@ -610,6 +619,11 @@ impl<R: Real> Scene<R> {
                 "a ramp inside the tank (0 <= x0, x0 + length <= tank.length)",
             )?;
         }
+        check(
+            !c.edge_bed_regions || c.walls == WallMethod::Ghost,
+            "walls.edge_bed_regions",
+            "false with walls.method = \"dummy\" (the edge regions are those of the ghost walls)",
+        )?;
         if let Some(r) = &c.ramp {
             match (c.walls, c.ramp_walls) {
                 (WallMethod::Dummy, RampWalls::Dummy) => {}
@@ -781,6 +795,7 @@ impl<R: Real> Scene<R> {
             cfl: R::from_f64(c.cfl),
             integrator: c.integrator,
             hydrostatic_ghosts: c.hydrostatic_ghosts,
+            edge_bed_regions: c.edge_bed_regions,
             walls: c.walls,
             dummies: DummyLayout {
                 dx: R::from_f64(c.dx),
@@ -859,10 +874,11 @@ fn boundary_capacity(c: &SceneConfig<'_>, h: f64, fluid: usize) -> usize {
         usize::MAX
     };
     // Five ghosts at most per particle: next to a tank wall, the bed and the mirrored ramp's face.
+    // Two more with edge_bed_regions (a bed ghost and a bed corner ghost emitted twice).
     let per = if c.ramp.is_some() && c.ramp_walls == RampWalls::Mirror {
         5
     } else {
         3
-    };
+    } + if c.edge_bed_regions { 2 } else { 0 };
     est.min(per * fluid + 64)
 }

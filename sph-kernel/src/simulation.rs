@@ -641,6 +641,7 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// dummies, and their sort onto the boundary cell table with the gathered fields.
     fn boundary_points<E: Executor>(&mut self, exec: &E, walls: &Walls<R>) -> Result<(), Error> {
         let mirror_walls = self.scene.walls == WallMethod::Ghost;
+        let edge = self.scene.edge_bed_regions;
         let n = self.n;
         let b = &mut self.buf;
         // Pass 1, in parallel chunks: each particle's region and how many ghosts it has (in
@@ -661,7 +662,7 @@ impl<'a, R: Real> Simulation<'a, R> {
                         let (x, y) = (f.x[s], f.y[s]);
                         *r = walls.region(x, y);
                         let mut k = 0u32;
-                        walls.ghosts(x, y, f.vx[s], f.vy[s], *r, |_| k += 1);
+                        walls.ghosts_with(x, y, f.vx[s], f.vy[s], *r, edge, |_| k += 1);
                         *c = k;
                     }
                 },
@@ -678,7 +679,8 @@ impl<'a, R: Real> Simulation<'a, R> {
                 continue;
             }
             let (x, y) = (b.fluid.x[i], b.fluid.y[i]);
-            walls.ghosts(x, y, b.fluid.vx[i], b.fluid.vy[i], b.region[i], |g| {
+            let (vx, vy, reg) = (b.fluid.vx[i], b.fluid.vy[i], b.region[i]);
+            walls.ghosts_with(x, y, vx, vy, reg, edge, |g| {
                 out.push(g.x, g.y, g.vx, g.vy, g.tag, i as u32)
             });
         }

@@ -37,6 +37,7 @@ fn dam_break(dx: f64) -> SceneConfig<'static> {
         cfl: 0.2,
         integrator: Integrator::Verlet { euler_every: 40 },
         hydrostatic_ghosts: true,
+        edge_bed_regions: false,
         walls: WallMethod::Ghost,
         plate: None,
         ramp: None,
