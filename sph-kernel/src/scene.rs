@@ -390,8 +390,6 @@ pub(crate) struct InitBlock {
     pub plate_x0: f64,
     pub plate_x1: f64,
     pub ramp: Option<RampConfig>,
-    /// Rows fitted to a mirrored slope (the kernel support in spacings), 0 for the lattice.
-    pub ramp_band: usize,
 }
 
 fn check(ok: bool, key: &'static str, expected: &'static str) -> Result<(), SceneError> {
@@ -825,11 +823,6 @@ impl<R: Real> Scene<R> {
                 plate_x0: px0,
                 plate_x1: px1,
                 ramp: c.ramp,
-                ramp_band: if c.ramp_walls == RampWalls::Mirror {
-                    libm::ceil(2.0 * h / c.dx - 1e-9) as usize
-                } else {
-                    0
-                },
             },
         })
     }

@@ -156,31 +156,11 @@ impl<'a, R: Real> Simulation<'a, R> {
                 if x >= ib.plate_x0 && x < ib.plate_x1 && y < ib.plate_top0 {
                     continue;
                 }
-                let (mut y, mut rho) = (y, rho);
                 if let Some(r) = ib.ramp {
+                    // Inside the ramp, or closer than dx/2 to its slope.
                     let h = r.height * (1.0 - (x - r.x0) / r.length);
                     let cos = r.length / libm::sqrt(r.length * r.length + r.height * r.height);
-                    let over = x >= r.x0 && x <= r.x0 + r.length;
-                    if over && ib.ramp_band > 0 {
-                        // Fitted to the mirrored slope: the column's lowest `ramp_band` rows
-                        // sheared onto it (their spacing kept, the lowest sy/2 above it), the
-                        // lattice above them from one spacing on (a volume kept on average).
-                        if j < ib.ramp_band {
-                            y = h + (j as f64 + 0.5) * sy;
-                            if y > ib.depth - 0.5 * sy {
-                                continue;
-                            }
-                            rho = Tait::<f64>::hydrostatic_density(
-                                ib.rho0,
-                                ib.c_s,
-                                ib.g,
-                                ib.depth - y,
-                            );
-                        } else if y < h + ib.ramp_band as f64 * sy {
-                            continue;
-                        }
-                    } else if over && (y - h) * cos < 0.5 * ib.dx {
-                        // Inside the ramp, or closer than dx/2 to its slope.
+                    if x >= r.x0 && x <= r.x0 + r.length && (y - h) * cos < 0.5 * ib.dx {
                         continue;
                     }
                 }
