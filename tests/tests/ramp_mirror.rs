@@ -295,8 +295,9 @@ fn still_water_with_the_mirror_ramp_stays_bounded_but_not_at_rest_at_the_foot() 
 }
 
 #[test]
-#[ignore = "known defect: the mirrored ramp's foot (a wedge thinner than dx) drives 1.1 m/s in a \
-            tank meant to be still; the ramp work must make this pass"]
+#[ignore = "known defect: the mirrored ramp's foot (a 165-degree concave corner whose ghost set \
+            changes by two ghosts at once, docs/validation.md) drives 1.1 m/s in a tank meant to \
+            be still; the ramp work must make this pass"]
 fn still_water_with_the_mirror_ramp_is_at_rest() {
     // A still tank with the mirrored ramp must stay at rest as the flat tank does
     // (still_water.rs: max speed 0.02 m/s at dx = 0.02), without the wall safety net.
