@@ -24,6 +24,9 @@
 //!   apart from `s/2` (the still block's rule: zero pressure half a spacing above the top
 //!   particle).
 //!
+//! The hyperbolic functions are libm's, as the kernel's: std's move with the C library's CPU
+//! path, and the start is part of the state whose bits a run promises.
+//!
 //! The deeper block's vertical spacing `s` is its depth over the nearest whole number of rows,
 //! as for any block (within half a spacing over the depth of dx: 3 % at 10 particles per
 //! depth for a 15 % wave), so it can differ a little from the still block's.
@@ -55,15 +58,15 @@ impl Solitary {
     /// Surface elevation eta(x) \[m\] and its slope d eta / dx.
     pub fn eta(&self, depth: f64, x: f64) -> (f64, f64) {
         let k = self.k(depth);
-        let s = 1.0 / (k * (x - self.x0)).cosh();
+        let s = 1.0 / libm::cosh(k * (x - self.x0));
         let eta = self.amplitude * s * s;
-        (eta, -2.0 * k * eta * (k * (x - self.x0)).tanh())
+        (eta, -2.0 * k * eta * libm::tanh(k * (x - self.x0)))
     }
 
     /// The wave's volume per unit width over `[a, b]` \[m^2\]: `A/k (tanh k(b-x0) - tanh k(a-x0))`.
     pub fn volume(&self, depth: f64, a: f64, b: f64) -> f64 {
         let k = self.k(depth);
-        self.amplitude / k * ((k * (b - self.x0)).tanh() - (k * (a - self.x0)).tanh())
+        self.amplitude / k * (libm::tanh(k * (b - self.x0)) - libm::tanh(k * (a - self.x0)))
     }
 
     /// Checks the wave against its scene: an amplitude in (0, D/2], a crest inside the block,
