@@ -35,23 +35,9 @@ import math
 import sys
 from pathlib import Path
 
+from propagation import interp, read  # the gauge-file reader and interpolation, shared
+
 DEPTH, AMPLITUDE, X0, G = 0.1, 0.015, 0.6, 9.81
-
-
-def read(path):
-    rows = [r for r in csv.reader(open(path)) if r and not r[0].startswith("#")]
-    head, body = rows[0], [[float(v) for v in r] for r in rows[1:]]
-    return head, [list(c) for c in zip(*body)]
-
-
-def interp(t, v, at):
-    if at <= t[0]:
-        return v[0]
-    for k in range(1, len(t)):
-        if t[k] >= at:
-            w = (at - t[k - 1]) / (t[k] - t[k - 1])
-            return v[k - 1] + w * (v[k] - v[k - 1])
-    return v[-1]
 
 
 def crest(t, v):

@@ -451,91 +451,16 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
     }
 }
 
-impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
-    RatesOp<'_, '_, '_, R, V, X, D>
-{
-    /// Lists particle `i`'s neighbours from both sources into `lists` (fluid, boundary); a
-    /// list that would overflow is summed into `sums` as it goes, fluid before boundary.
-    #[inline(always)]
-    fn list<L: Lanes<R = R>>(
-        &self,
-        i: usize,
-        rows: &StencilRows,
-        (a, pos): (&Own<L>, (L, L)),
-        sums: &mut L::Block<Sums<L>>,
-        (fl, bl): (&mut List, &mut List),
-    ) {
-        let nb = self.nb;
-        let s = self.start + i;
-        let q = Query {
-            x: nb.fluid.x[s],
-            y: nb.fluid.y[s],
-            support2: nb.kernel.support2,
-            region: nb.region[s],
-        };
-        // Each source's neighbours are dealt from lane 0.
-        fl.n = 0;
-        for &(lo, hi) in &rows.fluid {
-            let mut j = lo;
-            while j < hi {
-                let e = hi.min(j + PIECE);
-                if fl.n > CAP - PIECE {
-                    self.sum_blocks(fl, &nb.fluid, (a, pos), sums, false);
-                }
-                filter::<L>(&q, nb.fluid.x, nb.fluid.y, None, (j, e), fl);
-                j = e;
-            }
-        }
-        bl.n = 0;
-        for &(lo, hi) in &rows.bnd {
-            let mut j = lo;
-            while j < hi {
-                let e = hi.min(j + PIECE);
-                if bl.n > CAP - PIECE {
-                    // The fluid's rest first (then empty), so the order of the sums holds.
-                    self.sum_blocks(fl, &nb.fluid, (a, pos), sums, true);
-                    self.sum_blocks(bl, &nb.bnd, (a, pos), sums, false);
-                }
-                filter::<L>(&q, nb.bnd.x, nb.bnd.y, Some(nb.bnd_tag), (j, e), bl);
-                j = e;
-            }
-        }
-    }
-
-    /// Sums what is left in particle `i`'s lists (fluid, then boundary) and writes its rates.
-    #[inline(always)]
-    fn finish<L: Lanes<R = R>>(
-        &mut self,
-        i: usize,
-        (a, pos): (&Own<L>, (L, L)),
-        mut sums: L::Block<Sums<L>>,
-        (fl, bl): (&mut List, &mut List),
-    ) {
-        let nb = self.nb;
-        self.sum_blocks(fl, &nb.fluid, (a, pos), &mut sums, true);
-        self.sum_blocks(bl, &nb.bnd, (a, pos), &mut sums, true);
-        self.out[i] = Deriv {
-            drho: combine::<L>(&sums, 0),
-            ax: combine::<L>(&sums, 1),
-            ay: combine::<L>(&sums, 2),
-        };
-        if let (Some(x), Some(y)) = (self.xs_out.0.get_mut(i), self.xs_out.1.get_mut(i)) {
-            *x = combine::<L>(&sums, 3);
-            *y = combine::<L>(&sums, 4);
-        }
-    }
-}
-
 impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>> OnLanes<R>
     for RatesOp<'_, '_, '_, R, V, X, D>
 {
     type Output = ();
 
     #[inline(always)]
-    fn go<L: Lanes<R = R>>(mut self) {
+    fn go<L: Lanes<R = R>>(self) {
         let nb = self.nb;
         let f = &nb.fluid;
-        let (mut fl, mut bl) = (List::new(), List::new());
+        let mut list = List::new();
         let mut rows = StencilRows::at(nb, self.start);
         for i in 0..self.out.len() {
             let s = self.start + i;
@@ -547,9 +472,41 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>> OnLanes<
                 vy: L::splat(f.vy[s]),
             };
             let pos = (L::splat(f.x[s]), L::splat(f.y[s]));
+            let q = Query {
+                x: f.x[s],
+                y: f.y[s],
+                support2: nb.kernel.support2,
+                region: nb.region[s],
+            };
             let mut sums = L::block(Sums::<L>::zero());
-            self.list(i, &rows, (&a, pos), &mut sums, (&mut fl, &mut bl));
-            self.finish(i, (&a, pos), sums, (&mut fl, &mut bl));
+            for (pts, runs, tags) in [
+                (&nb.fluid, &rows.fluid, None),
+                (&nb.bnd, &rows.bnd, Some(nb.bnd_tag)),
+            ] {
+                // Each source's neighbours are dealt from lane 0.
+                list.n = 0;
+                for &(lo, hi) in runs {
+                    let mut j = lo;
+                    while j < hi {
+                        let e = hi.min(j + PIECE);
+                        if list.n > CAP - PIECE {
+                            self.sum_blocks(&mut list, pts, (&a, pos), &mut sums, false);
+                        }
+                        filter::<L>(&q, pts.x, pts.y, tags, (j, e), &mut list);
+                        j = e;
+                    }
+                }
+                self.sum_blocks(&mut list, pts, (&a, pos), &mut sums, true);
+            }
+            self.out[i] = Deriv {
+                drho: combine::<L>(&sums, 0),
+                ax: combine::<L>(&sums, 1),
+                ay: combine::<L>(&sums, 2),
+            };
+            if let (Some(x), Some(y)) = (self.xs_out.0.get_mut(i), self.xs_out.1.get_mut(i)) {
+                *x = combine::<L>(&sums, 3);
+                *y = combine::<L>(&sums, 4);
+            }
         }
     }
 }
