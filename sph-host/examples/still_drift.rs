@@ -16,82 +16,17 @@
 //! particle (mm/s) and where it is (m). The last line: the drift rate of the t = 0 referenced level (mm/s, a least
 //! squares line through all rows).
 
+mod common;
+
 use sph_host::run::HostStore;
-use sph_kernel::{
-    DensityDiffusion, DensityFilter, Integrator, Real, Scene, SceneConfig, Sequential, Viscosity,
-    WallMethod,
-};
-use std::collections::HashMap;
+use sph_kernel::{Real, Scene, Sequential};
 
 fn main() {
-    let args: HashMap<String, String> = std::env::args()
-        .skip(1)
-        .map(|a| {
-            let (k, v) = a.split_once('=').expect("arguments are KEY=VALUE");
-            (k.to_string(), v.to_string())
-        })
-        .collect();
-    let get = |k: &str, d: &str| args.get(k).cloned().unwrap_or_else(|| d.to_string());
-    let num = |k: &str, d: &str| -> f64 { get(k, d).parse().expect("a number") };
-    let depth = num("depth", "0.2");
-    let length = num("length", "0.5");
-    let dx = depth / num("ppd", "40");
-    let t_end = num("t_end", "3");
-    let every = num("every", "0.25");
-    let gauges = [0.25 * length, 0.5 * length, 0.75 * length];
-    let mut c = SceneConfig {
-        tank_length: length,
-        tank_height: 2.0 * depth,
-        fluid_x1: length,
-        depth,
-        dx,
-        h_over_dx: num("h_over_dx", "1.5"),
-        cfl: num("cfl", "0.2"),
-        gauges: &gauges,
-        gauge_interval: every,
-        ..SceneConfig::default()
-    };
-    c.xsph_eps = match get("xsph", "0.5").as_str() {
-        "off" => None,
-        v => Some(v.parse().expect("xsph: eps or off")),
-    };
-    c.shepard_period = match num("shepard", "10") as u32 {
-        0 => None,
-        n => Some(n),
-    };
-    c.viscosity = match get("visc", "laminar").as_str() {
-        "none" => Viscosity::None,
-        "laminar" => Viscosity::Laminar { nu: 1.0e-6 },
-        "artificial" => Viscosity::Artificial {
-            alpha: num("alpha", "0.01"),
-        },
-        v => panic!("visc {v}"),
-    };
-    c.integrator = match get("integ", "verlet").as_str() {
-        "verlet" => Integrator::Verlet {
-            euler_every: num("euler_every", "40") as u32,
-        },
-        "euler" => Integrator::Euler,
-        "symplectic" => Integrator::Symplectic,
-        v => panic!("integ {v}"),
-    };
-    c.walls = match get("walls", "ghost").as_str() {
-        "ghost" => WallMethod::Ghost,
-        "dummy" => WallMethod::Dummy,
-        v => panic!("walls {v}"),
-    };
-    c.density_filter = match get("filter", "shepard").as_str() {
-        "shepard" => DensityFilter::Shepard,
-        "mls" => DensityFilter::Mls,
-        v => panic!("filter {v}"),
-    };
-    let delta = num("delta", "0.1");
-    c.density_diffusion = match get("diffusion", "none").as_str() {
-        "none" => DensityDiffusion::None,
-        "molteni" => DensityDiffusion::Molteni { delta },
-        "fourtakas" => DensityDiffusion::Fourtakas { delta },
-        v => panic!("diffusion {v}"),
-    };
+    let args = common::Args::from_env();
+    let mut gauges = [0.0; 3];
+    let c = common::still_tank(&args, &mut gauges);
+    let (depth, length, dx) = (c.depth, c.tank_length, c.dx);
+    let (t_end, every) = (args.num("t_end", "3"), c.gauge_interval);
     let scene = Scene::<f64>::new(&c).expect("a valid scene");
     let mut store = HostStore::for_scene(&scene);
     let mut sim = store
@@ -114,7 +49,7 @@ fn main() {
     println!(
         "# ppd {} dx {dx} depth {depth} length {length} {:?}",
         depth / dx,
-        args
+        args.0
     );
     println!(
         "#   t_s  lvD_mean lvD_min lvD_max  lv0_mean lv0_min lv0_max  top_mm row2_mm gap_dx \

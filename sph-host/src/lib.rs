@@ -14,6 +14,7 @@ pub mod exec;
 pub mod gauges;
 pub mod initial;
 pub mod io;
+pub mod lattice;
 pub mod metrics;
 pub mod pareto;
 pub mod plot;
