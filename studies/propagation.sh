@@ -8,6 +8,9 @@
 #
 #   studies/propagation.sh [OUT_DIR] [PPD...]     (default out/propagation 10 20 40; 80 takes
 #                                                  about eight times as long as 40)
+#
+# SETS="KEY=VALUE ..." adds --set overrides to every run, wave and control, e.g.
+# SETS="shepard.method=mls h_over_dx=2.0" (docs/validation.md, "Propagation").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out/propagation}
@@ -16,12 +19,14 @@ ppds=${*:-10 20 40}
 cargo build --release -p sph-host >/dev/null
 sph=target/release/sph
 mkdir -p "$out"
+sets=()
+for kv in ${SETS:-}; do sets+=(--set "$kv"); done
 for ppd in $ppds; do
   dx=$(python3 -c "print(0.1 / $ppd)")
   "$sph" run cases/propagation.toml --dx "$dx" --threads 1 --quiet --force \
-    --out "$out/wave_$ppd" &
+    "${sets[@]}" --out "$out/wave_$ppd" &
   "$sph" run cases/propagation.toml --dx "$dx" --threads 1 --quiet --force \
-    --set plate.enabled=false --out "$out/still_$ppd" &
+    "${sets[@]}" --set plate.enabled=false --out "$out/still_$ppd" &
   wait
 done
 # shellcheck disable=SC2086

@@ -113,7 +113,7 @@ pub fn clear_stale_temporaries(dir: &Path) -> std::io::Result<usize> {
 /// even by `kill -9`).
 #[derive(Debug)]
 pub struct FolderLock {
-    _dir: fs::File,
+    dir: fs::File,
 }
 
 impl FolderLock {
@@ -122,9 +122,29 @@ impl FolderLock {
     pub fn try_new(dir: &Path) -> std::io::Result<Option<FolderLock>> {
         let f = fs::File::open(dir)?;
         match f.try_lock() {
-            Ok(()) => Ok(Some(FolderLock { _dir: f })),
+            Ok(()) => Ok(Some(FolderLock { dir: f })),
             Err(fs::TryLockError::WouldBlock) => Ok(None),
             Err(fs::TryLockError::Error(e)) => Err(e),
+        }
+    }
+}
+
+impl FolderLock {
+    /// Whether `dir` is still the folder this lock holds. A folder removed (or renamed) and
+    /// made again while a run writes into it is another folder, one the lock does not cover
+    /// and another run may hold: files written by path would land there.
+    pub fn holds(&self, dir: &Path) -> bool {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::MetadataExt;
+            match (self.dir.metadata(), fs::metadata(dir)) {
+                (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+                _ => false,
+            }
+        }
+        #[cfg(not(unix))]
+        {
+            dir.is_dir()
         }
     }
 }

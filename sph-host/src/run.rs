@@ -314,7 +314,22 @@ fn check_out_path(opts: &RunOptions) -> Result<(), RunError> {
 
 /// The folder of a run, locked for as long as the value lives.
 struct OutFolder {
-    _lock: crate::io::FolderLock,
+    lock: crate::io::FolderLock,
+}
+
+impl OutFolder {
+    /// An error unless `dir` is still the folder this run locked: nothing may be written into
+    /// a folder that replaced it (another run may own that one).
+    fn check(&self, dir: &Path) -> Result<(), RunError> {
+        if self.lock.holds(dir) {
+            return Ok(());
+        }
+        Err(RunError::Io(format!(
+            "{}: the output folder was removed or replaced while this run was writing into it; \
+             nothing more is written there (rerun into a folder left alone)",
+            dir.display()
+        )))
+    }
 }
 
 /// Creates and locks the output folder, refuses one that holds another case's output (or a
@@ -391,7 +406,7 @@ fn open_out_folder(
     ];
     write_atomic(&record, key_value_csv(&rows).as_bytes())
         .map_err(|e| RunError::Io(format!("{}: {e}", record.display())))?;
-    Ok(OutFolder { _lock: lock })
+    Ok(OutFolder { lock })
 }
 
 /// SHA-256 of `bytes`, hex.
@@ -535,11 +550,12 @@ fn simulate<R: Real>(
         }
         .into());
     }
-    let _folder = if opts.write_files {
+    let folder = if opts.write_files {
         Some(open_out_folder(case, opts, &fingerprint)?)
     } else {
         None
     };
+    let folder_ours = || folder.as_ref().map_or(Ok(()), |f| f.check(&opts.out));
     if opts.write_files {
         crate::resolved::write(case, &cfg, &opts.out, sim.vector_path().path().name())?;
         crate::snapshot::start(&opts.out, opts.resume.is_some());
@@ -618,6 +634,20 @@ fn simulate<R: Real>(
     };
     probe_sample(&sim, &mut rec);
     let mut next_snapshot = 0;
+    let take_snapshots = |sim: &Simulation<'_, R>, rec: &mut Recorder, next: &mut usize| {
+        let t_now = sim.time().to_f64();
+        while *next < pending.len() && t_now >= pending[*next] {
+            let ts = pending[*next];
+            if opts.write_files {
+                folder_ours()?;
+                write_snapshot(sim, &opts.out, &crate::case::snapshot_stem(ts))?;
+            }
+            rec.snapshots_written.push(ts);
+            *next += 1;
+        }
+        rec.snap_checked = t_now;
+        Ok::<(), RunError>(())
+    };
     while sim.time() < t_end && sim.steps() < max_steps {
         // Between two steps: a caught signal stops the run here (with the state of a whole
         // number of steps, which the checkpoint below holds).
@@ -627,15 +657,7 @@ fn simulate<R: Real>(
         }
         // Snapshots of the state at the first step at or after each listed time.
         let t_now = sim.time().to_f64();
-        while next_snapshot < pending.len() && t_now >= pending[next_snapshot] {
-            let ts = pending[next_snapshot];
-            if opts.write_files {
-                write_snapshot(&sim, &opts.out, &crate::case::snapshot_stem(ts))?;
-            }
-            rec.snapshots_written.push(ts);
-            next_snapshot += 1;
-        }
-        rec.snap_checked = t_now;
+        take_snapshots(&sim, &mut rec, &mut next_snapshot)?;
         match threads.step(&mut sim) {
             Ok(_) => {}
             Err(e) => {
@@ -680,6 +702,7 @@ fn simulate<R: Real>(
                 ck_next_t = ((t / dt).floor() + 1.0) * dt;
             }
             if by_steps || by_time || by_wall {
+                folder_ours()?;
                 crate::checkpoint::write(&ckpt_path, &fingerprint, &sim, &rec)?;
                 ck_last_wall = Instant::now();
             }
@@ -687,6 +710,22 @@ fn simulate<R: Real>(
         progress.update(sim.time().to_f64(), sim.steps());
     }
     progress.finish();
+    if failure.is_none() && interrupted.is_none() {
+        // A listed time at or before the end time that the last step reached or passed
+        // (a snapshot at t_end is the state after the last step).
+        take_snapshots(&sim, &mut rec, &mut next_snapshot)?;
+        let late: Vec<String> = pending[next_snapshot..]
+            .iter()
+            .map(|t| t.to_string())
+            .collect();
+        if !late.is_empty() {
+            err_line(&format!(
+                "warning: run.snapshots: no snapshot at {} s: the run ended at t = {} s",
+                late.join(", "),
+                sim.time().to_f64()
+            ));
+        }
+    }
     let wall_s = start.elapsed().as_secs_f64();
     let steps = sim.steps();
     let hash = state_hash(&sim);
@@ -731,7 +770,10 @@ fn simulate<R: Real>(
     }
     // Output errors; after a numerical failure they are reported with it (exit status 3).
     let mut write_errors: Vec<String> = Vec::new();
-    if opts.write_files {
+    if let Err(e) = folder_ours() {
+        write_errors.push(e.to_string());
+    }
+    if opts.write_files && write_errors.is_empty() {
         let mut note = |r: Result<(), RunError>| {
             if let Err(e) = r {
                 write_errors.push(e.to_string());

@@ -2,7 +2,8 @@
 //! by a killed run, changed snapshot lists and end times on resume, colliding snapshot names,
 //! SIGINT/SIGTERM/SIGHUP, unwritable folders, closed or full stdout and stderr, planted
 //! symlinks, stale temporary files, inputs that are not regular files or are huge, scenes that
-//! can never finish, and exit statuses when outputs fail after a numerical failure
+//! can never finish, exit statuses when outputs fail after a numerical failure, and a folder
+//! replaced while a run writes into it
 //! (docs/reliability.md lists the promises these tests hold the program to).
 //!
 //! The scene is the still-water tank, small: `dx = 0.02` runs 0.3 s in well under a second,
@@ -148,6 +149,30 @@ fn a_second_run_into_a_locked_folder_is_refused() {
     // The folder holds the first run's result, whole.
     let s = summary(&out);
     assert!(s.contains("\ndx,0.01\n") && s.contains("status,ok"), "{s}");
+}
+
+#[test]
+fn a_folder_replaced_under_a_running_run_gets_none_of_its_files() {
+    // The folder is removed (here: renamed away) and made again while the run writes into
+    // it, as `rm -rf out && mkdir out` or a second run's cleanup would; the run's lock is on
+    // the old folder, so files written by path would land in a folder it does not hold.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let mut a = run_cmd(&LONG);
+    a.args(["--out", out.to_str().unwrap(), "--quiet"]);
+    let (child, so, se, start) = spawn(a, tmp.path(), "a");
+    wait_until("the run's record", || out.join("run.csv").exists());
+    fs::rename(&out, tmp.path().join("moved")).unwrap();
+    fs::create_dir(&out).unwrap();
+    let done = wait(child, &so, &se, start);
+    assert_eq!(done.code(), Some(1), "{}", done.stderr);
+    assert!(
+        done.stderr.contains("removed or replaced"),
+        "{}",
+        done.stderr
+    );
+    let left: Vec<_> = fs::read_dir(&out).unwrap().collect();
+    assert!(left.is_empty(), "the new folder got {left:?}");
 }
 
 #[test]

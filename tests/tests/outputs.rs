@@ -459,4 +459,10 @@ fn a_fresh_run_replaces_the_snapshot_index_of_an_earlier_one() {
     };
     assert_eq!(run("[0.01, 0.03]"), ["snapshot_t0.010", "snapshot_t0.030"]);
     assert_eq!(run("[0.02]"), ["snapshot_t0.020"]);
+    // A snapshot at the end time is the state after the last step; one after it is not
+    // written (and the run warns).
+    assert_eq!(
+        run("[0.03, 0.05, 0.07]"),
+        ["snapshot_t0.030", "snapshot_t0.050"]
+    );
 }
