@@ -13,6 +13,13 @@
 //!   linearly interpolated between the two samples.
 //! - `wave_speed_peaks = 0.4 m / (t_crest(WG8) - t_crest(WG4))`, and likewise from the zero
 //!   down-crossings; `phase_speed_wg4 = sqrt(g (D + A4))` (Truong 2012, SPEC 3.5).
+//! - Two steadier speeds, for a crest that is broad and carries small humps (the time of its
+//!   maximum jumps between them): `wave_speed_half_height`, from the first time each gauge
+//!   reaches half its own crest (the leading front, linearly interpolated), and
+//!   `wave_speed_xcorr`, from the lag that best overlays the whole leading wave of WG4 on
+//!   WG8: the lag maximising `sum_t eta4(t) eta8(t + lag)` over WG4's samples from 0.1 s
+//!   before its half-height time to its first zero down-crossing after the crest, with `eta8`
+//!   interpolated linearly, scanned every 0.1 ms and refined by a parabola.
 //! - Gauge RMS difference against a reference run (`gauge_rms_vs_finest` of `sph sweep`):
 //!   `sqrt(mean over gauges g and sample times t of (eta_g(t) - eta_ref_g(t))^2)` over the
 //!   run's sample times inside the reference's time range, with the reference series
@@ -118,9 +125,95 @@ pub fn gauge_rms_difference(
     (count > 0).then(|| (sum / count as f64).sqrt())
 }
 
+/// The first time after `t_after` \[s\] at which `eta` rises through `level`, linearly
+/// interpolated.
+pub fn up_crossing(t: &[f64], eta: &[f64], level: f64, t_after: f64) -> Option<f64> {
+    (1..eta.len()).find_map(|k| {
+        let (a, b) = (eta[k - 1], eta[k]);
+        (t[k - 1] >= t_after && a < level && b >= level)
+            .then(|| t[k - 1] + (t[k] - t[k - 1]) * (level - a) / (b - a))
+    })
+}
+
+/// `eta` at time `x`, linear between samples; 0 outside the series.
+fn at(t: &[f64], eta: &[f64], x: f64) -> f64 {
+    let k = t.partition_point(|&v| v <= x);
+    if k == 0 || k >= t.len() {
+        return 0.0;
+    }
+    let (t0, t1) = (t[k - 1], t[k]);
+    eta[k - 1] + (eta[k] - eta[k - 1]) * (x - t0) / (t1 - t0)
+}
+
+/// The lag \[s\] in `[0, max_lag]` maximising `sum eta_a(t) eta_b(t + lag)` over the samples
+/// of `eta_a` with `t0 <= t <= t1` (both series on the times `t`), scanned every 0.1 ms and
+/// refined by the parabola through the best lag and its neighbours; `None` without samples
+/// in the window.
+pub fn best_lag(
+    t: &[f64],
+    eta_a: &[f64],
+    eta_b: &[f64],
+    t0: f64,
+    t1: f64,
+    max_lag: f64,
+) -> Option<f64> {
+    let window: Vec<usize> = (0..t.len()).filter(|&i| t[i] >= t0 && t[i] <= t1).collect();
+    if window.is_empty() {
+        return None;
+    }
+    let step = 1e-4;
+    let n = (max_lag / step).floor() as usize;
+    let score = |lag: f64| -> f64 {
+        window
+            .iter()
+            .map(|&i| eta_a[i] * at(t, eta_b, t[i] + lag))
+            .sum()
+    };
+    let scores: Vec<f64> = (0..=n).map(|j| score(j as f64 * step)).collect();
+    let (j, _) = scores
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(b.1))?;
+    let mut lag = j as f64 * step;
+    if j > 0 && j < n {
+        let (m, c, p) = (scores[j - 1], scores[j], scores[j + 1]);
+        let den = m - 2.0 * c + p;
+        if den < 0.0 {
+            lag += (0.5 * (m - p) / den).clamp(-1.0, 1.0) * step;
+        }
+    }
+    Some(lag)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_lag_of_a_delayed_humped_wave_is_found_where_its_crest_jumps() {
+        // A broad crest with two humps whose heights differ between the gauges: the crests'
+        // times jump from one hump to the other, the overlay of the whole wave does not.
+        let t: Vec<f64> = (0..400).map(|i| i as f64 * 0.01).collect();
+        let wave = |t: f64, first: f64| {
+            let g = |c: f64, w: f64| (-((t - c) / w) * ((t - c) / w)).exp();
+            // A flat top (a super-Gaussian) with a hump near each end.
+            let x = (t - 1.0) / 0.4;
+            (-(x * x) * (x * x)).exp() + first * g(0.85, 0.05) + (0.08 - first) * g(1.15, 0.05)
+        };
+        let a: Vec<f64> = t.iter().map(|&t| wave(t, 0.06)).collect();
+        let b: Vec<f64> = t.iter().map(|&t| wave(t - 0.2345, 0.02)).collect();
+        let lag = best_lag(&t, &a, &b, 0.3, 1.7, 1.0).unwrap();
+        assert!((lag - 0.2345).abs() < 0.01, "{lag}");
+        let (ca, cb) = (crest(&t, &a).unwrap(), crest(&t, &b).unwrap());
+        assert!(
+            (cb.0 - ca.0 - 0.2345).abs() > 0.05,
+            "the crests' times jump"
+        );
+        // The half-height front moves with the wave.
+        let ha = up_crossing(&t, &a, 0.5 * ca.1, 0.0).unwrap();
+        let hb = up_crossing(&t, &b, 0.5 * cb.1, 0.0).unwrap();
+        assert!((hb - ha - 0.2345).abs() < 0.01, "{ha} {hb}");
+    }
 
     #[test]
     fn wc_equilibrium_matches_refdata_figures() {

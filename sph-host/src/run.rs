@@ -984,6 +984,26 @@ fn gauge_metrics(case: &Case, rec: &Recorder, summary: &mut Vec<(String, String)
         let z4 = c4.and_then(|c| metrics::zero_down_crossing(&rec.gauge_t, &eta[3], c.0));
         let z8 = c8.and_then(|c| metrics::zero_down_crossing(&rec.gauge_t, &eta[7], c.0));
         summary.push(("wave_speed_zero_crossings".into(), speed(z4, z8)));
+        // The leading front (half of each gauge's own crest) and the whole leading wave
+        // overlaid (metrics module documentation): steadier than the crests' times.
+        let half = |k: usize, c: Option<(f64, f64)>| {
+            c.and_then(|c| metrics::up_crossing(&rec.gauge_t, &eta[k], 0.5 * c.1, 0.0))
+        };
+        let (h4, h8) = (half(3, c4), half(7, c8));
+        summary.push(("wave_speed_half_height".into(), speed(h4, h8)));
+        let lag = match (h4, z4) {
+            (Some(h4), Some(z4)) => {
+                metrics::best_lag(&rec.gauge_t, &eta[3], &eta[7], h4 - 0.1, z4, 1.0)
+            }
+            _ => None,
+        };
+        summary.push((
+            "wave_speed_xcorr".into(),
+            match lag {
+                Some(l) if l > 0.0 => format!("{:.6}", dist / l),
+                _ => "nan".into(),
+            },
+        ));
         if let Some((_, a4)) = c4 {
             let v = (case.gravity() * (case.depth() + a4)).sqrt();
             summary.push(("phase_speed_wg4".into(), format!("{v:.6}")));
