@@ -102,6 +102,12 @@ fn main() {
         "# predicted_per_s bed {bed:.2} depth_mean {:.2}",
         bed / 2f64.sqrt()
     );
-    println!("# growth_rows_per_s {:.2}", lattice::growth_rate(&ts, &ar));
-    println!("# growth_cols_per_s {:.2}", lattice::growth_rate(&ts, &ac));
+    println!(
+        "# growth_rows_per_s {:.2}",
+        lattice::e_folding_rate(&ts, &ar)
+    );
+    println!(
+        "# growth_cols_per_s {:.2}",
+        lattice::e_folding_rate(&ts, &ac)
+    );
 }

@@ -17,7 +17,7 @@
 //! positive (a fluid has no shear stiffness, and a uniform pressure none either); on the
 //! lattice it is off by a sampling error whose sign changes with `h/dx`. Where it is negative,
 //! `omega^2 < 0` and the mode grows as `e^{gamma t}` with
-//! `gamma = sqrt(2 (p/rho0) |K_min| s) / dx`, `K_min` the dimensionless sum ([`Lattice::scan`]),
+//! `gamma = sqrt(2 (p/rho0) |K_min| s) / dx` ([`Lattice::growth_rate`]), `K_min` the dimensionless sum ([`Lattice::scan`]),
 //! `s = 1 - eps dx^2 sum_r W(r) (1 - cos(k.r))` the share of the velocity that XSPH leaves to
 //! move the particles. The growth needs only `p > 0`: it is fastest at the bed, where the
 //! hydrostatic pressure is largest, and it is the same at every resolution in units of
@@ -115,24 +115,7 @@ impl Lattice {
     /// `p/(rho0 c^2) = lambda` (> 0) and `k` in radians per dx.
     pub fn stiffness(self, h_over_dx: f64, lambda: f64, k: [f64; 2]) -> (f64, [f64; 2]) {
         let (g, kk, _) = self.sums(h_over_dx, k);
-        let a = (1.0 - 2.0 * lambda) / (2.0 * lambda);
-        let m = [
-            [a * g[0] * g[0] + kk[0][0], a * g[0] * g[1] + kk[0][1]],
-            [a * g[1] * g[0] + kk[1][0], a * g[1] * g[1] + kk[1][1]],
-        ];
-        // The smaller eigenvalue of a symmetric 2 x 2 matrix and its eigenvector.
-        let (mean, half) = (0.5 * (m[0][0] + m[1][1]), 0.5 * (m[0][0] - m[1][1]));
-        let rad = (half * half + m[0][1] * m[0][1]).sqrt();
-        let e = mean - rad;
-        let v = if m[0][1].abs() > 1e-14 * rad.max(1e-300) {
-            [e - m[1][1], m[0][1]]
-        } else if m[0][0] <= m[1][1] {
-            [1.0, 0.0]
-        } else {
-            [0.0, 1.0]
-        };
-        let n = (v[0] * v[0] + v[1] * v[1]).sqrt();
-        (e, [v[0] / n, v[1] / n])
+        smallest_mode(g, kk, lambda)
     }
 
     /// The least stable mode over wavenumbers up to 2 pi/dx in each direction on an `n`-point
@@ -156,7 +139,7 @@ impl Lattice {
                 if g.iter().chain(kk.iter().flatten()).all(|v| v.abs() < 1e-12) {
                     continue; // a reciprocal lattice vector: the same as k = 0
                 }
-                let (e, v) = self.stiffness(h_over_dx, lambda, kr);
+                let (e, v) = smallest_mode(g, kk, lambda);
                 // Equivalent wavenumbers (k and k + 2 pi/dx) tie: keep the shortest, then the
                 // one with the larger k_x.
                 let tol = 1e-12 * e.abs().max(1e-6);
@@ -195,6 +178,29 @@ impl Lattice {
         let s = (1.0 - xsph_eps * w).max(0.0);
         (2.0 * p_over_rho * -mode.stiffness * s).sqrt() / dx
     }
+}
+
+/// The smallest eigenvalue of `M / (2 (p/rho0) / dx^2)` built from the sums `g` and `kk` of
+/// [`Lattice::sums`], and its eigenvector.
+fn smallest_mode(g: [f64; 2], kk: [[f64; 2]; 2], lambda: f64) -> (f64, [f64; 2]) {
+    let a = (1.0 - 2.0 * lambda) / (2.0 * lambda);
+    let m = [
+        [a * g[0] * g[0] + kk[0][0], a * g[0] * g[1] + kk[0][1]],
+        [a * g[1] * g[0] + kk[1][0], a * g[1] * g[1] + kk[1][1]],
+    ];
+    // The smaller eigenvalue of a symmetric 2 x 2 matrix and its eigenvector.
+    let (mean, half) = (0.5 * (m[0][0] + m[1][1]), 0.5 * (m[0][0] - m[1][1]));
+    let rad = (half * half + m[0][1] * m[0][1]).sqrt();
+    let e = mean - rad;
+    let v = if m[0][1].abs() > 1e-14 * rad.max(1e-300) {
+        [e - m[1][1], m[0][1]]
+    } else if m[0][0] <= m[1][1] {
+        [1.0, 0.0]
+    } else {
+        [0.0, 1.0]
+    };
+    let n = (v[0] * v[0] + v[1] * v[1]).sqrt();
+    (e, [v[0] / n, v[1] / n])
 }
 
 /// The two shear modes' amplitudes in a tank that started on the square lattice: the rows'
@@ -289,7 +295,7 @@ fn spectrum(v: &[f64], centre: bool) -> (f64, f64) {
 /// The e-folding rate \[1/s\] of an amplitude series `a` at times `t`: the slope of a
 /// least-squares line through `ln a` while `a` lies between a millionth and a hundredth of its
 /// largest value (the linear growth, before it saturates). NaN with fewer than three samples.
-pub fn growth_rate(t: &[f64], a: &[f64]) -> f64 {
+pub fn e_folding_rate(t: &[f64], a: &[f64]) -> f64 {
     let top = a.iter().cloned().fold(0.0, f64::max);
     let pts: Vec<(f64, f64)> = t
         .iter()
@@ -340,6 +346,6 @@ mod tests {
             .iter()
             .map(|&t| (1e-12 * (20.0 * t).exp()).min(1e-3))
             .collect();
-        assert!((growth_rate(&t, &a) - 20.0).abs() < 1e-9);
+        assert!((e_folding_rate(&t, &a) - 20.0).abs() < 1e-9);
     }
 }

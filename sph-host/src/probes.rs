@@ -18,7 +18,6 @@
 
 use crate::io::write_atomic;
 use crate::plot::{panels_svg, Panel, Series};
-use sph_kernel::probe::FluidField;
 use sph_kernel::{Real, Simulation};
 use std::path::Path;
 
@@ -156,20 +155,7 @@ impl ProbeRecord {
     /// Samples the current state. The fluid must be in the cell order of its positions, as
     /// it is between steps.
     pub fn sample<R: Real>(&mut self, sim: &Simulation<'_, R>) {
-        let f = sim.fluid();
-        let scene = sim.scene();
-        let nb = sim.neighbourhood();
-        let field = FluidField {
-            x: f.x,
-            y: f.y,
-            rho: f.rho,
-            cell_start: nb.cell_start,
-            geo: scene.grid,
-            kernel: scene.kernel,
-            eos: scene.eos,
-            m: f.m,
-            g: scene.g.unwrap_or(R::ZERO),
-        };
+        let field = sim.fluid_field();
         let nan = f64::NAN;
         let mut row = Vec::with_capacity(self.channels());
         for &(x, y) in &self.spec.points {
@@ -178,7 +164,7 @@ impl ProbeRecord {
         }
         if self.spec.forces {
             // Midpoints every dx/2 along each wall.
-            let ds = 0.5 * scene.dx.to_f64();
+            let ds = 0.5 * sim.scene().dx.to_f64();
             let mut sums = vec![0.0; self.walls.len()];
             for (name, a, b) in wall_segments(sim) {
                 let len = ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();

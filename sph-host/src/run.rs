@@ -58,6 +58,22 @@ pub struct RunOptions {
     pub resume: Option<PathBuf>,
 }
 
+impl RunOptions {
+    /// A run as a sweep point or a test makes it: into `out`, on one thread, without progress
+    /// output, its files written, no `--force`, no checkpoints, from the start.
+    pub fn quiet(out: PathBuf) -> Self {
+        RunOptions {
+            out,
+            threads: 1,
+            quiet: true,
+            force: false,
+            write_files: true,
+            checkpoint_every: None,
+            resume: None,
+        }
+    }
+}
+
 /// Options of `sph run` beyond [`RunOptions`] (which sweeps and tests build as they are):
 /// checkpoints by simulated time and by wall-clock interval.
 #[derive(Debug, Clone, Default)]

@@ -563,13 +563,8 @@ fn run_point(
         return (failed(format!("{}: {e}", record.display())), true);
     }
     let opts = RunOptions {
-        out: dir.clone(),
-        threads: 1,
-        quiet: true,
         force: true,
-        write_files: true,
-        checkpoint_every: None,
-        resume: None,
+        ..RunOptions::quiet(dir.clone())
     };
     let summary = match run_case(case, &opts) {
         Ok(o) => o.summary,

@@ -32,6 +32,7 @@ use crate::grid;
 use crate::parallel::Chunks;
 use crate::parallel::Executor;
 use crate::particles::{Buffers, Deriv};
+use crate::probe::FluidField;
 use crate::real::Real;
 use crate::scene::{DensityFilter, Integrator, Scene, WallMethod, MAX_GAUGES};
 use crate::simd::{Checked, VectorPath};
@@ -257,6 +258,24 @@ impl<'a, R: Real> Simulation<'a, R> {
             rho: &f.rho[..n],
             p: &f.p[..n],
             m: self.scene.mass(),
+        }
+    }
+    /// The fluid as a field to interpolate at any point ([`FluidField`]: pressure probes):
+    /// positions, densities and the cell table of the last step. Valid between steps, when
+    /// the fluid is in the cell order of its positions.
+    pub fn fluid_field(&self) -> FluidField<'_, R> {
+        let f = &self.buf.fluid;
+        let n = self.n;
+        FluidField {
+            x: &f.x[..n],
+            y: &f.y[..n],
+            rho: &f.rho[..n],
+            cell_start: self.buf.cell_start,
+            geo: self.scene.grid,
+            kernel: self.scene.kernel,
+            eos: self.scene.eos,
+            m: self.scene.mass(),
+            g: self.scene.g.unwrap_or(R::ZERO),
         }
     }
     /// Ghost and dummy points of the last step in cell order (the same fields as the fluid;

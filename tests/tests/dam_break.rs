@@ -171,13 +171,8 @@ fn the_square_column_is_measured_against_the_square_columns_data() {
     .expect("cases/dam_break_square.toml parses");
     let dir = tempfile::tempdir().unwrap();
     let opts = RunOptions {
-        out: dir.path().to_path_buf(),
-        threads: 1,
-        quiet: true,
-        force: false,
         write_files: false,
-        checkpoint_every: None,
-        resume: None,
+        ..RunOptions::quiet(dir.path().to_path_buf())
     };
     let out = run_case(&case, &opts).expect("the square column runs to its end");
     let get = |key: &str| -> f64 {

@@ -464,13 +464,9 @@ fn coarse_fault_rupture_run_sends_a_wave_past_the_gauges() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let opts = RunOptions {
-        out: out.clone(),
         threads: 2,
-        quiet: true,
         force: true,
-        write_files: true,
-        checkpoint_every: None,
-        resume: None,
+        ..RunOptions::quiet(out.clone())
     };
     let o = run_case(&case, &opts).expect("the coarse run succeeds");
     let num = |k: &str| -> f64 {

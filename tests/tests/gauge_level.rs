@@ -36,13 +36,8 @@ fn run(out: &Path, overrides: &[&str]) -> std::collections::BTreeMap<String, Str
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let case = parse_case("still_gauges.toml", CASE, None, &o).expect("the case parses");
     let opts = RunOptions {
-        out: out.to_path_buf(),
-        threads: 1,
-        quiet: true,
         force: true,
-        write_files: true,
-        checkpoint_every: None,
-        resume: None,
+        ..RunOptions::quiet(out.to_path_buf())
     };
     let s = run_case(&case, &opts).expect("the run succeeds");
     s.summary.into_iter().collect()

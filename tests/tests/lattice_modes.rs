@@ -84,8 +84,8 @@ fn a_still_tank_at_1_3_grows_the_nyquist_column_mode_at_the_predicted_rate() {
     // depth's mean g D / 2, with XSPH's eps = 0.5.
     let bed = Lattice::Square.growth_rate(1.3, &mode, 9.81 * 0.2, 0.01, 0.5);
     let mean = bed / 2f64.sqrt();
-    let rows = lattice::growth_rate(&t, &s.iter().map(|m| m.rows).collect::<Vec<_>>());
-    let cols = lattice::growth_rate(&t, &s.iter().map(|m| m.cols).collect::<Vec<_>>());
+    let rows = lattice::e_folding_rate(&t, &s.iter().map(|m| m.rows).collect::<Vec<_>>());
+    let cols = lattice::e_folding_rate(&t, &s.iter().map(|m| m.cols).collect::<Vec<_>>());
     // Measured 2026-12-17: rows 23.3 /s, columns 17.2 /s, against 26.5 (bed) and 18.7 (mean).
     for (what, r) in [("rows", rows), ("columns", cols)] {
         assert!(

@@ -189,19 +189,10 @@ fn resolved_cases_of_other_backends_and_walls_repeat_their_runs() {
     for (k, (file, sets)) in variants.iter().enumerate() {
         let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
         let c = load_case(&root.join(file), &sets).unwrap();
-        let opts = |out: PathBuf| RunOptions {
-            out,
-            threads: 1,
-            quiet: true,
-            force: false,
-            write_files: true,
-            checkpoint_every: None,
-            resume: None,
-        };
         let a = dir.path().join(format!("{k}a"));
-        let first = run_case(&c, &opts(a.clone())).unwrap();
+        let first = run_case(&c, &RunOptions::quiet(a.clone())).unwrap();
         let r = load_case(&a.join("case.resolved.toml"), &[]).unwrap();
-        let again = run_case(&r, &opts(dir.path().join(format!("{k}b")))).unwrap();
+        let again = run_case(&r, &RunOptions::quiet(dir.path().join(format!("{k}b")))).unwrap();
         assert_eq!(first.state_hash, again.state_hash, "{file} {sets:?}");
         assert_eq!(first.get("effects"), again.get("effects"), "{file}");
         assert_eq!(first.get("steps"), again.get("steps"), "{file}");
@@ -293,13 +284,8 @@ fn vtp_snapshots_read_back_to_the_state_and_the_pvd_carries_their_times() {
     let c = load_case(&case, &sets).unwrap();
     let out = dir.path().join("out");
     let opts = RunOptions {
-        out: out.clone(),
         threads: 2,
-        quiet: true,
-        force: false,
-        write_files: true,
-        checkpoint_every: None,
-        resume: None,
+        ..RunOptions::quiet(out.clone())
     };
     run_case(&c, &opts).unwrap();
     let index = read_index(&out);
@@ -442,15 +428,7 @@ fn a_fresh_run_replaces_the_snapshot_index_of_an_earlier_one() {
             ],
         )
         .unwrap();
-        let opts = RunOptions {
-            out: out.clone(),
-            threads: 1,
-            quiet: true,
-            force: false,
-            write_files: true,
-            checkpoint_every: None,
-            resume: None,
-        };
+        let opts = RunOptions::quiet(out.clone());
         run_case(&c, &opts).unwrap();
         read_index(&out)
             .into_iter()

@@ -4,7 +4,6 @@
 
 use sph_host::case::{parse_case, Case};
 use sph_host::run::{run_case, RunOptions};
-use sph_kernel::probe::FluidField;
 use sph_kernel::{Real, Sequential};
 use sph_tests::{cases_dir, run, still_water};
 
@@ -34,17 +33,7 @@ fn probes_read_the_particles_pressure_field_in_still_water() {
         samples += 1;
         let f = sim.fluid();
         let s = sim.scene();
-        let field = FluidField {
-            x: f.x,
-            y: f.y,
-            rho: f.rho,
-            cell_start: sim.neighbourhood().cell_start,
-            geo: s.grid,
-            kernel: s.kernel,
-            eos: s.eos,
-            m: f.m,
-            g: s.g.unwrap_or(0.0),
-        };
+        let field = sim.fluid_field();
         // The line through the interior particles' pressures.
         let (mut n, mut sy, mut sp, mut syy, mut syp) = (0.0, 0.0, 0.0, 0.0, 0.0);
         for i in 0..f.x.len() {
@@ -96,19 +85,7 @@ fn worst_off_hydrostatic(c_s: Option<f64>) -> f64 {
         if sim.steps() % 40 != 0 || sim.time().to_f64() < 0.5 {
             return;
         }
-        let f = sim.fluid();
-        let s = sim.scene();
-        let field = FluidField {
-            x: f.x,
-            y: f.y,
-            rho: f.rho,
-            cell_start: sim.neighbourhood().cell_start,
-            geo: s.grid,
-            kernel: s.kernel,
-            eos: s.eos,
-            m: f.m,
-            g: s.g.unwrap_or(0.0),
-        };
+        let field = sim.fluid_field();
         for (x, y) in [(0.5, 0.05), (0.5, 0.15), (0.5, 0.0)] {
             let r = field.pressure_at(x, y).expect("inside the grid");
             let local = RHO0 * G * (D - y);
@@ -150,13 +127,10 @@ fn options(
     resume: Option<std::path::PathBuf>,
 ) -> RunOptions {
     RunOptions {
-        out: out.to_path_buf(),
-        threads: 1,
-        quiet: true,
         force: true,
-        write_files: true,
         checkpoint_every: every,
         resume,
+        ..RunOptions::quiet(out.to_path_buf())
     }
 }
 

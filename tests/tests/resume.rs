@@ -144,13 +144,10 @@ fn opts(
     resume: Option<std::path::PathBuf>,
 ) -> RunOptions {
     RunOptions {
-        out: out.to_path_buf(),
-        threads: 1,
-        quiet: true,
         force: true,
-        write_files: true,
         checkpoint_every: every,
         resume,
+        ..RunOptions::quiet(out.to_path_buf())
     }
 }
 

@@ -9,13 +9,8 @@ use std::path::{Path, PathBuf};
 
 fn opts(out: PathBuf) -> RunOptions {
     RunOptions {
-        out,
-        threads: 1,
-        quiet: true,
         force: true,
-        write_files: true,
-        checkpoint_every: None,
-        resume: None,
+        ..RunOptions::quiet(out)
     }
 }
 
