@@ -11,7 +11,9 @@ L=math.hypot(0.224,0.06); nx,ny=0.06/L,0.224/L
 for m in ['mirror','dummy']:
     out=[]
     for t in ['1.090','1.290','1.600','2.000']:
-        rows=[tuple(map(float,r)) for r in csv.reader(l for l in open(f'/tmp/ramp_{m}/snapshot_t{t}.csv') if not l.startswith('#') and not l.startswith('x'))]
+        with open(f'/tmp/ramp_{m}/snapshot_t{t}.csv') as f:
+            rd=csv.DictReader(l for l in f if not l.startswith('#'))
+            rows=[tuple(float(r[k]) for k in ('x','y','vx','vy','rho','p')) for r in rd]
         s2=0;n=0;dmax=max(abs(r[4]/1000-1) for r in rows)
         for (x,y,vx,vy,rho,p) in rows:
             ex,ey=x-0.6,y-0.06; d=ex*nx+ey*ny; s=ex*ny-ey*nx

@@ -148,6 +148,12 @@ impl Input {
                 x0,
                 height: range(c, 1e-3, 0.3),
                 length: len,
+                // A sharp foot (the dummy ramp's) or a rounded one (the mirrored ramp's).
+                foot: if (sel / 3) % 2 == 1 {
+                    (1.5 * reach).min(0.5 * len)
+                } else {
+                    0.0
+                },
             }
         });
         let walls = Walls {

@@ -579,10 +579,10 @@ fn simulate<R: Real>(
 
     if cfg.ramp.is_some() && cfg.ramp_walls == sph_kernel::RampWalls::Mirror {
         err_line(
-            "warning: ramp.walls = \"mirror\" reproduces the paper's unstable case (SPEC 3.3): \
-             the pressure along the slope is noisier than with the dummy ramp and still water \
-             is not at rest at the slope's foot (docs/validation.md, the ramp); \
-             ramp.walls = \"dummy\" with walls.method = \"dummy\" is the stable choice",
+            "warning: ramp.walls = \"mirror\": still water is not at rest at the ramp's face \
+             (0.3 m/s after 1 s at dx = 0.02, where the face is three particles high; the dummy \
+             ramp is not at rest either, up to 0.28 m/s along its staircase slope) \
+             (docs/validation.md, the ramp)",
         );
     }
     let threads = Threads::new(opts.threads).map_err(RunError::Io)?;

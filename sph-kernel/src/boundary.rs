@@ -18,7 +18,9 @@
 //! The ramp walled by mirror particles (SPEC 3.3, `ramp.walls = "mirror"`): see
 //! [`Walls::ramp_ghosts`]. Its ghosts are untagged; each is kept only where it lands in the part
 //! of the solid nearest to the wall it was mirrored across, so the ghosts of the face, the slope
-//! and the two concave corners tile the ramp without overlapping and never lie in the fluid.
+//! and the concave corner at the face's foot tile the ramp without overlapping and never lie in
+//! the fluid. The slope's foot is rounded by an arc ([`Ramp::foot`]) that joins it to the bed as
+//! one smooth wall.
 //! Over the ramp's span the bed is not a wall (no bed ghost); a ramp standing at the plate's
 //! edge walls it (no convex edge there, only the joint of the plate's top and the ramp).
 //!
@@ -167,7 +169,7 @@ impl<R: Real> Walls<R> {
             Some((x0, x1, s)) if self.over_plate(x, x0, x1) => s.top,
             _ => R::ZERO,
         };
-        match self.ramp.and_then(|r| r.surface(x)) {
+        match self.ramp.and_then(|r| r.floor(x)) {
             Some(h) if h > base => h,
             _ => base,
         }
@@ -251,8 +253,9 @@ impl<R: Real> Walls<R> {
 
     /// Calls `emit` for each ghost of a fluid particle of region `reg`, in a fixed order:
     /// left wall, right wall, bottom, the two bottom corners, the ramp's ghosts
-    /// ([`Walls::ramp_ghosts`]), then plate-edge ghosts. Over the ramp's span
-    /// (`ramp.x0 <= x < ramp.x0 + ramp.length`) there is no bottom ghost: the slope is the wall.
+    /// ([`Walls::ramp_ghosts`]), then plate-edge ghosts. Over the ramp's span and its rounded
+    /// foot (`ramp.x0 <= x < ramp.x0 + ramp.length + ramp.foot`) there is no bottom ghost: the
+    /// slope and the foot's arc are the wall.
     #[inline]
     pub fn ghosts(&self, x: R, y: R, vx: R, vy: R, reg: u8, emit: impl FnMut(Ghost<R>)) {
         self.ghosts_with(x, y, vx, vy, reg, false, emit);
@@ -282,7 +285,8 @@ impl<R: Real> Walls<R> {
         let near_l = x < r;
         let near_r = self.length - x < r;
         let (lvl, vb, tb) = self.bottom(x, reg);
-        let over_ramp = matches!(self.ramp, Some(rp) if x >= rp.x0 && x < rp.x0 + rp.length);
+        let over_ramp =
+            matches!(self.ramp, Some(rp) if x >= rp.x0 && x < rp.x0 + rp.length + rp.foot);
         let near_b = y - lvl < r && !over_ramp;
         let (xl, xr) = (mirror(zero, x), mirror(self.length, x));
         let vxm = mirror(zero, vx);
@@ -405,7 +409,8 @@ impl<R: Real> Walls<R> {
 
     /// Calls `emit` for each ghost of a fluid particle at (x, y) across the ramp (SPEC 3.3,
     /// `ramp.walls = "mirror"`), in a fixed order: face, concave corner at the face's foot,
-    /// slope, concave corner at the slope's foot. Slip walls at rest (the corner at the face's
+    /// then the slope or the arc of its rounded foot (or a sharp foot's corner). Slip walls at
+    /// rest (the corner at the face's
     /// foot moves with the plate's top when the plate ends at the face). All untagged.
     ///
     /// The walls: the face `x = x_r` from the floor left of it (bed or plate top, `lvl`) up to
@@ -415,11 +420,20 @@ impl<R: Real> Walls<R> {
     /// - face: a particle with `x < x_r`, `lvl <= y < h_r`, `x_r - x < 2h` gets
     ///   `(2 x_r - x, y)`, velocity `(-u_x, u_y)`, and, within 2h of `lvl`, the corner ghost
     ///   `(2 x_r - x, 2 lvl - y)`, velocity `(-u_x, 2 v_plate - u_y)`;
-    /// - slope: a particle with `0 <= d < 2h`, `0 <= s <= |slope|` gets `r - 2 d n`, velocity
-    ///   `u - 2 (u . n) n`;
-    /// - foot: a particle with `x >= x_f`, `s <= |slope|` (in front of both the bed and the
-    ///   slope) within 2h of the foot gets `(2 x_f - x, -y)`, velocity `-u`; its bed ghost is
-    ///   the usual one.
+    /// - slope: a particle with `0 <= d < 2h`, `0 <= s <= |slope| - t` gets `r - 2 d n`,
+    ///   velocity `u - 2 (u . n) n`, where `t` is the foot's tangent length ([`Ramp::foot`]);
+    /// - rounded foot (`t > 0`): a particle with `s > |slope| - t` and `x < x_f + t` (between
+    ///   the arc's two end normals, both through its centre `c`, [`Ramp::foot_arc`]) at
+    ///   `0 <= d < 2h` from the arc, `d = R - |r - c|`, gets its image across the arc on the ray
+    ///   from `c`, at the radius `sqrt(2 R^2 - |r - c|^2)` that maps the annulus between it and
+    ///   the arc onto one of equal area beyond the arc (`R + d - d^2 / R` to second order),
+    ///   velocity `u - 2 (u . e) e` with `e` the unit vector from `c`. Bed, arc and slope are one
+    ///   smooth wall: each particle near it has one image, and that image moves continuously
+    ///   along the arc (it steps by `d^2 / R`, about 0.04 h at d = h, where the particle
+    ///   crosses an end normal of the arc);
+    /// - sharp foot (`t = 0`): a particle with `x >= x_f`, `s <= |slope|` (in front of both the
+    ///   bed and the slope) within 2h of the foot gets `(2 x_f - x, -y)`, velocity `-u`; its
+    ///   bed ghost is the usual one.
     ///
     /// A ghost is kept only inside the solid and in the part of it nearest to its own wall:
     /// face and corner ghosts where the distance to the exposed face is at most that to the
@@ -473,14 +487,35 @@ impl<R: Real> Walls<R> {
             }
         }
         let (d, s) = rp.slope_coordinates(nx, ny, x, y);
-        if d >= zero && d < r && s >= zero && s <= len {
+        let rounded = rp.foot > zero;
+        if rounded && s > len - rp.foot && x < xf + rp.foot {
+            let (cx, cy, radius) = rp.foot_arc(len);
+            let (ex, ey) = (x - cx, y - cy);
+            let e2 = ex * ex + ey * ey;
+            let e = e2.sqrt();
+            let d = radius - e;
+            if d >= zero && d < r {
+                // At the radius that keeps the area: the annulus between the particle and the
+                // arc maps onto one of the same area beyond it, so the images are as dense as
+                // the fluid (the plain mirror, radius R + d, spreads them by (R + d) / (R - d),
+                // and the pressure force then pulls the particle into the wall).
+                let k = (radius * radius + radius * radius - e2).sqrt() / e;
+                let un = (vx * ex + vy * ey) / e2;
+                emit(ghost(
+                    cx + ex * k,
+                    cy + ey * k,
+                    vx - (un + un) * ex,
+                    vy - (un + un) * ey,
+                ));
+            }
+        } else if d >= zero && d < r && s >= zero && s <= len {
             let (gx, gy, gvx, gvy) = rp.reflect(nx, ny, x, y, vx, vy);
             if gx >= xr && (!face_exposed || d * d < face_d2(gx, gy)) {
                 emit(ghost(gx, gy, gvx, gvy));
             }
         }
         let ex = x - xf;
-        if x >= xf && s <= len && ex * ex + y * y < r * r {
+        if !rounded && x >= xf && s <= len && ex * ex + y * y < r * r {
             emit(ghost(mirror(xf, x), mirror(zero, y), vxm, mirror(zero, vy)));
         }
     }

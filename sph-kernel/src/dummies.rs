@@ -30,10 +30,17 @@ pub struct Ramp<R> {
     pub height: R,
     /// Horizontal length of the slope \[m\].
     pub length: R,
+    /// Tangent length \[m\] of the arc that rounds the foot, the concave corner where the slope
+    /// meets the bed: the arc touches the slope and the bed this far from the corner (0: a
+    /// sharp foot, as the dummy ramp has). The mirrored ramp needs it: across a smooth wall every
+    /// particle has one mirror image that moves continuously with it, where the sharp
+    /// 165-degree corner can only be tiled by images that appear and vanish in pairs.
+    pub foot: R,
 }
 
 impl<R: Real> Ramp<R> {
-    /// Height of the ramp's surface at x \[m\], or `None` outside its span.
+    /// Height of the ramp's straight surface at x \[m\], or `None` outside its span (the rounded
+    /// foot not included: [`Ramp::floor`]).
     #[inline]
     pub fn surface(&self, x: R) -> Option<R> {
         if x >= self.x0 && x <= self.x0 + self.length {
@@ -41,6 +48,32 @@ impl<R: Real> Ramp<R> {
         } else {
             None
         }
+    }
+
+    /// Height of the ramp's solid at x \[m\], the rounded foot included (it reaches
+    /// `foot` beyond the slope's end over the bed), or `None` outside that span.
+    #[inline]
+    pub fn floor(&self, x: R) -> Option<R> {
+        if self.foot > R::ZERO {
+            let (_, _, len) = self.normal();
+            let (cx, cy, radius) = self.foot_arc(len);
+            let xa = self.x0 + self.length - self.foot * self.length / len;
+            if x >= xa && x <= cx {
+                let e = x - cx;
+                return Some(cy - (radius * radius - e * e).sqrt());
+            }
+        }
+        self.surface(x)
+    }
+
+    /// The rounded foot's arc for the slope length `len` (of [`Ramp::normal`]): centre
+    /// `(x_c, y_c)` and radius \[m\]. The centre stands `foot` right of the corner, above the
+    /// arc's tangent point on the bed, at the radius `foot (|slope| + length) / height`
+    /// (the tangent length over the tangent of half the corner's angle).
+    #[inline]
+    pub fn foot_arc(&self, len: R) -> (R, R, R) {
+        let radius = self.foot * (len + self.length) / self.height;
+        (self.x0 + self.length + self.foot, radius, radius)
     }
 }
 

@@ -389,7 +389,7 @@ pub(crate) struct InitBlock {
     pub plate_top0: f64,
     pub plate_x0: f64,
     pub plate_x1: f64,
-    pub ramp: Option<RampConfig>,
+    pub ramp: Option<Ramp<f64>>,
 }
 
 fn check(ok: bool, key: &'static str, expected: &'static str) -> Result<(), SceneError> {
@@ -769,10 +769,20 @@ impl<R: Real> Scene<R> {
             },
             xsph: if c.xsph_eps.is_some() { fluid } else { 0 },
         };
-        let ramp = c.ramp.map(|r| Ramp {
+        let ramp_f64 = c.ramp.map(|r| Ramp {
+            x0: r.x0,
+            height: r.height,
+            length: r.length,
+            foot: match c.ramp_walls {
+                RampWalls::Mirror => mirrored_foot(c, &r, h),
+                RampWalls::Dummy => 0.0,
+            },
+        });
+        let ramp = ramp_f64.map(|r| Ramp {
             x0: R::from_f64(r.x0),
             height: R::from_f64(r.height),
             length: R::from_f64(r.length),
+            foot: R::from_f64(r.foot),
         });
         Ok(Scene {
             length: R::from_f64(c.tank_length),
@@ -822,7 +832,7 @@ impl<R: Real> Scene<R> {
                 plate_top0,
                 plate_x0: px0,
                 plate_x1: px1,
-                ramp: c.ramp,
+                ramp: ramp_f64,
             },
         })
     }
@@ -842,6 +852,23 @@ impl<R: Real> Scene<R> {
 pub fn lattice_counts(width: f64, depth: f64, dx: f64) -> (usize, usize) {
     let n = |len: f64| ((len / dx + 0.5) as usize).max(1);
     (n(width), n(depth))
+}
+
+/// The tangent length \[m\] of the mirrored ramp's rounded foot ([`Ramp::foot`]): 3h, at most
+/// half the slope, and short enough that the arc ends 2h clear of the right wall and of a plate
+/// beyond the foot (the scene's checks keep the foot itself that clear). The arc then stands at
+/// most `t^2 / (2 R)`, about 0.2 h, above the sharp corner, and its mirror images at a distance
+/// d from it are spread by `(R + d) / (R - d)` along it, at most 1.2 at 2h (R about 23 h).
+fn mirrored_foot(c: &SceneConfig<'_>, r: &RampConfig, h: f64) -> f64 {
+    let slope = libm::sqrt(r.length * r.length + r.height * r.height);
+    let foot = r.x0 + r.length;
+    let mut room = c.tank_length - foot - 2.0 * h;
+    if let Some(p) = &c.plate {
+        if p.x0 >= foot {
+            room = room.min(p.x0 - foot - 2.0 * h);
+        }
+    }
+    (3.0 * h).min(0.5 * slope).min(room).max(0.0)
 }
 
 /// An upper bound on the ghost points: every fluid particle within 2h of a wall has at most

@@ -270,6 +270,7 @@ fn ramp(x0: f64) -> Ramp<f64> {
         x0,
         height: 0.0625,
         length: 0.25,
+        foot: 0.0,
     }
 }
 

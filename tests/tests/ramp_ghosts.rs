@@ -11,7 +11,8 @@ use sph_kernel::wendland::WendlandC2;
 const DX: f64 = 0.01;
 const H: f64 = 1.5 * DX;
 
-/// The paper's ramp against a plate 0-0.6 m whose top is at `top`, in a 2 m tank.
+/// The paper's ramp against a plate 0-0.6 m whose top is at `top`, in a 2 m tank, its foot
+/// rounded as the scene rounds a mirrored ramp's.
 fn walls(top: f64) -> Walls<f64> {
     Walls {
         length: 2.0,
@@ -21,6 +22,8 @@ fn walls(top: f64) -> Walls<f64> {
             x0: 0.6,
             height: 0.06,
             length: 0.224,
+            // As the scene rounds the mirrored ramp's foot: 3h.
+            foot: 3.0 * H,
         }),
     }
 }
@@ -45,7 +48,9 @@ fn fluid(w: &Walls<f64>, dx: f64, jitter: f64) -> Vec<(f64, f64)> {
             let (x, y) = (0.4 + (i as f64 + 0.5) * dx + e, (j as f64 + 0.5) * dx - e);
             let r = w.ramp.unwrap();
             let (d, _) = r.slope_coordinates(nx, ny, x, y);
-            let over = x >= r.x0 && x <= r.x0 + r.length;
+            // Over the straight slope (short of the foot's arc, where the floor is the arc).
+            let arc_start = r.x0 + r.length - r.foot * r.length / r.normal().2;
+            let over = x >= r.x0 && x < arc_start;
             if y >= w.floor(x) + 0.5 * dx && (!over || d >= 0.5 * dx) {
                 v.push((x, y));
             }
@@ -103,7 +108,8 @@ fn every_particle_near_the_slope_has_its_mirror() {
         let mut checked = 0;
         for &(x, y) in &fluid(&w, 0.005, 0.004) {
             let (d, s) = r.slope_coordinates(nx, ny, x, y);
-            if !(d >= 0.0 && d < w.reach && (0.0..=len).contains(&s)) {
+            // The straight slope, short of the rounded foot (its own test below).
+            if !(d >= 0.0 && d < w.reach && (0.0..=len - r.foot).contains(&s)) {
                 continue;
             }
             let (gx, gy, gvx, gvy) = r.reflect(nx, ny, x, y, 0.1, -0.3);
@@ -155,10 +161,12 @@ fn the_ghosts_fill_the_ramp_without_holes_or_overlaps() {
         let (nx, ny, _) = r.normal();
         for &(x, y) in f.iter().step_by(3) {
             let (d, _) = r.slope_coordinates(nx, ny, x, y);
-            let near = (x > 0.6 && x < 0.824 + reach && d < reach)
+            let foot_end = 0.824 + r.foot;
+            let near = (x > 0.6 && x < foot_end + reach && (d < reach || y < w.floor(x) + reach))
                 || (x <= 0.6 && x > 0.6 - reach && y < 0.06 + reach);
-            // Away from the free surface of this block (y < 0.2) and the tank's bed.
-            if !near || y > 0.15 || (x > 0.824 && y < reach) {
+            // Away from the free surface of this block (y < 0.2) and the flat bed beyond the
+            // foot's arc.
+            if !near || y > 0.15 || (x > foot_end && y < reach) {
                 continue;
             }
             let sum: f64 = pts
@@ -173,9 +181,98 @@ fn the_ghosts_fill_the_ramp_without_holes_or_overlaps() {
         }
         println!("top {top}: kernel sum next to the ramp in [{lo:.3}, {hi:.3}]");
         // The lattice's staircase along the slope leaves gaps up to 3 ds wide next to it
-        // (measured: the sum dips to 0.87 there); a missing or doubled wall is far
+        // (measured: the sum dips to 0.87 there, and to 0.82 over the foot's arc, where the
+        // lattice's rows meet the arc rising from the bed); a missing or doubled wall is far
         // outside this band (measured: 0.51 without the slope's ghosts, 1.61
         // without the zone rule that keeps each ghost in its own wall's part of the solid).
         assert!(lo > 0.8 && hi < 1.1, "top {top}: [{lo}, {hi}]");
     }
+}
+
+/// The points at distance `d` from the wall made of the bed, the foot's arc and the slope of
+/// `r`, walked from the bed (`from` beyond the arc's end) up the slope (`from` beyond the arc's
+/// other end), `n` per metre of wall: (x, y) and the wall point under each.
+fn along_the_foot(r: &Ramp<f64>, d: f64, from: f64, n: f64) -> Vec<((f64, f64), (f64, f64))> {
+    let (nx, ny, len) = r.normal();
+    let (cx, cy, radius) = r.foot_arc(len);
+    let mut v = Vec::new();
+    let steps = |l: f64| (l * n).round() as usize;
+    // The bed, right to left up to the arc's end at x = cx.
+    for i in 0..steps(from) {
+        let x = cx + from - i as f64 / n;
+        v.push(((x, d), (x, 0.0)));
+    }
+    // The arc, from straight below its centre to its end normal on the slope, -n.
+    let (a0, a1) = (-std::f64::consts::FRAC_PI_2, (-ny).atan2(-nx));
+    let k = steps((a1 - a0).abs() * radius);
+    for i in 0..k {
+        let a = a0 + (a1 - a0) * i as f64 / k as f64;
+        let (ex, ey) = (a.cos(), a.sin());
+        v.push((
+            (cx + (radius - d) * ex, cy + (radius - d) * ey),
+            (cx + radius * ex, cy + radius * ey),
+        ));
+    }
+    // The slope, from the arc's end up the slope.
+    let (tx, ty) = (-r.length / len, r.height / len);
+    let (sx, sy) = (cx + radius * (-nx), cy + radius * (-ny));
+    for i in 0..=steps(from) {
+        let t = i as f64 / n;
+        let (wx, wy) = (sx + t * tx, sy + t * ty);
+        v.push(((wx + d * nx, wy + d * ny), (wx, wy)));
+    }
+    v
+}
+
+#[test]
+fn past_the_rounded_foot_a_particle_keeps_one_image_that_moves_with_it() {
+    // Walked at a fixed distance from the wall from the bed round the foot and up the slope,
+    // 1 mm at a time: exactly one ghost, at the particle's distance from the wall (to the
+    // area-keeping radius's d^2 / R on the arc), and it never jumps by more than the walk's
+    // step and that second-order term. The sharp foot fails this: right of its corner a
+    // particle near both walls has a bed ghost, a slope ghost and the corner's point image.
+    let w = Walls {
+        plate: None,
+        ..walls(0.0)
+    };
+    let r = w.ramp.unwrap();
+    let (_, _, len) = r.normal();
+    let (_, _, radius) = r.foot_arc(len);
+    let step = 1e-3;
+    for d in [0.1 * H, 0.5 * H, H, 1.9 * H] {
+        let mut last: Option<(f64, f64)> = None;
+        let path = along_the_foot(&r, d, 0.05, 1.0 / step);
+        assert!(path.len() > 150, "{}", path.len());
+        for &((x, y), (wx, wy)) in &path {
+            let g = ghosts_of(&w, x, y, 0.0, 0.0);
+            assert_eq!(
+                g.len(),
+                1,
+                "d {d}: ({x}, {y}) has {} ghosts: {g:?}",
+                g.len()
+            );
+            let (gx, gy) = (g[0].x, g[0].y);
+            let dg = ((gx - wx) * (gx - wx) + (gy - wy) * (gy - wy)).sqrt();
+            let second = d * d / radius;
+            assert!(
+                (dg - d).abs() <= second + 1e-12,
+                "d {d}: the ghost of ({x}, {y}) is {dg} from the wall"
+            );
+            if let Some((px, py)) = last {
+                let jump = ((gx - px) * (gx - px) + (gy - py) * (gy - py)).sqrt();
+                assert!(
+                    jump <= 1.1 * step * (radius + d) / (radius - d) + second + 1e-12,
+                    "d {d}: the ghost jumps by {jump} at ({x}, {y})"
+                );
+            }
+            last = Some((gx, gy));
+        }
+    }
+    // The sharp foot: three ghosts right of the corner.
+    let sharp = Walls {
+        ramp: Some(Ramp { foot: 0.0, ..r }),
+        ..w
+    };
+    let x = 0.824 + 0.2 * H;
+    assert_eq!(ghosts_of(&sharp, x, H, 0.0, 0.0).len(), 3);
 }

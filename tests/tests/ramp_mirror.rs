@@ -17,11 +17,13 @@ const RAMP: RampConfig = RampConfig {
     length: 0.224,
 };
 
-fn ramp_f64() -> Ramp<f64> {
+/// The ramp with a foot rounded as the scene rounds it for the support radius `reach` (3h).
+fn ramp_f64(reach: f64) -> Ramp<f64> {
     Ramp {
         x0: RAMP.x0,
         height: RAMP.height,
         length: RAMP.length,
+        foot: 1.5 * reach,
     }
 }
 
@@ -69,7 +71,7 @@ fn slope_pressure_noise(sim: &Simulation<'_, f64>) -> (f64, usize) {
     let f = sim.fluid();
     let k = sim.scene().kernel;
     let reach = 2.0 * k.h;
-    let r = ramp_f64();
+    let r = ramp_f64(reach);
     let (nx, ny, len) = r.normal();
     let (mut sum2, mut count) = (0.0, 0);
     for a in 0..sim.n_fluid() {
@@ -101,6 +103,8 @@ struct Seen {
     speed: f64,
     /// Where and when (x, y, t) it was.
     fastest: (f64, f64, f64),
+    /// Largest speed after `t_quiet` within 0.1 m of the slope's foot \[m/s\].
+    foot_speed: f64,
     /// Largest pressure noise along the slope at the sample times \[Pa\].
     noise: f64,
     /// Wall reflections (the safety net).
@@ -132,6 +136,7 @@ fn run_checked(
         density_after: 0.0,
         speed: 0.0,
         fastest: (0.0, 0.0, 0.0),
+        foot_speed: 0.0,
         noise: 0.0,
         reflections: 0,
     };
@@ -145,7 +150,7 @@ fn run_checked(
             length: cfg.tank_length,
             reach: 0.0,
             plate: cfg.plate.map(|p| (p.x0, p.x1, motion.state(t))),
-            ramp: Some(ramp_f64()),
+            ramp: sim.scene().ramp,
         };
         let f = sim.fluid();
         for i in 0..sim.n_fluid() {
@@ -177,6 +182,10 @@ fn run_checked(
                     seen.fastest = (x, y, t);
                 }
                 seen.speed = seen.speed.max(u);
+                let (fx, fy) = (x - (RAMP.x0 + RAMP.length), y);
+                if fx * fx + fy * fy < 0.1 * 0.1 {
+                    seen.foot_speed = seen.foot_speed.max(u);
+                }
             }
         }
         if t >= next_noise {
@@ -192,7 +201,7 @@ fn run_checked(
 fn a_ghost_of_the_slope_mirrored_back_is_the_particle() {
     // Through the kernel's own ghost generation: a particle above the slope gets a ghost; the
     // ghost's own mirror across the slope is the particle again (position and velocity).
-    let r = ramp_f64();
+    let r = ramp_f64(0.03);
     let (nx, ny, _) = r.normal();
     let w = Walls::<f64> {
         length: 2.0,
@@ -202,7 +211,8 @@ fn a_ghost_of_the_slope_mirrored_back_is_the_particle() {
     };
     let mut n = 0;
     for i in 0..40 {
-        let x = 0.65 + 0.004 * i as f64;
+        // Along the straight slope, short of the rounded foot (from x = 0.78 m).
+        let x = 0.65 + 0.003 * i as f64;
         let y = r.surface(x).unwrap() + 0.0007 * (i % 7 + 1) as f64;
         let (vx, vy) = (0.2 - 0.01 * i as f64, -0.1 + 0.005 * i as f64);
         let mut g: Vec<Ghost<f64>> = Vec::new();
@@ -229,7 +239,7 @@ fn ramp_ghosts_lie_in_the_solid_while_the_plate_rises() {
     // Random-ish particles near the ramp, the plate's top anywhere from the bed to the ramp's top:
     // every ghost lies below the floor (bed, plate top or slope), never in the fluid, and a
     // particle right above the slope always has a ghost below it.
-    let r = ramp_f64();
+    let r = ramp_f64(0.036);
     let (nx, ny, len) = r.normal();
     let mut seed = 12345u64;
     let mut rnd = || {
@@ -260,7 +270,7 @@ fn ramp_ghosts_lie_in_the_solid_while_the_plate_rises() {
         if d < 0.036 && s > 0.05 && s <= len {
             assert!(
                 g.iter()
-                    .any(|gh| gh.x > r.x0 && gh.y < r.surface(gh.x).unwrap_or(0.0)),
+                    .any(|gh| gh.x > r.x0 && gh.y < r.floor(gh.x).unwrap_or(0.0)),
                 "({x}, {y}) over the slope has no ghost under it: {g:?}"
             );
         }
@@ -268,36 +278,52 @@ fn ramp_ghosts_lie_in_the_solid_while_the_plate_rises() {
 }
 
 #[test]
-fn still_water_with_the_mirror_ramp_stays_bounded_but_not_at_rest_at_the_foot() {
+fn still_water_with_the_mirror_ramp_is_calm_at_its_rounded_foot() {
     // 1.5 s at dx = 0.02 (the ramp's face is three particles high), ghost walls, no plate.
-    // The mirrored ramp reproduces the paper's unstable case (SPEC 3.3): measured, max
-    // |rho/rho0 - 1| 0.0535 (0.0345 after 0.5 s), max speed after 0.5 s 1.13 m/s at
-    // (0.815, 0.0025), on the slope 1.7 dx from its foot, where the solid wedge (15 degrees) is
-    // thinner than a particle spacing, and 1004 wall reflections (the safety net). This test
-    // checks what holds despite the defect: bounded, finite, nothing inside a solid after the
-    // safety net, and the defect confined to the foot (a regression elsewhere, or a blow-up,
-    // fails it). That the tank is not at rest is the known failure
-    // `still_water_with_the_mirror_ramp_is_at_rest`, ignored until the ramp is fixed.
+    // The foot rounded by its arc and the columns over the ramp fitted to the floor (SPEC 3.3,
+    // docs/validation.md, the ramp): measured, max |rho/rho0 - 1| 0.0179 (0.0171 after 0.5 s),
+    // within 0.1 m of the foot at most 0.068 m/s after 0.5 s, the fastest particle 0.33 m/s at
+    // the face (0.600, 0.032) at 1.40 s, 9 wall reflections. With the sharp foot and the
+    // lattice cut at the slope: 1.13 m/s at (0.815, 0.0025), 1.7 dx from the foot, and 1004
+    // reflections. What is left is at the face: `still_water_with_the_mirror_ramp_is_at_rest`.
     let cfg = tank(0.02, true, None);
     let seen = run_checked("still water, mirror ramp", &cfg, 1.5, 0.06, 0.5, 0.25);
     println!(
         "still water, mirror ramp: max |rho/rho0 - 1| = {:.4} ({:.4} after 0.5 s), max speed \
-         after 0.5 s = {:.4} m/s at {:?}, slope pressure noise {:.1} Pa, {} wall reflections",
-        seen.density, seen.density_after, seen.speed, seen.fastest, seen.noise, seen.reflections
+         after 0.5 s = {:.4} m/s at {:?} ({:.4} m/s within 0.1 m of the foot), slope pressure \
+         noise {:.1} Pa, {} wall reflections",
+        seen.density,
+        seen.density_after,
+        seen.speed,
+        seen.fastest,
+        seen.foot_speed,
+        seen.noise,
+        seen.reflections
     );
-    assert!(seen.density_after <= 0.04, "{}", seen.density_after);
-    let foot = 0.6 + 0.224;
-    let (x, y, _) = seen.fastest;
+    assert!(seen.density_after <= 0.03, "{}", seen.density_after);
     assert!(
-        (x - foot).abs() < 3.0 * 0.02 && y < 2.0 * 0.02,
-        "the fastest particle ({x}, {y}) is not at the slope's foot"
+        seen.foot_speed <= 0.1,
+        "at the foot {} m/s",
+        seen.foot_speed
+    );
+    assert!(
+        seen.speed <= 0.5,
+        "{} m/s at {:?}",
+        seen.speed,
+        seen.fastest
+    );
+    assert!(
+        seen.reflections <= 30,
+        "{} wall reflections",
+        seen.reflections
     );
 }
 
 #[test]
-#[ignore = "known defect: the mirrored ramp's foot (a 165-degree concave corner whose ghost set \
-            changes by two ghosts at once, docs/validation.md) drives 1.1 m/s in a tank meant to \
-            be still; the ramp work must make this pass"]
+#[ignore = "known defect: the mirrored ramp's face (three particles high at dx = 0.02, under a \
+            convex top whose 75-degree solid wedge the face's and the slope's ghosts split \
+            between them, docs/validation.md) drives 0.3 m/s after 1 s in a tank meant to be \
+            still; the ramp work must make this pass"]
 fn still_water_with_the_mirror_ramp_is_at_rest() {
     // A still tank with the mirrored ramp must stay at rest as the flat tank does
     // (still_water.rs: max speed 0.02 m/s at dx = 0.02), without the wall safety net.
@@ -344,16 +370,22 @@ fn fault_rupture_with_the_mirror_ramp_against_the_dummy_ramp() {
             s.density, s.density_after, s.noise, s.reflections
         );
     }
-    // Measured at dx = 0.02 with the refusal lifted: mirror 614 Pa (max |rho/rho0 - 1| 0.054,
-    // 139 wall reflections), dummy 294 Pa (0.030, 1 reflection) (rho0 g dx = 196 Pa is the pressure
-    // step of one particle layer). The mirrored ramp is the noisier one here: bounded at
-    // 1000 Pa (about 5 layers), the dummy ramp at 500 Pa.
+    // Measured at dx = 0.02: mirror 555 Pa (max |rho/rho0 - 1| 0.026, no wall reflection;
+    // with the sharp foot and the lattice cut at the slope 614 Pa, 0.054 and 139 reflections),
+    // dummy 294 Pa (0.030, 1 reflection) (rho0 g dx = 196 Pa is the pressure step of one
+    // particle layer). The mirrored ramp is the noisier one here: bounded at 1000 Pa (about 5
+    // layers), the dummy ramp at 500 Pa.
     assert!(
         mirror.noise < 1000.0,
         "mirror ramp: noise {} Pa",
         mirror.noise
     );
     assert!(dummy.noise < 500.0, "dummy ramp: noise {} Pa", dummy.noise);
+    assert!(
+        mirror.reflections <= 20,
+        "mirror ramp: {} wall reflections",
+        mirror.reflections
+    );
 }
 
 #[test]

@@ -31,10 +31,12 @@ fn floor_at(cfg: &SceneConfig<'_>, motion: &PlateMotion<f64>, t: f64, x: f64) ->
         length: cfg.tank_length,
         reach: 0.0,
         plate: cfg.plate.map(|p| (p.x0, p.x1, motion.state(t))),
+        // The dummy ramp's foot is sharp.
         ramp: cfg.ramp.map(|r| sph_kernel::dummies::Ramp {
             x0: r.x0,
             height: r.height,
             length: r.length,
+            foot: 0.0,
         }),
     };
     walls.floor(x)
