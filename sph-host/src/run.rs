@@ -579,8 +579,8 @@ fn simulate<R: Real>(
 
     if cfg.ramp.is_some() && cfg.ramp_walls == sph_kernel::RampWalls::Mirror {
         err_line(
-            "warning: ramp.walls = \"mirror\": still water is not at rest at the ramp's face \
-             (0.3 m/s after 1 s at dx = 0.02, where the face is three particles high; the dummy \
+            "warning: ramp.walls = \"mirror\": still water is not at rest at the ramp's convex \
+             top (0.3-0.6 m/s after 1 s at dx = 0.02 and 0.01, beside the face; the dummy \
              ramp is not at rest either, up to 0.28 m/s along its staircase slope) \
              (docs/validation.md, the ramp)",
         );

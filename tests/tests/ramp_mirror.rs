@@ -320,9 +320,8 @@ fn still_water_with_the_mirror_ramp_is_calm_at_its_rounded_foot() {
 }
 
 #[test]
-#[ignore = "known defect: the mirrored ramp's face (three particles high at dx = 0.02, under a \
-            convex top whose 75-degree solid wedge the face's and the slope's ghosts split \
-            between them, docs/validation.md) drives 0.3 m/s after 1 s in a tank meant to be \
+#[ignore = "known defect: the mirrored ramp's convex top (where the face meets the slope; \
+            docs/validation.md) drives 0.3 m/s beside the face after 1 s in a tank meant to be \
             still; the ramp work must make this pass"]
 fn still_water_with_the_mirror_ramp_is_at_rest() {
     // A still tank with the mirrored ramp must stay at rest as the flat tank does
