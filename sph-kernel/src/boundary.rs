@@ -285,8 +285,7 @@ impl<R: Real> Walls<R> {
         let near_l = x < r;
         let near_r = self.length - x < r;
         let (lvl, vb, tb) = self.bottom(x, reg);
-        let over_ramp =
-            matches!(self.ramp, Some(rp) if x >= rp.x0 && x < rp.x0 + rp.length + rp.foot);
+        let over_ramp = matches!(self.ramp, Some(rp) if x >= rp.x0 && x < rp.end());
         let near_b = y - lvl < r && !over_ramp;
         let (xl, xr) = (mirror(zero, x), mirror(self.length, x));
         let vxm = mirror(zero, vx);
@@ -488,7 +487,7 @@ impl<R: Real> Walls<R> {
         }
         let (d, s) = rp.slope_coordinates(nx, ny, x, y);
         let rounded = rp.foot > zero;
-        if rounded && s > len - rp.foot && x < xf + rp.foot {
+        if rounded && s > len - rp.foot && x < rp.end() {
             let (cx, cy, radius) = rp.foot_arc(len);
             let (ex, ey) = (x - cx, y - cy);
             let e2 = ex * ex + ey * ey;

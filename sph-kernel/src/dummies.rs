@@ -66,14 +66,21 @@ impl<R: Real> Ramp<R> {
         self.surface(x)
     }
 
+    /// Where the ramp's solid ends over the bed \[m\]: the slope's end, or the rounded foot's
+    /// tangent point on the bed.
+    #[inline]
+    pub fn end(&self) -> R {
+        self.x0 + self.length + self.foot
+    }
+
     /// The rounded foot's arc for the slope length `len` (of [`Ramp::normal`]): centre
-    /// `(x_c, y_c)` and radius \[m\]. The centre stands `foot` right of the corner, above the
-    /// arc's tangent point on the bed, at the radius `foot (|slope| + length) / height`
-    /// (the tangent length over the tangent of half the corner's angle).
+    /// `(x_c, y_c)` and radius \[m\]. The centre stands above the arc's tangent point on the
+    /// bed ([`Ramp::end`]), at the radius `foot (|slope| + length) / height` (the tangent length
+    /// over the tangent of half the corner's angle).
     #[inline]
     pub fn foot_arc(&self, len: R) -> (R, R, R) {
         let radius = self.foot * (len + self.length) / self.height;
-        (self.x0 + self.length + self.foot, radius, radius)
+        (self.end(), radius, radius)
     }
 }
 

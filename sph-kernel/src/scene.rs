@@ -857,8 +857,7 @@ pub fn lattice_counts(width: f64, depth: f64, dx: f64) -> (usize, usize) {
 /// The tangent length \[m\] of the mirrored ramp's rounded foot ([`Ramp::foot`]): 3h, at most
 /// half the slope, and short enough that the arc ends 2h clear of the right wall and of a plate
 /// beyond the foot (the scene's checks keep the foot itself that clear). The arc then stands at
-/// most `t^2 / (2 R)`, about 0.2 h, above the sharp corner, and its mirror images at a distance
-/// d from it are spread by `(R + d) / (R - d)` along it, at most 1.2 at 2h (R about 23 h).
+/// most `t^2 / (2 R)`, about 0.2 h, above the sharp corner (R about 23 h for the paper's ramp).
 fn mirrored_foot(c: &SceneConfig<'_>, r: &RampConfig, h: f64) -> f64 {
     let slope = libm::sqrt(r.length * r.length + r.height * r.height);
     let foot = r.x0 + r.length;

@@ -151,41 +151,34 @@ impl<'a, R: Real> Simulation<'a, R> {
         let mut n = 0;
         for j in 0..ny {
             let y_row = (j as f64 + 0.5) * sy;
-            let rho_row = Tait::<f64>::hydrostatic_density(ib.rho0, ib.c_s, ib.g, ib.depth - y_row);
             for i in 0..nx {
                 let x = ib.x0 + (i as f64 + 0.5) * sx;
                 if x >= ib.plate_x0 && x < ib.plate_x1 && y_row < ib.plate_top0 {
                     continue;
                 }
-                let (y, rho) = match ib.ramp {
+                let y = match ib.ramp {
                     // Over the mirrored ramp and its rounded foot: the column stretched between
                     // the floor and the surface, the nearest whole number of spacings, the lowest
                     // particle half a spacing above the floor. Its image across the slope then
                     // stands a spacing below it, as on the bed; the lattice cut at the slope left
                     // 0.5-1.5 spacings there, and the water above settled into the gaps.
-                    Some(r) if r.foot > 0.0 && x >= r.x0 && x <= r.foot_arc(r.normal().2).0 => {
+                    Some(r) if r.foot > 0.0 && x >= r.x0 && x <= r.end() => {
                         let floor = r.floor(x).unwrap_or(0.0);
                         let column = ib.depth - floor;
                         let m = libm::round(column / sy).max(1.0);
                         if j as f64 >= m {
                             continue;
                         }
-                        let y = floor + (j as f64 + 0.5) * (column / m);
-                        let rho =
-                            Tait::<f64>::hydrostatic_density(ib.rho0, ib.c_s, ib.g, ib.depth - y);
-                        (y, rho)
+                        floor + (j as f64 + 0.5) * (column / m)
                     }
-                    Some(r) => {
-                        // Inside the ramp, or closer than dx/2 to its slope.
-                        let h = r.height * (1.0 - (x - r.x0) / r.length);
-                        let cos = r.length / libm::sqrt(r.length * r.length + r.height * r.height);
-                        if x >= r.x0 && x <= r.x0 + r.length && (y_row - h) * cos < 0.5 * ib.dx {
-                            continue;
-                        }
-                        (y_row, rho_row)
-                    }
-                    None => (y_row, rho_row),
+                    // Inside the ramp, or closer than dx/2 to its slope (cos = n_y).
+                    Some(r) => match r.surface(x) {
+                        Some(h) if (y_row - h) * r.normal().1 < 0.5 * ib.dx => continue,
+                        _ => y_row,
+                    },
+                    None => y_row,
                 };
+                let rho = Tait::<f64>::hydrostatic_density(ib.rho0, ib.c_s, ib.g, ib.depth - y);
                 let f = &mut sim.buf.fluid;
                 f.x[n] = R::from_f64(x);
                 f.y[n] = R::from_f64(y);
