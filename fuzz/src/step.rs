@@ -5,8 +5,8 @@ use crate::num::{log_range, range};
 use arbitrary::Arbitrary;
 use sph_kernel::boundary::Walls;
 use sph_kernel::{
-    Buffers, Deriv, Error, Integrator, PlateConfig, RampConfig, Real, Scene, SceneConfig,
-    Sequential, Simulation, Viscosity, WallMethod,
+    Buffers, Deriv, EdgeImage, Error, Integrator, PlateConfig, RampConfig, Real, Scene,
+    SceneConfig, Sequential, Simulation, Viscosity, WallMethod,
 };
 
 /// Most fluid particles a fuzzed scene aims at.
@@ -50,6 +50,9 @@ pub struct Input {
     pub hydrostatic: bool,
     /// Dummy walls instead of ghosts.
     pub dummy: bool,
+    /// The plate edge's images across the chamfer instead of through the edge point (ghost
+    /// walls only).
+    pub chamfer: bool,
     /// Plate.
     pub plate: Option<PlateIn>,
     /// Ramp (x0 at the plate's edge or free, height, length).
@@ -221,6 +224,11 @@ impl Input {
             },
             hydrostatic_ghosts: self.hydrostatic,
             edge_bed_regions: false,
+            edge_image: if self.chamfer && walls == WallMethod::Ghost && ramp.is_none() {
+                EdgeImage::Chamfer
+            } else {
+                EdgeImage::Point
+            },
             walls: if ramp.is_some() {
                 WallMethod::Dummy
             } else {

@@ -6,8 +6,8 @@
 
 use serde::Deserialize;
 use sph_kernel::{
-    DensityDiffusion, DensityFilter, Integrator, PlateConfig, RampConfig, RampWalls, SceneConfig,
-    Viscosity, WallMethod,
+    DensityDiffusion, DensityFilter, EdgeImage, Integrator, PlateConfig, RampConfig, RampWalls,
+    SceneConfig, Viscosity, WallMethod,
 };
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -128,6 +128,14 @@ struct WallsToml {
     /// SPEC 2.2 to the letter at the plate's edges (`SceneConfig::edge_bed_regions`).
     #[serde(default)]
     edge_bed_regions: bool,
+    /// The ghost beyond the plate's convex edge: `point` or `chamfer`
+    /// (`SceneConfig::edge_image`).
+    #[serde(default = "default_edge_image")]
+    edge_image: String,
+}
+
+fn default_edge_image() -> String {
+    "point".into()
 }
 
 fn default_wall_method() -> String {
@@ -907,6 +915,7 @@ impl Case {
             method: default_wall_method(),
             hydrostatic_correction: true,
             edge_bed_regions: false,
+            edge_image: default_edge_image(),
         });
         let plate = match &c.plate {
             Some(p) if p.enabled => {
@@ -946,6 +955,11 @@ impl Case {
         // a case without them read as before).
         let e = if walls.edge_bed_regions {
             format!("{e};edge_bed_regions=true")
+        } else {
+            e
+        };
+        let e = if walls.edge_image != "point" {
+            format!("{e};edge_image={}", walls.edge_image)
         } else {
             e
         };
@@ -1045,6 +1059,17 @@ impl Case {
             },
             None => RampWalls::Dummy,
         };
+        let edge_image = match c.walls.as_ref().map(|w| w.edge_image.as_str()) {
+            None | Some("point") => EdgeImage::Point,
+            Some("chamfer") => EdgeImage::Chamfer,
+            Some(_) => {
+                return Err(input_err(
+                    src,
+                    "walls.edge_image",
+                    "expected point or chamfer",
+                ))
+            }
+        };
         let density_filter = match c.shepard.as_ref().and_then(|s| s.method.as_deref()) {
             None | Some("shepard") => DensityFilter::Shepard,
             Some("mls") => DensityFilter::Mls,
@@ -1090,6 +1115,7 @@ impl Case {
             cfl: c.cfl,
             hydrostatic_ghosts,
             edge_bed_regions: c.walls.as_ref().is_some_and(|w| w.edge_bed_regions),
+            edge_image,
             walls,
             plate,
             gauges: &self.gauges,

@@ -16,7 +16,8 @@ use crate::case::{Case, CaseKind, Precision};
 use crate::io::write_atomic;
 use crate::run::RunError;
 use sph_kernel::{
-    DensityDiffusion, DensityFilter, Integrator, RampWalls, SceneConfig, Viscosity, WallMethod,
+    DensityDiffusion, DensityFilter, EdgeImage, Integrator, RampWalls, SceneConfig, Viscosity,
+    WallMethod,
 };
 use std::path::Path;
 use toml::{Table, Value};
@@ -178,6 +179,9 @@ pub fn resolved_table(
     // Only when on (the resolved file of a case without it reads as before).
     if cfg.edge_bed_regions {
         walls.push(("edge_bed_regions", Value::Boolean(true)));
+    }
+    if cfg.edge_image == EdgeImage::Chamfer {
+        walls.push(("edge_image", Value::String("chamfer".into())));
     }
     put("walls", table(walls));
     if let Some(p) = cfg.plate {

@@ -31,6 +31,17 @@
 use crate::dummies::Ramp;
 use crate::motion::{PlateMotion, PlateState};
 use crate::real::Real;
+use crate::scene::EdgeImage;
+
+/// The scene's choices at the plate's edges ([`Walls::ghosts_with`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EdgeRules {
+    /// The bed ghosts of regions 4 and 5 seen by those regions only while the plate is low
+    /// ([`crate::SceneConfig::edge_bed_regions`]).
+    pub bed_regions: bool,
+    /// The ghost of a region-4 particle ([`crate::SceneConfig::edge_image`]).
+    pub image: EdgeImage,
+}
 
 /// Region codes (visibility tags of ghosts) near the plate's edges.
 pub mod region {
@@ -258,16 +269,21 @@ impl<R: Real> Walls<R> {
     /// slope and the foot's arc are the wall.
     #[inline]
     pub fn ghosts(&self, x: R, y: R, vx: R, vy: R, reg: u8, emit: impl FnMut(Ghost<R>)) {
-        self.ghosts_with(x, y, vx, vy, reg, false, emit);
+        self.ghosts_with(x, y, vx, vy, reg, EdgeRules::default(), emit);
     }
 
-    /// [`Walls::ghosts`], with the choice of SPEC 2.2 to the letter at the plate's edges
-    /// (`edge_bed_regions`, [`crate::SceneConfig::edge_bed_regions`]): while the plate's top is
-    /// less than 2h above the bed, the bed ghosts (and bed corner ghosts) of a particle of
-    /// region 4 or 5 are emitted twice, tagged with each of the two regions of its side, so
-    /// that regions 4 and 5 see them as before and the fluid over the plate (region 3) does
-    /// not. From 2h up nothing over the plate can reach them, and they are untagged as without
-    /// the choice.
+    /// [`Walls::ghosts`], with the scene's choices at the plate's edges:
+    /// - `rules.bed_regions`, SPEC 2.2 to the letter ([`crate::SceneConfig::edge_bed_regions`]):
+    ///   while the plate's top is less than 2h above the bed, the bed ghosts (and bed corner
+    ///   ghosts) of a particle of region 4 or 5 are emitted twice, tagged with each of the two
+    ///   regions of its side, so that regions 4 and 5 see them as before and the fluid over the
+    ///   plate (region 3) does not. From 2h up nothing over the plate can reach them, and they
+    ///   are untagged as without the choice;
+    /// - `rules.image`, the ghost of a region-4 particle ([`EdgeImage`]): through the edge point
+    ///   `(2 x_e - x, 2 top - y)`, or across the chamfer, the line through the edge point at 45
+    ///   degrees to top and face: `(x_e - (y - top), top - (x - x_e))` beyond the right edge,
+    ///   `(x_e + (y - top), top + (x - x_e))` beyond the left one, each a slip mirror moving
+    ///   with the plate.
     #[allow(clippy::too_many_arguments)]
     #[inline]
     pub fn ghosts_with(
@@ -277,9 +293,10 @@ impl<R: Real> Walls<R> {
         vx: R,
         vy: R,
         reg: u8,
-        edge_bed_regions: bool,
+        rules: EdgeRules,
         mut emit: impl FnMut(Ghost<R>),
     ) {
+        let edge_bed_regions = rules.bed_regions;
         let zero = R::ZERO;
         let r = self.reach;
         let near_l = x < r;
@@ -383,13 +400,33 @@ impl<R: Real> Walls<R> {
             // Through the edge point (edge, top).
             let e = y - s.top;
             if d * d + e * e < r * r {
-                emit(Ghost {
-                    x: xe,
-                    y: mirror(s.top, y),
-                    vx: vxm,
-                    vy: mirror(s.v, vy),
-                    tag: diag,
-                });
+                let g = match rules.image {
+                    EdgeImage::Point => Ghost {
+                        x: xe,
+                        y: mirror(s.top, y),
+                        vx: vxm,
+                        vy: mirror(s.v, vy),
+                        tag: diag,
+                    },
+                    // The chamfer's normal is (1, 1)/sqrt 2 at the right edge, (-1, 1)/sqrt 2
+                    // at the left; the plate's velocity (0, v) gives the slip mirror's
+                    // u - 2 ((u - (0, v)) . n) n without a square root.
+                    EdgeImage::Chamfer if reg == region::RIGHT_DIAG => Ghost {
+                        x: edge - e,
+                        y: s.top - d,
+                        vx: s.v - vy,
+                        vy: s.v - vx,
+                        tag: diag,
+                    },
+                    EdgeImage::Chamfer => Ghost {
+                        x: edge + e,
+                        y: s.top + d,
+                        vx: vy - s.v,
+                        vy: vx + s.v,
+                        tag: diag,
+                    },
+                };
+                emit(g);
             }
         }
     }

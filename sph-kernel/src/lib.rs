@@ -70,8 +70,8 @@ pub use parallel::{Executor, Sequential, CHUNK};
 pub use particles::{Buffers, Deriv, Storage};
 pub use real::Real;
 pub use scene::{
-    DensityDiffusion, DensityFilter, Integrator, PlateConfig, RampConfig, RampWalls, Scene,
-    SceneConfig, Sizes, Viscosity, WallMethod,
+    DensityDiffusion, DensityFilter, EdgeImage, Integrator, PlateConfig, RampConfig, RampWalls,
+    Scene, SceneConfig, Sizes, Viscosity, WallMethod,
 };
 pub use simd::{Checked, VectorPath};
 pub use simulation::{FluidView, GaugeSample, Simulation, StepInfo};

@@ -117,6 +117,23 @@ pub enum WallMethod {
     Dummy,
 }
 
+/// The ghost of a fluid particle beyond the plate's convex edge, above its top and beside its
+/// face (SPEC 2.2's region 4; ghost walls only): the scene picks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum EdgeImage {
+    /// Through the edge point (SPEC 2.2, the paper's). The image turns with the particle round
+    /// the edge, so the two push each other apart sideways as well, with a force that grows
+    /// with the absolute pressure: a raised plate's edge in still water starts a swirl
+    /// (docs/validation.md, "The plate's edge in still water").
+    #[default]
+    Point,
+    /// Across the chamfer, the line through the edge point at 45 degrees to the top and the
+    /// face. The image moves as a mirror image does, with no sideways push, and the images of
+    /// the lattice beyond the edge are that lattice's continuation into the plate; at the
+    /// region borders the image jumps (by up to sqrt 2 times the distance to the edge).
+    Chamfer,
+}
+
 /// How the sloped ramp is walled (SPEC 3.3): the scene picks.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum RampWalls {
@@ -196,6 +213,8 @@ pub struct SceneConfig<'a> {
     /// are seen by those two regions only, not by the fluid over the plate (region 3) across
     /// the edge. Off, they are untagged and every particle sees them.
     pub edge_bed_regions: bool,
+    /// The ghost beyond the plate's convex edge (default: through the edge point, SPEC 2.2).
+    pub edge_image: EdgeImage,
     /// Wall method.
     pub walls: WallMethod,
     /// The moving plate, if any.
@@ -235,6 +254,7 @@ impl Default for SceneConfig<'_> {
             integrator: Integrator::Verlet { euler_every: 40 },
             hydrostatic_ghosts: true,
             edge_bed_regions: false,
+            edge_image: EdgeImage::Point,
             walls: WallMethod::Ghost,
             plate: None,
             ramp: None,
@@ -350,6 +370,8 @@ pub struct Scene<R> {
     /// Bed ghosts beside the plate seen by regions 4 and 5 only
     /// ([`SceneConfig::edge_bed_regions`]).
     pub edge_bed_regions: bool,
+    /// The ghost beyond the plate's convex edge ([`SceneConfig::edge_image`]).
+    pub edge_image: EdgeImage,
     /// Wall method.
     pub walls: WallMethod,
     /// Where dummy particles go.
@@ -622,6 +644,11 @@ impl<R: Real> Scene<R> {
             "walls.edge_bed_regions",
             "false with walls.method = \"dummy\" (the edge regions are those of the ghost walls)",
         )?;
+        check(
+            c.edge_image == EdgeImage::Point || c.walls == WallMethod::Ghost,
+            "walls.edge_image",
+            "\"point\" with walls.method = \"dummy\" (the edge's images are ghosts)",
+        )?;
         if let Some(r) = &c.ramp {
             match (c.walls, c.ramp_walls) {
                 (WallMethod::Dummy, RampWalls::Dummy) => {}
@@ -804,6 +831,7 @@ impl<R: Real> Scene<R> {
             integrator: c.integrator,
             hydrostatic_ghosts: c.hydrostatic_ghosts,
             edge_bed_regions: c.edge_bed_regions,
+            edge_image: c.edge_image,
             walls: c.walls,
             dummies: DummyLayout {
                 dx: R::from_f64(c.dx),

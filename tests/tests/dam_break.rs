@@ -38,6 +38,7 @@ fn dam_break(dx: f64) -> SceneConfig<'static> {
         integrator: Integrator::Verlet { euler_every: 40 },
         hydrostatic_ghosts: true,
         edge_bed_regions: false,
+        edge_image: Default::default(),
         walls: WallMethod::Ghost,
         plate: None,
         ramp: None,

@@ -5,7 +5,7 @@
 //! what it does to the paper's waves.
 
 use sph_host::case::{parse_case, DEFAULT_CASE};
-use sph_kernel::boundary::{region, Ghost, Walls};
+use sph_kernel::boundary::{region, EdgeRules, Ghost, Walls};
 use sph_kernel::motion::PlateState;
 use sph_kernel::{Scene, SceneConfig, Sequential};
 use sph_tests::{cases_dir, Heap};
@@ -23,7 +23,11 @@ fn walls(top: f64) -> Walls<f64> {
 
 fn ghosts(w: &Walls<f64>, x: f64, y: f64, tagged: bool) -> Vec<Ghost<f64>> {
     let mut g = Vec::new();
-    w.ghosts_with(x, y, 0.1, -0.2, w.region(x, y), tagged, |gh| g.push(gh));
+    let rules = EdgeRules {
+        bed_regions: tagged,
+        ..EdgeRules::default()
+    };
+    w.ghosts_with(x, y, 0.1, -0.2, w.region(x, y), rules, |gh| g.push(gh));
     g
 }
 
