@@ -10,8 +10,9 @@
 //! and one across the corner point. At the plate's convex edge `(x1, top)` the fluid is split
 //! into regions: TOP (above the plate, `x < x1`), RIGHT_FACE (`x >= x1`, `y < top`) and
 //! RIGHT_DIAG (`x >= x1`, `y >= top`), the paper's 3, 5 and 4. TOP particles are mirrored
-//! across the top, face particles across the face, diagonal particles through the edge point,
-//! and a ghost made from a region-k particle is seen only by region-k particles. A plate that
+//! across the top, face particles across the face, diagonal particles through the edge point
+//! (or, as the scene picks, across the chamfer at 45 degrees: [`EdgeImage`]), and a ghost made
+//! from a region-k particle is seen only by region-k particles. A plate that
 //! is not against the left wall has a left edge with the mirrored regions. Region borders
 //! belong to the outer side: `x == x1` is outside the plate, `y == top` is diagonal.
 //!
@@ -397,7 +398,7 @@ impl<R: Real> Walls<R> {
                 }
             }
         } else if reg == diag {
-            // Through the edge point (edge, top).
+            // Through the edge point (edge, top), or across the chamfer through it.
             let e = y - s.top;
             if d * d + e * e < r * r {
                 let g = match rules.image {
