@@ -187,6 +187,12 @@ impl Input {
                 length,
             }
         });
+        // The fuzzed ramp is dummy-walled.
+        let walls = if ramp.is_some() {
+            WallMethod::Dummy
+        } else {
+            walls
+        };
         let gauges: Vec<f64> = self
             .gauges
             .0
@@ -224,16 +230,12 @@ impl Input {
             },
             hydrostatic_ghosts: self.hydrostatic,
             edge_bed_regions: false,
-            edge_image: if self.chamfer && walls == WallMethod::Ghost && ramp.is_none() {
+            edge_image: if self.chamfer && walls == WallMethod::Ghost {
                 EdgeImage::Chamfer
             } else {
                 EdgeImage::Point
             },
-            walls: if ramp.is_some() {
-                WallMethod::Dummy
-            } else {
-                walls
-            },
+            walls,
             plate: None,
             ramp,
             ramp_walls: Default::default(),

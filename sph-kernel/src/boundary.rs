@@ -297,7 +297,6 @@ impl<R: Real> Walls<R> {
         rules: EdgeRules,
         mut emit: impl FnMut(Ghost<R>),
     ) {
-        let edge_bed_regions = rules.bed_regions;
         let zero = R::ZERO;
         let r = self.reach;
         let near_l = x < r;
@@ -329,10 +328,10 @@ impl<R: Real> Walls<R> {
             let (yb, vyb) = (mirror(lvl, y), mirror(vb, vy));
             let low_plate = matches!(self.plate, Some((_, _, s)) if s.top < r);
             let tags = match reg {
-                region::RIGHT_FACE | region::RIGHT_DIAG if edge_bed_regions && low_plate => {
+                region::RIGHT_FACE | region::RIGHT_DIAG if rules.bed_regions && low_plate => {
                     [region::RIGHT_FACE, region::RIGHT_DIAG]
                 }
-                region::LEFT_FACE | region::LEFT_DIAG if edge_bed_regions && low_plate => {
+                region::LEFT_FACE | region::LEFT_DIAG if rules.bed_regions && low_plate => {
                     [region::LEFT_FACE, region::LEFT_DIAG]
                 }
                 _ => [tb, tb],

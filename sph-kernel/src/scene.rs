@@ -367,11 +367,9 @@ pub struct Scene<R> {
     pub integrator: Integrator,
     /// Hydrostatic ghost correction on.
     pub hydrostatic_ghosts: bool,
-    /// Bed ghosts beside the plate seen by regions 4 and 5 only
-    /// ([`SceneConfig::edge_bed_regions`]).
-    pub edge_bed_regions: bool,
-    /// The ghost beyond the plate's convex edge ([`SceneConfig::edge_image`]).
-    pub edge_image: EdgeImage,
+    /// The choices at the plate's edges ([`SceneConfig::edge_bed_regions`],
+    /// [`SceneConfig::edge_image`]).
+    pub edge: crate::boundary::EdgeRules,
     /// Wall method.
     pub walls: WallMethod,
     /// Where dummy particles go.
@@ -830,8 +828,10 @@ impl<R: Real> Scene<R> {
             cfl: R::from_f64(c.cfl),
             integrator: c.integrator,
             hydrostatic_ghosts: c.hydrostatic_ghosts,
-            edge_bed_regions: c.edge_bed_regions,
-            edge_image: c.edge_image,
+            edge: crate::boundary::EdgeRules {
+                bed_regions: c.edge_bed_regions,
+                image: c.edge_image,
+            },
             walls: c.walls,
             dummies: DummyLayout {
                 dx: R::from_f64(c.dx),

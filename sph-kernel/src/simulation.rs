@@ -681,10 +681,7 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// dummies, and their sort onto the boundary cell table with the gathered fields.
     fn boundary_points<E: Executor>(&mut self, exec: &E, walls: &Walls<R>) -> Result<(), Error> {
         let mirror_walls = self.scene.walls == WallMethod::Ghost;
-        let edge = crate::boundary::EdgeRules {
-            bed_regions: self.scene.edge_bed_regions,
-            image: self.scene.edge_image,
-        };
+        let edge = self.scene.edge;
         let n = self.n;
         let b = &mut self.buf;
         // Pass 1, in parallel chunks: each particle's region and how many ghosts it has (in

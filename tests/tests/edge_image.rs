@@ -76,7 +76,7 @@ fn the_chamfer_continues_the_lattice_beyond_either_edge_into_the_plate() {
                     ki % 2 != 0 && kj % 2 != 0,
                     "({x}, {y}): {g:?} off the lattice"
                 );
-                images.push(key(g.x, g.y));
+                images.push((ki, kj));
                 // A slip mirror moving with the plate: the velocity along the chamfer is kept,
                 // the one across it reversed about the plate's.
                 let (tx, ty, nx, ny) = (side, -1.0, side, 1.0);
