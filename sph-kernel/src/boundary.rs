@@ -105,6 +105,9 @@ pub struct Ghost<R> {
     pub vy: R,
     /// Visibility tag (a [`region`] code, 0 = all).
     pub tag: u8,
+    /// The share of a particle's mass the image carries: 1, except where two walls' images
+    /// share the solid under the ramp's convex top ([`Walls::ramp_ghosts`]).
+    pub w: R,
 }
 
 impl<R: Real> Walls<R> {
@@ -313,6 +316,7 @@ impl<R: Real> Walls<R> {
                 vx: vxm,
                 vy,
                 tag: region::NONE,
+                w: R::ONE,
             });
         }
         if near_r {
@@ -322,6 +326,7 @@ impl<R: Real> Walls<R> {
                 vx: vxm,
                 vy,
                 tag: region::NONE,
+                w: R::ONE,
             });
         }
         if near_b {
@@ -344,6 +349,7 @@ impl<R: Real> Walls<R> {
                     vx,
                     vy: vyb,
                     tag,
+                    w: R::ONE,
                 });
                 if near_l {
                     emit(Ghost {
@@ -352,6 +358,7 @@ impl<R: Real> Walls<R> {
                         vx: vxm,
                         vy: vyb,
                         tag,
+                        w: R::ONE,
                     });
                 }
                 if near_r {
@@ -361,6 +368,7 @@ impl<R: Real> Walls<R> {
                         vx: vxm,
                         vy: vyb,
                         tag,
+                        w: R::ONE,
                     });
                 }
             }
@@ -385,6 +393,7 @@ impl<R: Real> Walls<R> {
                     vx: vxm,
                     vy,
                     tag: face,
+                    w: R::ONE,
                 });
                 if y < r {
                     emit(Ghost {
@@ -393,6 +402,7 @@ impl<R: Real> Walls<R> {
                         vx: vxm,
                         vy: mirror(zero, vy),
                         tag: face,
+                        w: R::ONE,
                     });
                 }
             }
@@ -407,6 +417,7 @@ impl<R: Real> Walls<R> {
                         vx: vxm,
                         vy: mirror(s.v, vy),
                         tag: diag,
+                        w: R::ONE,
                     },
                     // The chamfer's normal is (1, 1)/sqrt 2 at the right edge, (-1, 1)/sqrt 2
                     // at the left; the plate's velocity (0, v) gives the slip mirror's
@@ -417,6 +428,7 @@ impl<R: Real> Walls<R> {
                         vx: s.v - vy,
                         vy: s.v - vx,
                         tag: diag,
+                        w: R::ONE,
                     },
                     EdgeImage::Chamfer => Ghost {
                         x: edge + e,
@@ -424,6 +436,7 @@ impl<R: Real> Walls<R> {
                         vx: vy - s.v,
                         vy: vx + s.v,
                         tag: diag,
+                        w: R::ONE,
                     },
                 };
                 emit(g);
@@ -471,11 +484,20 @@ impl<R: Real> Walls<R> {
     ///   bed and the slope) within 2h of the foot gets `(2 x_f - x, -y)`, velocity `-u`; its
     ///   bed ghost is the usual one.
     ///
-    /// A ghost is kept only inside the solid and in the part of it nearest to its own wall:
-    /// face and corner ghosts where the distance to the exposed face is at most that to the
-    /// slope's line, slope ghosts right of the face where it is less (ties go to the face).
-    /// The top of the ramp is a convex corner with no ghosts of its own: the face and slope
-    /// ghosts fill the solid under it, and a ghost that would land in the fluid is dropped.
+    /// The top of the ramp is a convex corner with no ghosts of its own: the face's ghosts
+    /// (with the corner's) and the slope's share the solid under it. Each carries a share
+    /// [`Ghost::w`] of its particle's mass, the face's `A / (A + B)` and the slope's
+    /// `B / (A + B)` at the ghost's place, with `A = v (1 - u) c` and `B = u (1 - v)`: `u` its
+    /// distance right of the face and `v` its depth under the slope's line, in reaches (2h),
+    /// `c` its height in reaches above the lowest corner ghost, `max(2 lvl - h_r, lvl - 2h)`
+    /// (all clamped to [0, 1]). A ghost with no share is dropped. So a face ghost fades out
+    /// as it nears the slope's line (where it would enter the fluid), a slope ghost as it
+    /// nears the face's line (where it would leave the ramp), and each carries everything
+    /// where the other wall's ghosts do not reach: as a particle moves, none appears or
+    /// vanishes inside a neighbour's support. (Kept whole on the side of the bisector
+    /// nearer its own wall instead, a ghost popped in and out there, and the fluid round the
+    /// top did not stay at rest: docs/validation.md, the ramp.) With the face covered (the
+    /// plate's top at the ramp's) the slope's ghosts carry everything right of the face.
     #[inline]
     pub fn ramp_ghosts(&self, x: R, y: R, vx: R, vy: R, mut emit: impl FnMut(Ghost<R>)) {
         let Some(rp) = self.ramp else {
@@ -488,37 +510,53 @@ impl<R: Real> Walls<R> {
         let (nx, ny, len) = rp.normal();
         let (lvl, v_lvl) = self.ramp_foot_left(&rp);
         let face_exposed = lvl < hr;
-        // Squared distance to the exposed face segment x = xr, lvl <= y <= hr.
-        let face_d2 = |gx: R, gy: R| {
-            let ex = gx - xr;
-            let ey = if gy > hr {
-                gy - hr
-            } else if gy < lvl {
-                gy - lvl
+        let one = R::ONE;
+        // The face's share at (gx, gy), `gd` from the slope's line (negative under it).
+        let face_share = |gx: R, gy: R, gd: R| -> R {
+            if !face_exposed {
+                return zero;
+            }
+            let unit = |t: R| t.max(zero).min(one);
+            let u = unit((gx - xr) / r);
+            let v = unit((zero - gd) / r);
+            let y_lo = (lvl + lvl - hr).max(lvl - r);
+            let c = unit((gy - y_lo) / r);
+            let a = v * (one - u) * c;
+            let b = u * (one - v);
+            if a + b > zero {
+                a / (a + b)
             } else {
                 zero
-            };
-            ex * ex + ey * ey
+            }
         };
-        let ghost = |x, y, vx, vy| Ghost {
+        let ghost = |x, y, vx, vy, w| Ghost {
             x,
             y,
             vx,
             vy,
             tag: region::NONE,
+            w,
         };
         let vxm = mirror(zero, vx);
         if face_exposed && x < xr && y >= lvl && y < hr && xr - x < r {
             let gx = mirror(xr, x);
             let (gd, _) = rp.slope_coordinates(nx, ny, gx, y);
-            if gd < zero && face_d2(gx, y) <= gd * gd {
-                emit(ghost(gx, y, vxm, vy));
+            let w = face_share(gx, y, gd);
+            if w > zero {
+                emit(ghost(gx, y, vxm, vy, w));
             }
             if y - lvl < r {
                 let gy = mirror(lvl, y);
                 let (gd, _) = rp.slope_coordinates(nx, ny, gx, gy);
-                if (gy < zero || gd < zero) && face_d2(gx, gy) <= gd * gd {
-                    emit(ghost(gx, gy, vxm, mirror(v_lvl, vy)));
+                let w = if gd < zero {
+                    face_share(gx, gy, gd)
+                } else if gy < zero {
+                    one
+                } else {
+                    zero
+                };
+                if w > zero {
+                    emit(ghost(gx, gy, vxm, mirror(v_lvl, vy), w));
                 }
             }
         }
@@ -542,17 +580,25 @@ impl<R: Real> Walls<R> {
                     cy + ey * k,
                     vx - (un + un) * ex,
                     vy - (un + un) * ey,
+                    one,
                 ));
             }
         } else if d >= zero && d < r && s >= zero && s <= len {
             let (gx, gy, gvx, gvy) = rp.reflect(nx, ny, x, y, vx, vy);
-            if gx >= xr && (!face_exposed || d * d < face_d2(gx, gy)) {
-                emit(ghost(gx, gy, gvx, gvy));
+            let w = one - face_share(gx, gy, zero - d);
+            if gx >= xr && w > zero {
+                emit(ghost(gx, gy, gvx, gvy, w));
             }
         }
         let ex = x - xf;
         if !rounded && x >= xf && s <= len && ex * ex + y * y < r * r {
-            emit(ghost(mirror(xf, x), mirror(zero, y), vxm, mirror(zero, vy)));
+            emit(ghost(
+                mirror(xf, x),
+                mirror(zero, y),
+                vxm,
+                mirror(zero, vy),
+                one,
+            ));
         }
     }
 }

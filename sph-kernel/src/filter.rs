@@ -62,7 +62,7 @@ fn for_neighbours<R: Real>(
                 }
                 let q = k.q(r2.sqrt());
                 let (t, _) = k.t_and_f(q);
-                visit(rx, ry, nb.m * k.w_qt(q, t), pts.rho[b]);
+                visit(rx, ry, pts.mass(b, nb.m) * k.w_qt(q, t), pts.rho[b]);
             }
         }
     }
@@ -154,6 +154,7 @@ mod tests {
                 vy: &zero,
                 rho: &rs,
                 p: &zero,
+                m: &[],
             },
             cell_start,
             region: &region,

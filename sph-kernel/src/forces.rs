@@ -44,6 +44,9 @@ pub struct Points<'s, R> {
     pub rho: &'s [R],
     /// Pressures \[Pa\].
     pub p: &'s [R],
+    /// Masses \[kg/m\], or empty when every point has the scene's mass (all but the images
+    /// that share the solid under a ramp's convex top, [`crate::boundary::Ghost::w`]).
+    pub m: &'s [R],
 }
 
 impl<'s, R> Points<'s, R> {
@@ -55,6 +58,7 @@ impl<'s, R> Points<'s, R> {
         vy: &[],
         rho: &[],
         p: &[],
+        m: &[],
     };
 
     /// The first `n` points of `f`.
@@ -66,7 +70,35 @@ impl<'s, R> Points<'s, R> {
             vy: &f.vy[..n],
             rho: &f.rho[..n],
             p: &f.p[..n],
+            m: &[],
         }
+    }
+
+    /// These points with the masses `m` (empty: the scene's mass).
+    pub fn with_masses(self, m: &'s [R]) -> Self {
+        Points { m, ..self }
+    }
+}
+
+impl<R: Real> Points<'_, R> {
+    /// The mass of point `j` \[kg/m\], `m0` when the points carry none.
+    #[inline(always)]
+    pub fn mass(&self, j: usize, m0: R) -> R {
+        self.m.get(j).copied().unwrap_or(m0)
+    }
+
+    /// The masses of the points `idx[at..at + L::WIDTH]` on lanes (an index past the end reads
+    /// the last point, as [`Lanes::gather`] does), `m0` in every lane when they carry none.
+    #[inline(always)]
+    fn masses<L: Lanes<R = R>>(&self, m0: R, idx: &[u32], at: usize) -> L {
+        let Some(last) = self.m.len().checked_sub(1) else {
+            return L::splat(m0);
+        };
+        let mut lanes = [m0; crate::simd::BLOCK];
+        for (l, v) in lanes.iter_mut().enumerate().take(L::WIDTH) {
+            *v = self.m[(idx[at + l] as usize).min(last)];
+        }
+        L::load_exact(&lanes[..L::WIDTH])
     }
 }
 
@@ -127,6 +159,7 @@ impl<R: Real> Neighbourhood<'_, R> {
                 let y = &pts.y[lo..hi][..n];
                 let rho = &pts.rho[lo..hi][..n];
                 let tag = tags.map(|t| &t[lo..hi][..n]);
+                let mass = |j: usize| pts.mass(lo + j, m);
                 for j in 0..n {
                     let (xb, yb) = (x[j], y[j]);
                     let mut r2 = [R::ZERO; L];
@@ -144,7 +177,7 @@ impl<R: Real> Neighbourhood<'_, R> {
                         if r2[l] < support2 && (t == 0 || t == reg[l]) {
                             let nb = Near {
                                 r2: r2[l],
-                                m,
+                                m: mass(j),
                                 rho: rho[j],
                             };
                             visit(l, &nb);
@@ -408,7 +441,7 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
     ) {
         let end = if all { list.n } else { list.n / BLOCK * BLOCK };
         let k = &self.nb.kernel;
-        let m = L::splat(self.nb.m);
+        let m0 = self.nb.m;
         let src = Source::new((pts.x, pts.y), pts.rho, pts.p, (pts.vx, pts.vy));
         let mut b0 = 0;
         while b0 < end {
@@ -420,6 +453,7 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
                 }
                 let at = b0 + lo;
                 let g = L::gather(&src, &list.idx, at);
+                let m = pts.masses::<L>(m0, &list.idx, at);
                 // As the filter computed them (`simd::filter`): the same bits.
                 let (rx, ry) = (xa - g.x, ya - g.y);
                 let b = Neighbour {

@@ -105,6 +105,8 @@ pub struct RawBoundary<'a, R> {
     pub tag: &'a mut [u8],
     /// Fluid slot a ghost mirrors (`u32::MAX` for a dummy).
     pub source: &'a mut [u32],
+    /// Mass \[kg/m\] (empty unless the scene has images of less than a particle's mass).
+    pub m: &'a mut [R],
 }
 
 /// All buffers of a simulation, carved from four flat slices.
@@ -137,6 +139,8 @@ pub struct Buffers<'a, R> {
     pub bnd: Fields<'a, R>,
     /// Tag of each sorted boundary point.
     pub bnd_tag: &'a mut [u8],
+    /// Mass of each sorted boundary point \[kg/m\] (empty as `raw.m`).
+    pub bnd_m: &'a mut [R],
     /// Source fluid slot of each sorted boundary point (`u32::MAX` for a dummy).
     pub bnd_source: &'a mut [u32],
     /// Boundary sort: sorted index -> raw index.
@@ -218,9 +222,11 @@ impl<'a, R: Real> Buffers<'a, R> {
                 vy: take(&mut r, nb),
                 tag: take(&mut b, nb),
                 source: take(&mut u, nb),
+                m: take(&mut r, sizes.weighted),
             },
             bnd: fields(&mut r, nb),
             bnd_tag: take(&mut b, nb),
+            bnd_m: take(&mut r, sizes.weighted),
             bnd_source: take(&mut u, nb),
             bnd_perm: take(&mut u, nb),
             bnd_cell_of: take(&mut u, nb),

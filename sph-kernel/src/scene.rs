@@ -287,6 +287,9 @@ pub struct Sizes {
     pub unfiltered: usize,
     /// Fluid particles with XSPH sums: the fluid count with XSPH on, else 0.
     pub xsph: usize,
+    /// Boundary points with a mass of their own: the boundary count with a mirrored ramp
+    /// (whose convex top shares its solid between two walls' images, weighted), else 0.
+    pub weighted: usize,
 }
 
 impl Sizes {
@@ -302,6 +305,7 @@ impl Sizes {
             + self.unfiltered
             + 2 * self.xsph
             + crate::particles::REAL_FIELDS_POINT * self.boundary
+            + 2 * self.weighted
     }
     /// Entries of the u32 buffer (fluid id and sort index, two cell-start tables, boundary
     /// sources raw and sorted, sort index and cells).
@@ -757,27 +761,31 @@ impl<R: Real> Scene<R> {
         let fluid = nx * ny;
         check(fluid >= 1, "dx", "at least one fluid particle")?;
         check(fluid <= 100_000_000, "dx", "at most 1e8 particles")?;
+        let boundary = match c.walls {
+            WallMethod::Ghost => boundary_capacity(c, h, fluid),
+            WallMethod::Dummy => 0,
+        } + dummy_capacity(
+            c.tank_length,
+            c.tank_height,
+            c.dx,
+            c.walls == WallMethod::Dummy,
+            c.plate.map(|p| {
+                (
+                    p.x0,
+                    p.x1,
+                    p.motion.iter().fold(0.0_f64, |a, &(_, d)| a.max(d)),
+                )
+            }),
+            c.ramp
+                .filter(|_| c.ramp_walls == RampWalls::Dummy)
+                .map(|r| (r.height, r.length)),
+        );
+        let mirror_ramp =
+            c.walls == WallMethod::Ghost && c.ramp.is_some() && c.ramp_walls == RampWalls::Mirror;
         let sizes = Sizes {
             fluid,
-            boundary: match c.walls {
-                WallMethod::Ghost => boundary_capacity(c, h, fluid),
-                WallMethod::Dummy => 0,
-            } + dummy_capacity(
-                c.tank_length,
-                c.tank_height,
-                c.dx,
-                c.walls == WallMethod::Dummy,
-                c.plate.map(|p| {
-                    (
-                        p.x0,
-                        p.x1,
-                        p.motion.iter().fold(0.0_f64, |a, &(_, d)| a.max(d)),
-                    )
-                }),
-                c.ramp
-                    .filter(|_| c.ramp_walls == RampWalls::Dummy)
-                    .map(|r| (r.height, r.length)),
-            ),
+            boundary,
+            weighted: if mirror_ramp { boundary } else { 0 },
             cells: grid.cells(),
             saved_positions: match c.integrator {
                 Integrator::Symplectic => fluid,

@@ -709,6 +709,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             );
         }
         // Pass 2, in particle order: the ghosts of the particles that have some.
+        let mass = self.scene.mass();
         let mut out = BoundaryWriter {
             raw: &mut b.raw,
             k: 0,
@@ -721,12 +722,12 @@ impl<'a, R: Real> Simulation<'a, R> {
             let (x, y) = (b.fluid.x[i], b.fluid.y[i]);
             let (vx, vy, reg) = (b.fluid.vx[i], b.fluid.vy[i], b.region[i]);
             walls.ghosts_with(x, y, vx, vy, reg, edge, |g| {
-                out.push(g.x, g.y, g.vx, g.vy, g.tag, i as u32)
+                out.push(g.x, g.y, g.vx, g.vy, g.tag, i as u32, mass * g.w)
             });
         }
         let n_ghost = out.k;
         crate::dummies::dummies(walls, &self.scene.dummies, |x, y, vx, vy| {
-            out.push(x, y, vx, vy, 0, u32::MAX)
+            out.push(x, y, vx, vy, 0, u32::MAX, mass)
         });
         let (k, cap) = (out.k, out.raw.x.len());
         if out.overflow {
@@ -778,6 +779,12 @@ impl<'a, R: Real> Simulation<'a, R> {
                 vy[i] = raw.vy[p];
                 tag[i] = raw.tag[p];
                 source[i] = raw.source[p];
+            }
+        });
+        let nw = b.bnd_m.len().min(nb);
+        exec.for_each_chunk(&mut b.bnd_m[..nw], &|start, m| {
+            for (m, &p) in m.iter_mut().zip(&perm[start..]) {
+                *m = raw.m[p as usize];
             }
         });
         Ok(())
@@ -834,7 +841,10 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// it).
     pub fn neighbourhood(&self) -> Neighbourhood<'_, R> {
         let (b, nb) = (&self.buf, self.n_bnd);
-        let bnd = (Points::of(&b.bnd, nb), &b.bnd_tag[..nb]);
+        let bnd = (
+            Points::of(&b.bnd, nb).with_masses(&b.bnd_m[..b.bnd_m.len().min(nb)]),
+            &b.bnd_tag[..nb],
+        );
         view(
             &b.fluid,
             b.cell_start,
@@ -851,7 +861,10 @@ impl<'a, R: Real> Simulation<'a, R> {
     fn split_for_loop(&mut self) -> (Neighbourhood<'_, R>, &mut [Deriv<R>], (&mut [R], &mut [R])) {
         let (n, nb) = (self.n, self.n_bnd);
         let b = &mut self.buf;
-        let bnd = (Points::of(&b.bnd, nb), &b.bnd_tag[..nb]);
+        let bnd = (
+            Points::of(&b.bnd, nb).with_masses(&b.bnd_m[..b.bnd_m.len().min(nb)]),
+            &b.bnd_tag[..nb],
+        );
         let nx = b.xsph_x.len().min(n);
         (
             view(
@@ -1671,8 +1684,12 @@ struct BoundaryWriter<'w, 'a, R> {
 
 impl<R: Real> BoundaryWriter<'_, '_, R> {
     #[inline]
-    fn push(&mut self, x: R, y: R, vx: R, vy: R, tag: u8, source: u32) {
+    #[allow(clippy::too_many_arguments)]
+    fn push(&mut self, x: R, y: R, vx: R, vy: R, tag: u8, source: u32, m: R) {
         let k = self.k;
+        if let Some(slot) = self.raw.m.get_mut(k) {
+            *slot = m;
+        }
         if k < self.raw.x.len() {
             self.raw.x[k] = x;
             self.raw.y[k] = y;

@@ -450,6 +450,14 @@ fn check_close(w: &Walls<f64>, x: f64, y: f64, v: (f64, f64), expected: &[G]) {
     }
 }
 
+/// The mass shares ([`Ghost::w`](sph_kernel::boundary::Ghost::w)) of the ghosts of a particle
+/// at (x, y) moving with (VX, VY), in emission order.
+fn shares_of(w: &Walls<f64>, x: f64, y: f64) -> Vec<f64> {
+    let mut s = Vec::new();
+    w.ghosts(x, y, VX, VY, w.region(x, y), |h| s.push(h.w));
+    s
+}
+
 #[test]
 fn ramp_ghosts_across_its_face_slope_and_foot() {
     use region::NONE;
@@ -547,9 +555,28 @@ fn ramp_ghosts_across_its_face_slope_and_foot() {
             NONE,
         )],
     );
-    // Just over the ramp's top right of the face: the slope's mirror lands nearer the face than
-    // the slope, in the part of the solid the face ghosts fill: dropped.
-    check_close(&w, 0.880, 0.07, (VX, VY), &[]);
+    // Just over the ramp's top right of the face: the slope's mirror lands just right of the
+    // face, where the face's ghosts hold nearly all of the solid: it carries only a small
+    // share of the particle's mass, which falls to 0 at the face's line.
+    let (x, y) = (0.880, 0.07);
+    let d = (x - 0.875) * nx + (y - 0.0625) * ny;
+    let un = VX * nx + VY * ny;
+    let slope = (x - 2.0 * d * nx, y - 2.0 * d * ny);
+    check_close(
+        &w,
+        x,
+        y,
+        (VX, VY),
+        &[(
+            slope.0,
+            slope.1,
+            VX - 2.0 * un * nx,
+            VY - 2.0 * un * ny,
+            NONE,
+        )],
+    );
+    let share = shares_of(&w, x, y);
+    assert!(share[0] > 0.0 && share[0] < 0.1, "{share:?}");
     // A plate that ends elsewhere does not lift the face's foot: the corner is on the bed.
     let w2 = walls(Some((0.0, 0.5, 0.015625)), Some(rp));
     check_close(
@@ -564,10 +591,11 @@ fn ramp_ghosts_across_its_face_slope_and_foot() {
         ],
     );
     // The face's foot on a plate 0.015625 below the ramp's top: the face is short, and the
-    // face and corner ghosts are kept only where they are nearer the face than the slope.
+    // face and corner ghosts share the solid under the top with the slope's.
     let w3 = walls(Some((0.0, 0.875, 0.046875)), Some(rp));
-    // The face ghost (0.890625, 0.0546875) is nearer the slope: dropped; the corner ghost
-    // (0.890625, 0.0390625) is nearer the face: kept, moving with the plate.
+    // The face ghost (0.890625, 0.0546875), 0.0037 under the slope's line and 0.0156 right
+    // of the face, carries a small share; the corner ghost (0.890625, 0.0390625), deeper, a
+    // larger one; it moves with the plate.
     check_close(
         &w3,
         0.859375,
@@ -575,19 +603,31 @@ fn ramp_ghosts_across_its_face_slope_and_foot() {
         (VX, VY),
         &[
             g(0.859375, 0.0390625, VT, region::TOP),
+            g(0.890625, 0.0546875, VW, NONE),
             g(0.890625, 0.0390625, (-0.125, 0.75), NONE),
         ],
     );
-    // Farther from the face: the corner ghost (0.8984375, 0.0322265625) is nearer the slope
-    // (distance 0.0237 against 0.0276 to the face's foot): dropped; the face ghost lies above
-    // the slope, in the fluid: dropped.
+    let shares = shares_of(&w3, 0.859375, 0.0546875);
+    assert!(
+        shares[0] == 1.0 && 0.0 < shares[1] && shares[1] < shares[2] && shares[2] < 1.0,
+        "{shares:?}"
+    );
+    // Farther from the face: the corner ghost (0.8984375, 0.0322265625), 0.0234 right of the
+    // face and 0.0237 under the slope's line, carries less than half a particle's mass (the
+    // slope's ghosts carry the rest there); the face ghost lies above the slope, in the
+    // fluid: dropped.
     check_close(
         &w3,
         0.8515625,
         0.0615234375,
         (VX, VY),
-        &[g(0.8515625, 0.0322265625, VT, region::TOP)],
+        &[
+            g(0.8515625, 0.0322265625, VT, region::TOP),
+            g(0.8984375, 0.0322265625, (-0.125, 0.75), NONE),
+        ],
     );
+    let shares = shares_of(&w3, 0.8515625, 0.0615234375);
+    assert!(0.0 < shares[1] && shares[1] < 0.5, "{shares:?}");
     // At the ramp's height, beside the face: above the face, no face or corner ghost.
     check_close(
         &w3,

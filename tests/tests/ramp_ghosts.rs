@@ -113,20 +113,16 @@ fn every_particle_near_the_slope_has_its_mirror() {
                 continue;
             }
             let (gx, gy, gvx, gvy) = r.reflect(nx, ny, x, y, 0.1, -0.3);
-            // Near the face the solid belongs to the face's ghosts: the slope's ghost only
-            // where it is farther from the face than from the slope (and right of it).
-            let face_gap = gx - r.x0;
-            if face_gap <= d && top < r.height {
-                continue;
-            }
-            if gx < r.x0 {
+            // Under the top the slope's ghosts share the solid with the face's, down to the
+            // face's line: a slope ghost right of it carries some of a particle's mass.
+            if gx <= r.x0 {
                 continue;
             }
             checked += 1;
             let g = ghosts_of(&w, x, y, 0.1, -0.3);
             assert!(
                 g.iter()
-                    .any(|g| (g.x, g.y, g.vx, g.vy) == (gx, gy, gvx, gvy)),
+                    .any(|g| (g.x, g.y, g.vx, g.vy) == (gx, gy, gvx, gvy) && g.w > 0.0),
                 "top {top}: ({x}, {y}) has no slope ghost: {g:?}"
             );
         }
@@ -150,10 +146,12 @@ fn the_ghosts_fill_the_ramp_without_holes_or_overlaps() {
             ..walls(top)
         };
         let f = fluid(&w, ds, 0.0);
-        let mut pts = f.clone();
+        // Each point with its share of a particle's mass (a ghost under the ramp's top may
+        // carry less than all of it).
+        let mut pts: Vec<(f64, f64, f64)> = f.iter().map(|&(x, y)| (x, y, 1.0)).collect();
         for &(x, y) in &f {
             for g in ghosts_of(&w, x, y, 0.0, 0.0) {
-                pts.push((g.x, g.y));
+                pts.push((g.x, g.y, g.w));
             }
         }
         let (mut lo, mut hi) = (f64::MAX, 0.0_f64);
@@ -171,8 +169,8 @@ fn the_ghosts_fill_the_ramp_without_holes_or_overlaps() {
             }
             let sum: f64 = pts
                 .iter()
-                .filter(|&&(px, py)| (px - x).abs() < reach && (py - y).abs() < reach)
-                .map(|&(px, py)| k.w(((px - x) * (px - x) + (py - y) * (py - y)).sqrt()))
+                .filter(|&&(px, py, _)| (px - x).abs() < reach && (py - y).abs() < reach)
+                .map(|&(px, py, m)| m * k.w(((px - x) * (px - x) + (py - y) * (py - y)).sqrt()))
                 .sum::<f64>()
                 * ds
                 * ds;
@@ -183,8 +181,8 @@ fn the_ghosts_fill_the_ramp_without_holes_or_overlaps() {
         // The lattice's staircase along the slope leaves gaps up to 3 ds wide next to it
         // (measured: the sum dips to 0.87 there, and to 0.82 over the foot's arc, where the
         // lattice's rows meet the arc rising from the bed); a missing or doubled wall is far
-        // outside this band (measured: 0.51 without the slope's ghosts, 1.61
-        // without the zone rule that keeps each ghost in its own wall's part of the solid).
+        // outside this band (measured: 0.51 without the slope's ghosts, 1.41 with every
+        // ghost under the top carrying a whole particle's mass instead of its share).
         assert!(lo > 0.8 && hi < 1.1, "top {top}: [{lo}, {hi}]");
     }
 }
@@ -275,4 +273,101 @@ fn past_the_rounded_foot_a_particle_keeps_one_image_that_moves_with_it() {
     };
     let x = 0.824 + 0.2 * H;
     assert_eq!(ghosts_of(&sharp, x, H, 0.0, 0.0).len(), 3);
+}
+
+/// `sum_g w_g W(|p - g|)` over the ghosts of one particle at (x, y), at each probe point `p`.
+fn ghost_field(
+    w: &Walls<f64>,
+    k: &WendlandC2<f64>,
+    (x, y): (f64, f64),
+    probes: &[(f64, f64)],
+) -> Vec<f64> {
+    let g = ghosts_of(w, x, y, 0.0, 0.0);
+    probes
+        .iter()
+        .map(|&(px, py)| {
+            g.iter()
+                .map(|g| g.w * k.w(((px - g.x) * (px - g.x) + (py - g.y) * (py - g.y)).sqrt()))
+                .sum()
+        })
+        .collect()
+}
+
+#[test]
+fn under_the_top_a_particle_s_ghosts_change_continuously_as_it_moves() {
+    // The face's and the slope's ghosts share the solid under the ramp's convex top: each
+    // fades out where it would leave the solid or the other wall's take over. So what a
+    // neighbour sees of a particle's ghosts (their kernel sum, weighted by their shares, at
+    // probe points in the fluid round the top) changes by O(step) when the particle steps,
+    // however it passes the top: no ghost appears or vanishes inside a neighbour's support.
+    // (A ghost kept or dropped whole at a line through the solid jumps there by W, about
+    // 0.1 / h^2 at q = 1.)
+    let w = walls(0.0);
+    let k = WendlandC2::<f64>::new(H);
+    let r = w.ramp.unwrap();
+    let (nx, ny, _) = r.normal();
+    let (xr, hr) = (r.x0, r.height);
+    let reach = w.reach;
+    // Probes in the fluid within 2h of the top.
+    let mut probes = Vec::new();
+    for i in 0..=24 {
+        for j in 0..=24 {
+            let (px, py) = (
+                xr - reach + i as f64 * reach / 12.0,
+                hr - reach + j as f64 * reach / 12.0,
+            );
+            let (d, _) = r.slope_coordinates(nx, ny, px, py);
+            let fluid = if px < xr { true } else { d > 0.0 };
+            if fluid && (px - xr).hypot(py - hr) < reach {
+                probes.push((px, py));
+            }
+        }
+    }
+    // Paths past the top: along the face's side at heights under the top, along the slope
+    // at distances from it, and up past the top's level beside the face.
+    let step = 1.0e-6;
+    type Path = Box<dyn Fn(f64) -> (f64, f64)>;
+    let mut paths: Vec<Path> = Vec::new();
+    for f in [0.1, 0.3, 0.6, 0.9] {
+        paths.push(Box::new(move |t| (xr - 1.0e-4 - reach * t, hr - f * DX)));
+        let d = f * DX;
+        paths.push(Box::new(move |t| {
+            let s = 3.0 * H * t;
+            // Slope coordinates back to (x, y): the slope runs from the top along (ny, -nx).
+            (xr + s * ny + d * nx, hr - s * nx + d * ny)
+        }));
+        if f >= 0.3 {
+            // (Closer to the face the shares turn steeply round the corner, as 1 / distance.)
+            paths.push(Box::new(move |t| {
+                (xr - f * DX, hr - reach + 2.0 * reach * t)
+            }));
+        }
+    }
+    let inv_h2 = 1.0 / (H * H);
+    let mut worst = 0.0_f64;
+    let mut images = 0usize;
+    for path in &paths {
+        let n = (reach / step) as usize;
+        let mut prev = ghost_field(&w, &k, path(0.0), &probes);
+        for m in 1..=n {
+            let p = path(m as f64 / n as f64);
+            if (p.0 - xr).hypot(p.1 - hr) < 0.1 * DX {
+                // The corner itself: the shares meet there.
+                prev = ghost_field(&w, &k, p, &probes);
+                continue;
+            }
+            let now = ghost_field(&w, &k, p, &probes);
+            images += ghosts_of(&w, p.0, p.1, 0.0, 0.0).len();
+            for (a, b) in now.iter().zip(&prev) {
+                worst = worst.max((a - b).abs() / inv_h2);
+            }
+            prev = now;
+        }
+    }
+    assert!(images > 0);
+    println!("largest change of a ghost's kernel sum for a step of {step} m: {worst:.2e} / h^2");
+    // Measured 7.3e-4 / h^2, from the shares' slopes near the corner (|grad W| times the step
+    // is 8e-5 / h^2); a ghost kept whole on one side of the bisector and dropped on the
+    // other instead jumps by 0.54 / h^2.
+    assert!(worst < 1.0e-3, "{worst} / h^2");
 }
