@@ -577,14 +577,6 @@ fn simulate<R: Real>(
         crate::snapshot::start(&opts.out, opts.resume.is_some());
     }
 
-    if cfg.ramp.is_some() && cfg.ramp_walls == sph_kernel::RampWalls::Mirror {
-        err_line(
-            "warning: ramp.walls = \"mirror\": still water is not at rest at the ramp's convex \
-             top (0.3-0.6 m/s after 1 s at dx = 0.02 and 0.01, beside the face; the dummy \
-             ramp is not at rest either, up to 0.28 m/s along its staircase slope) \
-             (docs/validation.md, the ramp)",
-        );
-    }
     let threads = Threads::new(opts.threads).map_err(RunError::Io)?;
     let n = sim.n_fluid();
     let t_end = R::from_f64(case.t_end);

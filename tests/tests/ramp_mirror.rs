@@ -382,7 +382,7 @@ fn fault_rupture_with_the_mirror_ramp_against_the_dummy_ramp() {
         );
     }
     // Measured at dx = 0.02: mirror 358 Pa (max |rho/rho0 - 1| 0.025; with each ghost under
-    // the top kept whole on its side of the bisector 555 Pa; with the sharp foot and the
+    // the top kept whole on its side of the bisector 536 Pa, 0.027; with the sharp foot and the
     // lattice cut at the slope 614 Pa, 0.054), dummy 294 Pa (0.030, 1 reflection) (rho0 g dx
     // = 196 Pa is the pressure step of one particle layer): bounded at 600 Pa (3 layers) and
     // the dummy ramp at 500 Pa. Wall reflections: 47 (with the bisector 7), 44 of them one
