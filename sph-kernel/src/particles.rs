@@ -13,7 +13,9 @@
 //! sorted copies, no index indirection). Each particle carries its number (`id`, its index in
 //! the initial lattice) so output and errors can name it. Boundary points (ghosts, dummies)
 //! are generated each step into raw arrays and gathered into cell order on a grid of their
-//! own. All particles have one mass (the scene's), so no mass is stored.
+//! own. Every fluid particle has the scene's mass, so none is stored; boundary points carry a
+//! mass (raw and sorted) only in a scene with a mirrored ramp, whose ghosts under the ramp's
+//! top carry a share of their particle's ([`crate::boundary::Ghost::w`]).
 //!
 //! Per fluid particle this is 6 reals of state and pressure, the rates (3 reals, 5 with XSPH),
 //! what the integrator keeps (3 reals for Verlet, 5 for symplectic, none for Euler), the
