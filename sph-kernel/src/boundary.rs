@@ -110,6 +110,21 @@ pub struct Ghost<R> {
     pub w: R,
 }
 
+impl<R: Real> Ghost<R> {
+    /// A ghost carrying its particle's whole mass.
+    #[inline]
+    pub fn whole(x: R, y: R, vx: R, vy: R, tag: u8) -> Self {
+        Ghost {
+            x,
+            y,
+            vx,
+            vy,
+            tag,
+            w: R::ONE,
+        }
+    }
+}
+
 impl<R: Real> Walls<R> {
     /// Whether the plate currently forms an edge (its top is above the bed).
     #[inline]
@@ -310,24 +325,10 @@ impl<R: Real> Walls<R> {
         let (xl, xr) = (mirror(zero, x), mirror(self.length, x));
         let vxm = mirror(zero, vx);
         if near_l {
-            emit(Ghost {
-                x: xl,
-                y,
-                vx: vxm,
-                vy,
-                tag: region::NONE,
-                w: R::ONE,
-            });
+            emit(Ghost::whole(xl, y, vxm, vy, region::NONE));
         }
         if near_r {
-            emit(Ghost {
-                x: xr,
-                y,
-                vx: vxm,
-                vy,
-                tag: region::NONE,
-                w: R::ONE,
-            });
+            emit(Ghost::whole(xr, y, vxm, vy, region::NONE));
         }
         if near_b {
             let (yb, vyb) = (mirror(lvl, y), mirror(vb, vy));
@@ -343,33 +344,12 @@ impl<R: Real> Walls<R> {
             };
             let copies = if tags[0] == tags[1] { 1 } else { 2 };
             for &tag in &tags[..copies] {
-                emit(Ghost {
-                    x,
-                    y: yb,
-                    vx,
-                    vy: vyb,
-                    tag,
-                    w: R::ONE,
-                });
+                emit(Ghost::whole(x, yb, vx, vyb, tag));
                 if near_l {
-                    emit(Ghost {
-                        x: xl,
-                        y: yb,
-                        vx: vxm,
-                        vy: vyb,
-                        tag,
-                        w: R::ONE,
-                    });
+                    emit(Ghost::whole(xl, yb, vxm, vyb, tag));
                 }
                 if near_r {
-                    emit(Ghost {
-                        x: xr,
-                        y: yb,
-                        vx: vxm,
-                        vy: vyb,
-                        tag,
-                        w: R::ONE,
-                    });
+                    emit(Ghost::whole(xr, yb, vxm, vyb, tag));
                 }
             }
         }
@@ -387,23 +367,15 @@ impl<R: Real> Walls<R> {
         if reg == face {
             // Across the vertical face, and through the concave corner (edge, 0).
             if d.abs() < r {
-                emit(Ghost {
-                    x: xe,
-                    y,
-                    vx: vxm,
-                    vy,
-                    tag: face,
-                    w: R::ONE,
-                });
+                emit(Ghost::whole(xe, y, vxm, vy, face));
                 if y < r {
-                    emit(Ghost {
-                        x: xe,
-                        y: mirror(zero, y),
-                        vx: vxm,
-                        vy: mirror(zero, vy),
-                        tag: face,
-                        w: R::ONE,
-                    });
+                    emit(Ghost::whole(
+                        xe,
+                        mirror(zero, y),
+                        vxm,
+                        mirror(zero, vy),
+                        face,
+                    ));
                 }
             }
         } else if reg == diag {
@@ -411,33 +383,18 @@ impl<R: Real> Walls<R> {
             let e = y - s.top;
             if d * d + e * e < r * r {
                 let g = match rules.image {
-                    EdgeImage::Point => Ghost {
-                        x: xe,
-                        y: mirror(s.top, y),
-                        vx: vxm,
-                        vy: mirror(s.v, vy),
-                        tag: diag,
-                        w: R::ONE,
-                    },
+                    EdgeImage::Point => {
+                        Ghost::whole(xe, mirror(s.top, y), vxm, mirror(s.v, vy), diag)
+                    }
                     // The chamfer's normal is (1, 1)/sqrt 2 at the right edge, (-1, 1)/sqrt 2
                     // at the left; the plate's velocity (0, v) gives the slip mirror's
                     // u - 2 ((u - (0, v)) . n) n without a square root.
-                    EdgeImage::Chamfer if reg == region::RIGHT_DIAG => Ghost {
-                        x: edge - e,
-                        y: s.top - d,
-                        vx: s.v - vy,
-                        vy: s.v - vx,
-                        tag: diag,
-                        w: R::ONE,
-                    },
-                    EdgeImage::Chamfer => Ghost {
-                        x: edge + e,
-                        y: s.top + d,
-                        vx: vy - s.v,
-                        vy: vx + s.v,
-                        tag: diag,
-                        w: R::ONE,
-                    },
+                    EdgeImage::Chamfer if reg == region::RIGHT_DIAG => {
+                        Ghost::whole(edge - e, s.top - d, s.v - vy, s.v - vx, diag)
+                    }
+                    EdgeImage::Chamfer => {
+                        Ghost::whole(edge + e, s.top + d, vy - s.v, vx + s.v, diag)
+                    }
                 };
                 emit(g);
             }
@@ -511,6 +468,8 @@ impl<R: Real> Walls<R> {
         let (lvl, v_lvl) = self.ramp_foot_left(&rp);
         let face_exposed = lvl < hr;
         let one = R::ONE;
+        // The lowest corner ghost's height.
+        let y_lo = (lvl + lvl - hr).max(lvl - r);
         // The face's share at (gx, gy), `gd` from the slope's line (negative under it).
         let face_share = |gx: R, gy: R, gd: R| -> R {
             if !face_exposed {
@@ -519,7 +478,6 @@ impl<R: Real> Walls<R> {
             let unit = |t: R| t.max(zero).min(one);
             let u = unit((gx - xr) / r);
             let v = unit((zero - gd) / r);
-            let y_lo = (lvl + lvl - hr).max(lvl - r);
             let c = unit((gy - y_lo) / r);
             let a = v * (one - u) * c;
             let b = u * (one - v);
@@ -585,9 +543,11 @@ impl<R: Real> Walls<R> {
             }
         } else if d >= zero && d < r && s >= zero && s <= len {
             let (gx, gy, gvx, gvy) = rp.reflect(nx, ny, x, y, vx, vy);
-            let w = one - face_share(gx, gy, zero - d);
-            if gx >= xr && w > zero {
-                emit(ghost(gx, gy, gvx, gvy, w));
+            if gx >= xr {
+                let w = one - face_share(gx, gy, zero - d);
+                if w > zero {
+                    emit(ghost(gx, gy, gvx, gvy, w));
+                }
             }
         }
         let ex = x - xf;

@@ -159,7 +159,6 @@ impl<R: Real> Neighbourhood<'_, R> {
                 let y = &pts.y[lo..hi][..n];
                 let rho = &pts.rho[lo..hi][..n];
                 let tag = tags.map(|t| &t[lo..hi][..n]);
-                let mass = |j: usize| pts.mass(lo + j, m);
                 for j in 0..n {
                     let (xb, yb) = (x[j], y[j]);
                     let mut r2 = [R::ZERO; L];
@@ -173,11 +172,12 @@ impl<R: Real> Neighbourhood<'_, R> {
                         continue;
                     }
                     let t = tag.map_or(0, |t| t[j]);
+                    let mass = pts.mass(lo + j, m);
                     for l in 0..L {
                         if r2[l] < support2 && (t == 0 || t == reg[l]) {
                             let nb = Near {
                                 r2: r2[l],
-                                m: mass(j),
+                                m: mass,
                                 rho: rho[j],
                             };
                             visit(l, &nb);

@@ -20,7 +20,7 @@
 //! domain) returns an error and leaves the state as it was before the step, storage order
 //! included: the last good state stays readable and a retry is bit for bit the same.
 
-use crate::boundary::Walls;
+use crate::boundary::{Ghost, Walls};
 use crate::checkpoint;
 use crate::checksum::Fnv1a;
 use crate::eos::Tait;
@@ -721,13 +721,11 @@ impl<'a, R: Real> Simulation<'a, R> {
             }
             let (x, y) = (b.fluid.x[i], b.fluid.y[i]);
             let (vx, vy, reg) = (b.fluid.vx[i], b.fluid.vy[i], b.region[i]);
-            walls.ghosts_with(x, y, vx, vy, reg, edge, |g| {
-                out.push(g.x, g.y, g.vx, g.vy, g.tag, i as u32, mass * g.w)
-            });
+            walls.ghosts_with(x, y, vx, vy, reg, edge, |g| out.push(g, i as u32, mass));
         }
         let n_ghost = out.k;
         crate::dummies::dummies(walls, &self.scene.dummies, |x, y, vx, vy| {
-            out.push(x, y, vx, vy, 0, u32::MAX, mass)
+            out.push(Ghost::whole(x, y, vx, vy, 0), u32::MAX, mass)
         });
         let (k, cap) = (out.k, out.raw.x.len());
         if out.overflow {
@@ -841,10 +839,7 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// it).
     pub fn neighbourhood(&self) -> Neighbourhood<'_, R> {
         let (b, nb) = (&self.buf, self.n_bnd);
-        let bnd = (
-            Points::of(&b.bnd, nb).with_masses(&b.bnd_m[..b.bnd_m.len().min(nb)]),
-            &b.bnd_tag[..nb],
-        );
+        let bnd = boundary_points(&b.bnd, b.bnd_m, b.bnd_tag, nb);
         view(
             &b.fluid,
             b.cell_start,
@@ -861,10 +856,7 @@ impl<'a, R: Real> Simulation<'a, R> {
     fn split_for_loop(&mut self) -> (Neighbourhood<'_, R>, &mut [Deriv<R>], (&mut [R], &mut [R])) {
         let (n, nb) = (self.n, self.n_bnd);
         let b = &mut self.buf;
-        let bnd = (
-            Points::of(&b.bnd, nb).with_masses(&b.bnd_m[..b.bnd_m.len().min(nb)]),
-            &b.bnd_tag[..nb],
-        );
+        let bnd = boundary_points(&b.bnd, b.bnd_m, b.bnd_tag, nb);
         let nx = b.xsph_x.len().min(n);
         (
             view(
@@ -1288,6 +1280,19 @@ impl<'a, R: Real> Simulation<'a, R> {
     }
 }
 
+/// The first `nb` sorted boundary points (with their masses, if they carry any) and their tags.
+fn boundary_points<'s, R>(
+    bnd: &'s crate::particles::Fields<'_, R>,
+    m: &'s [R],
+    tag: &'s [u8],
+    nb: usize,
+) -> (Points<'s, R>, &'s [u8]) {
+    (
+        Points::of(bnd, nb).with_masses(&m[..m.len().min(nb)]),
+        &tag[..nb],
+    )
+}
+
 /// The neighbourhood of the pair loops: the first `n` fluid slots with their cell table and
 /// regions, and the given boundary points (fields and tags) with theirs.
 fn view<'s, R: Real>(
@@ -1683,19 +1688,20 @@ struct BoundaryWriter<'w, 'a, R> {
 }
 
 impl<R: Real> BoundaryWriter<'_, '_, R> {
+    /// Appends `g` made from fluid slot `source` (`u32::MAX` for a dummy), its mass its share
+    /// of the particles' mass `m`.
     #[inline]
-    #[allow(clippy::too_many_arguments)]
-    fn push(&mut self, x: R, y: R, vx: R, vy: R, tag: u8, source: u32, m: R) {
+    fn push(&mut self, g: Ghost<R>, source: u32, m: R) {
         let k = self.k;
         if let Some(slot) = self.raw.m.get_mut(k) {
-            *slot = m;
+            *slot = m * g.w;
         }
         if k < self.raw.x.len() {
-            self.raw.x[k] = x;
-            self.raw.y[k] = y;
-            self.raw.vx[k] = vx;
-            self.raw.vy[k] = vy;
-            self.raw.tag[k] = tag;
+            self.raw.x[k] = g.x;
+            self.raw.y[k] = g.y;
+            self.raw.vx[k] = g.vx;
+            self.raw.vy[k] = g.vy;
+            self.raw.tag[k] = g.tag;
             self.raw.source[k] = source;
         } else {
             self.overflow = true;

@@ -317,7 +317,7 @@ fn under_the_top_a_particle_s_ghosts_change_continuously_as_it_moves() {
                 hr - reach + j as f64 * reach / 12.0,
             );
             let (d, _) = r.slope_coordinates(nx, ny, px, py);
-            let fluid = if px < xr { true } else { d > 0.0 };
+            let fluid = px < xr || d > 0.0;
             if fluid && (px - xr).hypot(py - hr) < reach {
                 probes.push((px, py));
             }
