@@ -64,6 +64,14 @@ pub mod simulation;
 pub mod terms;
 pub mod wendland;
 
+/// The numerics version: one number for the arithmetic of the step, the order of every sum
+/// included. Within one version a scene gives the same bits on every vector path, build, thread
+/// count and architecture. A change that moves any bit of a result (a new order of sums, a new
+/// pair loop, other arithmetic) bumps it, re-blesses the golden files in the same commit and says
+/// in its message why and by how much the results moved. Results, checkpoints and sweep points
+/// record it; a checkpoint or a sweep point of another version is not reused.
+pub const NUMERICS: u32 = 1;
+
 pub use error::{CheckpointError, Error, Quantity, SceneError};
 pub use fixed_point::Fx;
 pub use parallel::{Executor, Sequential, CHUNK};
