@@ -118,6 +118,32 @@ pub enum CheckpointError {
     Changed,
 }
 
+impl fmt::Display for CheckpointError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            CheckpointError::Length => "too short, or the wrong length for this scene",
+            CheckpointError::Format => "not a kernel checkpoint, or another format version",
+            CheckpointError::Precision => "written for another numeric type",
+            CheckpointError::Particles => "written for another particle count (another scene)",
+            CheckpointError::Time => "a time that is negative or not finite",
+            CheckpointError::Changed => "the source changed between the two passes of a restore",
+        })
+    }
+}
+
+impl core::error::Error for SceneError {}
+impl core::error::Error for CheckpointError {}
+
+impl core::error::Error for Error {
+    fn source(&self) -> Option<&(dyn core::error::Error + 'static)> {
+        match self {
+            Error::Scene(e) => Some(e),
+            Error::Checkpoint(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
 impl From<SceneError> for Error {
     fn from(e: SceneError) -> Self {
         Error::Scene(e)
@@ -128,7 +154,7 @@ impl fmt::Display for Error {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Error::Scene(e) => write!(f, "invalid scene: {e}"),
-            Error::Checkpoint(e) => write!(f, "checkpoint rejected: {e:?}"),
+            Error::Checkpoint(e) => write!(f, "checkpoint rejected: {e}"),
             Error::Capacity { buffer, needed, capacity } => write!(
                 f,
                 "{buffer:?} buffer too small: {needed} entries needed, {capacity} available"
@@ -142,5 +168,31 @@ impl fmt::Display for Error {
                 "particle {particle} left the fluid domain at step {step}, t = {time:.6} s: (x, y) = ({x}, {y}) m"
             ),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::string::ToString;
+
+    #[test]
+    fn a_rejected_checkpoint_names_its_reason_and_keeps_it_as_the_source() {
+        let e = Error::Checkpoint(CheckpointError::Particles);
+        assert_eq!(
+            e.to_string(),
+            "checkpoint rejected: written for another particle count (another scene)"
+        );
+        let source = core::error::Error::source(&e).expect("a checkpoint error has a source");
+        assert_eq!(source.to_string(), CheckpointError::Particles.to_string());
+        let numerical = Error::Numerical {
+            step: 1,
+            time: 0.0,
+            particle: 0,
+            quantity: Quantity::Density,
+            value: f64::NAN,
+        };
+        assert!(core::error::Error::source(&numerical).is_none());
     }
 }
