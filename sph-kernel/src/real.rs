@@ -117,39 +117,44 @@ pub trait Real:
 /// 1.7x slower with libm's software sqrt, 10x slower with its `arch` inline assembly under
 /// `-C target-cpu=native`).
 ///
-/// This is the kernel's one audited `unsafe`: `_mm_sqrt_sd` requires SSE2, which is part of the
-/// baseline of every x86_64 target, so the call can never execute on a CPU without it. Under
-/// Miri and on other architectures the portable libm version is used instead.
-#[cfg(all(target_arch = "x86_64", not(miri)))]
+/// This is the kernel's one audited `unsafe` outside `simd.rs`: `_mm_sqrt_sd` requires SSE2,
+/// and it is compiled only where the target enables SSE2 (every hosted x86_64 target does; a
+/// soft-float target such as `x86_64-unknown-none` does not, and may run where the SSE
+/// registers are not saved), so the call can never execute without it. Elsewhere libm's
+/// software square root, correctly rounded too, gives the same bits. Miri interprets the
+/// intrinsic.
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 #[allow(unsafe_code)]
 #[inline]
 fn sqrt_f64(x: f64) -> f64 {
     use core::arch::x86_64::{_mm_cvtsd_f64, _mm_set_sd, _mm_sqrt_sd};
-    // SAFETY: SSE2 is enabled on every x86_64 target (see above); the intrinsic has no
-    // memory operands.
+    // SAFETY: compiled only when the target enables SSE2 (the `cfg` above), so the whole
+    // program already runs only on CPUs that have it; the intrinsic has no memory operands.
     unsafe {
         let v = _mm_set_sd(x);
         _mm_cvtsd_f64(_mm_sqrt_sd(v, v))
     }
 }
 
-#[cfg(not(all(target_arch = "x86_64", not(miri))))]
+#[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
 #[inline]
 fn sqrt_f64(x: f64) -> f64 {
     libm::sqrt(x)
 }
 
-/// Hardware single-precision square root on x86_64 (see [`sqrt_f64`] for the argument).
-#[cfg(all(target_arch = "x86_64", not(miri)))]
+/// Hardware single-precision square root on x86_64 with SSE (see [`sqrt_f64`] for the
+/// argument; SSE2 implies SSE).
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 #[allow(unsafe_code)]
 #[inline]
 fn sqrt_f32(x: f32) -> f32 {
     use core::arch::x86_64::{_mm_cvtss_f32, _mm_set_ss, _mm_sqrt_ss};
-    // SAFETY: SSE is part of every x86_64 target; no memory operands.
+    // SAFETY: compiled only when the target enables SSE2, which implies SSE; no memory
+    // operands.
     unsafe { _mm_cvtss_f32(_mm_sqrt_ss(_mm_set_ss(x))) }
 }
 
-#[cfg(not(all(target_arch = "x86_64", not(miri))))]
+#[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
 #[inline]
 fn sqrt_f32(x: f32) -> f32 {
     libm::sqrtf(x)

@@ -17,7 +17,8 @@
 //! instruction covers:
 //!
 //! - [`VectorPath::Scalar`]: one lane at a time ([`One`]). The reference, the scalar twin of
-//!   the others, and the only path of fixed point, Miri and non-x86 targets.
+//!   the others, and the only path of fixed point, of targets other than x86_64 with SSE2, and
+//!   of Miri unless the build enables AVX2 (`-C target-feature=+avx2,+popcnt`).
 //! - [`VectorPath::Avx2`]: four f64 lanes per register, two registers a block; eight f32 lanes,
 //!   one register a block.
 //! - [`VectorPath::Avx512`]: eight f64 lanes, one register a block; f32 as on AVX2 (a block
@@ -35,8 +36,10 @@
 //! or AVX-512F; their lane types have private fields, are named nowhere outside this module,
 //! and are only made inside functions compiled with `#[target_feature]`, which are only called
 //! with a [`Checked`] path, made only by [`VectorPath::check`] after the CPU itself said it has
-//! the instructions. Memory is touched only through bounds-checked slices of exactly one
-//! register's length, or by gathers whose indices are first clamped to the slice.
+//! every feature those functions enable or imply and the OS saves their registers
+//! ([`CpuWords::allow`]), or when the build itself enables every one of them. Memory is
+//! touched only through bounds-checked slices of exactly one register's length, or by gathers
+//! whose indices are first clamped to the slice.
 
 use crate::real::Real;
 use core::ops::{Add, Div, Mul, Sub};
@@ -80,14 +83,11 @@ impl VectorPath {
         Self::ALL.into_iter().find(|p| p.name() == name)
     }
 
-    /// This path, if the CPU running the code can execute it.
+    /// This path, if the CPU running the code can execute it: every feature its functions
+    /// enable or imply, and the OS saving its registers ([`CpuWords::allow`]), or a build for
+    /// a CPU that has them.
     pub fn check(self) -> Option<Checked> {
-        let ok = match self {
-            VectorPath::Scalar => true,
-            VectorPath::Avx2 => cpu::has_avx2(),
-            VectorPath::Avx512 => cpu::has_avx512f(),
-        };
-        ok.then_some(Checked(self))
+        runs(self).then_some(Checked(self))
     }
 
     /// The widest path this CPU can execute (what a run uses unless told otherwise).
@@ -542,7 +542,7 @@ pub fn run_f32<Op: OnLanes<f32>>(path: Checked, op: Op) -> Op::Output {
     }
 }
 
-#[cfg(all(target_arch = "x86_64", not(miri)))]
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 #[allow(unsafe_code)]
 mod x86 {
     //! The AVX2 and AVX-512F lanes. Every `unsafe` block here calls intrinsics of the feature
@@ -574,26 +574,28 @@ mod x86 {
     /// AVX register). Reached only through a checked AVX2 or AVX-512 path ([`super::run_f32`]).
     #[inline]
     pub fn avx2_f32<Op: OnLanes<f32>>(op: Op) -> Op::Output {
-        // SAFETY: a checked AVX2 or AVX-512 path exists only after `cpu::has_avx2()` returned
-        // true on this CPU (`has_avx512f` requires it too), so every AVX2 instruction in
-        // `on_avx2_f32` can execute.
+        // SAFETY: a checked AVX2 or AVX-512 path exists only after `VectorPath::check` found
+        // every feature of the AVX2 path on this CPU (the AVX-512 path requires them too), so
+        // every instruction in `on_avx2_f32` can execute.
         unsafe { on_avx2_f32(op) }
     }
 
     /// Runs `op` on AVX2 lanes. Reached only through a checked AVX2 path ([`super::run_f64`]).
     #[inline]
     pub fn avx2_f64<Op: OnLanes<f64>>(op: Op) -> Op::Output {
-        // SAFETY: a `Checked(VectorPath::Avx2)` exists only after `cpu::has_avx2()` returned
-        // true on this CPU (its field is private to the parent module and set only in
-        // `VectorPath::check`), so every AVX2 instruction in `on_avx2` can execute. The
-        // function has no other precondition.
+        // SAFETY: a `Checked(VectorPath::Avx2)` exists only after `VectorPath::check` found
+        // on this CPU every feature that `avx2,popcnt` enables or implies, and the OS saving
+        // the YMM state (its field is private to the parent module and set only in
+        // `VectorPath::check`; or the build itself targets such a CPU), so every instruction
+        // in `on_avx2` can execute. The function has no other precondition.
         unsafe { on_avx2(op) }
     }
 
     /// Runs `op` on AVX-512F lanes. Reached only through a checked AVX-512 path.
     #[inline]
     pub fn avx512_f64<Op: OnLanes<f64>>(op: Op) -> Op::Output {
-        // SAFETY: as for `avx2_f64`, with `cpu::has_avx512f()`.
+        // SAFETY: as for `avx2_f64`, with the features of `avx512f,popcnt` (FMA and F16C
+        // included) and the opmask and ZMM state.
         unsafe { on_avx512(op) }
     }
 
@@ -1052,12 +1054,12 @@ mod x86 {
     }
 }
 
-#[cfg(not(all(target_arch = "x86_64", not(miri))))]
+#[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
 mod x86 {
     use super::{OnLanes, One};
 
-    // Never reached: `VectorPath::check` refuses these paths off x86_64 and under Miri; the
-    // reference lanes are the safe answer all the same.
+    // Never reached: `VectorPath::check` refuses these paths off x86_64 and on x86_64 targets
+    // without SSE (soft float); the reference lanes are the safe answer all the same.
     pub fn avx2_f64<Op: OnLanes<f64>>(op: Op) -> Op::Output {
         op.go::<One<f64>>()
     }
@@ -1071,7 +1073,188 @@ mod x86 {
     }
 }
 
-#[cfg(all(target_arch = "x86_64", not(miri)))]
+/// Where a CPU feature's bit is: the register of a CPUID leaf.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CpuidWord {
+    /// CPUID leaf 1, ECX.
+    Leaf1Ecx,
+    /// CPUID leaf 1, EDX.
+    Leaf1Edx,
+    /// CPUID leaf 7 subleaf 0, EBX (valid only when leaf 0 says leaf 7 exists).
+    Leaf7Ebx,
+}
+
+/// A target feature as rustc names it (`rustc --print cfg -C target-feature=+NAME`), and the
+/// CPUID bit that says the CPU has it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CpuFeature {
+    /// rustc's name of the feature.
+    pub name: &'static str,
+    /// The CPUID register that holds its bit.
+    pub word: CpuidWord,
+    /// The bit.
+    pub bit: u32,
+}
+
+const fn feature(name: &'static str, word: CpuidWord, bit: u32) -> CpuFeature {
+    CpuFeature { name, word, bit }
+}
+
+/// Every feature the AVX2 path's functions enable (`avx2,popcnt`) or imply, as rustc 1.95
+/// lists them (`tests/tests/cpu_features.rs` compares the two).
+const AVX2_FEATURES: [CpuFeature; 10] = [
+    feature("fxsr", CpuidWord::Leaf1Edx, 24),
+    feature("sse", CpuidWord::Leaf1Edx, 25),
+    feature("sse2", CpuidWord::Leaf1Edx, 26),
+    feature("sse3", CpuidWord::Leaf1Ecx, 0),
+    feature("ssse3", CpuidWord::Leaf1Ecx, 9),
+    feature("sse4.1", CpuidWord::Leaf1Ecx, 19),
+    feature("sse4.2", CpuidWord::Leaf1Ecx, 20),
+    feature("popcnt", CpuidWord::Leaf1Ecx, 23),
+    feature("avx", CpuidWord::Leaf1Ecx, 28),
+    feature("avx2", CpuidWord::Leaf7Ebx, 5),
+];
+
+/// The AVX-512 path's: its f64 functions enable `avx512f,popcnt`, which implies FMA and F16C
+/// beside AVX2 and what AVX2 implies; its f32 functions are the AVX2 path's.
+const AVX512_FEATURES: [CpuFeature; 13] = {
+    let mut f = [feature("", CpuidWord::Leaf1Ecx, 0); 13];
+    let mut k = 0;
+    while k < AVX2_FEATURES.len() {
+        f[k] = AVX2_FEATURES[k];
+        k += 1;
+    }
+    f[10] = feature("fma", CpuidWord::Leaf1Ecx, 12);
+    f[11] = feature("f16c", CpuidWord::Leaf1Ecx, 29);
+    f[12] = feature("avx512f", CpuidWord::Leaf7Ebx, 16);
+    f
+};
+
+/// CPUID.1:ECX bits 26 (XSAVE) and 27 (OSXSAVE: the OS enabled XSAVE and XGETBV).
+const XSAVE_OSXSAVE: u32 = (1 << 26) | (1 << 27);
+
+impl VectorPath {
+    /// The `#[target_feature(enable = ...)]` strings of the functions this path runs (the
+    /// f64 lanes' and the f32 lanes'); none for the reference.
+    pub const fn enables(self) -> &'static [&'static str] {
+        match self {
+            VectorPath::Scalar => &[],
+            VectorPath::Avx2 => &["avx2,popcnt"],
+            VectorPath::Avx512 => &["avx512f,popcnt", "avx2,popcnt"],
+        }
+    }
+
+    /// Every target feature those functions enable or imply: the CPU must have each of them
+    /// ([`CpuWords::allow`] tests every bit).
+    pub const fn requires(self) -> &'static [CpuFeature] {
+        match self {
+            VectorPath::Scalar => &[],
+            VectorPath::Avx2 => &AVX2_FEATURES,
+            VectorPath::Avx512 => &AVX512_FEATURES,
+        }
+    }
+
+    /// The XCR0 bits the OS must have set, i.e. the register state it saves on a context
+    /// switch: 1 SSE (XMM), 2 AVX (upper YMM), 5-7 AVX-512 (opmask, upper ZMM, ZMM16-31).
+    pub const fn os_state(self) -> u64 {
+        match self {
+            VectorPath::Scalar => 0,
+            VectorPath::Avx2 => 0b110,
+            VectorPath::Avx512 => 0b1110_0110,
+        }
+    }
+}
+
+/// What the CPU and the OS say about themselves: the CPUID words and XCR0 that
+/// [`VectorPath::check`] reads. A plain value, so the decision is a pure function of it
+/// ([`CpuWords::allow`]) and can be tested for any CPU.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CpuWords {
+    /// CPUID leaf 0, EAX: the largest standard leaf.
+    pub max_leaf: u32,
+    /// CPUID leaf 1, ECX.
+    pub leaf1_ecx: u32,
+    /// CPUID leaf 1, EDX.
+    pub leaf1_edx: u32,
+    /// CPUID leaf 7 subleaf 0, EBX (0 when `max_leaf < 7`).
+    pub leaf7_ebx: u32,
+    /// XCR0 (XGETBV 0): the register state the OS saves; 0 when OSXSAVE is clear.
+    pub xcr0: u64,
+}
+
+impl CpuWords {
+    /// This CPU's words; all zero where CPUID cannot be asked (other architectures, Miri, an
+    /// x86_64 target without SSE, whose code must not touch vector registers).
+    pub fn read() -> Self {
+        cpu::read()
+    }
+
+    /// Whether a CPU with these words can run `path`: every feature its functions enable or
+    /// imply ([`VectorPath::requires`]), XSAVE enabled by the OS, and XCR0 holding the state
+    /// of the registers the path uses ([`VectorPath::os_state`]).
+    pub const fn allow(&self, path: VectorPath) -> bool {
+        let need = path.requires();
+        if need.is_empty() {
+            return true;
+        }
+        let mut k = 0;
+        while k < need.len() {
+            let f = need[k];
+            let word = match f.word {
+                CpuidWord::Leaf1Ecx => self.leaf1_ecx,
+                CpuidWord::Leaf1Edx => self.leaf1_edx,
+                CpuidWord::Leaf7Ebx if self.max_leaf >= 7 => self.leaf7_ebx,
+                CpuidWord::Leaf7Ebx => 0,
+            };
+            if word & (1 << f.bit) == 0 {
+                return false;
+            }
+            k += 1;
+        }
+        let os = path.os_state();
+        self.leaf1_ecx & XSAVE_OSXSAVE == XSAVE_OSXSAVE && self.xcr0 & os == os
+    }
+}
+
+/// Whether the build itself enables every feature of `path` (`-C target-feature`,
+/// `-C target-cpu`): then the whole program already runs only where they exist, and the
+/// path needs no CPUID (which Miri cannot execute).
+const fn compiled_for(path: VectorPath) -> bool {
+    match path {
+        VectorPath::Scalar => true,
+        VectorPath::Avx2 => cfg!(all(
+            target_feature = "fxsr",
+            target_feature = "sse",
+            target_feature = "sse2",
+            target_feature = "sse3",
+            target_feature = "ssse3",
+            target_feature = "sse4.1",
+            target_feature = "sse4.2",
+            target_feature = "popcnt",
+            target_feature = "avx",
+            target_feature = "avx2"
+        )),
+        VectorPath::Avx512 => {
+            compiled_for(VectorPath::Avx2)
+                && cfg!(all(
+                    target_feature = "fma",
+                    target_feature = "f16c",
+                    target_feature = "avx512f"
+                ))
+        }
+    }
+}
+
+/// Whether this CPU, as the code runs, can execute `path`'s functions.
+fn runs(path: VectorPath) -> bool {
+    // The vector paths exist only where `mod x86` is compiled (see there).
+    if !cfg!(all(target_arch = "x86_64", target_feature = "sse2")) {
+        return path == VectorPath::Scalar;
+    }
+    compiled_for(path) || CpuWords::read().allow(path)
+}
+
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2", not(miri)))]
 #[allow(unsafe_code)]
 mod cpu {
     //! The CPU's own answer (CPUID, and XGETBV for what the OS saves), so that a [`Checked`]
@@ -1079,47 +1262,40 @@ mod cpu {
     //!
     //! [`Checked`]: super::Checked
 
+    use super::CpuWords;
     use core::arch::x86_64::{__cpuid, __cpuid_count, _xgetbv};
 
-    /// The OS saves the register state whose bits are all set in `mask` (XCR0: 1 SSE, 2 AVX,
-    /// 5-7 AVX-512).
-    fn os_saves(mask: u64) -> bool {
-        if __cpuid(1).ecx & (1 << 27) == 0 {
-            return false;
+    pub fn read() -> CpuWords {
+        let max_leaf = __cpuid(0).eax;
+        let l1 = __cpuid(1);
+        let leaf7_ebx = if max_leaf >= 7 {
+            __cpuid_count(7, 0).ebx
+        } else {
+            0
+        };
+        let xcr0 = if l1.ecx & (1 << 27) != 0 {
+            // SAFETY: `xgetbv` needs XSAVE enabled by the OS, which CPUID.1:ECX.OSXSAVE
+            // (tested just above) reports; it only reads a register.
+            unsafe { _xgetbv(0) }
+        } else {
+            0
+        };
+        CpuWords {
+            max_leaf,
+            leaf1_ecx: l1.ecx,
+            leaf1_edx: l1.edx,
+            leaf7_ebx,
+            xcr0,
         }
-        // SAFETY: `xgetbv` needs XSAVE enabled by the OS, which CPUID.1:ECX.OSXSAVE (checked
-        // above) reports; it only reads a register.
-        let xcr0 = unsafe { _xgetbv(0) };
-        xcr0 & mask == mask
-    }
-
-    fn leaf7_ebx() -> u32 {
-        if __cpuid(0).eax < 7 {
-            return 0;
-        }
-        __cpuid_count(7, 0).ebx
-    }
-
-    /// AVX2 (CPUID.7:EBX bit 5) and POPCNT, with AVX and its register state saved by the OS.
-    pub fn has_avx2() -> bool {
-        let ecx = __cpuid(1).ecx;
-        let (avx, popcnt) = (ecx & (1 << 28) != 0, ecx & (1 << 23) != 0);
-        avx && popcnt && leaf7_ebx() & (1 << 5) != 0 && os_saves(0b110)
-    }
-
-    /// AVX-512F (CPUID.7:EBX bit 16), with the opmask and upper registers saved by the OS.
-    pub fn has_avx512f() -> bool {
-        has_avx2() && leaf7_ebx() & (1 << 16) != 0 && os_saves(0b1110_0110)
     }
 }
 
-#[cfg(not(all(target_arch = "x86_64", not(miri))))]
+#[cfg(not(all(target_arch = "x86_64", target_feature = "sse2", not(miri))))]
 mod cpu {
-    pub fn has_avx2() -> bool {
-        false
-    }
-    pub fn has_avx512f() -> bool {
-        false
+    /// No CPUID here (another architecture, a soft-float x86_64 target, or Miri, which
+    /// cannot execute it): no feature.
+    pub fn read() -> super::CpuWords {
+        super::CpuWords::default()
     }
 }
 
@@ -1134,6 +1310,110 @@ mod tests {
         }
         assert_eq!(VectorPath::Scalar.check(), Some(Checked::SCALAR));
         assert_eq!(VectorPath::from_name("sse9"), None);
+    }
+
+    /// A CPU with every feature the widest path needs, and an OS that saves its registers.
+    fn everything() -> CpuWords {
+        let mut w = CpuWords {
+            max_leaf: 0xd,
+            leaf1_ecx: XSAVE_OSXSAVE,
+            leaf1_edx: 0,
+            leaf7_ebx: 0,
+            xcr0: 0b1110_0111,
+        };
+        for f in VectorPath::Avx512.requires() {
+            *word(&mut w, f.word) |= 1 << f.bit;
+        }
+        w
+    }
+
+    fn word(w: &mut CpuWords, which: CpuidWord) -> &mut u32 {
+        match which {
+            CpuidWord::Leaf1Ecx => &mut w.leaf1_ecx,
+            CpuidWord::Leaf1Edx => &mut w.leaf1_edx,
+            CpuidWord::Leaf7Ebx => &mut w.leaf7_ebx,
+        }
+    }
+
+    fn allowed(w: &CpuWords) -> [bool; 3] {
+        VectorPath::ALL.map(|p| w.allow(p))
+    }
+
+    #[test]
+    fn every_feature_bit_a_path_implies_is_required() {
+        assert_eq!(allowed(&everything()), [true; 3]);
+        assert_eq!(allowed(&CpuWords::default()), [true, false, false]);
+        // One feature missing: the paths that need it are refused, the others still run.
+        for f in VectorPath::Avx512.requires() {
+            let mut w = everything();
+            *word(&mut w, f.word) &= !(1 << f.bit);
+            let avx2 = !VectorPath::Avx2.requires().contains(f);
+            assert_eq!(allowed(&w), [true, avx2, false], "without {}", f.name);
+        }
+        // Each of the AVX-512 path's own features, and what AVX2 implies (SSE4.2, POPCNT).
+        let names = |p: VectorPath| {
+            p.requires()
+                .iter()
+                .map(|f| f.name)
+                .collect::<heapless::Vec<_, 16>>()
+        };
+        for n in [
+            "fma", "f16c", "avx512f", "avx2", "avx", "sse4.2", "sse4.1", "ssse3", "popcnt",
+        ] {
+            assert!(names(VectorPath::Avx512).contains(&n), "{n}");
+        }
+        for n in [
+            "avx2", "avx", "sse4.2", "sse4.1", "sse3", "ssse3", "popcnt", "sse2",
+        ] {
+            assert!(names(VectorPath::Avx2).contains(&n), "{n}");
+        }
+    }
+
+    #[test]
+    fn the_os_must_save_the_registers() {
+        for bit in [26, 27] {
+            let mut w = everything();
+            w.leaf1_ecx &= !(1 << bit);
+            assert_eq!(allowed(&w), [true, false, false], "CPUID.1:ECX bit {bit}");
+        }
+        for bit in 0..8 {
+            let mut w = everything();
+            w.xcr0 &= !(1 << bit);
+            let avx2 = VectorPath::Avx2.os_state() & (1 << bit) == 0;
+            let avx512 = VectorPath::Avx512.os_state() & (1 << bit) == 0;
+            assert_eq!(allowed(&w), [true, avx2, avx512], "XCR0 bit {bit}");
+        }
+        // AVX-512 registers not saved (an OS without AVX-512 support): AVX2 only.
+        let mut w = everything();
+        w.xcr0 = 0b111;
+        assert_eq!(allowed(&w), [true, true, false]);
+    }
+
+    #[test]
+    fn leaf_7_counts_only_where_it_exists() {
+        let mut w = everything();
+        w.max_leaf = 6;
+        assert_eq!(allowed(&w), [true, false, false]);
+    }
+
+    #[test]
+    fn every_required_feature_has_its_own_bit() {
+        let all = VectorPath::Avx512.requires();
+        for (i, a) in all.iter().enumerate() {
+            assert!(!a.name.is_empty() && a.bit < 32, "{a:?}");
+            for b in &all[i + 1..] {
+                assert!(
+                    a.name != b.name && (a.word, a.bit) != (b.word, b.bit),
+                    "{a:?} {b:?}"
+                );
+            }
+        }
+        for f in VectorPath::Avx2.requires() {
+            assert!(
+                all.contains(f),
+                "the AVX-512 path runs the AVX2 f32 lanes: {f:?}"
+            );
+        }
     }
 
     #[test]
