@@ -1,7 +1,9 @@
 //! Helpers shared by the integration tests: run a scene on heap buffers and look at the state.
 
 use sph_host::run::HostStore;
-use sph_kernel::{Error, Executor, Real, Scene, SceneConfig, Simulation};
+use std::io::Write as _;
+
+use sph_kernel::{Checked, Error, Executor, Real, Scene, SceneConfig, Simulation, VectorPath};
 
 /// Heap storage for a scene's buffers (the host's `HostStore`).
 pub struct Heap<R>(HostStore<R>);
@@ -39,6 +41,70 @@ pub fn run<R: Real, E: Executor>(
     let mut bytes = Vec::new();
     sim.visit_state(|b| bytes.extend_from_slice(b));
     Ok((sim.steps(), bytes))
+}
+
+/// The environment variable that lists the vector paths a run must test (comma-separated
+/// names, e.g. `avx512,avx2`): one this CPU lacks fails the test instead of being skipped.
+pub const REQUIRE_PATHS: &str = "SPH_REQUIRE_PATHS";
+
+/// The paths named in [`REQUIRE_PATHS`] (none when it is unset or empty); a name that is no
+/// path fails the test, naming the valid ones.
+pub fn required_paths() -> Vec<VectorPath> {
+    let Some(list) = std::env::var_os(REQUIRE_PATHS) else {
+        return Vec::new();
+    };
+    let list = list.to_string_lossy().into_owned();
+    list.split(',')
+        .map(str::trim)
+        .filter(|n| !n.is_empty())
+        .map(|n| {
+            VectorPath::from_name(n).unwrap_or_else(|| {
+                let names: Vec<_> = VectorPath::ALL.map(VectorPath::name).into();
+                panic!(
+                    "{REQUIRE_PATHS}={list:?}: {n:?} is not a vector path (expected a \
+                     comma-separated list of {})",
+                    names.join(", ")
+                )
+            })
+        })
+        .collect()
+}
+
+/// The vector paths this CPU can run, the scalar reference first (`VectorPath::ALL` order).
+/// Says on stdout, past the test harness's capture, which paths `what` runs and which it
+/// skips; a skipped path that [`REQUIRE_PATHS`] names fails the test.
+pub fn vector_paths(what: &str) -> Vec<Checked> {
+    let required = required_paths();
+    let (mut ran, mut skipped) = (Vec::new(), Vec::new());
+    for p in VectorPath::ALL {
+        match p.check() {
+            Some(c) => ran.push(c),
+            None => skipped.push(p),
+        }
+    }
+    let names = |v: &mut dyn Iterator<Item = VectorPath>| {
+        v.map(VectorPath::name).collect::<Vec<_>>().join(", ")
+    };
+    let line = format!(
+        "vector paths of {what}: ran {}; skipped (not on this CPU) {}",
+        names(&mut ran.iter().map(|c| c.path())),
+        if skipped.is_empty() {
+            "none".to_string()
+        } else {
+            names(&mut skipped.iter().copied())
+        }
+    );
+    let _ = writeln!(std::io::stdout().lock(), "{line}");
+    let missing: Vec<_> = skipped
+        .into_iter()
+        .filter(|p| required.contains(p))
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "{what}: {REQUIRE_PATHS} requires {}, which this CPU cannot run",
+        names(&mut missing.into_iter())
+    );
+    ran
 }
 
 /// The still-water tank of `cases/still_water.toml` at spacing `dx`.

@@ -11,8 +11,8 @@
 //! `.ci/run` runs this test in the release build, in the debug build and in a release build with
 //! `-C target-cpu=native`: all three must give the same bits.
 
-use sph_kernel::{Checked, PlateConfig, Real, Scene, SceneConfig, Sequential, VectorPath};
-use sph_tests::{still_water, Heap};
+use sph_kernel::{Checked, PlateConfig, Real, Scene, SceneConfig, Sequential};
+use sph_tests::{still_water, vector_paths, Heap};
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -121,19 +121,13 @@ fn bless() -> bool {
     }
 }
 
-/// Runs `render` on every vector path this CPU has (naming on stderr those it has not) and
-/// compares each with the stored file; a bless writes the scalar path's text and requires the
-/// others to equal it.
+/// Runs `render` on every vector path this CPU has (`sph_tests::vector_paths` names those it
+/// has not, and fails on one that `SPH_REQUIRE_PATHS` names) and compares each with the
+/// stored file; a bless writes the scalar path's text and requires the others to equal it.
 fn check(name: &str, render: impl Fn(Checked) -> String) {
     let scalar = render(Checked::SCALAR);
-    for p in VectorPath::ALL.into_iter().skip(1) {
-        let Some(path) = p.check() else {
-            eprintln!(
-                "{name}: vector path {} is not available on this CPU: not checked",
-                p.name()
-            );
-            continue;
-        };
+    for path in vector_paths(name).into_iter().skip(1) {
+        let p = path.path();
         let out = render(path);
         if bless() {
             assert!(

@@ -11,7 +11,7 @@ use sph_kernel::forces::{rates, Neighbourhood};
 use sph_kernel::scene::ViscosityModel;
 use sph_kernel::simd::One;
 use sph_kernel::terms::{continuity, pressure, Neighbour, Own, Pair};
-use sph_kernel::{Deriv, PlateConfig, Scene, SceneConfig, Sequential, VectorPath};
+use sph_kernel::{Deriv, PlateConfig, Scene, SceneConfig, Sequential};
 use sph_tests::{still_water, Heap};
 
 /// Continuity and the pressure gradient (SPEC 1.2, 1.3) of fluid particle `s`, one neighbour
@@ -92,7 +92,7 @@ fn the_rates_are_lane_blocked_sums_in_stencil_order_on_every_path() {
     let scene = Scene::<f64>::new(&cfg).unwrap();
     let mut heap = Heap::for_scene(&scene);
     let mut sim = heap.simulation(scene);
-    let paths: Vec<_> = VectorPath::ALL.iter().filter_map(|p| p.check()).collect();
+    let paths = sph_tests::vector_paths("the lane-blocked order");
     let (mut past_eight, mut tagged) = (0usize, 0usize);
     for _ in 0..60 {
         sim.step(&Sequential).unwrap();
