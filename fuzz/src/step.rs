@@ -1,12 +1,13 @@
-//! Target `step`: a tiny arbitrary scene, a few steps on heap buffers.
+//! Target `step`: a tiny arbitrary scene, a few steps on heap buffers, on the widest vector
+//! path and on the scalar reference side by side.
 
 use crate::ensure;
 use crate::num::{log_range, range};
 use arbitrary::Arbitrary;
 use sph_kernel::boundary::Walls;
 use sph_kernel::{
-    Buffers, Deriv, EdgeImage, Error, Integrator, PlateConfig, RampConfig, Real, Scene,
-    SceneConfig, Sequential, Simulation, Viscosity, WallMethod,
+    Buffers, Checked, Deriv, EdgeImage, Error, Integrator, PlateConfig, RampConfig, Real, Scene,
+    SceneConfig, Sequential, Simulation, VectorPath, Viscosity, WallMethod,
 };
 
 /// Most fluid particles a fuzzed scene aims at.
@@ -546,8 +547,15 @@ fn run<R: Real>(c: &Case) -> Result<Outcome, String> {
         sizes.fluid <= 4 * MAX_PARTICLES as usize && sizes.reals() < 50_000_000,
         "a fuzzed scene is larger than intended: {sizes:?}"
     );
+    // The scalar reference runs beside the widest path the CPU has, in step: every step's
+    // result and state must be the same bits.
+    let best = VectorPath::best();
+    let mut ref_heap = Heap::for_scene(&scene);
+    let mut reference = ref_heap.simulation(scene.clone())?;
+    reference.set_vector_path(Checked::SCALAR);
     let mut heap = Heap::for_scene(&scene);
     let mut sim = heap.simulation(scene)?;
+    sim.set_vector_path(best);
     // Initial densities are not checked against the bounds (a scene may start outside narrow
     // bounds; its first step then fails with `Numerical`).
     check_fluid(&sim, false).map_err(|e| format!("initial state: {e}"))?;
@@ -555,7 +563,17 @@ fn run<R: Real>(c: &Case) -> Result<Outcome, String> {
     for _ in 0..c.steps {
         let before = snapshot(&sim);
         let (t0, n0) = (sim.time(), sim.steps());
-        match sim.step(&Sequential) {
+        let result = sim.step(&Sequential);
+        let expected = reference.step(&Sequential);
+        ensure!(
+            format!("{result:?}") == format!("{expected:?}")
+                && snapshot(&sim) == snapshot(&reference),
+            "step {n0}: path {} differs from the scalar reference: {result:?} against \
+             {expected:?}{}",
+            best.path().name(),
+            first_diff(&snapshot(&reference).0, &snapshot(&sim).0)
+        );
+        match result {
             Ok(info) => {
                 out.ok_steps += 1;
                 ensure!(
