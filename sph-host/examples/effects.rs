@@ -11,7 +11,7 @@
 //! written by hand with continuity and pressure, one neighbour at a time in the kernel's order
 //! of sums, and no generic terms at all, and [`generic_off_rates`], the kernel's generic loop
 //! with its "off" terms on the CPU's widest vector path; it checks that both give the same
-//! bits. In `time`, `baseline` times the hand-written loop on the `off` state.
+//! sums to rounding (1e-12 of the largest rate: the kernel computes each pair once). In `time`, `baseline` times the hand-written loop on the `off` state.
 //!
 //! `time` runs every variant interleaved over ROUNDS rounds (default 15) and prints, per
 //! variant, the median wall time of the whole run (100 steps) and of one pair loop on the
@@ -165,7 +165,6 @@ pub fn generic_off_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
         sph_kernel::VectorPath::best(),
         ViscosityModel::None,
         false,
-        0,
         out,
         (&mut [], &mut []),
     );
@@ -186,7 +185,7 @@ fn pair_loop(v: &str, sim: &Simulation<'_, f64>, out: &mut [Deriv<f64>]) {
             (&mut [][..], &mut [][..])
         };
         let path = sim.vector_path();
-        rates(&nb, path, sc.viscosity, sc.xsph_eps.is_some(), 0, out, xs);
+        rates(&nb, path, sc.viscosity, sc.xsph_eps.is_some(), out, xs);
     }
 }
 
@@ -194,13 +193,19 @@ fn points(sim: &Simulation<'_, f64>) -> usize {
     sim.n_fluid()
 }
 
-/// Both loops gave the same bits.
+/// Both loops gave the same sums to rounding: the hand-written loop sums each particle's
+/// pairs in gather order, the kernel computes each fluid pair once for both particles
+/// (`sph_kernel::forces::rates_on`), so the last bits differ.
 fn check(a: &[Deriv<f64>], b: &[Deriv<f64>]) {
+    let scale = a
+        .iter()
+        .map(|x| x.drho.abs().max(x.ax.abs()).max(x.ay.abs()))
+        .fold(1.0, f64::max);
     let same = a.iter().zip(b).all(|(x, y)| {
         [x.drho, x.ax, x.ay]
             .iter()
             .zip([y.drho, y.ax, y.ay])
-            .all(|(p, q)| p.to_bits() == q.to_bits())
+            .all(|(p, q)| (p - q).abs() <= 1e-12 * scale)
     });
     assert!(same, "a hand-written loop differs from the generic one");
 }

@@ -6,7 +6,7 @@
 //! bits for any thread count (tested in `tests/`).
 
 use rayon::prelude::*;
-use sph_kernel::parallel::{Chunks, PairChunkFn};
+use sph_kernel::parallel::{Chunks, PairChunkFn, Ranges};
 use sph_kernel::{Error, Executor, Real, Sequential, Simulation, StepInfo, CHUNK};
 
 /// Runs chunks on the current rayon pool.
@@ -59,6 +59,18 @@ impl Executor for Rayon {
             rest = tail;
         }
         pieces.into_par_iter().for_each(|(start, c)| f(start, c));
+    }
+
+    fn for_each_range<C: Chunks>(
+        &self,
+        data: C,
+        ranges: &Ranges<'_>,
+        f: &(dyn Fn(usize, usize, C) + Sync),
+    ) {
+        // The kernel's cut (disjoint pieces fixed by the data), handed to the pool.
+        let mut pieces = Vec::with_capacity(ranges.count);
+        ranges.cut(data, |k, lo, piece| pieces.push((k, lo, piece)));
+        pieces.into_par_iter().for_each(|(k, lo, c)| f(k, lo, c));
     }
 }
 

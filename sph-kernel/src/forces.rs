@@ -1,24 +1,32 @@
 //! The neighbour loops: rates (continuity, momentum, XSPH), the Shepard filter, interpolation.
 //!
-//! Gather formulation: the loop runs over the fluid particles `a` in cell order and sums over
-//! the neighbours `b` found in the 3x3 cell stencil: the fluid runs of the three rows, then the
-//! boundary runs of the three rows, each in cell order; each `a` writes only its own output
-//! slot. The sums therefore have one fixed order whatever the executor does.
+//! The rates ([`rates_on`]) compute each fluid pair once for both particles: a particle `a`
+//! lists the fluid ahead of it in the 3x3 cell stencil (the rest of its cell and the cell to
+//! the right, then the row above) and all its boundary neighbours; each pair's terms go to
+//! `a`'s lanes and, for a fluid pair, b's share (the same continuity term, the opposite
+//! force) straight to b's slot. The fluid runs by strips of one cell row, even rows then odd
+//! ones: a strip writes only its row and the row above, so the strips of one phase never share
+//! a slot, and every slot receives its sums in one order fixed by the data, whatever the
+//! executor does (no atomics). `a`'s lanes use the lane-blocked order of [`crate::simd`]: its
+//! k-th neighbour from each source goes to lane `k % 8`, the lanes combined by one fixed tree,
+//! on every path.
 //!
-//! The rates (continuity, momentum, XSPH) use the lane-blocked order of [`crate::simd`]: a
-//! particle's k-th neighbour from each source is added to lane `k % 8`, and the lanes are
-//! combined by one fixed tree, on every path. The Shepard filter and the point interpolations
-//! sum in plain neighbour order; their groups of up to eight consecutive particles of one cell
-//! go through the stencil together (each candidate loaded once and tested against all of them),
-//! and each particle still gets its neighbours one at a time in its own fixed order.
+//! The Shepard filter and the point interpolations gather instead: each particle sums over the
+//! whole stencil (the fluid runs of the three rows, then the boundary runs, each in cell order)
+//! in plain neighbour order and writes only its own slot; their groups of up to eight
+//! consecutive particles of one cell go through the stencil together (each candidate loaded
+//! once and tested against all of them), and each particle still gets its neighbours one at a
+//! time in its own fixed order.
 //!
 //! A boundary point `b` with tag `k != 0` is seen only by fluid particles of region `k`
 //! (SPEC 2.2). Fluid particles and untagged boundary points are seen by all.
 //!
-//! Dispatch: [`rates`] matches the scene's viscosity and XSPH choice once and calls a loop
-//! monomorphised for that combination, so an effect that is off is absent from the loop.
+//! Dispatch: each strip matches the scene's viscosity, XSPH and diffusion choice once and
+//! calls a loop monomorphised for that combination, so an effect that is off is absent from
+//! the loop.
 
 use crate::grid::GridGeometry;
+use crate::parallel::{Executor, Ranges, Sequential};
 use crate::particles::Deriv;
 use crate::real::Real;
 use crate::scene::{DiffusionModel, ViscosityModel};
@@ -355,14 +363,16 @@ struct Near<R> {
     rho: R,
 }
 
-/// The rates of one chunk of fluid particles, `start..start + out.len()`, on lanes `L`; the
-/// XSPH sums go to `xs_out` (empty when XSPH is off).
+/// The rates of the fluid particles of one strip (one cell row, slots `slots.0..slots.1`) on
+/// lanes `L`. `out` and `xs_out` (empty when XSPH is off) are the slots `w0..`: the strip's row
+/// and the row above, the only slots the strip's pairs reach.
 struct RatesOp<'g, 'n, 's, R: Real, V, X, D> {
     nb: &'n Neighbourhood<'s, R>,
     visc: V,
     xsph: X,
     diff: D,
-    start: usize,
+    slots: (usize, usize),
+    w0: usize,
     out: &'g mut [Deriv<R>],
     xs_out: (&'g mut [R], &'g mut [R]),
 }
@@ -386,20 +396,6 @@ impl<L: Lanes> Sums<L> {
         }
     }
 
-    #[inline(always)]
-    fn select(m: L::Mask, a: Self, b: Self) -> Self {
-        Sums {
-            drho: L::select(m, a.drho, b.drho),
-            acc: (
-                L::select(m, a.acc.0, b.acc.0),
-                L::select(m, a.acc.1, b.acc.1),
-            ),
-            xs: (L::select(m, a.xs.0, b.xs.0), L::select(m, a.xs.1, b.xs.1)),
-        }
-    }
-}
-
-impl<L: Lanes> Sums<L> {
     /// Quantity `k`: 0 drho, 1 and 2 the acceleration, 3 and 4 the XSPH sum.
     #[inline(always)]
     fn part(&self, k: usize) -> L {
@@ -425,14 +421,24 @@ fn combine<L: Lanes>(sums: &L::Block<Sums<L>>, k: usize) -> L::R {
     L::tree(&regs)
 }
 
+/// What one register of pairs gives b: its density rate, the pair's force (b gains it) and the
+/// XSPH value (b's sum gains it).
+struct Back<L> {
+    drho: L,
+    force: (L, L),
+    xs: (L, L),
+}
+
 impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
     RatesOp<'_, '_, '_, R, V, X, D>
 {
     /// Adds the neighbours of `list` (from source `pts`) to `sums` a block at a time: all of
-    /// them if `all`, else the whole blocks, keeping the rest in the list.
+    /// them if `all`, else the whole blocks, keeping the rest in the list. With `BACK` (the
+    /// fluid's forward neighbours) each pair's share of b is added to b's slot, lane by lane in
+    /// list order.
     #[inline(always)]
-    fn sum_blocks<L: Lanes<R = R>>(
-        &self,
+    fn sum_blocks<L: Lanes<R = R>, const BACK: bool>(
+        &mut self,
         list: &mut List,
         pts: &Points<'_, R>,
         (a, (xa, ya)): (&Own<L>, (L, L)),
@@ -440,7 +446,7 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
         all: bool,
     ) {
         let end = if all { list.n } else { list.n / BLOCK * BLOCK };
-        let k = &self.nb.kernel;
+        let k = self.nb.kernel;
         let m0 = self.nb.m;
         let src = Source::new((pts.x, pts.y), pts.rho, pts.p, (pts.vx, pts.vy));
         let mut b0 = 0;
@@ -452,8 +458,19 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
                     break;
                 }
                 let at = b0 + lo;
+                let lanes = valid - lo;
                 let g = L::gather(&src, &list.idx, at);
                 let m = pts.masses::<L>(m0, &list.idx, at);
+                // The lanes past the list get mass 0, so every term they give is +-0 (each
+                // term is a multiple of m_b, of finite fields: the gather reads real points),
+                // and adding +-0 leaves a lane sum as it is (a sum that starts at +0 is never
+                // -0 under rounding to nearest): the bits of the reference, which has no such
+                // lanes.
+                let m = if lanes >= L::WIDTH {
+                    m
+                } else {
+                    L::select(L::first(lanes), m, L::splat(R::ZERO))
+                };
                 // As the filter computed them (`simd::filter`): the same bits.
                 let (rx, ry) = (xa - g.x, ya - g.y);
                 let b = Neighbour {
@@ -466,22 +483,88 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
                     vx: g.vx,
                     vy: g.vy,
                 };
-                let pr = Pair::new(k, a, &b);
-                let mut new = *sum;
-                new.drho = new.drho + continuity(&pr);
-                self.diff.add(a, &pr, &mut new.drho);
-                pressure(a, &pr, &mut new.acc);
-                self.visc.add(&pr, &mut new.acc);
-                self.xsph.add(k, &pr, &mut new.xs);
-                *sum = if valid - lo >= L::WIDTH {
-                    new
-                } else {
-                    Sums::select(L::first(valid - lo), new, *sum)
-                };
+                let pr = Pair::new(&k, a, &b);
+                let c = continuity(&pr);
+                let mut drho = c;
+                self.diff.add(a, &pr, &mut drho);
+                let mut force = pressure(a, &pr);
+                self.visc.add(&pr, &mut force);
+                let xs = self.xsph.value(&k, &pr);
+                sum.drho = sum.drho + drho;
+                sum.acc = (sum.acc.0 - force.0, sum.acc.1 - force.1);
+                if X::ON {
+                    sum.xs = (sum.xs.0 - xs.0, sum.xs.1 - xs.1);
+                }
+                if BACK {
+                    let mut drho_b = c;
+                    self.diff.add_back(a, &pr, &mut drho_b);
+                    let back = Back {
+                        drho: drho_b,
+                        force,
+                        xs,
+                    };
+                    self.scatter::<L>(&list.idx[at..], lanes.min(L::WIDTH), &back);
+                }
             }
             b0 += BLOCK;
         }
         list.keep_from(end);
+    }
+
+    /// Adds the first `n` lanes of `back` to the slots of the neighbours `idx[..n]`, in lane
+    /// order.
+    #[inline(always)]
+    fn scatter<L: Lanes<R = R>>(&mut self, idx: &[u32], n: usize, back: &Back<L>) {
+        let mut t = [[R::ZERO; BLOCK]; 5];
+        back.drho.store(&mut t[0]);
+        back.force.0.store(&mut t[1]);
+        back.force.1.store(&mut t[2]);
+        if X::ON {
+            back.xs.0.store(&mut t[3]);
+            back.xs.1.store(&mut t[4]);
+        }
+        for (l, &b) in idx.iter().enumerate().take(n) {
+            let j = (b as usize).wrapping_sub(self.w0);
+            if let Some(o) = self.out.get_mut(j) {
+                o.drho += t[0][l];
+                o.ax += t[1][l];
+                o.ay += t[2][l];
+            }
+            if X::ON {
+                if let (Some(x), Some(y)) = (self.xs_out.0.get_mut(j), self.xs_out.1.get_mut(j)) {
+                    *x += t[3][l];
+                    *y += t[4][l];
+                }
+            }
+        }
+    }
+
+    /// Lists the neighbours of `q` in the runs of one source and adds them to `sums` (with
+    /// `BACK`, b's share to b's slot): the source's neighbours are dealt from lane 0.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn source<L: Lanes<R = R>, const BACK: bool>(
+        &mut self,
+        list: &mut List,
+        pts: &Points<'_, R>,
+        runs: &[(usize, usize)],
+        tags: Option<&[u8]>,
+        (q, a, pos): (&Query<R>, &Own<L>, (L, L)),
+        sums: &mut L::Block<Sums<L>>,
+    ) {
+        list.n = 0;
+        for &(lo, hi) in runs {
+            let mut j = lo;
+            while j < hi {
+                let e = hi.min(j + PIECE);
+                if list.n > CAP - PIECE {
+                    self.sum_blocks::<L, BACK>(list, pts, (a, pos), sums, false);
+                }
+                filter::<L>(q, pts.x, pts.y, tags, (j, e), list);
+                j = e;
+            }
+        }
+        self.sum_blocks::<L, BACK>(list, pts, (a, pos), sums, true);
     }
 }
 
@@ -491,13 +574,16 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>> OnLanes<
     type Output = ();
 
     #[inline(always)]
-    fn go<L: Lanes<R = R>>(self) {
+    fn go<L: Lanes<R = R>>(mut self) {
         let nb = self.nb;
         let f = &nb.fluid;
+        let (s0, s1) = self.slots;
+        if s0 >= s1 {
+            return;
+        }
         let mut list = List::new();
-        let mut rows = StencilRows::at(nb, self.start);
-        for i in 0..self.out.len() {
-            let s = self.start + i;
+        let mut rows = StencilRows::at(nb, s0);
+        for s in s0..s1 {
             rows.advance(nb, s);
             let a = Own {
                 rho: L::splat(f.rho[s]),
@@ -513,98 +599,176 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>> OnLanes<
                 region: nb.region[s],
             };
             let mut sums = L::block(Sums::<L>::zero());
-            for (pts, runs, tags) in [
-                (&nb.fluid, &rows.fluid, None),
-                (&nb.bnd, &rows.bnd, Some(nb.bnd_tag)),
-            ] {
-                // Each source's neighbours are dealt from lane 0.
-                list.n = 0;
-                for &(lo, hi) in runs {
-                    let mut j = lo;
-                    while j < hi {
-                        let e = hi.min(j + PIECE);
-                        if list.n > CAP - PIECE {
-                            self.sum_blocks(&mut list, pts, (&a, pos), &mut sums, false);
-                        }
-                        filter::<L>(&q, pts.x, pts.y, tags, (j, e), &mut list);
-                        j = e;
-                    }
-                }
-                self.sum_blocks(&mut list, pts, (&a, pos), &mut sums, true);
+            // The fluid ahead of s in the stencil: the rest of its cell and the cell to the
+            // right (one run), then the row above; each pair once, b's share to b.
+            let own_row = rows.fluid[1].1.max(s + 1);
+            let ahead = [(s + 1, own_row), rows.fluid[2]];
+            self.source::<L, true>(&mut list, &nb.fluid, &ahead, None, (&q, &a, pos), &mut sums);
+            let bnd_runs = rows.bnd;
+            let tags = Some(nb.bnd_tag);
+            self.source::<L, false>(
+                &mut list,
+                &nb.bnd,
+                &bnd_runs,
+                tags,
+                (&q, &a, pos),
+                &mut sums,
+            );
+            let i = s - self.w0;
+            if let Some(o) = self.out.get_mut(i) {
+                o.drho += combine::<L>(&sums, 0);
+                o.ax += combine::<L>(&sums, 1);
+                o.ay += combine::<L>(&sums, 2);
             }
-            self.out[i] = Deriv {
-                drho: combine::<L>(&sums, 0),
-                ax: combine::<L>(&sums, 1),
-                ay: combine::<L>(&sums, 2),
-            };
-            if let (Some(x), Some(y)) = (self.xs_out.0.get_mut(i), self.xs_out.1.get_mut(i)) {
-                *x = combine::<L>(&sums, 3);
-                *y = combine::<L>(&sums, 4);
+            if X::ON {
+                if let (Some(x), Some(y)) = (self.xs_out.0.get_mut(i), self.xs_out.1.get_mut(i)) {
+                    *x += combine::<L>(&sums, 3);
+                    *y += combine::<L>(&sums, 4);
+                }
             }
         }
     }
 }
 
-/// The rates for one chunk under the scene's viscosity and XSPH choice, without density
-/// diffusion ([`rates_with`]).
+/// The rates of every fluid particle (`out` and `xs_out` cover the fluid; `xs_out` empty when
+/// XSPH is off) under the scene's viscosity and XSPH choice, without density diffusion, on
+/// the calling thread ([`rates_on`]).
 pub fn rates<R: Real>(
     nb: &Neighbourhood<'_, R>,
     path: Checked,
     visc: ViscosityModel<R>,
     xsph: bool,
-    start: usize,
     out: &mut [Deriv<R>],
     xs_out: (&mut [R], &mut [R]),
 ) {
-    rates_with(
-        nb,
-        path,
-        visc,
-        xsph,
-        DiffusionModel::None,
-        start,
-        out,
-        xs_out,
-    )
+    rates_with(nb, path, visc, xsph, DiffusionModel::None, out, xs_out)
 }
 
-/// The rates for one chunk under the scene's viscosity, XSPH and density diffusion choice (the
-/// one dispatch point), on the lanes of `path` (every path gives the same bits).
-#[allow(clippy::too_many_arguments)]
+/// The rates of every fluid particle under the scene's viscosity, XSPH and density diffusion
+/// choice, on the calling thread ([`rates_on`]).
 pub fn rates_with<R: Real>(
     nb: &Neighbourhood<'_, R>,
     path: Checked,
     visc: ViscosityModel<R>,
     xsph: bool,
     diffusion: DiffusionModel<R>,
-    start: usize,
     out: &mut [Deriv<R>],
     xs_out: (&mut [R], &mut [R]),
 ) {
-    match diffusion {
-        DiffusionModel::None => rates_for(nb, path, visc, xsph, NoDiffusion, start, out, xs_out),
-        DiffusionModel::Molteni(d) => rates_for(nb, path, visc, xsph, d, start, out, xs_out),
-        DiffusionModel::Fourtakas(d) => rates_for(nb, path, visc, xsph, d, start, out, xs_out),
+    let terms = Terms {
+        visc,
+        xsph,
+        diffusion,
+    };
+    rates_on(&Sequential, nb, path, terms, out, xs_out)
+}
+
+/// The scene's choice of pair terms.
+#[derive(Clone, Copy, Debug)]
+pub struct Terms<R> {
+    /// Viscosity.
+    pub visc: ViscosityModel<R>,
+    /// Whether XSPH is on.
+    pub xsph: bool,
+    /// Density diffusion.
+    pub diffusion: DiffusionModel<R>,
+}
+
+/// The rates of every fluid particle (continuity, momentum, XSPH), each fluid pair computed
+/// once for both particles, on `exec`'s threads; the same bits for any executor and on every
+/// vector path.
+///
+/// The order of sums: the fluid goes by strips of one cell row, the even rows first, then the
+/// odd ones; each strip's particles in slot order. A particle `a` lists its fluid neighbours
+/// ahead of it in the stencil (the rest of its cell and the cell to the right, then the three
+/// cells of the row above, in slot order), then its boundary neighbours (the whole stencil);
+/// their terms go to `a`'s lanes (the k-th neighbour of each source to lane `k % 8`), and each
+/// fluid pair's share of `b` is added to `b`'s slot at once. When `a` is done its lanes,
+/// combined by the fixed tree, are added to its slot. A slot therefore receives its sums in
+/// one order fixed by the data: the pairs of the particles before it in its strip, its own,
+/// and those of the strip below, in the order the two phases run them. A strip writes only its
+/// row and the row above, so the strips of one phase never share a slot: no atomics.
+pub fn rates_on<R: Real, E: Executor>(
+    exec: &E,
+    nb: &Neighbourhood<'_, R>,
+    path: Checked,
+    terms: Terms<R>,
+    out: &mut [Deriv<R>],
+    xs_out: (&mut [R], &mut [R]),
+) {
+    let n = out.len();
+    let (xs_x, xs_y) = xs_out;
+    exec.for_each_split((&mut *out, (&mut *xs_x, &mut *xs_y)), &|_, (o, (x, y))| {
+        o.fill(Deriv::ZERO);
+        x.fill(R::ZERO);
+        y.fill(R::ZERO);
+    });
+    let nx = nb.geo.nx as usize;
+    let ny = nb.geo.ny as usize;
+    let cells = nb.cell_start.len().saturating_sub(1);
+    let row_start = |r: usize| {
+        nb.cell_start
+            .get((r * nx).min(cells))
+            .map_or(n, |&v| (v as usize).min(n))
+    };
+    for parity in 0..2 {
+        let range = |k: usize| {
+            let r = 2 * k + parity;
+            (row_start(r), row_start(r + 2))
+        };
+        let ranges = Ranges {
+            count: (ny + 1 - parity) / 2,
+            range: &range,
+        };
+        exec.for_each_range((&mut *out, (&mut *xs_x, &mut *xs_y)), &ranges, &|k,
+                                                                              w0,
+                                                                              (
+            o,
+            xs,
+        )| {
+            let r = 2 * k + parity;
+            let slots = (row_start(r), row_start(r + 1));
+            strip(nb, path, terms, slots, w0, o, xs)
+        });
     }
 }
 
-/// [`rates_with`] for one diffusion term type.
-#[allow(clippy::too_many_arguments)]
-fn rates_for<R: Real, D: DiffusionTerm<R>>(
+/// One strip of [`rates_on`] under the scene's terms (the one dispatch point over the
+/// viscosity, XSPH and diffusion combinations), on the lanes of `path`.
+fn strip<R: Real>(
     nb: &Neighbourhood<'_, R>,
     path: Checked,
-    visc: ViscosityModel<R>,
-    xsph: bool,
-    diff: D,
-    start: usize,
+    terms: Terms<R>,
+    slots: (usize, usize),
+    w0: usize,
     out: &mut [Deriv<R>],
     xs_out: (&mut [R], &mut [R]),
 ) {
+    let at = (slots, w0);
+    match terms.diffusion {
+        DiffusionModel::None => with_diffusion(nb, path, terms, NoDiffusion, at, out, xs_out),
+        DiffusionModel::Molteni(d) => with_diffusion(nb, path, terms, d, at, out, xs_out),
+        DiffusionModel::Fourtakas(d) => with_diffusion(nb, path, terms, d, at, out, xs_out),
+    }
+}
+
+/// [`strip`] for one diffusion term type.
+fn with_diffusion<R: Real, D: DiffusionTerm<R>>(
+    nb: &Neighbourhood<'_, R>,
+    path: Checked,
+    terms: Terms<R>,
+    diff: D,
+    (slots, w0): ((usize, usize), usize),
+    out: &mut [Deriv<R>],
+    xs_out: (&mut [R], &mut [R]),
+) {
+    #[allow(clippy::too_many_arguments)]
     fn go<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>(
         nb: &Neighbourhood<'_, R>,
         path: Checked,
         (visc, xsph, diff): (V, X, D),
-        start: usize,
+        slots: (usize, usize),
+        w0: usize,
         out: &mut [Deriv<R>],
         xs_out: (&mut [R], &mut [R]),
     ) {
@@ -613,48 +777,40 @@ fn rates_for<R: Real, D: DiffusionTerm<R>>(
             visc,
             xsph,
             diff,
-            start,
+            slots,
+            w0,
             out,
             xs_out,
         };
         R::on_lanes(path, op)
     }
-    match (visc, xsph) {
-        (ViscosityModel::None, false) => {
-            go(nb, path, (NoViscosity, NoXsph, diff), start, out, xs_out)
+    let (s, w, o, x) = (slots, w0, out, xs_out);
+    match (terms.visc, terms.xsph) {
+        (ViscosityModel::None, false) => go(nb, path, (NoViscosity, NoXsph, diff), s, w, o, x),
+        (ViscosityModel::None, true) => go(nb, path, (NoViscosity, Xsph, diff), s, w, o, x),
+        (ViscosityModel::Laminar { nu }, false) => {
+            go(nb, path, (MorrisViscosity { nu }, NoXsph, diff), s, w, o, x)
         }
-        (ViscosityModel::None, true) => go(nb, path, (NoViscosity, Xsph, diff), start, out, xs_out),
-        (ViscosityModel::Laminar { nu }, false) => go(
-            nb,
-            path,
-            (MorrisViscosity { nu }, NoXsph, diff),
-            start,
-            out,
-            xs_out,
-        ),
-        (ViscosityModel::Laminar { nu }, true) => go(
-            nb,
-            path,
-            (MorrisViscosity { nu }, Xsph, diff),
-            start,
-            out,
-            xs_out,
-        ),
+        (ViscosityModel::Laminar { nu }, true) => {
+            go(nb, path, (MorrisViscosity { nu }, Xsph, diff), s, w, o, x)
+        }
         (ViscosityModel::Artificial { alpha_c_h }, false) => go(
             nb,
             path,
             (ArtificialViscosity { alpha_c_h }, NoXsph, diff),
-            start,
-            out,
-            xs_out,
+            s,
+            w,
+            o,
+            x,
         ),
         (ViscosityModel::Artificial { alpha_c_h }, true) => go(
             nb,
             path,
             (ArtificialViscosity { alpha_c_h }, Xsph, diff),
-            start,
-            out,
-            xs_out,
+            s,
+            w,
+            o,
+            x,
         ),
     }
 }

@@ -1,9 +1,12 @@
 //! The interface through which a host runs the per-particle phases on many cores.
 //!
-//! The kernel is sequential and `no_std`. Its per-particle phases (the pair loop, the Shepard
-//! filter) write each particle's result to its own slot of one output slice and read only
+//! The kernel is sequential and `no_std`. Its per-particle phases (the Shepard filter, the
+//! update, ...) write each particle's result to its own slot of one output slice and read only
 //! shared, immutable data, so any split of the output into chunks gives the same bits: each
-//! particle's sums are still computed by one thread in the fixed neighbour order. A host
+//! particle's sums are still computed by one thread in the fixed neighbour order. The pair
+//! loop, which computes each fluid pair once for both particles, hands out disjoint pieces
+//! fixed by the data instead ([`Executor::for_each_range`]: strips of cell rows), each run by
+//! one thread in slot order. A host
 //! implements [`Executor`] with a thread pool (the `sph` command uses rayon); [`Sequential`]
 //! runs everything on the calling thread.
 
@@ -94,6 +97,48 @@ pub trait Executor {
             f(start, head);
             start += CHUNK;
             rest = tail;
+        }
+    }
+
+    /// Calls `f(k, lo, piece)` for the pieces of `data` in `ranges` (a range `(lo, hi)` is
+    /// `piece`, the elements `lo..hi`), which are disjoint: pieces may run in any order and
+    /// concurrently (the pair loop's strips of cell rows, [`crate::forces::rates_on`]). The
+    /// default runs them in order on the calling thread.
+    fn for_each_range<C: Chunks>(
+        &self,
+        data: C,
+        ranges: &Ranges<'_>,
+        f: &(dyn Fn(usize, usize, C) + Sync),
+    ) {
+        ranges.cut(data, f);
+    }
+}
+
+/// Where [`Executor::for_each_range`] cuts its data: `count` ranges, the `k`-th
+/// `range(k) = (lo, hi)`, increasing and disjoint (`hi` of one at most `lo` of the next),
+/// each within the data.
+pub struct Ranges<'f> {
+    /// Number of ranges.
+    pub count: usize,
+    /// The `k`-th range.
+    pub range: &'f (dyn Fn(usize) -> (usize, usize) + Sync),
+}
+
+impl Ranges<'_> {
+    /// Cuts `data` into the ranges, in order: `(k, lo, piece)` for each (the elements between
+    /// ranges are left out; a range out of order or past the end gives an empty piece).
+    pub fn cut<C: Chunks>(&self, data: C, mut each: impl FnMut(usize, usize, C)) {
+        let mut rest = data;
+        let mut at = 0;
+        for k in 0..self.count {
+            let (lo, hi) = (self.range)(k);
+            let lo = lo.max(at);
+            let hi = hi.max(lo);
+            let (_, tail) = rest.split_at(lo - at);
+            let (piece, tail) = tail.split_at(hi - lo);
+            each(k, lo, piece);
+            rest = tail;
+            at = hi;
         }
     }
 }

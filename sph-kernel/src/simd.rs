@@ -2,12 +2,14 @@
 //! the instruction set chosen once per run.
 //!
 //! # The order of sums
-//! A particle's neighbours come in one fixed order (the stencil's fluid runs, then its
-//! boundary runs; [`crate::forces`]). They are dealt into [`BLOCK`] = 8 lanes: the k-th
-//! fluid neighbour goes to lane `k % 8`, and so does the k-th boundary neighbour. Each lane
-//! keeps its own partial sums, and the eight partials are combined by one fixed tree,
-//! `((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))` ([`tree`]). `BLOCK` is a constant of
-//! the code, not the CPU's vector width, so the order is a function of the data alone.
+//! A particle's listed neighbours come in one fixed order (the fluid ahead of it in the
+//! stencil, then its boundary runs; [`crate::forces`]). They are dealt into [`BLOCK`] = 8
+//! lanes: the k-th fluid neighbour goes to lane `k % 8`, and so does the k-th boundary
+//! neighbour. Each lane keeps its own partial sums, and the eight partials are combined by one
+//! fixed tree, `((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))` ([`tree`]). `BLOCK` is a
+//! constant of the code, not the CPU's vector width, so the order is a function of the data
+//! alone. A fluid pair's share of the neighbour is added to the neighbour's slot lane by lane,
+//! in list order (the lanes of one register are distinct neighbours), on every path alike.
 //!
 //! # Same bits on every path
 //! Every path computes the same partial sums with the same `+ - * /` and square roots, lane

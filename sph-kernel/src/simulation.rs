@@ -26,7 +26,7 @@ use crate::checksum::Fnv1a;
 use crate::eos::Tait;
 use crate::error::{Buffer, CheckpointError, Error, Quantity};
 use crate::filter::mls_density;
-use crate::forces::{rates_with, Neighbourhood, Points};
+use crate::forces::{rates_on, Neighbourhood, Points, Terms};
 use crate::gauge::{surface_height, SURFACE_DENSITY};
 use crate::grid;
 use crate::parallel::Chunks;
@@ -954,14 +954,14 @@ impl<'a, R: Real> Simulation<'a, R> {
 
     /// Step 6: the pair loop.
     fn pair_loop<E: Executor>(&mut self, exec: &E) {
-        let visc = self.scene.viscosity;
-        let xsph = self.scene.xsph_eps.is_some();
-        let diffusion = self.scene.density_diffusion;
+        let terms = Terms {
+            visc: self.scene.viscosity,
+            xsph: self.scene.xsph_eps.is_some(),
+            diffusion: self.scene.density_diffusion,
+        };
         let path = self.vector_path;
         let (nb, out, xs) = self.split_for_loop();
-        exec.for_each_split((out, xs), &|start, (chunk, xs)| {
-            rates_with(&nb, path, visc, xsph, diffusion, start, chunk, xs)
-        });
+        rates_on(exec, &nb, path, terms, out, xs);
     }
 
     /// Step 7: `dt = C min(h/(c_s + |u|max), sqrt(h/|F|max), 0.125 h^2/nu)` (SPEC 1.6).

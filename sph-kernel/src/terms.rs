@@ -11,6 +11,12 @@
 //! Notation: `a` is the particle whose rates are summed, `b` the neighbour,
 //! `r_ab = r_a - r_b`, `u_ab = u_a - u_b`, `grad_a W_ab = F(r) r_ab` (see [`crate::wendland`]).
 //!
+//! Each fluid pair is computed once for both particles ([`crate::forces`]): with one mass for
+//! every fluid particle the momentum and XSPH terms are antisymmetric and continuity is
+//! symmetric, so a term gives the pair's value once (`force`: what b gains and a loses) and
+//! only density diffusion, whose volumes differ, computes b's share apart
+//! ([`DiffusionTerm::add_back`]).
+//!
 //! Divisions: one per pair. A pair's denominators (`rho_a rho_b`, `rho_bar_ab`,
 //! `|r_ab|^2 + eta^2`) come from the one reciprocal `1 / (rho_a rho_b (|r_ab|^2 + eta^2)
 //! (rho_a + rho_b))` ([`Factors`]); a division costs as much as ten multiplications, and the
@@ -159,12 +165,13 @@ impl<L: Lanes> Pair<L> {
     }
 }
 
-/// A viscous acceleration term added to du_a/dt.
+/// A viscous acceleration term of a pair.
 pub trait ViscosityTerm<R: Real>: Copy + Send + Sync {
     /// Name in output headers.
     const NAME: &'static str;
-    /// Adds this pair's contribution to `acc` \[m/s^2\].
-    fn add<L: Lanes<R = R>>(&self, pr: &Pair<L>, acc: &mut (L, L));
+    /// Adds this pair's contribution to `force` \[m/s^2\], the pair's acceleration of b
+    /// (`-du_a/dt` of the pair; b's mass is a's).
+    fn add<L: Lanes<R = R>>(&self, pr: &Pair<L>, force: &mut (L, L));
 }
 
 /// No viscosity: adds nothing (and compiles to nothing).
@@ -188,12 +195,12 @@ pub struct MorrisViscosity<R> {
 impl<R: Real> ViscosityTerm<R> for MorrisViscosity<R> {
     const NAME: &'static str = "laminar";
     #[inline(always)]
-    fn add<L: Lanes<R = R>>(&self, pr: &Pair<L>, acc: &mut (L, L)) {
+    fn add<L: Lanes<R = R>>(&self, pr: &Pair<L>, force: &mut (L, L)) {
         let mu_term = L::splat(self.nu) * pr.inv.sum_over_prod;
         let r_dot_grad = pr.f * pr.r2;
         let s = pr.m_b * mu_term * r_dot_grad * pr.inv.inv_d2;
-        acc.0 = acc.0 + s * pr.ux;
-        acc.1 = acc.1 + s * pr.uy;
+        force.0 = force.0 - s * pr.ux;
+        force.1 = force.1 - s * pr.uy;
     }
 }
 
@@ -209,13 +216,13 @@ pub struct ArtificialViscosity<R> {
 impl<R: Real> ViscosityTerm<R> for ArtificialViscosity<R> {
     const NAME: &'static str = "artificial";
     #[inline(always)]
-    fn add<L: Lanes<R = R>>(&self, pr: &Pair<L>, acc: &mut (L, L)) {
+    fn add<L: Lanes<R = R>>(&self, pr: &Pair<L>, force: &mut (L, L)) {
         let zero = L::splat(R::ZERO);
         let approaching = pr.ur.lt(zero);
         let pi_ab = zero - L::splat(self.alpha_c_h) * pr.ur * pr.inv.inv_rho_bar_d2;
         let s = pr.m_b * pi_ab * pr.f;
-        acc.0 = L::select(approaching, acc.0 - s * pr.rx, acc.0);
-        acc.1 = L::select(approaching, acc.1 - s * pr.ry, acc.1);
+        force.0 = L::select(approaching, force.0 + s * pr.rx, force.0);
+        force.1 = L::select(approaching, force.1 + s * pr.ry, force.1);
     }
 }
 
@@ -224,8 +231,10 @@ impl<R: Real> ViscosityTerm<R> for ArtificialViscosity<R> {
 pub trait XsphTerm<R: Real>: Copy + Send + Sync {
     /// Name in output headers.
     const NAME: &'static str;
-    /// Adds this pair's contribution to `sum` \[m/s\].
-    fn add<L: Lanes<R = R>>(&self, k: &WendlandC2<R>, pr: &Pair<L>, sum: &mut (L, L));
+    /// Whether the term is on (the loops skip its sums when not).
+    const ON: bool;
+    /// The pair's value `(m_b / rho_bar_ab) u_ab W_ab` \[m/s\]: b's sum gains it, a's loses it.
+    fn value<L: Lanes<R = R>>(&self, k: &WendlandC2<R>, pr: &Pair<L>) -> (L, L);
 }
 
 /// No XSPH.
@@ -234,8 +243,12 @@ pub struct NoXsph;
 
 impl<R: Real> XsphTerm<R> for NoXsph {
     const NAME: &'static str = "off";
+    const ON: bool = false;
     #[inline(always)]
-    fn add<L: Lanes<R = R>>(&self, _: &WendlandC2<R>, _: &Pair<L>, _: &mut (L, L)) {}
+    fn value<L: Lanes<R = R>>(&self, _: &WendlandC2<R>, _: &Pair<L>) -> (L, L) {
+        let z = L::splat(R::ZERO);
+        (z, z)
+    }
 }
 
 /// XSPH on.
@@ -244,12 +257,11 @@ pub struct Xsph;
 
 impl<R: Real> XsphTerm<R> for Xsph {
     const NAME: &'static str = "xsph";
+    const ON: bool = true;
     #[inline(always)]
-    fn add<L: Lanes<R = R>>(&self, k: &WendlandC2<R>, pr: &Pair<L>, sum: &mut (L, L)) {
+    fn value<L: Lanes<R = R>>(&self, k: &WendlandC2<R>, pr: &Pair<L>) -> (L, L) {
         let s = pr.m_b * pr.inv.inv_rho_bar * k.w_qt_lanes(pr.q, pr.t);
-        // u_b - u_a = -u_ab
-        sum.0 = sum.0 - s * pr.ux;
-        sum.1 = sum.1 - s * pr.uy;
+        (s * pr.ux, s * pr.uy)
     }
 }
 
@@ -259,12 +271,12 @@ pub fn continuity<L: Lanes>(pr: &Pair<L>) -> L {
     pr.m_b * pr.f * pr.ur
 }
 
-/// Pressure gradient, SPEC 1.3: `du_a/dt -= m_b (P_a + P_b)/(rho_a rho_b) grad_a W_ab`.
+/// Pressure gradient, SPEC 1.3: `du_a/dt -= m_b (P_a + P_b)/(rho_a rho_b) grad_a W_ab`. Returns
+/// the pair's force `m_b (P_a + P_b)/(rho_a rho_b) F r_ab` (b gains it, a loses it).
 #[inline(always)]
-pub fn pressure<L: Lanes>(a: &Own<L>, pr: &Pair<L>, acc: &mut (L, L)) {
+pub fn pressure<L: Lanes>(a: &Own<L>, pr: &Pair<L>) -> (L, L) {
     let s = pr.m_b * (a.p + pr.p_b) * pr.inv.inv_rho_ab * pr.f;
-    acc.0 = acc.0 - s * pr.rx;
-    acc.1 = acc.1 - s * pr.ry;
+    (s * pr.rx, s * pr.ry)
 }
 
 /// A density diffusion term added to d rho_a/dt (delta-SPH): `D_a += sum_b delta h c_s psi_ab .
@@ -277,6 +289,8 @@ pub trait DiffusionTerm<R: Real>: Copy + Send + Sync {
     const NAME: &'static str;
     /// Adds this pair's contribution to `drho` \[kg/(m^3 s)\].
     fn add<L: Lanes<R = R>>(&self, a: &Own<L>, pr: &Pair<L>, drho: &mut L);
+    /// Adds this pair's contribution to b's `drho` (a fluid pair: b's mass is a's).
+    fn add_back<L: Lanes<R = R>>(&self, a: &Own<L>, pr: &Pair<L>, drho: &mut L);
 }
 
 /// No density diffusion: adds nothing (and compiles to nothing).
@@ -287,15 +301,28 @@ impl<R: Real> DiffusionTerm<R> for NoDiffusion {
     const NAME: &'static str = "none";
     #[inline(always)]
     fn add<L: Lanes<R = R>>(&self, _: &Own<L>, _: &Pair<L>, _: &mut L) {}
+    #[inline(always)]
+    fn add_back<L: Lanes<R = R>>(&self, _: &Own<L>, _: &Pair<L>, _: &mut L) {}
 }
 
-/// The pair's diffusive flux for a density difference `d_rho` \[kg/m^3\]: `-coef V_b d_rho F
-/// |r_ab|^2 / (|r_ab|^2 + eta^2)` with `coef = 2 delta h c_s`.
+/// The pair's diffusive flux into a for a density difference `d_rho` \[kg/m^3\]: `-coef V_b d_rho
+/// F |r_ab|^2 / (|r_ab|^2 + eta^2)` with `coef = 2 delta h c_s`.
 #[inline(always)]
 fn diffusion_flux<L: Lanes>(coef: L::R, a: &Own<L>, pr: &Pair<L>, d_rho: L) -> L {
-    let v_b = pr.m_b * a.rho * pr.inv.inv_rho_ab;
+    flux_with_volume(coef, pr.m_b * a.rho * pr.inv.inv_rho_ab, pr, d_rho)
+}
+
+/// The same flux into b (`V_a = m_a / rho_a` = `m_b rho_b / (rho_a rho_b)`, the density
+/// difference seen from b; `r_ba . grad_b W = r_ab . grad_a W`).
+#[inline(always)]
+fn diffusion_flux_back<L: Lanes>(coef: L::R, pr: &Pair<L>, d_rho: L) -> L {
+    flux_with_volume(coef, pr.m_b * pr.rho_b * pr.inv.inv_rho_ab, pr, d_rho)
+}
+
+#[inline(always)]
+fn flux_with_volume<L: Lanes>(coef: L::R, v: L, pr: &Pair<L>, d_rho: L) -> L {
     let zero = L::splat(L::R::ZERO);
-    zero - L::splat(coef) * v_b * d_rho * pr.f * pr.r2 * pr.inv.inv_d2
+    zero - L::splat(coef) * v * d_rho * pr.f * pr.r2 * pr.inv.inv_d2
 }
 
 /// Molteni & Colagrossi (2009, Comput. Phys. Commun. 180) density diffusion: `rho^H_ab = 0`,
@@ -312,6 +339,10 @@ impl<R: Real> DiffusionTerm<R> for MolteniDiffusion<R> {
     #[inline(always)]
     fn add<L: Lanes<R = R>>(&self, a: &Own<L>, pr: &Pair<L>, drho: &mut L) {
         *drho = *drho + diffusion_flux(self.coef, a, pr, pr.rho_b - a.rho);
+    }
+    #[inline(always)]
+    fn add_back<L: Lanes<R = R>>(&self, a: &Own<L>, pr: &Pair<L>, drho: &mut L) {
+        *drho = *drho + diffusion_flux_back(self.coef, pr, a.rho - pr.rho_b);
     }
 }
 
@@ -340,5 +371,12 @@ impl<R: Real> DiffusionTerm<R> for FourtakasDiffusion<R> {
         let x = L::splat(self.x_per_m) * pr.ry;
         let rho_h = x * (L::splat(self.k1) - L::splat(self.k2) * x);
         *drho = *drho + diffusion_flux(self.coef, a, pr, pr.rho_b - a.rho - rho_h);
+    }
+    #[inline(always)]
+    fn add_back<L: Lanes<R = R>>(&self, a: &Own<L>, pr: &Pair<L>, drho: &mut L) {
+        // y_ba = -y_ab.
+        let x = L::splat(R::ZERO) - L::splat(self.x_per_m) * pr.ry;
+        let rho_h = x * (L::splat(self.k1) - L::splat(self.k2) * x);
+        *drho = *drho + diffusion_flux_back(self.coef, pr, a.rho - pr.rho_b - rho_h);
     }
 }

@@ -294,6 +294,11 @@ fn added(start: (f64, f64), f: impl FnOnce(&mut (One<f64>, One<f64>))) -> (f64, 
 
 const START: (f64, f64) = (0.0037, -0.0125);
 
+/// What a's rates get from a term that gives the pair's force (b gains it, a loses it).
+fn on_a((x, y): (f64, f64)) -> (f64, f64) {
+    (-x, -y)
+}
+
 #[test]
 fn pressure_is_minus_m_b_p_sum_over_rho_product_grad_w() {
     for (i, c) in CASES.iter().enumerate() {
@@ -301,7 +306,8 @@ fn pressure_is_minus_m_b_p_sum_over_rho_product_grad_w() {
         let (pa, pb, ra, rb) = (c.a.5, c.b.5, c.a.4, c.b.4);
         let s = c.m_b * (pa + pb) / (ra * rb);
         let (ex, ey) = (-s * gx, -s * gy);
-        let got = added(START, |acc| pressure(&c.own(), &c.pair(), acc));
+        let (fx, fy) = pressure(&c.own(), &c.pair());
+        let got = on_a((fx.0, fy.0));
         let scale = (c.grad_scale() * (pa.abs() + pb.abs()) / (ra * rb)).max(1e-300);
         close(got.0, ex, scale, &format!("case {i}, x"));
         close(got.1, ey, scale, &format!("case {i}, y"));
@@ -321,7 +327,7 @@ fn morris_viscosity_is_the_spec_formula_with_its_denominator() {
         let (mu_a, mu_b) = (ra * nu, rb * nu);
         let s = c.m_b * (mu_a + mu_b) * (rx * gx + ry * gy) / (ra * rb * (r * r + eta2));
         let (ex, ey) = (s * ux, s * uy);
-        let got = added(START, |acc| term.add(&c.pair(), acc));
+        let got = on_a(added(START, |acc| term.add(&c.pair(), acc)));
         let scale = s.abs() * ux.hypot(uy);
         close(got.0, ex, scale, &format!("case {i}, x"));
         close(got.1, ey, scale, &format!("case {i}, y"));
@@ -355,7 +361,7 @@ fn artificial_viscosity_acts_on_approaching_pairs_only() {
             0.0
         };
         let (ex, ey) = (-c.m_b * pi_ab * gx, -c.m_b * pi_ab * gy);
-        let got = added(START, |acc| term.add(&c.pair(), acc));
+        let got = on_a(added(START, |acc| term.add(&c.pair(), acc)));
         if ur < 0.0 {
             assert!(pi_ab > 0.0, "case {i}: Pi_ab > 0 for an approaching pair");
             let scale = (c.m_b * pi_ab * gx.hypot(gy)).abs();
@@ -384,7 +390,8 @@ fn xsph_pulls_towards_the_neighbours_velocity() {
         // (m_b / rho_bar) (u_b - u_a) W_ab
         let s = c.m_b / rho_bar * w_spec(r, c.h);
         let (ex, ey) = (-s * ux, -s * uy);
-        let got = added(START, |acc| Xsph.add(&k, &c.pair(), acc));
+        let (vx, vy) = Xsph.value(&k, &c.pair());
+        let got = on_a((vx.0, vy.0));
         let scale = s * ux.hypot(uy);
         close(got.0, ex, scale, &format!("case {i}, x"));
         close(got.1, ey, scale, &format!("case {i}, y"));
@@ -400,8 +407,9 @@ fn the_off_terms_add_nothing() {
     let k = c.kernel();
     let got = added(START, |acc| NoViscosity.add(&c.pair(), acc));
     assert_eq!(got, (0.0, 0.0));
-    let got = added(START, |acc| NoXsph.add(&k, &c.pair(), acc));
-    assert_eq!(got, (0.0, 0.0));
+    let (vx, vy) = NoXsph.value(&k, &c.pair());
+    assert_eq!((vx.0, vy.0), (0.0, 0.0));
+    const { assert!(!<NoXsph as XsphTerm<f64>>::ON && <Xsph as XsphTerm<f64>>::ON) };
     assert_eq!(<NoViscosity as ViscosityTerm<f64>>::NAME, "none");
     assert_eq!(<NoXsph as XsphTerm<f64>>::NAME, "off");
 }
@@ -419,8 +427,7 @@ fn the_pair_terms_conserve_momentum_and_mass_between_a_and_b() {
         };
         let terms = |c: &Case| {
             let (own, pr) = (c.own(), c.pair());
-            let mut acc = (One(0.0), One(0.0));
-            pressure(&own, &pr, &mut acc);
+            let mut acc = pressure(&own, &pr);
             MorrisViscosity { nu }.add(&pr, &mut acc);
             ArtificialViscosity {
                 alpha_c_h: 0.01 * 17.0 * c.h,
@@ -468,10 +475,51 @@ fn diffusion_spec(c: &Case, delta: f64, c_s: f64, rho_h: f64) -> f64 {
 
 /// What `term` adds to a non-zero start (a term must add, not overwrite).
 fn diffusion_added(term: impl DiffusionTerm<f64>, a: &Own<One<f64>>, pr: &Pair<One<f64>>) -> f64 {
+    share(term, a, pr, false)
+}
+
+/// What `term` adds to b's rate from a's side of the pair.
+fn diffusion_back(term: impl DiffusionTerm<f64>, a: &Own<One<f64>>, pr: &Pair<One<f64>>) -> f64 {
+    share(term, a, pr, true)
+}
+
+fn share(term: impl DiffusionTerm<f64>, a: &Own<One<f64>>, pr: &Pair<One<f64>>, back: bool) -> f64 {
     let start = One(0.37);
     let mut d = start;
-    term.add(a, pr, &mut d);
+    if back {
+        term.add_back(a, pr, &mut d);
+    } else {
+        term.add(a, pr, &mut d);
+    }
     d.0 - start.0
+}
+
+/// b's share of `term` from a's side equals a's share of the pair seen from b.
+fn back_is_swapped(term: impl DiffusionTerm<f64>, c: &Case, what: &str) {
+    let swapped = Case {
+        a: c.b,
+        b: c.a,
+        ..*c
+    };
+    let want = diffusion_added(term, &swapped.own(), &swapped.pair());
+    close(
+        diffusion_back(term, &c.own(), &c.pair()),
+        want,
+        1e-300,
+        what,
+    );
+}
+
+#[test]
+fn b_s_share_of_the_diffusion_is_a_s_share_of_the_swapped_pair() {
+    let (delta, c_s, rho0, g) = (0.1, 17.2, 1000.0, 9.81);
+    for (i, c) in CASES.iter().enumerate() {
+        let coef = 2.0 * delta * c.h * c_s;
+        back_is_swapped(MolteniDiffusion { coef }, c, &format!("Molteni, case {i}"));
+        let f = fourtakas(coef, c_s, rho0, g);
+        back_is_swapped(f, c, &format!("Fourtakas, case {i}"));
+        assert_eq!(diffusion_back(NoDiffusion, &c.own(), &c.pair()), 0.0);
+    }
 }
 
 fn fourtakas(coef: f64, c_s: f64, rho0: f64, g: f64) -> FourtakasDiffusion<f64> {

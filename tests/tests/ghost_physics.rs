@@ -116,7 +116,6 @@ fn all_rates(nb: &Neighbourhood<'_, f64>) -> Vec<Deriv<f64>> {
         sph_kernel::VectorPath::best(),
         ViscosityModel::None,
         false,
-        0,
         &mut out,
         (&mut [], &mut []),
     );
