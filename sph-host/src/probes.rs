@@ -45,10 +45,12 @@ pub fn wall_segments<R: Real>(sim: &Simulation<'_, R>) -> Vec<Segment> {
     ];
     // The bed: the gaps between the plate's and the ramp's spans.
     let mut cut: Vec<(f64, f64)> = Vec::new();
-    let plate = s.plate.as_ref().map(|p| {
-        let top = p.motion.state(sim.time()).top.to_f64();
-        (p.x0.to_f64(), p.x1.to_f64(), top)
-    });
+    // The plate where it is now (from its table, or where an embedding program drove it).
+    let plate = s
+        .plate
+        .as_ref()
+        .zip(sim.plate_state())
+        .map(|(p, state)| (p.x0.to_f64(), p.x1.to_f64(), state.top.to_f64()));
     if let Some((x0, x1, _)) = plate {
         cut.push((x0, x1));
     }

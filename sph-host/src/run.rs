@@ -96,6 +96,11 @@ pub struct Outcome {
     pub summary: Vec<(String, String)>,
     /// SHA-256 of the state byte stream, hex.
     pub state_hash: String,
+    /// The gauges' sample times \[s\] (empty without gauges).
+    pub gauge_t: Vec<f64>,
+    /// The free-surface elevation eta \[m\] of each gauge at each sample time, as
+    /// `gauges.csv` has it (measured from `gauges.level`).
+    pub gauge_eta: Vec<Vec<f64>>,
     /// The signal (SIGINT 2, SIGHUP 1, SIGTERM 15) that stopped the run between two steps,
     /// after which it wrote `checkpoint.bin` and a summary with `status,interrupted`; `None`
     /// for a run that reached its end.
@@ -228,6 +233,19 @@ pub fn run_case_with(
         Precision::F32 => simulate::<f32>(case, opts, extra),
         Precision::Fixed => simulate::<sph_kernel::Fx>(case, opts, extra),
     }
+}
+
+/// The kernel's scene of a case (`cfg`: [`Case::scene_config`]) on the backend `R`, with an
+/// initial wave's deeper block (the host places the wave over it:
+/// [`crate::initial::Solitary::place`]); a scene the kernel refuses is the input error that
+/// `sph run` reports.
+pub fn scene_of<R: Real>(
+    case: &Case,
+    cfg: &sph_kernel::SceneConfig<'_>,
+) -> Result<Scene<R>, InputError> {
+    let block = case.initial.map(|w| w.block_config(cfg));
+    let kcfg = block.as_ref().unwrap_or(cfg);
+    Scene::<R>::new(kcfg).map_err(|e| scene_error::<R>(case, kcfg, e))
 }
 
 /// Validates a case's scene for its numeric backend without running it.
@@ -488,10 +506,7 @@ fn simulate<R: Real>(
     extra: &RunExtra,
 ) -> Result<Outcome, RunError> {
     let cfg = case.scene_config()?;
-    // An initial wave: the kernel builds a deeper block, the host places the wave over it.
-    let block = case.initial.map(|w| w.block_config(&cfg));
-    let kcfg = block.as_ref().unwrap_or(&cfg);
-    let scene = Scene::<R>::new(kcfg).map_err(|e| scene_error::<R>(case, kcfg, e))?;
+    let scene = scene_of::<R>(case, &cfg)?;
     let sizes = scene.sizes;
     let need = bytes_needed::<R>(&sizes);
     if let Some(avail) = mem_available() {
@@ -845,6 +860,8 @@ fn simulate<R: Real>(
     Ok(Outcome {
         summary,
         state_hash: hash,
+        gauge_eta: etas(case, &rec),
+        gauge_t: rec.gauge_t,
         interrupted_by: interrupted,
     })
 }

@@ -74,6 +74,7 @@ pub const NUMERICS: u32 = 1;
 
 pub use error::{CheckpointError, Error, Quantity, SceneError};
 pub use fixed_point::Fx;
+pub use motion::{PlateSegment, PlateState};
 pub use parallel::{Executor, Sequential, CHUNK};
 pub use particles::{Buffers, Deriv, Storage};
 pub use real::Real;

@@ -4,6 +4,11 @@
 //! increasing times, interpolated linearly. The plate's velocity \[m/s\] is the slope of the
 //! segment that contains t (`t_k <= t < t_{k+1}`), so position and velocity come from the same
 //! series. Before the first point and after the last the plate is at rest at the end value.
+//!
+//! A plate moved by an embedding program instead (two-way coupling) is a [`PlateSegment`]: its
+//! top at one time and its velocity, held over the next step. The table evaluates its own
+//! segments with the same code ([`PlateMotion::segment`]), so a caller that gives the table's
+//! segment gets the table's bits.
 
 use crate::error::SceneError;
 use crate::real::Real;
@@ -19,6 +24,28 @@ pub struct PlateState<R> {
     pub top: R,
     /// Vertical velocity of the plate \[m/s\].
     pub v: R,
+}
+
+/// One straight piece of the plate's path: the top `top0` \[m\] at time `t0` \[s\] and the
+/// velocity `v` \[m/s\], so that `top(t) = top0 + v (t - t0)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlateSegment<R> {
+    /// Time at which the top is `top0` \[s\].
+    pub t0: R,
+    /// Height of the plate's top above the bed at `t0` \[m\].
+    pub top0: R,
+    /// Vertical velocity \[m/s\].
+    pub v: R,
+}
+
+impl<R: Real> PlateSegment<R> {
+    /// Top and velocity at time `t` \[s\].
+    pub fn state(&self, t: R) -> PlateState<R> {
+        PlateState {
+            top: self.top0 + self.v * (t - self.t0),
+            v: self.v,
+        }
+    }
 }
 
 /// A piecewise-linear displacement series.
@@ -90,18 +117,23 @@ impl<R: Real> PlateMotion<R> {
 
     /// Top and velocity at time `t` \[s\].
     pub fn state(&self, t: R) -> PlateState<R> {
+        self.segment(t).state(t)
+    }
+
+    /// The segment that contains `t` \[s\] (`t_k <= t < t_{k+1}`): `(t_k, d_k, slope_k)`;
+    /// before the first point and from the last on, the plate at rest at the end value.
+    pub fn segment(&self, t: R) -> PlateSegment<R> {
         let n = self.t.len();
+        let rest = |k: usize| PlateSegment {
+            t0: self.t[k],
+            top0: self.d[k],
+            v: R::ZERO,
+        };
         if n < 2 || t < self.t[0] {
-            return PlateState {
-                top: self.d[0],
-                v: R::ZERO,
-            };
+            return rest(0);
         }
         if t >= self.t[n - 1] {
-            return PlateState {
-                top: self.d[n - 1],
-                v: R::ZERO,
-            };
+            return rest(n - 1);
         }
         // Binary search for the segment k with t_k <= t < t_{k+1}.
         let (mut lo, mut hi) = (0usize, n - 1);
@@ -113,10 +145,10 @@ impl<R: Real> PlateMotion<R> {
                 hi = mid;
             }
         }
-        let s = self.slope[lo];
-        PlateState {
-            top: self.d[lo] + s * (t - self.t[lo]),
-            v: s,
+        PlateSegment {
+            t0: self.t[lo],
+            top0: self.d[lo],
+            v: self.slope[lo],
         }
     }
 }

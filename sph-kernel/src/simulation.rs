@@ -24,11 +24,12 @@ use crate::boundary::{Ghost, Walls};
 use crate::checkpoint;
 use crate::checksum::Fnv1a;
 use crate::eos::Tait;
-use crate::error::{Buffer, CheckpointError, Error, Quantity};
+use crate::error::{Buffer, CheckpointError, Error, Quantity, SceneError};
 use crate::filter::mls_density;
 use crate::forces::{rates_with, Neighbourhood, Points};
 use crate::gauge::{surface_height, SURFACE_DENSITY};
 use crate::grid;
+use crate::motion::{PlateSegment, PlateState};
 use crate::parallel::Chunks;
 use crate::parallel::Executor;
 use crate::particles::{Buffers, Deriv};
@@ -102,6 +103,9 @@ pub struct Simulation<'a, R: Real> {
     filtered_now: bool,
     /// The instruction set of the pair loop (every path gives the same bits).
     vector_path: Checked,
+    /// The plate as the embedding program drives it ([`Simulation::drive_plate`]); `None`:
+    /// the scene's displacement table.
+    plate_drive: Option<PlateSegment<R>>,
 }
 
 impl<'a, R: Real> Simulation<'a, R> {
@@ -147,6 +151,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             sorted: false,
             filtered_now: false,
             vector_path: VectorPath::best(),
+            plate_drive: None,
         };
         let mut n = 0;
         for j in 0..ny {
@@ -318,16 +323,85 @@ impl<'a, R: Real> Simulation<'a, R> {
         self.sample.as_ref()
     }
 
+    /// Two-way coupling: from the next step on, the plate follows `segment` (its top at
+    /// `segment.t0` and its velocity, `top(t) = top0 + v (t - t0)` at every stage of a step)
+    /// instead of the scene's displacement table, until the next call. The embedding program
+    /// calls it before each step with the plate's state at [`Simulation::time`] (see
+    /// [`Simulation::drive_plate_at`]) and reads [`Simulation::plate_force`] after it. The top
+    /// must stay within the table's range of displacements, for which the buffers were sized;
+    /// the velocity must be finite. Not part of a checkpoint: after a restore, drive the plate
+    /// again before the next step.
+    pub fn drive_plate(&mut self, segment: PlateSegment<R>) -> Result<(), Error> {
+        let Some(p) = self.scene.plate.as_ref() else {
+            return Err(Error::Scene(SceneError {
+                key: "plate",
+                expected: "a scene with a plate to drive",
+            }));
+        };
+        let (lo, hi) = (p.motion.min_displacement(), p.motion.max_displacement());
+        let top = segment.state(self.t).top;
+        let finite = segment.v.to_f64().is_finite() && segment.t0.to_f64().is_finite();
+        if !(finite && top >= lo && top <= hi) {
+            return Err(Error::Scene(SceneError {
+                key: "plate.motion",
+                expected: "a driven plate's top within the displacement table's range (the buffers are sized for it) and a finite velocity",
+            }));
+        }
+        self.plate_drive = Some(segment);
+        Ok(())
+    }
+
+    /// [`Simulation::drive_plate`] with the plate's top \[m\] and velocity \[m/s\] at the
+    /// current time.
+    pub fn drive_plate_at(&mut self, top: R, v: R) -> Result<(), Error> {
+        self.drive_plate(PlateSegment {
+            t0: self.t,
+            top0: top,
+            v,
+        })
+    }
+
+    /// Hands the plate back to the scene's displacement table.
+    pub fn release_plate(&mut self) {
+        self.plate_drive = None;
+    }
+
+    /// The plate's top and velocity at the current time (driven or from the table); `None`
+    /// without a plate.
+    pub fn plate_state(&self) -> Option<PlateState<R>> {
+        let p = self.scene.plate.as_ref()?;
+        Some(match self.plate_drive {
+            Some(s) => s.state(self.t),
+            None => p.motion.state(self.t),
+        })
+    }
+
+    /// The fluid's pressure force per unit width on the plate's top \[N/m\], pushing down,
+    /// now: the `plate_top` column of the host's `forces.csv` (the probe pressure integrated
+    /// by the midpoint rule every dx/2, [`FluidField::wall_force`]). `None` without a plate
+    /// or when a midpoint is outside the grid. Valid between steps.
+    pub fn plate_force(&self) -> Option<R> {
+        let p = self.scene.plate.as_ref()?;
+        let top = self.plate_state()?.top;
+        let ds = 0.5 * self.scene.dx.to_f64();
+        let len = p.x1.to_f64() - p.x0.to_f64();
+        let pieces = libm::ceil(len / ds).clamp(1.0, u32::MAX as f64) as u32;
+        self.fluid_field()
+            .wall_force((p.x0, top), (p.x1, top), pieces)
+    }
+
     /// The walls at time `t`.
     fn walls_at(&self, t: R) -> Walls<R> {
         Walls {
             length: self.scene.length,
             reach: self.scene.kernel.h + self.scene.kernel.h,
-            plate: self
-                .scene
-                .plate
-                .as_ref()
-                .map(|p| (p.x0, p.x1, p.motion.state(t))),
+            plate: self.scene.plate.as_ref().map(|p| {
+                let state = match self.plate_drive {
+                    Some(s) => s.state(t),
+                    None => p.motion.state(t),
+                };
+                (p.x0, p.x1, state)
+            }),
             ramp: self.scene.ramp,
         }
     }
