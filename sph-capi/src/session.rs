@@ -67,7 +67,7 @@ pub enum Field {
 }
 
 /// The operations of a simulation whatever its numeric backend, values as f64.
-trait Ops: Send {
+trait Ops: Send + Sync {
     fn step(&mut self, threads: &Threads) -> Result<f64, String>;
     fn time(&self) -> f64;
     fn steps(&self) -> u64;
@@ -95,7 +95,7 @@ struct Engine<R: Real + 'static> {
     sim: Simulation<'this, R>,
 }
 
-impl<R: Real + Send + 'static> Ops for Engine<R> {
+impl<R: Real + Send + Sync + 'static> Ops for Engine<R> {
     fn step(&mut self, threads: &Threads) -> Result<f64, String> {
         self.with_sim_mut(|s| {
             threads
@@ -199,7 +199,7 @@ impl fmt::Debug for Session {
     }
 }
 
-fn build<R: Real + Send + 'static>(case: &Case) -> Result<Box<dyn Ops>, SessionError> {
+fn build<R: Real + Send + Sync + 'static>(case: &Case) -> Result<Box<dyn Ops>, SessionError> {
     let input = |e: sph_host::case::InputError| SessionError::Input(e.to_string());
     let cfg = case.scene_config().map_err(input)?;
     let scene: Scene<R> = sph_host::run::scene_of(case, &cfg).map_err(input)?;
