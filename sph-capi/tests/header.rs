@@ -15,8 +15,10 @@ fn the_committed_header_is_the_generated_one() {
         .expect("cbindgen reads src/lib.rs")
         .write(&mut generated);
     let path = dir.join("include/sph.h");
-    if std::env::var_os("SPH_BLESS").is_some() {
-        std::fs::write(&path, &generated).unwrap();
+    match std::env::var("SPH_BLESS").as_deref() {
+        Ok("1") => std::fs::write(&path, &generated).unwrap(),
+        Ok(other) => panic!("SPH_BLESS={other}: expected SPH_BLESS=1 to rewrite include/sph.h"),
+        Err(_) => {}
     }
     let committed = std::fs::read(&path).unwrap_or_default();
     assert!(
