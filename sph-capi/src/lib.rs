@@ -200,6 +200,20 @@ fn finite(v: f64, what: &str) -> Result<f64, Failure> {
     }
 }
 
+fn take_back(sim: *mut SphSimulation) {
+    // SAFETY: a non-null `sim` came from `Box::into_raw` in `hand_out` and is freed once (the
+    // header's contract).
+    drop(unsafe { Box::from_raw(sim) });
+}
+
+fn slice<'a, T>(p: *const T, len: usize, what: &str) -> Result<&'a [T], Failure> {
+    if p.is_null() {
+        return Err(null(what));
+    }
+    // SAFETY: a non-null buffer argument holds `len` readable elements for the call.
+    Ok(unsafe { std::slice::from_raw_parts(p, len) })
+}
+
 fn hand_out(session: Session, out_sim: &mut *mut SphSimulation) {
     *out_sim = Box::into_raw(Box::new(SphSimulation { session }));
 }
@@ -274,11 +288,7 @@ pub extern "C" fn sph_free(sim: *mut SphSimulation) {
     if sim.is_null() {
         return;
     }
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: `sim` came from `Box::into_raw` in `hand_out` and is freed once (the
-        // header's contract).
-        drop(unsafe { Box::from_raw(sim) });
-    }));
+    let _ = catch_unwind(AssertUnwindSafe(|| take_back(sim)));
 }
 
 /// One step; `dt` (may be null) receives the time step taken \[s\]. A failed step
@@ -598,11 +608,6 @@ pub extern "C" fn sph_checkpoint(
 pub extern "C" fn sph_restore(sim: *mut SphSimulation, buf: *const u8, len: usize) -> SphStatus {
     guard(|| {
         let s = sim_mut(sim)?;
-        if buf.is_null() {
-            return Err(null("buf"));
-        }
-        // SAFETY: a non-null `buf` holds `len` readable bytes for the call.
-        let bytes = unsafe { std::slice::from_raw_parts(buf, len) };
-        s.restore(bytes).map_err(status_of)
+        s.restore(slice(buf, len, "buf")?).map_err(status_of)
     })
 }
