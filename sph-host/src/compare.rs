@@ -76,10 +76,21 @@ pub fn read_table_with(
     Ok(Table { names, cols })
 }
 
-/// The `gauges.level` a gauges.csv names in its first line (`# gauges.level = <level>: ...`),
-/// if it names one.
-fn gauge_level(path: &Path) -> Option<String> {
-    let text = crate::case::read_text(path).ok()?;
+/// The `gauges.level` of a run folder: the `gauge_level` row of its `summary.csv`, or, for a
+/// folder written before gauges.csv started with its header, the comment line
+/// `# gauges.level = <level>: ...` that began that file.
+fn gauge_level(run: &Path) -> Option<String> {
+    if let Ok(mut r) = csv::Reader::from_path(run.join("summary.csv")) {
+        let level = r
+            .records()
+            .map_while(Result::ok)
+            .find(|rec| rec.get(0) == Some("gauge_level"))
+            .and_then(|rec| rec.get(1).map(str::to_string));
+        if level.is_some() {
+            return level;
+        }
+    }
+    let text = crate::case::read_text(&run.join("gauges.csv")).ok()?;
     let rest = text.lines().next()?.strip_prefix("# gauges.level = ")?;
     Some(rest.split(':').next()?.trim().to_string())
 }
@@ -104,7 +115,7 @@ pub fn compare(
             .map(|s| s.to_string_lossy().to_string())
             .unwrap_or_default();
         // The run's gauge level (the first line of its gauges.csv) goes into its label.
-        let label = match gauge_level(&path) {
+        let label = match gauge_level(r) {
             Some(level) => format!("{name} (gauges.level = {level})"),
             None => name,
         };
@@ -185,11 +196,14 @@ mod tests {
         let (a, b) = (dir.path().join("a"), dir.path().join("b"));
         std::fs::create_dir_all(&a).unwrap();
         std::fs::create_dir_all(&b).unwrap();
-        let head = "# gauges.level = depth: eta = y_surface(t) - D, D = 0.3 m\n";
-        std::fs::write(a.join("gauges.csv"), format!("{head}t,WG1\n0,0\n1,0.01\n")).unwrap();
-        std::fs::write(b.join("gauges.csv"), "t,WG1\n0,0\n1,0.01\n").unwrap();
-        assert_eq!(gauge_level(&a.join("gauges.csv")).as_deref(), Some("depth"));
-        assert_eq!(gauge_level(&b.join("gauges.csv")), None);
+        // A folder of today (the level in summary.csv) and one of before (a comment line).
+        std::fs::write(a.join("gauges.csv"), "t,WG1\n0,0\n1,0.01\n").unwrap();
+        std::fs::write(a.join("summary.csv"), "key,value\ngauge_level,depth\n").unwrap();
+        let head = "# gauges.level = initial: eta = y_surface(t) - y_surface(0)\n";
+        std::fs::write(b.join("gauges.csv"), format!("{head}t,WG1\n0,0\n1,0.01\n")).unwrap();
+        assert_eq!(gauge_level(&a).as_deref(), Some("depth"));
+        assert_eq!(gauge_level(&b).as_deref(), Some("initial"));
+        assert_eq!(gauge_level(dir.path()), None);
         let out = dir.path().join("c.svg");
         compare(&out, &[a, b], &[1], None, &[0.6], "t").unwrap();
         let svg = std::fs::read_to_string(&out).unwrap();

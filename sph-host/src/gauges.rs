@@ -1,16 +1,16 @@
 //! The gauge files beside `gauges.svg`: `gauges.csv` and `gauges_stacked.svg`, the eight
 //! records stacked on one time axis as papers show them.
 
-use crate::case::GaugeLevel;
 use crate::io::write_atomic;
 use crate::plot::{stacked_svg, Series};
 use std::path::Path;
 
-/// `gauges.csv`: a comment line `# gauges.level = <level>: <definition of eta>`, the header
-/// `t,WG1,...,WGn`, then one row per sample: t \[s\] with 6 decimals and each gauge's elevation
-/// \[m\] with 7 significant digits.
-pub fn gauges_csv(t: &[f64], eta: &[Vec<f64>], level: GaugeLevel, definition: &str) -> Vec<u8> {
-    let mut out = format!("# gauges.level = {}: {definition}\n", level.name()).into_bytes();
+/// `gauges.csv`: the header `t,WG1,...,WGn` on the first line (so that `pandas.read_csv`
+/// reads it as it is), then one row per sample: t \[s\] with 6 decimals and each gauge's
+/// elevation \[m\] with 7 significant digits. What eta is measured against is not in the file
+/// but beside it: `gauge_level` and `gauge_eta` in `summary.csv` / `summary.json`, and
+/// `gauges.level` in `case.resolved.toml`.
+pub fn gauges_csv(t: &[f64], eta: &[Vec<f64>]) -> Vec<u8> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let header = std::iter::once("t".to_string()).chain((1..=eta.len()).map(|k| format!("WG{k}")));
     w.write_record(header).expect("a CSV in memory");
@@ -19,8 +19,7 @@ pub fn gauges_csv(t: &[f64], eta: &[Vec<f64>], level: GaugeLevel, definition: &s
             std::iter::once(format!("{ti:.6}")).chain(eta.iter().map(|e| format!("{:.6e}", e[i])));
         w.write_record(row).expect("a CSV in memory");
     }
-    out.extend(w.into_inner().expect("a CSV in memory"));
-    out
+    w.into_inner().expect("a CSV in memory")
 }
 
 /// Writes `gauges_stacked.svg` into `out`: one strip per gauge, top to bottom, on one time axis

@@ -23,5 +23,6 @@ pub mod progress;
 pub mod resolved;
 pub mod run;
 pub mod snapshot;
+pub mod summary;
 pub mod sweep;
 pub mod vtk;

@@ -215,13 +215,9 @@ pub fn resolved_table(
         ("x", floats(cfg.gauges)),
         ("interval", Value::Float(cfg.gauge_interval)),
     ];
-    // The level and the detector only when not the default (a case without it reads as before).
-    if case.gauge_level != crate::case::GaugeLevel::Initial {
-        gauges.push(("level", Value::String(case.gauge_level.name().into())));
-    }
-    if case.gauge_detector != crate::case::GaugeDetector::Density {
-        gauges.push(("detector", Value::String(case.gauge_detector.name().into())));
-    }
+    // The level and the detector always: gauges.csv's columns are eta against this level.
+    gauges.push(("level", Value::String(case.gauge_level.name().into())));
+    gauges.push(("detector", Value::String(case.gauge_detector.name().into())));
     put("gauges", table(gauges));
     if let Some(w) = &case.initial {
         put(

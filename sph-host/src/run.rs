@@ -815,6 +815,11 @@ fn simulate<R: Real>(
             write_atomic(&path, key_value_csv(&summary).as_bytes())
                 .map_err(|e| RunError::Io(format!("{}: {e}", path.display()))),
         );
+        let path = opts.out.join(crate::summary::JSON);
+        note(
+            write_atomic(&path, crate::summary::json(&summary).as_bytes())
+                .map_err(|e| RunError::Io(format!("{}: {e}", path.display()))),
+        );
         if failure.is_some() {
             note(write_snapshot(&sim, &opts.out, "last_good"));
         }
@@ -1077,6 +1082,13 @@ fn motion_start(motion: &[(f64, f64)]) -> Option<f64> {
 /// moves, or the last sample of a run without a moving plate.
 fn gauge_levels(case: &Case, rec: &Recorder, summary: &mut Vec<(String, String)>) {
     summary.push(("gauge_level".into(), case.gauge_level.name().into()));
+    // The definition of eta that gauges.csv's columns hold (the file itself starts with its
+    // header, for readers such as pandas).
+    summary.push((
+        "gauge_eta".into(),
+        case.gauge_level
+            .definition(case.depth(), case.gauge_detector),
+    ));
     // The detector only when not the default (a summary without it reads as before).
     if case.gauge_detector != GaugeDetector::Density {
         summary.push(("gauge_detector".into(), case.gauge_detector.name().into()));
@@ -1110,7 +1122,7 @@ fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError>
     let definition = case
         .gauge_level
         .definition(case.depth(), case.gauge_detector);
-    let csv = crate::gauges::gauges_csv(&rec.gauge_t, &eta, case.gauge_level, &definition);
+    let csv = crate::gauges::gauges_csv(&rec.gauge_t, &eta);
     let path = out.join("gauges.csv");
     write_atomic(&path, &csv).map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
     // The eight gauge series in the layout of the paper's Fig. 10 (two columns).

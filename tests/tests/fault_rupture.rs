@@ -547,10 +547,14 @@ fn coarse_fault_rupture_run_sends_a_wave_past_the_gauges() {
     let mut lines = gauges.lines();
     assert_eq!(
         lines.next(),
-        Some("# gauges.level = initial: eta = y_surface(t) - y_surface(0)"),
-        "gauges.csv names its reference level"
+        Some("t,WG1,WG2,WG3,WG4,WG5,WG6,WG7,WG8"),
+        "gauges.csv starts with its header"
     );
-    assert_eq!(lines.next(), Some("t,WG1,WG2,WG3,WG4,WG5,WG6,WG7,WG8"));
+    assert_eq!(
+        o.get("gauge_eta"),
+        Some("eta = y_surface(t) - y_surface(0)"),
+        "the summary names the reference level"
+    );
     // The still-water drift before the plate moves (1.09 s), at every gauge: the level falls
     // (the Shepard filter at the free surface, docs/validation.md "Still water"), by about a
     // millimetre at this spacing; the detector's level at t = 0 is about half of h below D.

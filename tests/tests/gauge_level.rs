@@ -43,16 +43,42 @@ fn run(out: &Path, overrides: &[&str]) -> std::collections::BTreeMap<String, Str
     s.summary.into_iter().collect()
 }
 
-/// The rows of `gauges.csv` after its comment and header lines, and the comment line.
+/// The rows of `gauges.csv` after its header line, which is its first line (pandas reads the
+/// file as it is), and the definition of eta the run recorded beside it (`gauge_eta` in
+/// `summary.csv` and `summary.json`).
 fn gauges(out: &Path) -> (String, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(out.join("gauges.csv")).unwrap();
     let mut lines = text.lines();
-    let comment = lines.next().unwrap().to_string();
-    assert_eq!(lines.next(), Some("t,WG1,WG2,WG3"));
+    assert_eq!(
+        lines.next(),
+        Some("t,WG1,WG2,WG3"),
+        "the header comes first"
+    );
     let rows = lines
         .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
         .collect();
-    (comment, rows)
+    let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    let eta = summary
+        .lines()
+        .find_map(|l| l.strip_prefix("gauge_eta,"))
+        .expect("summary.csv has gauge_eta")
+        .trim_matches('"')
+        .to_string();
+    let json = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(
+        json.contains(&format!("\"gauge_eta\": \"{eta}\"")),
+        "{json}"
+    );
+    let resolved = std::fs::read_to_string(out.join("case.resolved.toml")).unwrap();
+    let level = summary
+        .lines()
+        .find_map(|l| l.strip_prefix("gauge_level,"))
+        .unwrap();
+    assert!(
+        resolved.contains(&format!("level = \"{level}\"")),
+        "case.resolved.toml names the level: {resolved}"
+    );
+    (eta, rows)
 }
 
 #[test]
@@ -65,14 +91,8 @@ fn gauge_outputs_name_their_level_and_depth_keeps_the_detector_offset() {
     assert_eq!(sb["gauge_level"], "depth");
     let (ca, ra) = gauges(&a);
     let (cb, rb) = gauges(&b);
-    assert_eq!(
-        ca,
-        "# gauges.level = initial: eta = y_surface(t) - y_surface(0)"
-    );
-    assert_eq!(
-        cb,
-        "# gauges.level = depth: eta = y_surface(t) - D, D = 0.2 m"
-    );
+    assert_eq!(ca, "eta = y_surface(t) - y_surface(0)");
+    assert_eq!(cb, "eta = y_surface(t) - D, D = 0.2 m");
     for name in ["gauges.svg", "gauges_stacked.svg"] {
         let svg = std::fs::read_to_string(b.join(name)).unwrap();
         assert!(svg.contains("eta = y_surface(t) - D"), "{name} names eta");
@@ -133,13 +153,10 @@ fn the_particle_detector_reads_the_particles_surface_and_is_named() {
     assert_eq!(sb["gauge_detector"], "particles");
     let (ca, _) = gauges(&a);
     let (cb, rb) = gauges(&b);
-    assert_eq!(
-        ca,
-        "# gauges.level = depth: eta = y_surface(t) - D, D = 0.2 m"
-    );
+    assert_eq!(ca, "eta = y_surface(t) - D, D = 0.2 m");
     assert_eq!(
         cb,
-        "# gauges.level = depth: eta = y_surface(t) - D, D = 0.2 m; gauges.detector = particles: \
+        "eta = y_surface(t) - D, D = 0.2 m; gauges.detector = particles: \
          highest particle within 3 dx/4, + dx/2"
     );
     for g in 1..=3 {

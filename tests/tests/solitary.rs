@@ -22,7 +22,7 @@ fn run(out: &Path, sets: &[&str]) -> (String, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(out.join("gauges.csv")).unwrap();
     let rows = text
         .lines()
-        .skip(2)
+        .skip(1)
         .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
         .collect();
     (outcome.state_hash, rows)
