@@ -302,6 +302,9 @@ struct RunToml {
     t_end: f64,
     #[serde(default)]
     snapshots: Vec<f64>,
+    /// Snapshots every this many seconds from t = 0 (with the listed ones).
+    #[serde(default)]
+    snapshot_every: Option<f64>,
     #[serde(default)]
     max_steps: Option<u64>,
     #[serde(default = "default_max_estimated_steps")]
@@ -418,8 +421,13 @@ pub struct Case {
     pub precision: Precision,
     /// End time \[s\].
     pub t_end: f64,
-    /// Snapshot times \[s\].
+    /// Snapshot times \[s\]: the listed ones (`run.snapshots`) and those of
+    /// `run.snapshot_every` up to the end time, sorted.
     pub snapshots: Vec<f64>,
+    /// The listed snapshot times (`run.snapshots`) \[s\].
+    pub listed_snapshots: Vec<f64>,
+    /// `run.snapshot_every` \[s\], if given.
+    pub snapshot_every: Option<f64>,
     /// Step limit, if any.
     pub max_steps: Option<u64>,
     /// A scene whose largest possible time step implies more steps than this is refused.
@@ -600,6 +608,30 @@ pub fn parse_case(
             ),
         ));
     }
+    if let Some(every) = cfg.run.snapshot_every {
+        if !(every.is_finite() && every >= 1e-3) {
+            return Err(input_err(
+                &src,
+                "run.snapshot_every",
+                format!(
+                    "{every}: expected a finite interval >= 0.001 s (snapshot files are named \
+                     by their time to the millisecond)"
+                ),
+            ));
+        }
+        let count = (t_end / every).floor() + 1.0;
+        if count > MAX_SNAPSHOTS as f64 {
+            return Err(input_err(
+                &src,
+                "run.snapshot_every",
+                format!(
+                    "{every} s gives {count:.0} snapshots up to t_end = {t_end} s: expected at \
+                     most {MAX_SNAPSHOTS} (an interval >= {:.3e} s)",
+                    t_end / (MAX_SNAPSHOTS - 1) as f64
+                ),
+            ));
+        }
+    }
     let m = cfg.run.max_estimated_steps;
     if !(m.is_finite() && m >= 1.0) {
         return Err(input_err(
@@ -681,7 +713,9 @@ pub fn parse_case(
         kind,
         precision: cfg.precision,
         t_end,
-        snapshots: cfg.run.snapshots.clone(),
+        snapshots: snapshot_times(&cfg.run.snapshots, cfg.run.snapshot_every, t_end),
+        listed_snapshots: cfg.run.snapshots.clone(),
+        snapshot_every: cfg.run.snapshot_every,
         max_steps: cfg.run.max_steps,
         max_estimated_steps: cfg.run.max_estimated_steps,
         motion,
@@ -745,6 +779,24 @@ fn probe_spec(
         forces: p.forces,
         interval,
     })
+}
+
+/// The most snapshots `run.snapshot_every` may ask for.
+pub const MAX_SNAPSHOTS: usize = 100_000;
+
+/// The snapshot times of a run to `t_end`: the `listed` ones and, with an interval `every`,
+/// 0, every, 2 every, ... up to `t_end`; sorted, one per file name (a listed time and an
+/// interval's time with one name are one snapshot).
+pub fn snapshot_times(listed: &[f64], every: Option<f64>, t_end: f64) -> Vec<f64> {
+    let mut times = listed.to_vec();
+    if let Some(every) = every {
+        // k * every, not a running sum: no drift over thousands of snapshots.
+        let n = (t_end / every * (1.0 + 1e-12)).floor() as usize;
+        times.extend((0..=n.min(MAX_SNAPSHOTS)).map(|k| k as f64 * every));
+    }
+    times.sort_by(f64::total_cmp);
+    times.dedup_by(|b, a| snapshot_stem(*a) == snapshot_stem(*b));
+    times
 }
 
 /// The file name (without extension) of the snapshot at `t` seconds.
@@ -879,9 +931,10 @@ impl Case {
     pub fn set_dx(&mut self, dx: f64) {
         self.cfg.dx = dx;
     }
-    /// Overrides the end time (`--t-end`).
+    /// Overrides the end time (`--t-end`), and with it the snapshots of `run.snapshot_every`.
     pub fn set_t_end(&mut self, t: f64) {
         self.t_end = t;
+        self.snapshots = snapshot_times(&self.listed_snapshots, self.snapshot_every, t);
     }
     /// Particle spacing \[m\].
     pub fn dx(&self) -> f64 {

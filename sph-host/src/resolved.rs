@@ -246,8 +246,11 @@ pub fn resolved_table(
     }
     let mut run = vec![
         ("t_end", Value::Float(case.t_end)),
-        ("snapshots", floats(&case.snapshots)),
+        ("snapshots", floats(&case.listed_snapshots)),
     ];
+    if let Some(every) = case.snapshot_every {
+        run.push(("snapshot_every", Value::Float(every)));
+    }
     if let Some(m) = case.max_steps {
         // TOML integers are i64; a larger limit is no limit in practice.
         run.push(("max_steps", Value::Integer(m.min(i64::MAX as u64) as i64)));

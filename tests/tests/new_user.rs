@@ -78,3 +78,62 @@ fn gauges_csv_starts_with_its_header_and_summary_json_is_typed() {
     let resolved = fs::read_to_string(out.join("case.resolved.toml")).unwrap();
     assert!(resolved.contains("level = \"initial\""), "{resolved}");
 }
+
+/// The rows of `snapshot_times.csv`: (stem, t).
+fn snapshot_index(out: &Path) -> Vec<(String, f64)> {
+    csv::Reader::from_path(out.join("snapshot_times.csv"))
+        .unwrap()
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            (r[0].to_string(), r[1].parse().unwrap())
+        })
+        .collect()
+}
+
+#[test]
+fn snapshots_at_an_interval_start_at_t_zero_and_keep_the_list() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    small_run(
+        &out,
+        &[
+            "--quiet",
+            "--set",
+            "run.snapshot_every=0.05",
+            "--set",
+            "run.snapshots=[0.07]",
+        ],
+    );
+    let stems: Vec<String> = snapshot_index(&out).into_iter().map(|r| r.0).collect();
+    assert_eq!(
+        stems,
+        [
+            "snapshot_t0.000",
+            "snapshot_t0.050",
+            "snapshot_t0.070",
+            "snapshot_t0.100"
+        ]
+    );
+    assert_eq!(snapshot_index(&out)[0].1, 0.0, "the first frame is t = 0");
+    let pvd = fs::read_to_string(out.join("snapshots.pvd")).unwrap();
+    assert_eq!(pvd.matches("_fluid.vtp").count(), 4);
+    let resolved = fs::read_to_string(out.join("case.resolved.toml")).unwrap();
+    assert!(resolved.contains("snapshot_every = 0.05"), "{resolved}");
+    // A bad interval names its key and the bound.
+    let o = sph(&[
+        "run",
+        "--dx",
+        "0.03",
+        "--set",
+        "run.snapshot_every=0",
+        "--out",
+        dir.path().join("bad").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("run.snapshot_every") && err.contains(">= 0.001 s"),
+        "{err}"
+    );
+}
