@@ -3,10 +3,16 @@
 # typing them: the coarse default run's particles, steps and wall reflections (`sph run` with no
 # case), and the list of golden files with the test that checks each.
 #
-# Usage: studies/claims.sh [OUT_DIR]   (default target/claims; about 170 s of CPU on
-# 2026-12-17). Prints Markdown-ready lines on stdout; the run's files stay in OUT_DIR.
+# The README's picture, docs/gauges_stacked_coarse_default.svg, is the run's own
+# gauges_stacked.svg: with --check the script fails when the committed picture is not the file
+# the run writes today (.ci/run does this), with --write it copies the new picture over it.
+#
+# Usage: studies/claims.sh [--check|--write] [OUT_DIR]   (default target/claims; about 170 s
+# of CPU on 2026-12-17). Prints Markdown-ready lines on stdout; the run's files stay in OUT_DIR.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+mode=
+case ${1:-} in --check|--write) mode=$1; shift ;; esac
 out=${1:-target/claims}
 cargo build --release -q -p sph-host
 mkdir -p "$out"
@@ -41,3 +47,13 @@ for f in tests/golden/*; do
   esac
   echo "- \`$f\`: $what (checked by ${by% })"
 done
+
+picture=docs/gauges_stacked_coarse_default.svg
+case $mode in
+  --check)
+    if ! cmp -s "$out/coarse_default/gauges_stacked.svg" "$picture"; then
+      echo "$picture is not the picture sph run writes today: run studies/claims.sh --write" >&2
+      exit 1
+    fi ;;
+  --write) cp "$out/coarse_default/gauges_stacked.svg" "$picture" ;;
+esac

@@ -444,6 +444,8 @@ pub struct Case {
     pub gauge_detector: GaugeDetector,
     /// The initial wave (`[initial]`), if any: `None` is water at rest.
     pub initial: Option<crate::initial::Solitary>,
+    /// Where each value came from, for messages ([`crate::origin`]).
+    pub(crate) origins: crate::origin::Origins,
     cfg: CaseToml,
 }
 
@@ -506,6 +508,16 @@ pub fn toml_syntax_error(source: &str, text: &str, e: &toml::de::Error) -> Input
 /// Reads a case file's text, applies overrides (`KEY=VALUE`), reads the motion CSV.
 /// `base` is the folder relative to which the CSV is found.
 pub fn parse_case(
+    source: &str,
+    text: &str,
+    base: Option<&Path>,
+    overrides: &[String],
+) -> Result<Case, InputError> {
+    parse_case_here(source, text, base, overrides)
+        .map_err(|e| crate::origin::Origins::new(source, text, overrides).locate(e))
+}
+
+fn parse_case_here(
     source: &str,
     text: &str,
     base: Option<&Path>,
@@ -650,8 +662,9 @@ pub fn parse_case(
                 Some(b) => b.join(file),
                 None => PathBuf::from(file),
             };
-            if base.is_none() && file == "plate_displacement.csv" && !path.exists() {
-                read_motion_csv("cases/plate_displacement.csv (built in)", DEFAULT_MOTION)?
+            // A shipped case read without a folder (built in) uses the shipped record.
+            if let Some(text) = crate::catalog::motion(file).filter(|_| base.is_none()) {
+                read_motion_csv(&format!("cases/{file} (built in)"), text)?
             } else {
                 let name = path.display().to_string();
                 let text = read_text(&path).map_err(|m| input_err(&src, "plate.motion", m))?;
@@ -724,6 +737,7 @@ pub fn parse_case(
         gauge_level,
         gauge_detector,
         initial,
+        origins: crate::origin::Origins::new(source, text, overrides),
         cfg,
     })
 }
@@ -930,10 +944,12 @@ impl Case {
     /// Overrides the spacing (`--dx`).
     pub fn set_dx(&mut self, dx: f64) {
         self.cfg.dx = dx;
+        self.origins.set("dx", format!("--dx {dx}"));
     }
     /// Overrides the end time (`--t-end`), and with it the snapshots of `run.snapshot_every`.
     pub fn set_t_end(&mut self, t: f64) {
         self.t_end = t;
+        self.origins.set("run.t_end", format!("--t-end {t}"));
         self.snapshots = snapshot_times(&self.listed_snapshots, self.snapshot_every, t);
     }
     /// Particle spacing \[m\].

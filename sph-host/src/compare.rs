@@ -95,6 +95,68 @@ fn gauge_level(run: &Path) -> Option<String> {
     Some(rest.split(':').next()?.trim().to_string())
 }
 
+/// The settings of a run folder's `case.resolved.toml` as `key=value` pairs (dotted keys, the
+/// provenance left out), or `None` without one.
+fn settings(run: &Path) -> Option<Vec<(String, String)>> {
+    let text = std::fs::read_to_string(run.join(crate::resolved::FILE)).ok()?;
+    let table: toml::Table = text.parse().ok()?;
+    fn flat(prefix: &str, t: &toml::Table, out: &mut Vec<(String, String)>) {
+        for (k, v) in t {
+            let key = if prefix.is_empty() {
+                k.clone()
+            } else {
+                format!("{prefix}.{k}")
+            };
+            match v {
+                toml::Value::Table(sub) => flat(&key, sub, out),
+                toml::Value::String(s) => out.push((key, s.clone())),
+                v => out.push((key, v.to_string())),
+            }
+        }
+    }
+    let mut out = Vec::new();
+    flat("", &table, &mut out);
+    out.retain(|(k, _)| !k.starts_with("provenance."));
+    Some(out)
+}
+
+/// A label per run: the settings in which the runs' resolved cases differ (`dx=0.006,
+/// h_over_dx=2`), so that sweep points (folders `0000`, `0001`, ...) say what they are; the
+/// folder name when a run has no resolved case or all agree.
+pub fn run_labels(runs: &[std::path::PathBuf]) -> Vec<String> {
+    let folder = |r: &Path| {
+        r.file_name()
+            .map(|s| s.to_string_lossy().to_string())
+            .unwrap_or_else(|| r.display().to_string())
+    };
+    let all: Option<Vec<Vec<(String, String)>>> = runs.iter().map(|r| settings(r)).collect();
+    let Some(all) = all.filter(|a| a.len() > 1) else {
+        return runs.iter().map(|r| folder(r)).collect();
+    };
+    let value = |s: &[(String, String)], k: &str| {
+        s.iter().find(|(key, _)| key == k).map(|(_, v)| v.clone())
+    };
+    let mut keys: Vec<String> = all.iter().flatten().map(|(k, _)| k.clone()).collect();
+    keys.sort();
+    keys.dedup();
+    let differing: Vec<String> = keys
+        .into_iter()
+        .filter(|k| all.iter().any(|s| value(s, k) != value(&all[0], k)))
+        .collect();
+    if differing.is_empty() {
+        return runs.iter().map(|r| folder(r)).collect();
+    }
+    all.iter()
+        .map(|s| {
+            differing
+                .iter()
+                .map(|k| format!("{k}={}", value(s, k).unwrap_or_else(|| "-".into())))
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
+        .collect()
+}
+
 /// Writes `out` (SVG) with panels for the given gauges (1-based) of each run folder, and the
 /// linear-theory columns `eta_x<x>_m` of `linear` for the gauge positions `gauge_x`. Bad
 /// inputs are [`crate::run::RunError::Input`], an SVG that cannot be written
@@ -108,12 +170,9 @@ pub fn compare(
     title: &str,
 ) -> Result<(), crate::run::RunError> {
     let mut tables = Vec::new();
-    for r in runs {
+    let names = run_labels(runs);
+    for (r, name) in runs.iter().zip(names) {
         let path = r.join("gauges.csv");
-        let name = r
-            .file_name()
-            .map(|s| s.to_string_lossy().to_string())
-            .unwrap_or_default();
         // The run's gauge level (the first line of its gauges.csv) goes into its label.
         let label = match gauge_level(r) {
             Some(level) => format!("{name} (gauges.level = {level})"),
@@ -158,11 +217,24 @@ pub fn compare(
             .get(g - 1)
             .map(|x| format!(" (x = {x} m)"))
             .unwrap_or_default();
+        // Headroom above the highest crest: the legend's corner holds no curve.
+        let (lo, hi) = series
+            .iter()
+            .flat_map(|s| s.y.iter().copied())
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            });
+        let y_range = (lo < hi).then(|| {
+            let rows = (series.len() as f64).max(1.0);
+            (lo - 0.05 * (hi - lo), hi + (0.15 + 0.08 * rows) * (hi - lo))
+        });
         panels.push(Panel {
             title: format!("WG{g}{xs}"),
             x_label: "t [s]".into(),
             y_label: "eta [m]".into(),
             series,
+            y_range,
             ..Default::default()
         });
     }

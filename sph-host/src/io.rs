@@ -187,6 +187,7 @@ pub fn summary_case(dir: &Path) -> Option<String> {
 /// Prints a line on stdout; a closed or full stdout drops it (never a panic, never an error
 /// that stops a run).
 pub fn out_line(line: &str) {
+    crate::runlog::note(line);
     let mut o = std::io::stdout().lock();
     let _ = writeln!(o, "{line}");
     let _ = o.flush();
@@ -194,5 +195,6 @@ pub fn out_line(line: &str) {
 
 /// Prints a line on stderr; a closed or full stderr drops it.
 pub fn err_line(line: &str) {
+    crate::runlog::note(line);
     let _ = writeln!(std::io::stderr().lock(), "{line}");
 }

@@ -6,6 +6,7 @@
 #![deny(missing_docs)]
 
 pub mod case;
+pub mod catalog;
 pub mod checkpoint;
 pub mod column;
 pub mod compare;
@@ -16,12 +17,15 @@ pub mod initial;
 pub mod io;
 pub mod lattice;
 pub mod metrics;
+pub mod origin;
 pub mod pareto;
 pub mod plot;
 pub mod probes;
 pub mod progress;
 pub mod resolved;
 pub mod run;
+pub mod runlog;
+pub mod schema;
 pub mod snapshot;
 pub mod summary;
 pub mod sweep;

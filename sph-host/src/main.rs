@@ -9,7 +9,7 @@
 //! stop a run.
 
 use clap::{Args, CommandFactory, Parser, Subcommand};
-use sph_host::case::{load_case, parse_case, InputError, DEFAULT_CASE};
+use sph_host::case::InputError;
 use sph_host::io::{err_line, out_line};
 use sph_host::run::{run_case_with, RunError, RunExtra, RunOptions};
 use std::io::Write as _;
@@ -72,24 +72,28 @@ enum Command {
         #[arg(long, default_value = "gauge comparison")]
         title: String,
     },
-    /// Run a case. Without CASE: the paper's fault-rupture scene at a coarse default
-    /// (dx = 0.012 m, 3 m tank), about a minute on 2 cores.
-    #[command(
-        after_help = "Keys for --set (dotted paths, documented in docs/cases.md):\n  \
-        name, kind (still_water|fault_rupture|dam_break|generic), dx, h_over_dx, cfl,\n  \
-        precision (f64|f32|fixed), rho0, gravity, c_s, density_bounds,\n  \
-        integrator.scheme (verlet|symplectic|euler), integrator.euler_every,\n  \
-        tank.length, tank.height, fluid.x0, fluid.x1, fluid.depth,\n  \
-        viscosity.model (none|laminar|artificial), viscosity.nu, viscosity.alpha, xsph.eps,\n  \
-        shepard.period (0 = off), walls.method (ghost|dummy), walls.hydrostatic_correction,\n  \
-        plate.enabled, plate.x0, plate.x1, plate.motion (CSV t,displacement),\n  \
-        ramp.enabled, ramp.x0, ramp.height, ramp.length, ramp.walls (dummy|mirror),\n  \
-        gauges.x, gauges.interval, probes.points ([[x, y], ...]), probes.forces, probes.interval,\n  \
-        run.t_end, run.snapshots, run.max_steps, run.max_estimated_steps\n\
-        Example: sph run cases/fault_rupture.toml --set tank.length=7.5 --dx 0.003"
-    )]
+    /// List the cases shipped in the binary, one line each (run one with `sph run NAME`).
+    Cases,
+    /// Write an editable copy of a shipped case (and the plate record it names) into a new
+    /// folder DIR, as `cargo new` does; then `sph run DIR/NAME.toml`.
+    New {
+        /// The new folder.
+        dir: PathBuf,
+        /// The shipped case to copy (`sph cases`).
+        #[arg(long, default_value = "fault_rupture")]
+        from: String,
+    },
+    /// Show a case: `sph config show CASE` prints it fully resolved, every default filled in,
+    /// as a run would write it to case.resolved.toml, without running it.
+    Config {
+        #[command(subcommand)]
+        what: ConfigSub,
+    },
+    /// Run a case: a case file, or a shipped case by name (`sph cases`). Without CASE: the
+    /// paper's fault-rupture scene at a coarse default (dx = 0.012 m, 3 m tank).
+    #[command(after_help = sph_host::schema::help_text())]
     Run {
-        /// Case file (TOML).
+        /// Case file (TOML), or the name of a shipped case (`sph cases`).
         case: Option<PathBuf>,
         /// Output folder (default out/CASE_NAME/, the case's `name`).
         #[arg(long)]
@@ -192,6 +196,85 @@ enum SweepSub {
         #[arg(long = "keep-going")]
         keep_going: bool,
     },
+}
+
+#[derive(Subcommand)]
+enum ConfigSub {
+    /// Print the case fully resolved (every key with its value after the defaults and
+    /// overrides; the keys left at a default without a value listed as comments).
+    Show {
+        /// Case file, or the name of a shipped case; without it, the default run's case.
+        case: Option<PathBuf>,
+        #[arg(help = "Particle spacing [m] (overrides the case's dx)")]
+        #[arg(long, allow_negative_numbers = true)]
+        dx: Option<f64>,
+        #[arg(help = "End time [s] (overrides run.t_end)")]
+        #[arg(long = "t-end", allow_negative_numbers = true)]
+        t_end: Option<f64>,
+        /// Override a case key: --set KEY=VALUE (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+}
+
+/// The case of `sph run` and `sph config show`: the file or shipped case (or the default run),
+/// with `--set`, `--dx` and `--t-end` applied.
+fn resolve_case(
+    case: Option<&std::path::Path>,
+    set: &[String],
+    dx: Option<f64>,
+    t_end: Option<f64>,
+) -> Result<sph_host::case::Case, InputError> {
+    positive(dx, "--dx")?;
+    positive(t_end, "--t-end")?;
+    let mut c = sph_host::catalog::load(case, set)?;
+    if let Some(dx) = dx {
+        c.set_dx(dx);
+    }
+    if let Some(t) = t_end {
+        c.set_t_end(t);
+    }
+    Ok(c)
+}
+
+/// `sph config show`: the resolved case on stdout (exit 2 for a case that does not validate).
+fn config_show(
+    case: Option<&std::path::Path>,
+    set: &[String],
+    dx: Option<f64>,
+    t_end: Option<f64>,
+) -> ExitCode {
+    let r = resolve_case(case, set, dx, t_end).and_then(|c| {
+        let cfg = c.scene_config().map_err(|e| c.locate(e))?;
+        sph_host::run::validate(&c, &cfg).map_err(|e| c.locate(e))?;
+        let path = sph_kernel::VectorPath::best().path().name();
+        let table = sph_host::resolved::resolved_table(&c, &cfg, "plate_motion.csv", path);
+        let text = sph_host::resolved::resolved_text(&c, &cfg, path);
+        let body = text.trim_start_matches(|_: char| false);
+        let body = body
+            .lines()
+            .skip_while(|l| l.starts_with('#'))
+            .collect::<Vec<_>>()
+            .join("\n");
+        Ok(format!(
+            "# The case as `sph run` would run it ({}): every default and override applied, as \
+             case.resolved.toml records it.\n{}\n\n# Keys left at a default that has no value \
+             to write:\n{}",
+            c.source,
+            body.trim(),
+            sph_host::schema::unset_defaults(&table)
+        ))
+    });
+    match r {
+        Ok(text) => {
+            out_line(text.trim_end());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            err_line(&format!("error: {e}"));
+            ExitCode::from(2)
+        }
+    }
 }
 
 /// Exit status of a sweep or merge whose table was written but not every point succeeded.
@@ -388,6 +471,32 @@ fn main() -> ExitCode {
             }
         }
         Command::Sweep(a) => sweep_main(a),
+        Command::Cases => {
+            let _ = write!(std::io::stdout(), "{}", sph_host::catalog::listing());
+            ExitCode::SUCCESS
+        }
+        Command::New { dir, from } => match sph_host::catalog::new_case(&dir, &from) {
+            Ok(files) => {
+                for f in &files {
+                    out_line(&format!("wrote {}", f.display()));
+                }
+                out_line(&format!("edit it, then: sph run {}", files[0].display()));
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                err_line(&format!("error: {e}"));
+                ExitCode::from(run_error_status(&e))
+            }
+        },
+        Command::Config {
+            what:
+                ConfigSub::Show {
+                    case,
+                    dx,
+                    t_end,
+                    set,
+                },
+        } => config_show(case.as_deref(), &set, dx, t_end),
         Command::Compare {
             out,
             runs,
@@ -432,33 +541,27 @@ fn main() -> ExitCode {
             vector_path,
             resume,
         } => {
+            sph_host::runlog::start();
+            // The folder of a run that got past its input checks: it gets the run's log.
+            let mut log_dir: Option<PathBuf> = None;
             let result = (|| -> Result<Option<i32>, RunError> {
-                positive(dx, "--dx")?;
-                positive(t_end, "--t-end")?;
                 positive(checkpoint_every_t, "--checkpoint-every-t")?;
                 positive(checkpoint_every_wall, "--checkpoint-every-wall")?;
-                let mut c = match &case {
-                    Some(p) => load_case(p, &set)?,
-                    None => {
-                        let mut o = vec!["tank.length=3.0".to_string(), "dx=0.012".to_string()];
-                        o.extend(set.iter().cloned());
-                        if !quiet {
-                            err_line("No case given: running the paper's fault-rupture scene (cases/fault_rupture.toml) at a coarse default, dx = 0.012 m in a 3 m tank (about a minute on 2 cores).");
-                        }
-                        parse_case(
-                            "cases/fault_rupture.toml (built in)",
-                            DEFAULT_CASE,
-                            None,
-                            &o,
-                        )?
-                    }
+                let c = resolve_case(case.as_deref(), &set, dx, t_end)?;
+                if case.is_none() && !quiet {
+                    // The effective spacing and end time (after --dx and --t-end).
+                    err_line(&format!(
+                        "No case given: running the paper's fault-rupture scene \
+                         (cases/fault_rupture.toml) at a coarse default, dx = {} m in a 3 m tank, \
+                         to t = {} s.",
+                        c.dx(),
+                        c.t_end
+                    ));
+                }
+                let located = |e: RunError| match e {
+                    RunError::Input(i) => RunError::Input(c.locate(i)),
+                    e => e,
                 };
-                if let Some(dx) = dx {
-                    c.set_dx(dx);
-                }
-                if let Some(t) = t_end {
-                    c.set_t_end(t);
-                }
                 let cores = std::thread::available_parallelism()
                     .map(|n| n.get())
                     .unwrap_or(1);
@@ -507,7 +610,8 @@ fn main() -> ExitCode {
                          run without a checkpoint"
                     ));
                 }
-                let o = run_case_with(&c, &opts, &extra)?;
+                log_dir = Some(out.clone());
+                let o = run_case_with(&c, &opts, &extra).map_err(located)?;
                 if let Some(sig) = o.interrupted_by {
                     let ckpt = out.join("checkpoint.bin");
                     err_line(&format!(
@@ -533,14 +637,26 @@ fn main() -> ExitCode {
                 out_line(&format!("state-hash: {}", o.state_hash));
                 Ok(None)
             })();
-            match result {
-                Ok(None) => ExitCode::SUCCESS,
-                Ok(Some(sig)) => ExitCode::from((128 + sig).clamp(0, 255) as u8),
+            let status = match &result {
+                Ok(None) => 0,
+                Ok(Some(sig)) => (128 + sig).clamp(0, 255) as u8,
                 Err(e) => {
                     err_line(&format!("error: {e}"));
-                    ExitCode::from(run_error_status(&e))
+                    run_error_status(e)
+                }
+            };
+            // Bad input writes nothing, not even a log.
+            let input_error = matches!(result, Err(RunError::Input(_)));
+            if let Some(dir) = log_dir.filter(|d| !input_error && d.is_dir()) {
+                if let Err(e) = sph_host::runlog::write(&dir, status) {
+                    let _ = writeln!(
+                        std::io::stderr(),
+                        "warning: {}: {e}",
+                        dir.join(sph_host::runlog::FILE).display()
+                    );
                 }
             }
+            ExitCode::from(status)
         }
     }
 }

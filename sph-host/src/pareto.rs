@@ -80,17 +80,7 @@ pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), crate::run::RunError> 
             .take_while(|&i| t.names[i] != "status")
             .collect();
         for i in 0..w.len() {
-            let settings: Vec<String> = settings_cols
-                .iter()
-                .map(|&c| {
-                    let v = raw
-                        .get(i)
-                        .and_then(|r| r.get(c))
-                        .cloned()
-                        .unwrap_or_default();
-                    format!("{}={v}", t.names[c])
-                })
-                .collect();
+            let settings = point_settings(&t.names, &settings_cols, &raw, i);
             csv.write_record([
                 inp.label.clone(),
                 i.to_string(),
@@ -102,28 +92,57 @@ pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), crate::run::RunError> 
             ])
             .map_err(|e| csv_err(&inp.csv, e))?;
         }
+        // One marker series per point, labelled with its settings (which dx?); a point a log
+        // axis cannot show (error 0: the reference itself, or not finite) is named in the
+        // title and on stderr instead of being dropped without a word.
+        let shown = |i: usize| w[i].is_finite() && e[i].is_finite() && w[i] > 0.0 && e[i] > 0.0;
+        let mut series: Vec<Series> = Vec::new();
+        let mut hidden = Vec::new();
+        for i in 0..w.len() {
+            let settings = point_settings(&t.names, &settings_cols, &raw, i);
+            let label = if settings.is_empty() {
+                format!("point {i}")
+            } else {
+                settings.join(", ")
+            };
+            if !shown(i) {
+                hidden.push(format!("{label} (error {})", e[i]));
+                continue;
+            }
+            series.push(Series {
+                label,
+                x: vec![w[i]],
+                y: vec![e[i]],
+                dashed: false,
+                markers: true,
+                color: None,
+            });
+        }
+        // The front's legend entry only when a line is drawn (two points or more).
+        if front.len() >= 2 {
+            series.push(Series {
+                label: "Pareto front".into(),
+                x: front.iter().map(|&i| w[i]).collect(),
+                y: front.iter().map(|&i| e[i]).collect(),
+                dashed: true,
+                markers: false,
+                color: Some("#d62728".into()),
+            });
+        }
+        let mut x_label = "wall time [s]".to_string();
+        if !hidden.is_empty() {
+            crate::io::err_line(&format!(
+                "note: {}: not on the log axes (error 0 or not finite): {}",
+                inp.csv.display(),
+                hidden.join("; ")
+            ));
+            x_label = format!("{x_label} ({} not drawn: error 0)", hidden.len());
+        }
         panels.push(Panel {
             title: format!("{}: {} against wall time", inp.label, inp.metric),
-            x_label: "wall time [s]".into(),
-            y_label: inp.metric.clone(),
-            series: vec![
-                Series {
-                    label: "sweep points".into(),
-                    x: w.clone(),
-                    y: e.clone(),
-                    dashed: false,
-                    markers: true,
-                    color: None,
-                },
-                Series {
-                    label: "Pareto front".into(),
-                    x: front.iter().map(|&i| w[i]).collect(),
-                    y: front.iter().map(|&i| e[i]).collect(),
-                    dashed: true,
-                    markers: false,
-                    color: Some("#d62728".into()),
-                },
-            ],
+            x_label,
+            y_label: format!("{} [-]", inp.metric),
+            series,
             log_x: true,
             log_y: true,
             ..Default::default()
@@ -136,6 +155,20 @@ pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), crate::run::RunError> 
     let acc = out.with_file_name("accuracy.csv");
     let bytes = csv.into_inner().map_err(|e| io(&acc, e.into_error()))?;
     crate::io::write_atomic(&acc, &bytes).map_err(|e| io(&acc, e))
+}
+
+/// Sweep point `i`'s settings: `name=value` for each of the columns `cols`.
+fn point_settings(names: &[String], cols: &[usize], raw: &[Vec<String>], i: usize) -> Vec<String> {
+    cols.iter()
+        .map(|&c| {
+            let v = raw
+                .get(i)
+                .and_then(|r| r.get(c))
+                .cloned()
+                .unwrap_or_default();
+            format!("{}={v}", names[c])
+        })
+        .collect()
 }
 
 fn csv_err(p: &Path, e: csv::Error) -> InputError {

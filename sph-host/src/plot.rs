@@ -142,14 +142,24 @@ fn text_width(s: &str, size: f64) -> f64 {
     s.chars().count() as f64 * size * 0.6
 }
 
-/// `s` cut (with an ellipsis) to fit an estimated `max` pixels at `size`.
+/// `s` cut (with an ellipsis) to fit an estimated `max` pixels at `size`. A trailing unit
+/// (`... [m]`) is kept whole: the text before it is cut instead, so that a long axis label
+/// still says what it is measured in.
 fn fit_text(s: &str, size: f64, max: f64) -> String {
     if text_width(s, size) <= max {
         return s.to_string();
     }
     let keep = ((max / (size * 0.6)) as usize).saturating_sub(1);
-    let mut t: String = s.chars().take(keep).collect();
+    let unit = s
+        .rfind(" [")
+        .filter(|_| s.ends_with(']'))
+        .map(|i| &s[i..])
+        .filter(|u| u.chars().count() + 4 <= keep);
+    let body = unit.map_or(s, |u| &s[..s.len() - u.len()]);
+    let keep = keep - unit.map_or(0, |u| u.chars().count());
+    let mut t: String = body.chars().take(keep).collect();
     t.push('\u{2026}');
+    t.push_str(unit.unwrap_or(""));
     t
 }
 
@@ -177,13 +187,30 @@ fn id_hash(parts: &[&str], n: usize) -> u32 {
     h
 }
 
-/// Viridis colour at `t` in `[0, 1]` (clamped; NaN gives the low end).
-fn viridis(t: f64) -> (u8, u8, u8) {
+/// ColorBrewer's RdBu at 11 stops, blue (negative) to red (positive), white in the middle: the
+/// diverging map of signed fields, centred on zero.
+const RDBU: [(u8, u8, u8); 11] = [
+    (0x05, 0x30, 0x61),
+    (0x21, 0x66, 0xac),
+    (0x43, 0x93, 0xc3),
+    (0x92, 0xc5, 0xde),
+    (0xd1, 0xe5, 0xf0),
+    (0xf7, 0xf7, 0xf7),
+    (0xfd, 0xdb, 0xc7),
+    (0xf4, 0xa5, 0x82),
+    (0xd6, 0x60, 0x4d),
+    (0xb2, 0x18, 0x2b),
+    (0x67, 0x00, 0x1f),
+];
+
+/// The colour of `stops` (evenly spaced, interpolated linearly) at `t` in `[0, 1]` (clamped;
+/// NaN gives the low end).
+fn map_color(stops: &[(u8, u8, u8); 11], t: f64) -> (u8, u8, u8) {
     let t = if t.is_nan() { 0.0 } else { t.clamp(0.0, 1.0) };
-    let s = t * (VIRIDIS.len() - 1) as f64;
-    let i = (s.floor() as usize).min(VIRIDIS.len() - 2);
+    let s = t * (stops.len() - 1) as f64;
+    let i = (s.floor() as usize).min(stops.len() - 2);
     let f = s - i as f64;
-    let (a, b) = (VIRIDIS[i], VIRIDIS[i + 1]);
+    let (a, b) = (stops[i], stops[i + 1]);
     let mix = |p: u8, q: u8| (f64::from(p) + (f64::from(q) - f64::from(p)) * f).round() as u8;
     (mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
@@ -1214,6 +1241,63 @@ pub fn field_svg(
     radius: f64,
     range: Option<(f64, f64)>,
 ) -> std::io::Result<()> {
+    let f = Field {
+        x,
+        y,
+        value,
+        value_label,
+    };
+    field_map(w, title, &f, bounds, radius, range, &VIRIDIS)
+}
+
+/// [`field_svg`] for a signed field (a velocity component): a diverging map (ColorBrewer's RdBu),
+/// white at zero, over a range symmetric about zero (the largest magnitude, widened to the
+/// colour bar's tick step).
+#[allow(clippy::too_many_arguments)]
+pub fn field_svg_signed(
+    w: &mut dyn std::io::Write,
+    title: &str,
+    x: &dyn Column,
+    y: &dyn Column,
+    value: &dyn Column,
+    value_label: &str,
+    bounds: (f64, f64, f64, f64),
+    radius: f64,
+) -> std::io::Result<()> {
+    let n = x.len().min(y.len()).min(value.len());
+    let m = (0..n)
+        .map(|i| value.at(i).abs())
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max);
+    let m = if m > 0.0 { m } else { 1.0 };
+    let f = Field {
+        x,
+        y,
+        value,
+        value_label,
+    };
+    field_map(w, title, &f, bounds, radius, Some((-m, m)), &RDBU)
+}
+
+/// The columns of a field picture.
+struct Field<'a> {
+    x: &'a dyn Column,
+    y: &'a dyn Column,
+    value: &'a dyn Column,
+    value_label: &'a str,
+}
+
+fn field_map(
+    w: &mut dyn std::io::Write,
+    title: &str,
+    field: &Field<'_>,
+    bounds: (f64, f64, f64, f64),
+    radius: f64,
+    range: Option<(f64, f64)>,
+    stops: &[(u8, u8, u8); 11],
+) -> std::io::Result<()> {
+    let signed = std::ptr::eq(stops, &RDBU);
+    let (x, y, value, value_label) = (field.x, field.y, field.value, field.value_label);
     let ax = Axis::padded_bounds(bounds.0, bounds.1);
     let ay = Axis::padded_bounds(bounds.2, bounds.3);
     let (dx, dy) = (ax.hi - ax.lo, ay.hi - ay.lo);
@@ -1234,7 +1318,16 @@ pub fn field_svg(
         })
         .map(|i| (x.at(i), y.at(i), value.at(i)))
         .collect();
-    let (vlo, vhi) = color_range(&pts, range);
+    let cb_h = ph.max(160.0);
+    let (vlo, vhi) = if signed {
+        // Symmetric about zero, its ends on the bar's ticks.
+        let m = range.map_or(1.0, |r| r.1);
+        let (_, step) = linear_values(-m, m, colorbar_target(cb_h));
+        let m = (m / step).ceil() * step;
+        (-m, m)
+    } else {
+        color_range(&pts, range, colorbar_target(cb_h))
+    };
 
     let top = if title.is_empty() { 16.0 } else { 44.0 };
     let y_ticks = ay.ticks(((ph / 50.0) as usize).clamp(2, 8));
@@ -1252,7 +1345,6 @@ pub fn field_svg(
     // Colour bar geometry.
     let cb_x = right + 22.0;
     let cb_w = 16.0;
-    let cb_h = ph.max(160.0);
     let cb_ticks = colorbar_ticks(vlo, vhi, cb_h);
     let cb_tw = cb_ticks
         .iter()
@@ -1279,11 +1371,11 @@ pub fn field_svg(
         out,
         "<linearGradient id=\"{id}g\" x1=\"0\" y1=\"1\" x2=\"0\" y2=\"0\">"
     );
-    for (i, c) in VIRIDIS.iter().enumerate() {
+    for (i, c) in stops.iter().enumerate() {
         let _ = writeln!(
             out,
             "<stop offset=\"{}\" stop-color=\"{}\"/>",
-            num(i as f64 / (VIRIDIS.len() - 1) as f64),
+            num(i as f64 / (stops.len() - 1) as f64),
             hex(*c)
         );
     }
@@ -1359,7 +1451,7 @@ pub fn field_svg(
         let color = if b == 0 {
             MISSING_COLOR.to_string()
         } else {
-            hex(viridis((b - 1) as f64 / (LEVELS - 1) as f64))
+            hex(map_color(stops, (b - 1) as f64 / (LEVELS - 1) as f64))
         };
         let _ = writeln!(out, "<g fill=\"{color}\">");
         for &(cx, cy) in list {
@@ -1516,7 +1608,7 @@ fn colorbar_ticks(lo: f64, hi: f64, height: f64) -> Vec<(f64, String)> {
 
 /// The colour scale: `range` when usable, else min/max of the finite
 /// plotted values; padded when degenerate.
-fn color_range(pts: &[(f64, f64, f64)], range: Option<(f64, f64)>) -> (f64, f64) {
+fn color_range(pts: &[(f64, f64, f64)], range: Option<(f64, f64)>, target: usize) -> (f64, f64) {
     let (lo, hi) = match range {
         Some((a, b)) if a.is_finite() && b.is_finite() => (a.min(b), a.max(b)),
         _ => pts
@@ -1534,15 +1626,29 @@ fn color_range(pts: &[(f64, f64, f64)], range: Option<(f64, f64)>) -> (f64, f64)
     if range.is_some() {
         return (a.lo, a.hi);
     }
-    // A range fitted to the data is widened to multiples of the colour bar's tick step, so
-    // that its ends are round numbers (88.01 becomes 90 with a step of 10).
-    let step = nice_step(a.hi - a.lo, 5);
-    let (l, h) = ((a.lo / step).floor() * step, (a.hi / step).ceil() * step);
-    if l.is_finite() && h.is_finite() && h > l {
-        (l, h)
-    } else {
-        (a.lo, a.hi)
+    // A range fitted to the data is widened to multiples of the colour bar's own tick step
+    // (the step `colorbar_ticks` takes for this bar), so that both ends are ticks (88.01
+    // becomes 90 with a step of 10; never an end of 3500 on ticks every 1000). Widening can
+    // change the step: steps from the data's own, coarser and coarser, until the widened
+    // range's ends are multiples of the bar's step for it.
+    let mut step = nice_step(a.hi - a.lo, target);
+    let mut widened = None;
+    for _ in 0..12 {
+        let (l, h) = ((a.lo / step).floor() * step, (a.hi / step).ceil() * step);
+        if !(l.is_finite() && h.is_finite() && h > l) {
+            break;
+        }
+        widened.get_or_insert((l, h));
+        // Accepted when both ends are multiples of the step the bar takes for this range.
+        let bar = nice_step(h - l, target);
+        let on = |v: f64| ((v / bar) - (v / bar).round()).abs() < 1e-9;
+        if on(l) && on(h) {
+            return (l, h);
+        }
+        // The next nice step above this one (1, 2, 2.5, 5, 10: 1.6 times lands on it).
+        step = nice_step(1.6 * step * target as f64, target);
     }
+    widened.unwrap_or((a.lo, a.hi))
 }
 
 #[cfg(test)]
@@ -1849,7 +1955,7 @@ mod tests {
         assert_clean(&svg);
         assert!(svg.contains("<g fill=\"#440154\">"), "min is dark purple");
         assert!(svg.contains("<g fill=\"#fde725\">"), "max is yellow");
-        assert_ne!(hex(viridis(0.0)), hex(viridis(1.0)));
+        assert_ne!(hex(map_color(&VIRIDIS, 0.0)), hex(map_color(&VIRIDIS, 1.0)));
         // The out-of-bounds particle (x = 5) is skipped and not in the scale.
         assert_eq!(svg.matches("<circle").count(), 3);
         // The colour bar's ends, with the decimals of its ticks (a step of 0.2).
@@ -1928,8 +2034,31 @@ mod tests {
 
     #[test]
     fn colour_bar_ends_are_round_and_log_axes_say_so() {
-        let (lo, hi) = color_range(&[(0.0, 0.0, -0.5012), (1.0, 1.0, 88.01)], None);
+        let (lo, hi) = color_range(
+            &[(0.0, 0.0, -0.5012), (1.0, 1.0, 88.01)],
+            None,
+            colorbar_target(300.0),
+        );
         assert_eq!((lo, hi), (-20.0, 100.0));
+        // Both ends are ticks of the bar drawn (a fitted pressure range of 0-3400 Pa on a bar
+        // 160 px high once ended at 3500 with ticks every 1000).
+        for top in [3400.0, 88.01, 0.37, 12345.0, 2950.0] {
+            for h in [160.0, 300.0, 520.0] {
+                let (lo, hi) = color_range(
+                    &[(0.0, 0.0, 0.0), (1.0, 1.0, top)],
+                    None,
+                    colorbar_target(h),
+                );
+                let (_, step) = linear_values(lo, hi, colorbar_target(h));
+                for end in [lo, hi] {
+                    let k = end / step;
+                    assert!(
+                        (k - k.round()).abs() < 1e-9,
+                        "{top} at {h} px: end {end}, step {step}"
+                    );
+                }
+            }
+        }
         let labels: Vec<String> = colorbar_ticks(lo, hi, 300.0)
             .into_iter()
             .map(|t| t.1)

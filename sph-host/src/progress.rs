@@ -22,6 +22,8 @@ pub struct Progress {
     next_log: Cell<f64>,
     /// When the last line (log) or text (bar) was written.
     last: Cell<Instant>,
+    /// When the last progress line was written (to stderr or the run's log).
+    last_line: Cell<Instant>,
     start: Instant,
     /// Simulated time at the start of this run (0, or where a checkpoint left off) \[s\].
     t_start: f64,
@@ -58,6 +60,7 @@ impl Progress {
             // The first 5 % mark after the start.
             next_log: Cell::new(0.05 * ((frac0 / 0.05).floor() + 1.0)),
             last: Cell::new(start),
+            last_line: Cell::new(start),
             start,
             t_start,
             t_end,
@@ -87,7 +90,7 @@ impl Progress {
 
     /// Simulated time `t` reached after `steps` steps (cheap: call it after every step).
     pub fn update(&self, t: f64, steps: u64) {
-        if self.bar.is_none() && !self.log {
+        if self.bar.is_none() && !self.log && !crate::runlog::collecting() {
             return;
         }
         let frac = (t / self.t_end).clamp(0.0, 1.0);
@@ -99,14 +102,25 @@ impl Progress {
                 b.set_message(format!("{t:.4} s, step {steps}"));
                 self.last.set(now);
             }
-        } else if log_due(frac, self.next_log.get(), since) {
+        }
+        // The bar's periodic lines go to the run's log alone; without a bar, to stderr too.
+        let since_line = now.duration_since(self.last_line.get());
+        if (self.bar.is_some() || self.log || crate::runlog::collecting())
+            && log_due(frac, self.next_log.get(), since_line)
+        {
             self.last.set(now);
+            self.last_line.set(now);
             let el = self.start.elapsed().as_secs_f64();
             let eta = eta(el, self.t_start, t, self.t_end);
-            crate::io::err_line(&format!(
+            let line = format!(
                 "progress: t = {t:.4} s ({:.0} %), step {steps}, elapsed {el:.0} s, ETA {eta:.0} s",
                 frac * 100.0
-            ));
+            );
+            if self.log {
+                crate::io::err_line(&line);
+            } else {
+                crate::runlog::note(&line);
+            }
             while self.next_log.get() <= frac {
                 self.next_log.set(self.next_log.get() + 0.05);
             }

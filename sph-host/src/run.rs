@@ -260,6 +260,7 @@ fn scene_error<R: Real>(
         key: e.key.to_string(),
         message: format!("expected {}", e.expected),
     };
+    crate::origin::bound(cfg, &mut err);
     if e.key != "precision" {
         return err;
     }
@@ -1223,15 +1224,19 @@ fn write_snapshot<R: Real>(
             "pressure [Pa], t = {t:.3} s (plate top {:.1} mm)",
             top * 1000.0
         );
-        let picture = |name: &str, title: &str, v: &dyn Column, label: &str| {
+        let picture = |name: &str, title: &str, v: &dyn Column, label: &str, signed: bool| {
             write_atomic_with(&out.join(format!("{stem}_{name}.svg")), |w| {
-                crate::plot::field_svg(w, title, x, y, v, label, bounds, 0.5 * dx, None)
+                if signed {
+                    crate::plot::field_svg_signed(w, title, x, y, v, label, bounds, 0.5 * dx)
+                } else {
+                    crate::plot::field_svg(w, title, x, y, v, label, bounds, 0.5 * dx, None)
+                }
             })
             .map_err(io_err(format!("{stem}_{name}.svg")))
         };
-        picture("pressure", &title, p, "P [Pa]")?;
+        picture("pressure", &title, p, "P [Pa]", false)?;
         let title = format!("vertical velocity [m/s], t = {t:.3} s");
-        picture("vy", &title, vy, "v [m/s]")?;
+        picture("vy", &title, vy, "vy [m/s]", true)?;
     }
     Ok(())
 }
