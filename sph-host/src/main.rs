@@ -645,9 +645,11 @@ fn main() -> ExitCode {
                     run_error_status(e)
                 }
             };
-            // Bad input writes nothing, not even a log.
+            // Bad input writes nothing, not even a log; nor does a run whose folder was
+            // replaced (the new folder has no record of this run).
             let input_error = matches!(result, Err(RunError::Input(_)));
-            if let Some(dir) = log_dir.filter(|d| !input_error && d.is_dir()) {
+            let ours = |d: &PathBuf| d.join(sph_host::run::FOLDER_RECORD).is_file();
+            if let Some(dir) = log_dir.filter(|d| !input_error && ours(d)) {
                 if let Err(e) = sph_host::runlog::write(&dir, status) {
                     let _ = writeln!(
                         std::io::stderr(),
