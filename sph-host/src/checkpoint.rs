@@ -1,19 +1,22 @@
 //! Checkpoints: the kernel state plus what the host recorded, written atomically.
 //!
-//! File layout (little endian): magic `SPHCKPT3`; the run's fingerprint (u64 length + UTF-8:
-//! case name, precision and every physical setting); the step (u64); the recorder (gauge
-//! count, sample count, the samples as f64 bits; the time of the state before the last step,
-//! at which snapshots were last looked at, as f64 bits; the count and the times of the
-//! snapshots written; the dam-break samples (time, front, height, sheet front); the probe
-//! samples: their count, the values per sample, then each sample's time and values); the
-//! kernel's checkpoint (u64 length + bytes, see `Simulation::write_checkpoint`); and a SHA-256
-//! of everything before it. A corrupt file, or one written for another case, is an error (exit
-//! status 2), never a silent restart.
+//! File layout (little endian): magic `SPHCKPT4`; the numerics version of the kernel that
+//! wrote it (`sph_kernel::NUMERICS`, u64); the run's fingerprint (u64 length + UTF-8: case
+//! name, precision and every physical setting); the step (u64); the recorder (gauge count,
+//! sample count, the samples as f64 bits; the time of the state before the last step, at which
+//! snapshots were last looked at, as f64 bits; the count and the times of the snapshots
+//! written; the dam-break samples (time, front, height, sheet front); the probe samples: their
+//! count, the values per sample, then each sample's time and values); the length of the
+//! kernel's checkpoint (u64); a SHA-256 of the header (everything so far); the kernel's
+//! checkpoint (see `Simulation::write_checkpoint`); and a SHA-256 of everything before it. A
+//! corrupt file, one written for another case or by a kernel of another numerics version is
+//! an error (exit status 2), never a silent restart; a damaged header is reported as damaged,
+//! not as another case's.
 //!
-//! Reading checks before it hashes: the file must be a regular file (a FIFO would block), and
-//! its length must be the one its header implies, with the kernel's part exactly the length
-//! this scene's checkpoint has, so a huge file that merely starts like a checkpoint is refused
-//! at once.
+//! Reading checks before it hashes the whole file: the file must be a regular file (a FIFO
+//! would block), its header's checksum must hold, and its length must be the one its header
+//! implies, with the kernel's part exactly the length this scene's checkpoint has, so a huge
+//! file that merely starts like a checkpoint is refused at once.
 
 use crate::case::InputError;
 use crate::io::write_atomic_with;
@@ -24,7 +27,7 @@ use std::fs::File;
 use std::io::{self, BufReader, Read, Seek, SeekFrom};
 use std::path::Path;
 
-const MAGIC: &[u8; 8] = b"SPHCKPT3";
+const MAGIC: &[u8; 8] = b"SPHCKPT4";
 
 fn put_u64(out: &mut Vec<u8>, v: u64) {
     out.extend_from_slice(&v.to_le_bytes());
@@ -41,6 +44,7 @@ pub(crate) fn write<R: Real>(
     // streams to the file (17 MB at 250,000 particles).
     let mut out = Vec::with_capacity(1024);
     out.extend_from_slice(MAGIC);
+    put_u64(&mut out, u64::from(sph_kernel::NUMERICS));
     put_u64(&mut out, fingerprint.len() as u64);
     out.extend_from_slice(fingerprint.as_bytes());
     put_u64(&mut out, sim.steps());
@@ -83,6 +87,8 @@ pub(crate) fn write<R: Real>(
         }
     }
     put_u64(&mut out, sim.checkpoint_len() as u64);
+    let header_hash = Sha256::digest(&out);
+    out.extend_from_slice(&header_hash);
     write_atomic_with(path, |w| {
         let mut hash = Sha256::new();
         hash.update(&out);
@@ -99,13 +105,49 @@ pub(crate) fn write<R: Real>(
             None => w.write_all(&hash.finalize()),
         }
     })
-    .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))
+    .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
+    remember(path, sim.steps(), sim.time().to_f64());
+    // The checkpoint of a replaced run kept aside (crate::folder) is superseded.
+    let _ = std::fs::remove_file(path.with_file_name(crate::folder::PREVIOUS_CHECKPOINT));
+    Ok(())
 }
 
-/// Reads the file's fields in order, counting the bytes it has consumed.
+/// The last checkpoint this process wrote or resumed, by path: step and time.
+static LAST: std::sync::Mutex<Vec<(std::path::PathBuf, u64, f64)>> =
+    std::sync::Mutex::new(Vec::new());
+
+fn remember(path: &Path, step: u64, t: f64) {
+    let mut last = LAST.lock().unwrap_or_else(|e| e.into_inner());
+    last.retain(|(p, ..)| p != path);
+    last.push((path.to_path_buf(), step, t));
+}
+
+/// The step and time of the checkpoint at `path` that this process wrote or resumed last.
+pub fn last(path: &Path) -> Option<(u64, f64)> {
+    let last = LAST.lock().unwrap_or_else(|e| e.into_inner());
+    last.iter()
+        .find(|(p, ..)| p == path)
+        .map(|&(_, s, t)| (s, t))
+}
+
+/// The newest checkpoint this process wrote or resumed (for the message of a second signal).
+pub fn newest() -> Option<(std::path::PathBuf, u64, f64)> {
+    let last = LAST.lock().unwrap_or_else(|e| e.into_inner());
+    last.last().cloned()
+}
+
+/// Forgets the checkpoint at `path` (a new run starts there).
+pub fn forget(path: &Path) {
+    LAST.lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .retain(|(p, ..)| p != path);
+}
+
+/// Reads the file's fields in order, counting and hashing the bytes it has consumed.
 struct Reader<R> {
     inner: R,
     pos: u64,
+    hash: Sha256,
 }
 
 impl<R: Read> Reader<R> {
@@ -113,12 +155,14 @@ impl<R: Read> Reader<R> {
         let mut v = vec![0; n];
         self.inner.read_exact(&mut v).ok()?;
         self.pos += n as u64;
+        self.hash.update(&v);
         Some(v)
     }
     fn u64(&mut self) -> Option<u64> {
         let mut a = [0u8; 8];
         self.inner.read_exact(&mut a).ok()?;
         self.pos += 8;
+        self.hash.update(a);
         Some(u64::from_le_bytes(a))
     }
 }
@@ -167,33 +211,46 @@ pub(crate) fn restore<R: Real>(
     let mut file = File::open(path).map_err(cannot)?;
     let size = file.metadata().map_err(cannot)?.len();
     let mut magic = [0u8; 8];
-    if size < (MAGIC.len() + 32) as u64 || file.read_exact(&mut magic).is_err() || &magic != MAGIC {
+    if size < (MAGIC.len() + 64) as u64 || file.read_exact(&mut magic).is_err() || &magic != MAGIC {
+        if let Some(v) = magic
+            .strip_prefix(b"SPHCKPT")
+            .filter(|v| v[0] != MAGIC[7] && v[0].is_ascii_digit())
+        {
+            return Err(err(&format!(
+                "an sph checkpoint of format {}, written by an earlier sph (this one reads \
+                 format {}): it cannot be resumed by this version; rerun from the start",
+                v[0] as char, MAGIC[7] as char
+            )));
+        }
         return Err(err("not an sph checkpoint of this version"));
     }
     let body = size - 32;
     let corrupt = || err("truncated or malformed checkpoint");
-    // The header, read before anything is hashed; every count is bounded by the file's size
-    // before anything is allocated for it.
+    // The header, read and hashed before anything else; every count is bounded by the file's
+    // size before anything is allocated for it, and nothing is compared with this run's scene
+    // before the header's checksum says the header is intact.
     let mut r = Reader {
         inner: BufReader::new(&mut file),
         pos: 8,
+        hash: Sha256::new(),
     };
+    r.hash.update(MAGIC);
+    let numerics = r.u64().ok_or_else(corrupt)?;
     let flen = r.u64().ok_or_else(corrupt)?;
     if flen > body {
         return Err(corrupt());
     }
     let f = r.take(flen as usize).ok_or_else(corrupt)?;
-    if f != fingerprint.as_bytes() {
-        return Err(err(
-            "written for another case or other settings (the physics must match to resume)",
-        ));
-    }
     let _step = r.u64().ok_or_else(corrupt)?;
-    let gauges = r.u64().ok_or_else(corrupt)? as usize;
-    let samples = r.u64().ok_or_else(corrupt)? as usize;
-    if gauges != rec.gauge_y.len() || samples as u64 > body / 8 {
+    let gauges = r.u64().ok_or_else(corrupt)?;
+    let samples = r.u64().ok_or_else(corrupt)?;
+    if samples
+        .checked_mul(gauges.saturating_add(1))
+        .is_none_or(|n| n > body / 8)
+    {
         return Err(corrupt());
     }
+    let (gauges, samples) = (gauges as usize, samples as usize);
     let (mut gt, mut gy) = (
         Vec::with_capacity(samples),
         vec![Vec::with_capacity(samples); gauges],
@@ -214,7 +271,7 @@ pub(crate) fn restore<R: Real>(
         written.push(f64::from_bits(r.u64().ok_or_else(corrupt)?));
     }
     let dam_samples = r.u64().ok_or_else(corrupt)? as usize;
-    if dam_samples as u64 > body / 32 || (dam_samples > 0 && rec.dam.is_none()) {
+    if dam_samples as u64 > body / 32 {
         return Err(corrupt());
     }
     let mut dam = Vec::with_capacity(dam_samples);
@@ -227,8 +284,9 @@ pub(crate) fn restore<R: Real>(
     }
     let probe_samples = r.u64().ok_or_else(corrupt)?;
     let channels = r.u64().ok_or_else(corrupt)?;
-    if channels != rec.probes.as_ref().map_or(0, |p| p.channels()) as u64
-        || probe_samples > body / (8 * (channels + 1))
+    if probe_samples
+        .checked_mul(channels.saturating_add(1))
+        .is_none_or(|n| n > body / 8)
     {
         return Err(corrupt());
     }
@@ -242,8 +300,35 @@ pub(crate) fn restore<R: Real>(
         probe_rows.push((t, row));
     }
     let klen = r.u64().ok_or_else(corrupt)?;
+    let header_hash = r.hash.clone().finalize();
+    let stored = r.take(32).ok_or_else(corrupt)?;
     let offset = r.pos;
     drop(r);
+    if header_hash.as_slice() != stored {
+        return Err(err(
+            "damaged: the checksum of its header does not match (a changed, flipped or missing \
+             byte): the checkpoint cannot be resumed",
+        ));
+    }
+    if numerics != u64::from(sph_kernel::NUMERICS) {
+        return Err(err(&format!(
+            "written by an sph of numerics version {numerics}, and this sph computes with numerics \
+             version {}: the resumed run could not equal an uninterrupted one; rerun from the \
+             start, or resume with the sph that wrote it",
+            sph_kernel::NUMERICS
+        )));
+    }
+    if f != fingerprint.as_bytes() {
+        return Err(err(
+            "written for another case or other settings (the physics must match to resume)",
+        ));
+    }
+    if gauges != rec.gauge_y.len()
+        || (dam_samples > 0 && rec.dam.is_none())
+        || channels != rec.probes.as_ref().map_or(0, |p| p.channels()) as u64
+    {
+        return Err(corrupt());
+    }
     if klen != sim.checkpoint_len() as u64 || offset.checked_add(klen) != Some(body) {
         return Err(err(&format!(
             "truncated or malformed checkpoint: {size} bytes, expected {} from its header",
@@ -269,6 +354,7 @@ pub(crate) fn restore<R: Real>(
         return Err(cannot(e));
     }
     restored.map_err(|e| err(&e.to_string()))?;
+    remember(path, sim.steps(), sim.time().to_f64());
     rec.gauge_t = gt;
     rec.gauge_y = gy;
     rec.snap_checked = snap_checked;

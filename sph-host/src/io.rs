@@ -38,18 +38,61 @@ pub fn write_atomic_with(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> std::io::Result<()> {
-    let tmp = temporary_name(path);
-    let file = fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(&tmp)?;
+    write_atomic_inner(path, fill, true)
+}
+
+/// Tries a few fresh names for the temporary file: a name already taken (a directory or a
+/// file left there by a process of the same number) is skipped, not an error.
+const TEMPORARY_TRIES: usize = 8;
+
+/// [`write_atomic_with`]; `record` asks [`crate::folder::record`] to list the file in its
+/// folder's manifest before it appears under its final name (the manifest itself is written
+/// with `record = false`).
+pub(crate) fn write_atomic_inner(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+    record: bool,
+) -> std::io::Result<()> {
+    let mut tries = 0;
+    let (tmp, file) = loop {
+        let tmp = temporary_name(path);
+        match fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+        {
+            Ok(f) => break (tmp, f),
+            Err(e)
+                if e.kind() == std::io::ErrorKind::AlreadyExists && tries + 1 < TEMPORARY_TRIES =>
+            {
+                tries += 1;
+            }
+            Err(e) => {
+                return Err(std::io::Error::new(
+                    e.kind(),
+                    format!("cannot create the temporary file {}: {e}", tmp.display()),
+                ))
+            }
+        }
+    };
     let written = (|| {
         let mut w = std::io::BufWriter::with_capacity(1 << 16, file);
         fill(&mut w)?;
         let f = w.into_inner().map_err(|e| e.into_error())?;
         f.sync_all()?;
         drop(f);
-        fs::rename(&tmp, path)
+        if record {
+            crate::folder::record(path)?;
+        }
+        // The temporary was just made, so a rename that cannot find it means its folder was
+        // moved away (and maybe made again) meanwhile.
+        fs::rename(&tmp, path).map_err(|e| match e.kind() {
+            std::io::ErrorKind::NotFound => std::io::Error::new(
+                e.kind(),
+                "the output folder was removed or replaced while this file was written",
+            ),
+            _ => e,
+        })
     })();
     if let Err(e) = written {
         let _ = fs::remove_file(&tmp);
@@ -96,14 +139,25 @@ fn is_temporary(name: &str) -> bool {
 /// Removes the temporary files a killed or failed run left in `dir` (only names of this
 /// program's own scheme). Call it only while holding the folder's lock ([`FolderLock`]), so no
 /// running writer's file is removed. Returns how many were removed.
+/// Entries of such a name that are not plain files or symlinks (a folder someone made there)
+/// are skipped: the writer never uses a taken name. An error names the entry.
 pub fn clear_stale_temporaries(dir: &Path) -> std::io::Result<usize> {
     let mut n = 0;
     for e in fs::read_dir(dir)? {
         let e = e?;
-        if e.file_name().to_str().is_some_and(is_temporary) {
-            fs::remove_file(e.path())?;
-            n += 1;
+        if !e.file_name().to_str().is_some_and(is_temporary) {
+            continue;
         }
+        let path = e.path();
+        let named = |err: std::io::Error| {
+            std::io::Error::new(err.kind(), format!("{}: {err}", path.display()))
+        };
+        let kind = e.file_type().map_err(named)?;
+        if !(kind.is_file() || kind.is_symlink()) {
+            continue;
+        }
+        fs::remove_file(&path).map_err(named)?;
+        n += 1;
     }
     Ok(n)
 }
@@ -120,8 +174,33 @@ impl FolderLock {
     /// Locks `dir` (which must exist) without waiting. `Ok(None)` when another process holds
     /// the lock.
     pub fn try_new(dir: &Path) -> std::io::Result<Option<FolderLock>> {
-        let f = fs::File::open(dir)?;
-        match f.try_lock() {
+        Self::try_open(fs::File::open(dir)?, false)
+    }
+
+    /// A shared lock on `dir`: any number of shared holders (the shards of one sweep), and
+    /// no exclusive one ([`FolderLock::try_new`]) meanwhile. `Ok(None)` when it is held
+    /// exclusively.
+    pub fn try_shared(dir: &Path) -> std::io::Result<Option<FolderLock>> {
+        Self::try_open(fs::File::open(dir)?, true)
+    }
+
+    /// An exclusive lock on the file `path` (created empty if missing, never truncated).
+    pub fn try_file(path: &Path) -> std::io::Result<Option<FolderLock>> {
+        let f = fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(path)?;
+        Self::try_open(f, false)
+    }
+
+    fn try_open(f: fs::File, shared: bool) -> std::io::Result<Option<FolderLock>> {
+        let r = if shared {
+            f.try_lock_shared()
+        } else {
+            f.try_lock()
+        };
+        match r {
             Ok(()) => Ok(Some(FolderLock { dir: f })),
             Err(fs::TryLockError::WouldBlock) => Ok(None),
             Err(fs::TryLockError::Error(e)) => Err(e),

@@ -39,6 +39,25 @@ pub const VERSION_LINE: &str = concat!(
     ")"
 );
 
+/// `sph --version` with the kernel's numerics version: version, commit, numerics and compiler.
+pub fn version_line() -> &'static str {
+    static LINE: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    LINE.get_or_init(|| {
+        format!(
+            "{VERSION} (commit {COMMIT}, numerics {}, {COMPILER})",
+            sph_kernel::NUMERICS
+        )
+    })
+}
+
+/// What made a result, for tables: `sph VERSION (commit COMMIT, numerics N)`.
+pub fn made_by() -> String {
+    format!(
+        "sph {VERSION} (commit {COMMIT}, numerics {})",
+        sph_kernel::NUMERICS
+    )
+}
+
 /// The file name of the resolved case in an output folder.
 pub const FILE: &str = "case.resolved.toml";
 /// The file name of the copied plate record.
@@ -262,6 +281,7 @@ pub fn resolved_table(
         table(vec![
             ("version", Value::String(VERSION.into())),
             ("commit", Value::String(COMMIT.into())),
+            ("numerics", Value::Integer(sph_kernel::NUMERICS.into())),
             ("compiler", Value::String(COMPILER.into())),
             ("precision", Value::String(precision.into())),
             ("vector_path", Value::String(vector_path.into())),

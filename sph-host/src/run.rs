@@ -8,7 +8,7 @@ use sha2::{Digest, Sha256};
 use sph_kernel::{Buffers, Deriv, Error, Real, Scene, Simulation};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 /// How a run ended badly.
@@ -46,9 +46,10 @@ pub struct RunOptions {
     pub threads: usize,
     /// No progress bar, no chatter.
     pub quiet: bool,
-    /// Allow writing into a folder that holds another case's output, or a checkpoint of this
+    /// Allow writing into a folder that holds another case's output, a checkpoint of this
     /// case with other settings (recorded in the folder's [`FOLDER_RECORD`] at the start of
-    /// the run that wrote it).
+    /// the run that wrote it), the files of a run with other outputs (removed), or the
+    /// checkpoint of an interrupted run (kept aside, see [`crate::folder`]).
     pub force: bool,
     /// Write output files (a sweep may only want the summary rows).
     pub write_files: bool,
@@ -104,23 +105,46 @@ pub struct Outcome {
 
 /// The signal caught by [`catch_signals`]' handlers (0: none yet).
 static SIGNAL: AtomicUsize = AtomicUsize::new(0);
-/// Set by the first signal: the next one ends the process at once.
-static ARMED: AtomicBool = AtomicBool::new(false);
 
-/// Installs handlers for SIGINT, SIGTERM and SIGHUP that only record the signal in an atomic
-/// flag, which the time loop reads between steps: the run then finishes its step, writes a
-/// checkpoint and a summary with `status,interrupted`, and returns with
-/// [`Outcome::interrupted_by`] set. A second signal ends the process at once with status
-/// 128 + the signal. Without this call (a library user, a sweep) signals keep their default
-/// action. Call it once, from the program's main thread.
+/// Catches SIGINT, SIGTERM and SIGHUP: the first is only recorded in an atomic flag, which
+/// the time loop reads between steps: the run then finishes its step, writes a checkpoint and
+/// a summary with `status,interrupted`, and returns with [`Outcome::interrupted_by`] set (a
+/// sweep's points all do, and the sweep stops). A second signal ends the process at once with
+/// status 128 + the signal, saying that no checkpoint of the step in progress was written and
+/// which one (if any) still resumes. A signal that was ignored when the program started (as
+/// `nohup` ignores SIGHUP) stays ignored. Without this call (a library user) signals keep
+/// their default action. Call it once.
 pub fn catch_signals() -> std::io::Result<()> {
     use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
-    for sig in [SIGINT, SIGTERM, SIGHUP] {
-        // Order matters: the shutdown looks at the flag before this signal arms it.
-        signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, &ARMED)?;
-        signal_hook::flag::register_usize(sig, &SIGNAL, sig as usize)?;
-        signal_hook::flag::register(sig, &ARMED)?;
-    }
+    let all = [SIGINT, SIGTERM, SIGHUP];
+    let ignored = crate::limits::ignored_signals(&all);
+    let caught: Vec<i32> = all.into_iter().filter(|s| !ignored.contains(s)).collect();
+    let mut signals = signal_hook::iterator::Signals::new(&caught)?;
+    std::thread::Builder::new()
+        .name("signals".into())
+        .spawn(move || {
+            for sig in signals.forever() {
+                let first = SIGNAL
+                    .compare_exchange(0, sig as usize, Ordering::SeqCst, Ordering::SeqCst)
+                    .is_ok();
+                if first {
+                    continue;
+                }
+                let resumes = match crate::checkpoint::newest() {
+                    Some((p, step, t)) if p.is_file() => format!(
+                        "; the last checkpoint written, {} (step {step}, t = {t} s), still resumes",
+                        p.display()
+                    ),
+                    _ => "; there is no earlier checkpoint to resume".into(),
+                };
+                err_line(&format!(
+                    "error: a second signal ({}): stopped at once, without writing a checkpoint \
+                     or a summary of the step in progress{resumes}",
+                    signal_name(sig)
+                ));
+                std::process::exit(128 + sig);
+            }
+        })?;
     Ok(())
 }
 
@@ -168,6 +192,27 @@ impl<R: Real> HostStore<R> {
         }
     }
 
+    /// [`HostStore::for_scene`], or the error of an allocation that failed (instead of an
+    /// abort).
+    pub fn try_for_scene(scene: &Scene<R>) -> Result<Self, std::collections::TryReserveError> {
+        fn zeroed<T: Clone>(
+            n: usize,
+            zero: T,
+        ) -> Result<Vec<T>, std::collections::TryReserveError> {
+            let mut v = Vec::new();
+            v.try_reserve_exact(n)?;
+            v.resize(n, zero);
+            Ok(v)
+        }
+        let s = scene.sizes;
+        Ok(HostStore {
+            reals: zeroed(s.reals(), R::ZERO)?,
+            u32s: zeroed(s.u32s(), 0)?,
+            u8s: zeroed(s.u8s(), 0)?,
+            deriv: zeroed(s.derivs(), Deriv::ZERO)?,
+        })
+    }
+
     /// A simulation of `scene` (the one this storage was sized for) over the storage.
     pub fn simulation(&mut self, scene: Scene<R>) -> Result<Simulation<'_, R>, Error> {
         let sizes = scene.sizes;
@@ -189,14 +234,6 @@ fn bytes_needed<R: Real>(s: &sph_kernel::Sizes) -> u128 {
         + s.u32s() as u128 * 4
         + s.u8s() as u128
         + s.derivs() as u128 * std::mem::size_of::<Deriv<R>>() as u128
-}
-
-/// Available memory from /proc/meminfo (bytes), if readable.
-fn mem_available() -> Option<u128> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kb: u128 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kb * 1024)
 }
 
 /// SHA-256 of the kernel's state byte stream (see `sph_kernel::checksum`).
@@ -223,11 +260,26 @@ pub fn run_case_with(
     opts: &RunOptions,
     extra: &RunExtra,
 ) -> Result<Outcome, RunError> {
-    match case.precision {
+    let ckpt = opts.out.join(crate::folder::CHECKPOINT);
+    crate::checkpoint::forget(&ckpt);
+    let r = match case.precision {
         Precision::F64 => simulate::<f64>(case, opts, extra),
         Precision::F32 => simulate::<f32>(case, opts, extra),
         Precision::Fixed => simulate::<sph_kernel::Fx>(case, opts, extra),
-    }
+    };
+    // An output error after this run wrote (or resumed) a checkpoint: it still resumes.
+    r.map_err(|e| match e {
+        RunError::Io(m) => RunError::Io(match crate::checkpoint::last(&ckpt) {
+            Some((step, t)) if ckpt.is_file() => format!(
+                "{m}\nthe checkpoint of step {step} (t = {t} s) in {} still resumes this run: \
+                 resume with: {}",
+                ckpt.display(),
+                crate::folder::resume_command(&ckpt, &opts.out)
+            ),
+            _ => m,
+        }),
+        e => e,
+    })
 }
 
 /// Validates a case's scene for its numeric backend without running it.
@@ -325,12 +377,27 @@ fn check_out_path(opts: &RunOptions) -> Result<(), RunError> {
     if out.exists() && !out.is_dir() {
         return Err(bad("exists and is not a directory".into()));
     }
+    // A file in the path (`--out file/sub`): the folder can never be made.
+    if let Some(a) = out
+        .ancestors()
+        .skip(1)
+        .find(|a| !a.as_os_str().is_empty() && std::fs::symlink_metadata(a).is_ok())
+    {
+        if !a.is_dir() {
+            return Err(bad(format!(
+                "`{}` is not a directory: expected a folder path",
+                a.display()
+            )));
+        }
+    }
     Ok(())
 }
 
 /// The folder of a run, locked for as long as the value lives.
 struct OutFolder {
     lock: crate::io::FolderLock,
+    /// The manifest of the files this run writes.
+    recording: crate::folder::Recording,
 }
 
 impl OutFolder {
@@ -400,7 +467,7 @@ fn open_out_folder(
             .resume
             .as_ref()
             .is_some_and(|r| r.parent() == Some(out.as_path()));
-        if other_fp.is_some_and(|f| f != digest)
+        if other_fp.as_ref().is_some_and(|f| *f != digest)
             && out.join("checkpoint.bin").exists()
             && !resuming_here
         {
@@ -416,13 +483,40 @@ fn open_out_folder(
         .map_err(|e| RunError::Io(format!("{shown}: cannot write into the folder: {e}")))?;
     crate::io::clear_stale_temporaries(out)
         .map_err(|e| RunError::Io(format!("{shown}: cannot remove stale temporary files: {e}")))?;
+    // The folder's files: the previous run's removed or refused (crate::folder).
+    let run = crate::sweep::point_fingerprint(case)?;
+    let continuing = opts.resume.as_ref().is_some_and(|r| {
+        r.parent() == Some(out.as_path())
+            && [
+                crate::folder::CHECKPOINT,
+                crate::folder::PREVIOUS_CHECKPOINT,
+            ]
+            .iter()
+            .any(|n| r.file_name() == Some(std::ffi::OsStr::new(n)))
+    });
+    let recording = crate::folder::TakeOver {
+        dir: out,
+        continuing,
+        force: opts.force,
+        same_physics: other_fp.as_deref() == Some(digest.as_str()),
+        same_run: crate::folder::csv_value(&record, "run").as_deref() == Some(run.as_str()),
+        fresh: opts.resume.is_none(),
+    }
+    .apply()
+    .map_err(|crate::folder::Refused(m)| input(m))?
+    .map_err(|e| {
+        RunError::Io(format!(
+            "{shown}: cannot remove the earlier run's files: {e}"
+        ))
+    })?;
     let rows = vec![
         ("case".to_string(), case.name.clone()),
         ("fingerprint".to_string(), digest),
+        ("run".to_string(), run),
     ];
     write_atomic(&record, key_value_csv(&rows).as_bytes())
         .map_err(|e| RunError::Io(format!("{}: {e}", record.display())))?;
-    Ok(OutFolder { lock })
+    Ok(OutFolder { lock, recording })
 }
 
 /// SHA-256 of `bytes`, hex.
@@ -494,20 +588,20 @@ fn simulate<R: Real>(
     let scene = Scene::<R>::new(kcfg).map_err(|e| scene_error::<R>(case, kcfg, e))?;
     let sizes = scene.sizes;
     let need = bytes_needed::<R>(&sizes);
-    if let Some(avail) = mem_available() {
-        if need > avail {
-            return Err(InputError {
-                file: case.source.clone(),
-                key: "dx".into(),
-                message: format!(
-                    "{} particles need {:.1} GiB of buffers, more than the {:.1} GiB available: choose a larger dx",
-                    sizes.fluid,
-                    need as f64 / (1u64 << 30) as f64,
-                    avail as f64 / (1u64 << 30) as f64
-                ),
-            }
-            .into());
+    let too_large = |message: String| -> RunError {
+        InputError {
+            file: case.source.clone(),
+            key: "dx".into(),
+            message,
         }
+        .into()
+    };
+    if let Some(room) = crate::limits::memory_headroom().filter(|r| need > r.bytes) {
+        return Err(too_large(crate::limits::too_large(
+            sizes.fluid,
+            need,
+            &room,
+        )));
     }
     if opts.write_files {
         check_out_path(opts)?;
@@ -516,7 +610,13 @@ fn simulate<R: Real>(
     snapshots.sort_by(f64::total_cmp);
     let dt_max = largest_dt(&scene);
 
-    let mut store = HostStore::for_scene(&scene);
+    let mut store = HostStore::try_for_scene(&scene).map_err(|e| {
+        too_large(format!(
+            "{} particles need {need} bytes of buffers, which could not be allocated ({e}): \
+             choose a larger dx",
+            sizes.fluid
+        ))
+    })?;
     let mut sim = store
         .simulation(scene)
         .map_err(|e| RunError::Io(format!("internal: {e}")))?;
@@ -573,6 +673,7 @@ fn simulate<R: Real>(
     };
     let folder_ours = || folder.as_ref().map_or(Ok(()), |f| f.check(&opts.out));
     if opts.write_files {
+        folder_ours()?;
         crate::resolved::write(case, &cfg, &opts.out, sim.vector_path().path().name())?;
         crate::snapshot::start(&opts.out, opts.resume.is_some());
     }
@@ -742,6 +843,14 @@ fn simulate<R: Real>(
         "failed"
     } else if interrupted.is_some() {
         "interrupted"
+    } else if sim.time() < t_end {
+        err_line(&format!(
+            "warning: run.max_steps: the run stopped after {steps} steps at t = {} s, before \
+             t_end = {} s (summary status max_steps)",
+            sim.time().to_f64(),
+            case.t_end
+        ));
+        "max_steps"
     } else {
         "ok"
     };
@@ -756,6 +865,7 @@ fn simulate<R: Real>(
         ("t_end".into(), sim.time().to_f64().to_string()),
         ("threads".into(), opts.threads.to_string()),
         ("vector_path".into(), sim.vector_path().path().name().into()),
+        ("numerics".into(), sph_kernel::NUMERICS.to_string()),
         ("wall_s".into(), format!("{wall_s:.3}")),
         (
             "particle_steps_per_s".into(),
@@ -787,13 +897,18 @@ fn simulate<R: Real>(
                 write_errors.push(e.to_string());
             }
         };
-        if interrupted.is_some() {
-            note(crate::checkpoint::write(
-                &ckpt_path,
-                &fingerprint,
-                &sim,
-                &rec,
-            ));
+        if let Some(sig) = interrupted {
+            note(
+                crate::checkpoint::write(&ckpt_path, &fingerprint, &sim, &rec).map_err(|e| {
+                    RunError::Io(format!(
+                        "interrupted by {} at step {} (t = {} s), but no checkpoint of that step \
+                         could be written: {e}",
+                        signal_name(sig),
+                        sim.steps(),
+                        sim.time().to_f64()
+                    ))
+                }),
+            );
         }
         if !rec.gauge_t.is_empty() {
             note(write_gauges(&opts.out, case, &rec));
@@ -842,6 +957,9 @@ fn simulate<R: Real>(
     if !write_errors.is_empty() {
         return Err(RunError::Io(write_errors.join("; ")));
     }
+    if let (Some(f), None) = (&folder, interrupted) {
+        f.recording.drop_previous_checkpoint();
+    }
     Ok(Outcome {
         summary,
         state_hash: hash,
@@ -872,11 +990,11 @@ fn check_resume<R: Real>(
         return Err(bad(
             "--t-end",
             format!(
-                "the end time {} s is before the checkpoint's time {t} s (step {}): a run to \
-                 {} s ends earlier; expected an end time after {} s",
+                "a run to {} s ends before the checkpoint's step {} (t = {t} s), whose step \
+                 began at t = {} s: expected an end time after {} s",
                 case.t_end,
                 sim.steps(),
-                case.t_end,
+                rec.snap_checked,
                 rec.snap_checked
             ),
         ));

@@ -12,8 +12,9 @@
 //! ```
 //! Grid keys are taken in alphabetical order, the last key varying fastest; values in the order
 //! listed. Point k runs into `DIR/points/<k>/` (its summary, gauges, ...), and `DIR/sweep.csv`
-//! has one row per point in grid order whatever the job count: `point`, the grid keys,
-//! `status`, `particles`, `steps`, `wall_s`, `particle_steps_per_s`, then the case's metrics
+//! has one row per point in grid order whatever the job count: `point`, the grid keys (a
+//! string value as its text), `status`, `particles`, `steps`, `wall_s`, `particle_steps_per_s`,
+//! `made_by` ([`crate::resolved::made_by`]: version, commit, numerics), then the case's metrics
 //! (every summary key after `wall_reflections`). Every column but `wall_s` and
 //! `particle_steps_per_s` is identical for any `--jobs`, because each run is bit-reproducible.
 //!
@@ -23,7 +24,9 @@
 //! kind, the end time, the step limit, the snapshot times). A finished point records it in
 //! `points/<k>/sweep-point.toml` with the SHA-256 of its `summary.csv`; a rerun reuses the
 //! point only when both still match, and runs it again (saying so on stderr) when the folder
-//! holds a run of other settings. The record is removed before a point runs and written after
+//! holds a run of other settings, or one made by another binary (the record's `made_by` and the
+//! `[provenance]` of the point's resolved case must name this one's version, commit and
+//! numerics version). The record is removed before a point runs and written after
 //! its summary, so a sweep killed at any moment never leaves a summary that passes for another
 //! point's. The sweep's fingerprint is the SHA-256 of its grid (keys and values) and of every
 //! point's fingerprint, so two sweeps with the same keys but other values or another base differ.
@@ -40,6 +43,15 @@
 //!
 //! **Exit status.** [`run`] and [`merge`] return a [`Tally`]; `sph sweep` prints it on one line
 //! and exits 4 when any point failed or was refused (unless `--keep-going`).
+//!
+//! **Locks and signals.** A sweep holds its folder's lock for its whole run (shards of one
+//! sweep share it, each holding its own `sweep.shard-I-of-N.lock`; a merge holds it alone): a
+//! second sweep is refused at once. After a signal caught by [`crate::run::catch_signals`] the
+//! points in progress checkpoint, no point starts, the table is written with their status
+//! `interrupted: ...` (a shard writes no manifest) and [`Report::interrupted_by`] is set; a
+//! rerun resumes those points from their checkpoints. Shards record their `made_by` and
+//! numerics version in their manifests, and [`merge_with`] refuses shards of different
+//! numerics versions unless asked to mix them.
 //!
 //! When the points record gauges (the fault-rupture scene), `sweep.csv` ends with the column
 //! `gauge_rms_vs_finest` \[m\]: for each successful point, the RMS over all gauges and the common
@@ -378,6 +390,8 @@ pub struct Tally {
     pub ran: usize,
     /// Points found done by an earlier run with the same fingerprint (not run again).
     pub reused: usize,
+    /// Points stopped by a signal (their checkpoints resume on the next run) or not started.
+    pub interrupted: usize,
 }
 
 impl Tally {
@@ -387,6 +401,7 @@ impl Tally {
             "ok" => self.ok += 1,
             "refused" => self.refused += 1,
             "missing" => self.missing += 1,
+            "interrupted" => self.interrupted += 1,
             _ => self.failed += 1,
         }
     }
@@ -409,6 +424,9 @@ impl fmt::Display for Tally {
         if self.missing > 0 {
             write!(f, ", {} missing", self.missing)?;
         }
+        if self.interrupted > 0 {
+            write!(f, ", {} interrupted", self.interrupted)?;
+        }
         if self.ran + self.reused > 0 {
             write!(f, " ({} run now, {} already done)", self.ran, self.reused)?;
         }
@@ -428,6 +446,8 @@ pub struct Report {
     pub table: PathBuf,
     /// How the points ended.
     pub tally: Tally,
+    /// The signal that stopped the sweep (its table is partial), if any.
+    pub interrupted_by: Option<i32>,
 }
 
 /// One point in a shard's manifest.
@@ -442,6 +462,10 @@ pub struct ManifestPoint {
     pub fingerprint: String,
     /// `ok`, `failed` or `refused` (the table has the message).
     pub status: String,
+}
+
+fn unknown_maker() -> String {
+    "unknown (an sph that did not record it)".into()
 }
 
 /// One grid key of a manifest, with its values as `--set` strings.
@@ -473,6 +497,13 @@ pub struct Manifest {
     pub table_sha256: String,
     /// The sweep's grid, keys in table order.
     pub grid: Vec<ManifestKey>,
+    /// What made the shard's points ([`crate::resolved::made_by`]).
+    #[serde(default = "unknown_maker")]
+    pub made_by: String,
+    /// The kernel's numerics version of the binary that ran the shard (`None` in manifests of
+    /// an sph that did not record it).
+    #[serde(default)]
+    pub numerics: Option<u32>,
     /// The points the shard owns, in order.
     pub point: Vec<ManifestPoint>,
 }
@@ -484,6 +515,9 @@ const MANIFEST_FORMAT: u32 = 1;
 struct PointRecord {
     fingerprint: String,
     summary_sha256: String,
+    /// What made the point ([`crate::resolved::made_by`]).
+    #[serde(default = "unknown_maker")]
+    made_by: String,
 }
 
 /// The file name of the record a finished point leaves in its folder: its fingerprint and the
@@ -499,30 +533,64 @@ enum Found {
     /// A finished run of these settings: its summary.
     Done(Vec<(String, String)>),
     /// A summary that no matching record vouches for: why.
-    Stale(&'static str),
+    Stale(String),
     /// Nothing finished.
     Nothing,
 }
 
-fn found(dir: &Path, fingerprint: &str) -> Found {
+/// What made the run in `dir` by its `case.resolved.toml`'s `[provenance]` (version, commit,
+/// numerics), in the form of [`crate::resolved::made_by`]; `None` without the file.
+fn provenance(dir: &Path) -> Option<String> {
+    let text = std::fs::read_to_string(dir.join(crate::resolved::FILE)).ok()?;
+    let t: toml::Table = text.parse().ok()?;
+    let p = t.get("provenance")?.as_table()?;
+    let get = |k: &str| {
+        p.get(k)
+            .map(|v| v.as_str().map_or(v.to_string(), str::to_string))
+    };
+    Some(format!(
+        "sph {} (commit {}, numerics {})",
+        get("version").unwrap_or("?".into()),
+        get("commit").unwrap_or("?".into()),
+        get("numerics").unwrap_or("?".into())
+    ))
+}
+
+/// What `dir` holds. With `maker` (a sweep's own binary), a point counts as done only if it
+/// was made by that binary, by its record and by its resolved case's provenance.
+fn found(dir: &Path, fingerprint: &str, maker: Option<&str>) -> Found {
     let summary = std::fs::read(dir.join("summary.csv")).ok();
     let record = std::fs::read_to_string(dir.join(POINT_RECORD))
         .ok()
         .and_then(|t| toml::from_str::<PointRecord>(&t).ok());
+    let stale = |m: &str| Found::Stale(m.to_string());
     match (summary, record) {
         (None, _) => Found::Nothing,
-        (Some(_), None) => Found::Stale(
+        (Some(_), None) => stale(
             "holds a summary without a sweep record (an interrupted run, or one of an older sph)",
         ),
         (Some(_), Some(r)) if r.fingerprint != fingerprint => {
-            Found::Stale("holds a run of other settings")
+            stale("holds a run of other settings")
         }
         (Some(s), Some(r)) if r.summary_sha256 != sha256_hex(&s) => {
-            Found::Stale("holds a summary changed since its run")
+            stale("holds a summary changed since its run")
+        }
+        (Some(_), Some(r)) if maker.is_some_and(|m| r.made_by != m) => Found::Stale(format!(
+            "was made by {}, not by this {}",
+            r.made_by,
+            maker.unwrap_or_default()
+        )),
+        (Some(_), Some(_)) if maker.is_some_and(|m| provenance(dir).is_some_and(|p| p != m)) => {
+            Found::Stale(format!(
+                "was made by {} (its {}), not by this {}",
+                provenance(dir).unwrap_or_default(),
+                crate::resolved::FILE,
+                maker.unwrap_or_default()
+            ))
         }
         (Some(s), Some(_)) => match parse_summary(&String::from_utf8_lossy(&s)) {
             Some(v) if v.iter().any(|(a, b)| a == "status" && b == "ok") => Found::Done(v),
-            _ => Found::Stale("holds a run that did not end ok"),
+            _ => stale("holds a run that did not end ok"),
         },
     }
 }
@@ -550,8 +618,15 @@ fn run_point(
         let m = m.replace(&prefix, "");
         vec![("status".to_string(), format!("failed: {m}"))]
     };
-    match found(&dir, fingerprint) {
+    let maker = crate::resolved::made_by();
+    if crate::run::signal_caught().is_some() {
+        let status = "interrupted: not started (the sweep was stopped by a signal)";
+        return (vec![("status".into(), status.into())], true);
+    }
+    let interrupted = crate::folder::interrupted_checkpoint(&dir);
+    match found(&dir, fingerprint, Some(&maker)) {
         Found::Done(summary) => return (summary, false),
+        Found::Stale(_) | Found::Nothing if interrupted.is_some() => {}
         Found::Stale(why) => note(&format!(
             "note: point {k} ({}) {why}: running it again",
             point_folder(k)
@@ -566,7 +641,26 @@ fn run_point(
         force: true,
         ..RunOptions::quiet(dir.clone())
     };
-    let summary = match run_case(case, &opts) {
+    // A point a signal stopped resumes its checkpoint (if that checkpoint cannot continue it,
+    // the point runs again from the start).
+    let resumed = interrupted.and_then(|ck| {
+        let o = RunOptions {
+            resume: Some(ck),
+            ..opts.clone()
+        };
+        match run_case(case, &o) {
+            Err(RunError::Input(_)) => None,
+            r => Some(r),
+        }
+    });
+    let summary = match resumed.unwrap_or_else(|| run_case(case, &opts)) {
+        Ok(o) if o.interrupted_by.is_some() => {
+            let status = format!(
+                "interrupted: its checkpoint {}/checkpoint.bin resumes on the next run of the sweep",
+                point_folder(k)
+            );
+            return (vec![("status".into(), status)], true);
+        }
         Ok(o) => o.summary,
         Err(e) => return (failed(e.to_string()), true),
     };
@@ -574,6 +668,7 @@ fn run_point(
         let r = PointRecord {
             fingerprint: fingerprint.to_string(),
             summary_sha256: sha256_hex(&bytes),
+            made_by: maker.clone(),
         };
         let text = toml::to_string(&r).map_err(std::io::Error::other)?;
         write_atomic(&record, text.as_bytes())
@@ -584,12 +679,13 @@ fn run_point(
     }
 }
 
-const COMMON: [&str; 5] = [
+const COMMON: [&str; 6] = [
     "status",
     "particles",
     "steps",
     "wall_s",
     "particle_steps_per_s",
+    "made_by",
 ];
 
 /// A table row's cells after the grid values: the common columns, then the metrics, as
@@ -683,6 +779,7 @@ pub fn run(
             return Err(sweep.blame(k, &points[k], e).into());
         }
     }
+    let _lock = lock_sweep(out, shard)?;
     std::fs::create_dir_all(out.join("points"))
         .map_err(|e| RunError::Io(format!("{}: {e}", out.display())))?;
     let pool = rayon::ThreadPoolBuilder::new()
@@ -693,7 +790,8 @@ pub fn run(
         cases
             .par_iter()
             .map(|(k, case, fp)| {
-                let (summary, ran) = run_point(*k, case, fp, out);
+                let (mut summary, ran) = run_point(*k, case, fp, out);
+                summary.push(("made_by".into(), crate::resolved::made_by()));
                 (*k, cells_of_summary(&summary), ran)
             })
             .collect()
@@ -724,6 +822,24 @@ pub fn run(
     };
     let io = |p: &Path, e: &dyn fmt::Display| RunError::Io(format!("{}: {e}", p.display()));
     write_atomic(&path, text.as_bytes()).map_err(|e| io(&path, &e))?;
+    let interrupted_by = crate::run::signal_caught();
+    if let Some(sig) = interrupted_by {
+        // No manifest: a merge sees an unfinished shard.
+        note(&format!(
+            "sweep interrupted by {}: the table {} is partial ({} points ok, {} interrupted or \
+             not started); run the same command again to finish it (the interrupted points \
+             resume from their checkpoints)",
+            crate::run::signal_name(sig),
+            path.display(),
+            tally.ok,
+            tally.interrupted
+        ));
+        return Ok(Report {
+            table: path,
+            tally,
+            interrupted_by,
+        });
+    }
     if let Some(s) = shard {
         let manifest = Manifest {
             format: MANIFEST_FORMAT,
@@ -741,6 +857,8 @@ pub fn run(
                     values: values.clone(),
                 })
                 .collect(),
+            made_by: crate::resolved::made_by(),
+            numerics: Some(sph_kernel::NUMERICS),
             point: results
                 .iter()
                 .map(|(k, c)| {
@@ -765,7 +883,50 @@ pub fn run(
         let mpath = out.join(s.manifest_name());
         write_atomic(&mpath, text.as_bytes()).map_err(|e| io(&mpath, &e))?;
     }
-    Ok(Report { table: path, tally })
+    Ok(Report {
+        table: path,
+        tally,
+        interrupted_by: None,
+    })
+}
+
+/// Locks a sweep's folder (made if missing): a whole sweep or a merge holds it alone; the
+/// shards of a sweep share it, each holding its own `sweep.shard-I-of-N.lock` alone. A second
+/// holder is refused at once (exit status 2).
+fn lock_sweep(out: &Path, shard: Option<Shard>) -> Result<Vec<crate::io::FolderLock>, RunError> {
+    let shown = out.display().to_string();
+    std::fs::create_dir_all(out).map_err(|e| RunError::Io(format!("{shown}: {e}")))?;
+    let busy = |what: &str| -> RunError {
+        err(
+            &shown,
+            "--out",
+            format!("another sph {what} is writing into this folder: wait for it or choose another --out"),
+        )
+        .into()
+    };
+    let cannot = |e: std::io::Error| RunError::Io(format!("{shown}: cannot lock the folder: {e}"));
+    let mut locks = Vec::new();
+    match shard {
+        None => locks.push(
+            crate::io::FolderLock::try_new(out)
+                .map_err(cannot)?
+                .ok_or_else(|| busy("sweep or merge"))?,
+        ),
+        Some(s) => {
+            locks.push(
+                crate::io::FolderLock::try_shared(out)
+                    .map_err(cannot)?
+                    .ok_or_else(|| busy("sweep or merge"))?,
+            );
+            let file = out.join(format!("{}.lock", s.stem()));
+            locks.push(
+                crate::io::FolderLock::try_file(&file)
+                    .map_err(cannot)?
+                    .ok_or_else(|| busy(&format!("sweep shard {s}")))?,
+            );
+        }
+    }
+    Ok(locks)
 }
 
 fn cell<'a>(c: &'a Cells, key: &str) -> &'a str {
@@ -838,7 +999,13 @@ fn render(keys: &[String], points: &[Vec<String>], results: &[(usize, Cells)]) -
     let mut table: Vec<Vec<String>> = vec![header.iter().map(|h| h.to_string()).collect()];
     for (k, c) in rows {
         let mut row = vec![k.to_string()];
-        row.extend(points[*k].iter().cloned());
+        // A string value as the text it holds (the table quotes it once, as CSV does).
+        row.extend(points[*k].iter().map(|v| {
+            v.strip_prefix('"')
+                .and_then(|v| v.strip_suffix('"'))
+                .unwrap_or(v)
+                .to_string()
+        }));
         row.extend(COMMON.iter().map(|h| cell(c, h).to_string()));
         row.extend(metrics.iter().map(|h| cell(c, h).to_string()));
         table.push(row);
@@ -872,6 +1039,24 @@ fn shard_of_name(name: &str, suffix: &str) -> Option<Shard> {
 /// not match its manifest, and (unless `partial`) when a point is missing; a `partial` merge
 /// gives missing points the status `missing` and says so on stderr.
 pub fn merge(dir: &Path, partial: bool) -> Result<Report, InputError> {
+    merge_with(dir, partial, false).map_err(|e| match e {
+        RunError::Input(e) => e,
+        e => err(&dir.display().to_string(), "merge", e.to_string()),
+    })
+}
+
+/// [`merge`], under the folder's lock (refused while a shard or sweep writes there); shards
+/// made by different numerics versions are refused unless `mixed_numerics`, which merges
+/// them and says so on stderr.
+pub fn merge_with(dir: &Path, partial: bool, mixed_numerics: bool) -> Result<Report, RunError> {
+    if !dir.is_dir() {
+        return Err(err(&dir.display().to_string(), "", "cannot read: not a folder").into());
+    }
+    let _lock = lock_sweep(dir, None)?;
+    Ok(merge_locked(dir, partial, mixed_numerics)?)
+}
+
+fn merge_locked(dir: &Path, partial: bool, mixed_numerics: bool) -> Result<Report, InputError> {
     let name = dir.display().to_string();
     let fail = |m: String| err(&name, "merge", m);
     let entries: Vec<String> = std::fs::read_dir(dir)
@@ -970,6 +1155,28 @@ pub fn merge(dir: &Path, partial: bool) -> Result<Report, InputError> {
                 .collect::<Vec<_>>()
                 .join(" and "),
             shard_list(&all)
+        ));
+    }
+    // Made by kernels of different numerics: the results may differ in their last bits.
+    let mut makers: BTreeMap<Option<u32>, Vec<Shard>> = BTreeMap::new();
+    let mut made_by: BTreeMap<&str, Vec<Shard>> = BTreeMap::new();
+    for (s, m) in &manifests {
+        makers.entry(m.numerics).or_default().push(*s);
+        made_by.entry(m.made_by.as_str()).or_default().push(*s);
+    }
+    let makers_text = makers
+        .iter()
+        .map(|(n, v)| {
+            let n = n.map_or("not recorded".to_string(), |n| n.to_string());
+            format!("shards {} (numerics {n})", shard_list(v))
+        })
+        .collect::<Vec<_>>()
+        .join(" and ");
+    if makers.len() > 1 && !mixed_numerics {
+        problems.push(format!(
+            "shards made by sph binaries of different numerics versions: {makers_text}; rerun \
+             the shards of one version with one binary, or pass --mixed-numerics to merge them \
+             anyway (the made_by column says which made each point)"
         ));
     }
     let total = manifests[0].1.points_total;
@@ -1107,10 +1314,10 @@ pub fn merge(dir: &Path, partial: bool) -> Result<Report, InputError> {
         }
         for p in m.point.iter().filter(|p| p.status == "ok") {
             let folder = dir.join(&p.folder);
-            let holds = match found(&folder, &p.fingerprint) {
+            let holds = match found(&folder, &p.fingerprint, None) {
                 Found::Done(_) => None,
                 Found::Stale(why) => Some(why),
-                Found::Nothing => Some("has no finished run"),
+                Found::Nothing => Some("has no finished run".to_string()),
             };
             if let Some(why) = holds {
                 return Err(err(
@@ -1144,7 +1351,27 @@ pub fn merge(dir: &Path, partial: bool) -> Result<Report, InputError> {
             path.display()
         ));
     }
-    Ok(Report { table: path, tally })
+    if makers.len() > 1 {
+        note(&format!(
+            "warning: --mixed-numerics: merged {makers_text}; their results may differ in the \
+             last bits from one binary's (the made_by column of {} says which made each point)",
+            path.display()
+        ));
+    } else if made_by.len() > 1 {
+        let v: Vec<String> = made_by
+            .iter()
+            .map(|(m, v)| format!("shards {} by {m}", shard_list(v)))
+            .collect();
+        note(&format!(
+            "note: the shards were made by different builds of one numerics version: {}",
+            v.join(", ")
+        ));
+    }
+    Ok(Report {
+        table: path,
+        tally,
+        interrupted_by: None,
+    })
 }
 
 /// The name of the column added by [`with_gauge_rms_vs_finest`].

@@ -2,8 +2,10 @@
 //! by a killed run, changed snapshot lists and end times on resume, colliding snapshot names,
 //! SIGINT/SIGTERM/SIGHUP, unwritable folders, closed or full stdout and stderr, planted
 //! symlinks, stale temporary files, inputs that are not regular files or are huge, scenes that
-//! can never finish, exit statuses when outputs fail after a numerical failure, and a folder
-//! replaced while a run writes into it
+//! can never finish, exit statuses when outputs fail after a numerical failure, a folder
+//! replaced while a run writes into it, a folder reused by another run (its files listed in
+//! its manifest), a forgotten `--resume`, sweeps that are signalled, locked, or hold points of
+//! another solver, memory and thread limits, `nohup`, and damaged or foreign checkpoints
 //! (docs/reliability.md lists the promises these tests hold the program to).
 //!
 //! The scene is the still-water tank, small: `dx = 0.02` runs 0.3 s in well under a second,
@@ -428,6 +430,11 @@ fn a_second_signal_ends_the_run_at_once() {
         !out.join("summary.csv").exists(),
         "the second signal let the run write its summary"
     );
+    assert!(
+        d.stderr.contains("without writing a checkpoint"),
+        "the second signal said nothing: {}",
+        d.stderr
+    );
 }
 
 #[test]
@@ -749,14 +756,20 @@ fn output_errors_name_the_file_and_bad_paths_are_explained() {
         "{}",
         d.stderr
     );
-    // --threads far above the cores: a warning.
+    // --threads above the cores: a warning.
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let more = (cores + 1).to_string();
     let mut c = Command::new(sph());
     c.arg("run").arg(still_water()).args(SHORT);
-    c.args(["--quiet", "--threads", "1000"]);
+    c.args(["--quiet", "--threads", &more]);
     c.args(["--out", tmp.path().join("t").to_str().unwrap()]);
     let d = run(c, tmp.path(), "t");
     assert_eq!(d.code(), Some(0), "{}", d.stderr);
-    assert!(d.stderr.contains("warning: --threads 1000"), "{}", d.stderr);
+    assert!(
+        d.stderr.contains(&format!("warning: --threads {more}")),
+        "{}",
+        d.stderr
+    );
     // A speed of sound the fixed-point backend cannot hold is blamed on c_s.
     let mut c = run_cmd(&SHORT);
     c.args([
@@ -800,4 +813,508 @@ fn compare_and_pareto_return_1_for_files_they_cannot_write() {
     c.arg("pareto").arg(tmp.path().join("p.svg"));
     c.arg("--sweep").arg(format!("{}:nosuch", sweep.display()));
     assert_eq!(run(c, tmp.path(), "pareto2").code(), Some(2));
+}
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    v.sort();
+    v
+}
+
+// 14. A folder holds one run's files: a run with other outputs is refused, naming the earlier
+// run's files; --force removes them (and never a file sph did not write).
+#[test]
+fn a_reused_folder_holds_the_files_of_one_run_only() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("ss");
+    let o = out.to_str().unwrap();
+    let first = ["--set", "dx=0.02", "--t-end", "0.3", "--quiet"];
+    let mut c = run_cmd(&first);
+    c.args(["--set", "run.snapshots=[0.1, 0.2, 0.3]", "--out", o]);
+    assert_eq!(run(c, tmp.path(), "a").code(), Some(0));
+    assert!(fs::read_to_string(out.join("manifest.txt"))
+        .unwrap()
+        .contains("snapshot_t0.300.csv"));
+    fs::write(out.join("notes.txt"), "the user's").unwrap();
+    let second = ["--set", "dx=0.03", "--t-end", "0.15", "--quiet"];
+    let snap = ["--set", "run.snapshots=[0.1]", "--out", o];
+    let mut c = run_cmd(&second);
+    c.args(snap);
+    let d = run(c, tmp.path(), "b");
+    assert_eq!(d.code(), Some(2), "{}", d.stderr);
+    assert!(d.stderr.contains("snapshot_t0.200"), "{}", d.stderr);
+    assert!(
+        out.join("snapshot_t0.300.csv").exists(),
+        "a refused run removed files"
+    );
+    let mut c = run_cmd(&second);
+    c.args(snap).arg("--force");
+    let d = run(c, tmp.path(), "c");
+    assert_eq!(d.code(), Some(0), "{}", d.stderr);
+    let left = names(&out);
+    assert!(
+        !left.iter().any(|n| n.starts_with("snapshot_t0.2")),
+        "{left:?}"
+    );
+    assert!(
+        left.contains(&"snapshot_t0.100.csv".to_string()),
+        "{left:?}"
+    );
+    assert!(left.contains(&"notes.txt".to_string()), "{left:?}");
+    // The same run again needs no --force (it writes the same files).
+    let mut c = run_cmd(&second);
+    c.args(snap);
+    assert_eq!(run(c, tmp.path(), "d").code(), Some(0));
+    // Another case's folder with --force: nothing of the other case stays.
+    let mut c = run_cmd(&["--set", "name=other", "--set", "dx=0.03", "--t-end", "0.05"]);
+    c.args(["--quiet", "--force", "--out", o]);
+    assert_eq!(run(c, tmp.path(), "e").code(), Some(0));
+    let left = names(&out);
+    assert!(
+        !left.iter().any(|n| n.starts_with("snapshot_t")),
+        "{left:?}"
+    );
+    assert!(summary(&out).contains("case,other"));
+}
+
+// 15. A forgotten --resume: refused with the resume command; --force keeps the checkpoint aside.
+#[test]
+fn a_forgotten_resume_is_refused_and_force_keeps_the_checkpoint_aside() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let o = out.to_str().unwrap();
+    let mut c = run_cmd(&LONG);
+    c.args(["--out", o]);
+    let (child, so, se, start) = spawn(c, tmp.path(), "a");
+    wait_until("a progress line", || {
+        fs::read_to_string(&se).is_ok_and(|s| s.contains("progress:"))
+    });
+    signal(&child, "TERM");
+    assert_eq!(wait(child, &so, &se, start).code(), Some(143));
+    let ck = out.join("checkpoint.bin");
+    let before = fs::read(&ck).unwrap();
+    let mut c = run_cmd(&LONG);
+    c.args(["--out", o, "--quiet"]);
+    let d = run(c, tmp.path(), "b");
+    assert_eq!(d.code(), Some(2), "{}", d.stderr);
+    assert!(
+        d.stderr.contains("resume with:") && d.stderr.contains("--resume"),
+        "{}",
+        d.stderr
+    );
+    assert_eq!(
+        fs::read(&ck).unwrap(),
+        before,
+        "the checkpoint was overwritten"
+    );
+    // --force: the old checkpoint is kept aside until the new run writes one (killed before).
+    let mut c = run_cmd(&LONG);
+    c.args(["--out", o, "--quiet", "--force"]);
+    let (mut child, ..) = spawn(c, tmp.path(), "c");
+    let aside = out.join("checkpoint.previous.bin");
+    wait_until("the checkpoint kept aside", || aside.exists());
+    std::thread::sleep(Duration::from_millis(200));
+    signal(&child, "KILL");
+    child.wait().unwrap();
+    assert_eq!(fs::read(&aside).unwrap(), before);
+    let mut r = run_cmd(&["--set", "dx=0.01", "--t-end", "0.15", "--quiet"]);
+    r.args(["--out", o, "--resume", aside.to_str().unwrap()]);
+    let d = run(r, tmp.path(), "r");
+    assert_eq!(d.code(), Some(0), "{}", d.stderr);
+    assert!(!aside.exists(), "kept after the new run finished");
+}
+
+/// A sweep file in `dir` over the still-water tank: `grid` lines under `[grid]`.
+fn sweep_file(dir: &Path, set: &str, grid: &str) -> PathBuf {
+    let p = dir.join("s.toml");
+    let base = cases_dir().join("still_water.toml");
+    fs::write(
+        &p,
+        format!(
+            "base = {:?}\nset = [{set}]\n[grid]\n{grid}\n",
+            base.display().to_string()
+        ),
+    )
+    .unwrap();
+    p
+}
+
+fn sweep_cmd(file: &Path, out: &Path) -> Command {
+    let mut c = Command::new(sph());
+    c.arg("sweep").arg(file).arg("--out").arg(out);
+    c.args(["--jobs", "1"]).stdin(Stdio::null());
+    c
+}
+
+// 16. Sweep points and shards know which solver made them.
+#[test]
+fn sweeps_reuse_only_points_of_this_solver_and_merge_refuses_mixed_numerics() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = sweep_file(
+        tmp.path(),
+        "\"run.t_end=0.05\", \"dx=0.03\"",
+        "\"integrator.scheme\" = [\"verlet\", \"euler\"]",
+    );
+    let out = tmp.path().join("sw");
+    let d = run(sweep_cmd(&file, &out), tmp.path(), "a");
+    assert_eq!(d.code(), Some(0), "{}", d.stderr);
+    let table = fs::read_to_string(out.join("sweep.csv")).unwrap();
+    assert!(table.lines().next().unwrap().contains("made_by"), "{table}");
+    assert!(
+        table.contains(",verlet,") && !table.contains("\"\"\""),
+        "{table}"
+    );
+    assert!(table.contains("numerics"), "{table}");
+    // Point 0 as an older binary would have left it.
+    let p0 = out.join("points/0000");
+    let rec = fs::read_to_string(p0.join("sweep-point.toml")).unwrap();
+    let old: String = rec
+        .lines()
+        .filter(|l| !l.starts_with("made_by"))
+        .collect::<Vec<_>>()
+        .join("\n");
+    fs::write(p0.join("sweep-point.toml"), old + "\n").unwrap();
+    let d = run(sweep_cmd(&file, &out), tmp.path(), "b");
+    assert_eq!(d.code(), Some(0), "{}", d.stderr);
+    assert!(
+        d.stderr.contains("1 run now, 1 already done"),
+        "{}",
+        d.stderr
+    );
+    // Its resolved case edited as an older commit's.
+    let resolved = p0.join("case.resolved.toml");
+    let text = fs::read_to_string(&resolved).unwrap();
+    let text: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("numerics") {
+                "numerics = 0"
+            } else {
+                l
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    fs::write(&resolved, text).unwrap();
+    let d = run(sweep_cmd(&file, &out), tmp.path(), "c");
+    assert!(
+        d.stderr.contains("1 run now, 1 already done"),
+        "{}",
+        d.stderr
+    );
+    assert!(d.stderr.contains("numerics 0"), "{}", d.stderr);
+    // Shards, one of them of another numerics version: refused, unless asked for.
+    let sh = tmp.path().join("sh");
+    for i in ["1/2", "2/2"] {
+        let mut c = sweep_cmd(&file, &sh);
+        c.args(["--shard", i]);
+        assert_eq!(run(c, tmp.path(), "s").code(), Some(0));
+    }
+    let m = sh.join("sweep.shard-2-of-2.manifest.toml");
+    let text = fs::read_to_string(&m).unwrap();
+    assert!(text.contains("numerics = "), "{text}");
+    let text: String = text
+        .lines()
+        .map(|l| {
+            if l.starts_with("numerics = ") {
+                "numerics = 999"
+            } else {
+                l
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    fs::write(&m, text).unwrap();
+    let merge = |extra: &[&str]| {
+        let mut c = Command::new(sph());
+        c.args(["sweep", "merge"]).arg(&sh).args(extra);
+        run(c, tmp.path(), "m")
+    };
+    let d = merge(&[]);
+    assert_eq!(d.code(), Some(2), "{}", d.stderr);
+    assert!(d.stderr.contains("numerics 999"), "{}", d.stderr);
+    let d = merge(&["--mixed-numerics"]);
+    assert_eq!(d.code(), Some(0), "{}", d.stderr);
+    assert!(
+        d.stderr.contains("--mixed-numerics: merged"),
+        "{}",
+        d.stderr
+    );
+}
+
+// 17. A sweep catches signals (a partial table, checkpoints that resume) and holds a lock.
+#[test]
+fn a_sweep_stops_on_a_signal_with_a_partial_table_and_refuses_a_second_sweep() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = sweep_file(tmp.path(), "\"run.t_end=0.3\"", "dx = [0.01, 0.03]");
+    let out = tmp.path().join("sw");
+    let (child, so, se, start) = spawn(sweep_cmd(&file, &out), tmp.path(), "a");
+    let p0 = out.join("points/0000");
+    wait_until("the first point's record", || p0.join("run.csv").exists());
+    let second = run(sweep_cmd(&file, &out), tmp.path(), "b");
+    assert_eq!(second.code(), Some(2), "{}", second.stderr);
+    assert!(
+        second.stderr.contains("another sph sweep"),
+        "{}",
+        second.stderr
+    );
+    std::thread::sleep(Duration::from_millis(300));
+    signal(&child, "TERM");
+    let d = wait(child, &so, &se, start);
+    assert_eq!(d.code(), Some(143), "{}", d.stderr);
+    assert!(d.stderr.contains("partial"), "{}", d.stderr);
+    let table = fs::read_to_string(out.join("sweep.csv")).unwrap();
+    assert!(table.contains("interrupted"), "{table}");
+    assert!(p0.join("checkpoint.bin").exists());
+    let d = run(sweep_cmd(&file, &out), tmp.path(), "c");
+    assert_eq!(d.code(), Some(0), "{}", d.stderr);
+    assert!(d.stderr.contains("2 ok"), "{}", d.stderr);
+    assert!(!fs::read_to_string(out.join("sweep.csv"))
+        .unwrap()
+        .contains("interrupted"));
+}
+
+// 18. Memory and thread limits are checked before anything is written.
+#[test]
+fn memory_and_thread_limits_are_refused_before_the_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (ulimit, what) in [("-v 300000", "RLIMIT_AS"), ("-d 300000", "RLIMIT_DATA")] {
+        let out = tmp.path().join(&what[7..]);
+        let mut c = Command::new("sh");
+        c.arg("-c").arg(format!(
+            "ulimit {ulimit} && exec \"$0\" run \"$1\" --dx 3e-4 --t-end 0.0001 --threads 1 \
+             --quiet --out \"$2\""
+        ));
+        c.arg(sph())
+            .arg(still_water())
+            .arg(&out)
+            .stdin(Stdio::null());
+        let d = run(c, tmp.path(), &what[7..]);
+        assert_eq!(d.code(), Some(2), "{ulimit}: {}", d.stderr);
+        assert!(
+            d.stderr.contains(what) && d.stderr.contains("MiB"),
+            "{}",
+            d.stderr
+        );
+        assert!(!out.exists());
+    }
+    let out = tmp.path().join("threads");
+    let mut c = Command::new(sph());
+    c.arg("run").arg(still_water()).args(SHORT);
+    c.args([
+        "--quiet",
+        "--threads",
+        "100000",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let d = run(c, tmp.path(), "threads");
+    assert_eq!(d.code(), Some(2), "{}", d.stderr);
+    assert!(d.stderr.contains("--threads"), "{}", d.stderr);
+    assert!(d.elapsed < Duration::from_secs(10), "took {:?}", d.elapsed);
+    assert!(!out.exists());
+}
+
+// 19. A signal ignored at the start (nohup) stays ignored.
+#[test]
+fn a_sighup_ignored_by_nohup_stays_ignored() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let mut c = Command::new("sh");
+    c.arg("-c").arg(
+        "trap '' HUP; exec \"$0\" run \"$1\" --threads 1 --set dx=0.01 --t-end 0.4 --out \"$2\"",
+    );
+    c.arg(sph())
+        .arg(still_water())
+        .arg(&out)
+        .stdin(Stdio::null());
+    let (child, so, se, start) = spawn(c, tmp.path(), "c");
+    wait_until("a progress line", || {
+        fs::read_to_string(&se).is_ok_and(|s| s.contains("progress:"))
+    });
+    signal(&child, "HUP");
+    let d = wait(child, &so, &se, start);
+    assert_eq!(d.code(), Some(0), "{}", d.stderr);
+    assert!(summary(&out).contains("status,ok"));
+}
+
+/// Plants folders at the temporary names `checkpoint.bin.PID-N.sph-tmp` of process `pid`, so
+/// that its checkpoints cannot be written.
+fn block_checkpoints(out: &Path, pid: u32) {
+    for n in 0..600 {
+        let _ = fs::create_dir_all(out.join(format!("checkpoint.bin.{pid}-{n}.sph-tmp")));
+    }
+}
+
+// 20. Checkpoints that cannot be written: the message names the temporary file, says what still
+// resumes, and on a signal that the checkpoint of the step was not written.
+#[test]
+fn failed_checkpoint_writes_name_the_file_and_the_checkpoint_that_still_resumes() {
+    let tmp = tempfile::tempdir().unwrap();
+    // A folder at a temporary's name is skipped by the cleanup, and named if in the way.
+    let out = tmp.path().join("a");
+    fs::create_dir_all(out.join("old.csv.1-0.sph-tmp")).unwrap();
+    let mut c = run_cmd(&[
+        "--set",
+        "dx=0.01",
+        "--t-end",
+        "0.4",
+        "--checkpoint-every",
+        "50",
+    ]);
+    c.args(["--quiet", "--out", out.to_str().unwrap()]);
+    let (child, so, se, start) = spawn(c, tmp.path(), "a");
+    wait_until("a checkpoint", || out.join("checkpoint.bin").exists());
+    block_checkpoints(&out, child.id());
+    let d = wait(child, &so, &se, start);
+    assert_eq!(d.code(), Some(1), "{}", d.stderr);
+    assert!(
+        d.stderr.contains("cannot create the temporary file"),
+        "{}",
+        d.stderr
+    );
+    assert!(
+        d.stderr.contains("still resumes this run: resume with:"),
+        "{}",
+        d.stderr
+    );
+    // Interrupted, with the step's checkpoint impossible: an earlier one (resumed) still is.
+    let ck = checkpoint_at_015(tmp.path(), "run.snapshots=[]");
+    let dir = ck.parent().unwrap();
+    let mut c = run_cmd(&["--set", "dx=0.02", "--t-end", "3", "--quiet"]);
+    c.args([
+        "--out",
+        dir.to_str().unwrap(),
+        "--resume",
+        ck.to_str().unwrap(),
+    ]);
+    let (child, so, se, start) = spawn(c, tmp.path(), "b");
+    block_checkpoints(dir, child.id());
+    std::thread::sleep(Duration::from_millis(700));
+    signal(&child, "TERM");
+    let d = wait(child, &so, &se, start);
+    assert_eq!(d.code(), Some(1), "{}", d.stderr);
+    assert!(
+        d.stderr.contains("interrupted by SIGTERM")
+            && d.stderr
+                .contains("no checkpoint of that step could be written")
+            && d.stderr.contains("still resumes"),
+        "{}",
+        d.stderr
+    );
+}
+
+/// The offset of a checkpoint's header checksum: the first 32 bytes that are the SHA-256 of
+/// all before them.
+fn header_end(b: &[u8]) -> usize {
+    use sha2::{Digest, Sha256};
+    (16..b.len() - 32)
+        .find(|&p| Sha256::digest(&b[..p]).as_slice() == &b[p..p + 32])
+        .expect("a header checksum")
+}
+
+// 21. Damaged and foreign checkpoints, and the remaining messages.
+#[test]
+fn damaged_checkpoints_other_numerics_and_messages() {
+    use sha2::{Digest, Sha256};
+    let tmp = tempfile::tempdir().unwrap();
+    let ck = checkpoint_at_015(tmp.path(), "run.snapshots=[]");
+    let bytes = fs::read(&ck).unwrap();
+    let resume = |file: &Path, name: &str| {
+        let mut r = run_cmd(&["--set", "dx=0.02", "--t-end", "0.3", "--quiet"]);
+        r.args(["--out", tmp.path().join(name).to_str().unwrap()]);
+        r.arg("--resume").arg(file);
+        run(r, tmp.path(), name)
+    };
+    // A flipped byte in the fingerprint: damaged, not another case's.
+    let mut b = bytes.clone();
+    b[30] ^= 1;
+    let bad = tmp.path().join("flip.bin");
+    fs::write(&bad, &b).unwrap();
+    let d = resume(&bad, "flip");
+    assert_eq!(d.code(), Some(2), "{}", d.stderr);
+    assert!(
+        d.stderr.contains("damaged") && !d.stderr.contains("another case"),
+        "{}",
+        d.stderr
+    );
+    // Another numerics version, with both checksums made to hold: named, with ours.
+    let mut b = bytes.clone();
+    b[8..16].copy_from_slice(&7u64.to_le_bytes());
+    let h = header_end(&bytes);
+    let hh = Sha256::digest(&b[..h]);
+    b[h..h + 32].copy_from_slice(&hh);
+    let n = b.len() - 32;
+    let all = Sha256::digest(&b[..n]);
+    b[n..].copy_from_slice(&all);
+    fs::write(&bad, &b).unwrap();
+    let d = resume(&bad, "numerics");
+    assert_eq!(d.code(), Some(2), "{}", d.stderr);
+    let ours = format!("numerics version {}", sph_kernel::NUMERICS);
+    assert!(
+        d.stderr.contains("numerics version 7") && d.stderr.contains(&ours),
+        "{}",
+        d.stderr
+    );
+    // An end time before the checkpoint: one explanation of the times quoted.
+    let mut r = run_cmd(&["--set", "dx=0.02", "--t-end", "0.05", "--quiet"]);
+    r.args([
+        "--out",
+        tmp.path().join("early").to_str().unwrap(),
+        "--resume",
+    ]);
+    r.arg(&ck);
+    let d = run(r, tmp.path(), "early");
+    assert_eq!(d.code(), Some(2), "{}", d.stderr);
+    assert!(d.stderr.contains("whose step began at"), "{}", d.stderr);
+    // run.max_steps before t_end: status max_steps and a warning.
+    let out = tmp.path().join("steps");
+    let mut c = run_cmd(&SHORT);
+    c.args([
+        "--set",
+        "run.max_steps=5",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let d = run(c, tmp.path(), "steps");
+    assert_eq!(d.code(), Some(0), "{}", d.stderr);
+    assert!(
+        summary(&out).contains("status,max_steps"),
+        "{}",
+        summary(&out)
+    );
+    assert!(d.stderr.contains("warning: run.max_steps"), "{}", d.stderr);
+    // --out under a regular file: bad input.
+    let file = tmp.path().join("file");
+    fs::write(&file, "").unwrap();
+    let mut c = run_cmd(&SHORT);
+    c.args(["--quiet", "--out", file.join("sub").to_str().unwrap()]);
+    let d = run(c, tmp.path(), "sub");
+    assert_eq!(d.code(), Some(2), "{}", d.stderr);
+    assert!(d.stderr.contains("is not a directory"), "{}", d.stderr);
+}
+
+// 22. Results name the numerics version that made them.
+#[test]
+fn results_record_the_numerics_version() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let mut c = run_cmd(&SHORT);
+    c.args(["--quiet", "--out", out.to_str().unwrap()]);
+    assert_eq!(run(c, tmp.path(), "c").code(), Some(0));
+    let n = sph_kernel::NUMERICS;
+    assert!(
+        summary(&out).contains(&format!("\nnumerics,{n}\n")),
+        "{}",
+        summary(&out)
+    );
+    let resolved = fs::read_to_string(out.join("case.resolved.toml")).unwrap();
+    assert!(resolved.contains(&format!("numerics = {n}")), "{resolved}");
+    let v = Command::new(sph()).arg("--version").output().unwrap();
+    let v = String::from_utf8_lossy(&v.stdout);
+    assert!(v.contains(&format!("numerics {n}")), "{v}");
 }
