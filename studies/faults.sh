@@ -214,10 +214,12 @@ set = ["run.t_end=0.4"]
 [grid]
 dx = [0.01, 0.03]
 EOF
-sigs=(INT TERM HUP)
+# Not SIGINT: a background job of a non-interactive shell starts with SIGINT ignored, and
+# sph leaves a signal ignored at its start alone.
+sigs=(TERM HUP)
 for i in $(seq "$each_new"); do
   d=$tmp/w$i
-  sig=${sigs[$(((i - 1) % 3))]}
+  sig=${sigs[$(((i - 1) % 2))]}
   case $sig in INT) code=130 ;; TERM) code=143 ;; HUP) code=129 ;; esac
   "$bin" sweep "$tmp/sweep.toml" --jobs 1 --out "$d" >/dev/null 2>"$d.err" &
   pid=$!
@@ -252,7 +254,7 @@ declare -A label=(
   [memory]="ulimit -v, ulimit -d below the case's buffers: refused before the run"
   [threads]="--threads 100000: refused before anything is written"
   [nohup]="SIGHUP to a run under nohup: ignored, the run finishes"
-  [sweep_signal]="SIGINT, SIGTERM or SIGHUP to a sweep, then its rerun"
+  [sweep_signal]="SIGTERM or SIGHUP to a sweep, then its rerun"
   [sweep_lock]="a second sweep into a running sweep's folder"
 )
 for g in "${groups[@]}"; do
