@@ -428,7 +428,11 @@ fn a_fresh_run_replaces_the_snapshot_index_of_an_earlier_one() {
             ],
         )
         .unwrap();
-        let opts = RunOptions::quiet(out.clone());
+        // Other snapshot times: the earlier run's files are replaced only with --force.
+        let opts = RunOptions {
+            force: true,
+            ..RunOptions::quiet(out.clone())
+        };
         run_case(&c, &opts).unwrap();
         read_index(&out)
             .into_iter()

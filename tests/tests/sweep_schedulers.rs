@@ -374,7 +374,8 @@ fn the_same_sweep_started_twice_on_one_folder_corrupts_nothing() {
             let stderr = String::from_utf8_lossy(&o.stderr);
             assert!(!stderr.contains("panicked"), "trial {trial}: {stderr}");
             assert!(
-                matches!(o.status.code(), Some(0 | 4)),
+                // 2: the second sweep found the folder locked and was refused at once.
+                matches!(o.status.code(), Some(0 | 2 | 4)),
                 "trial {trial}: {}: {stderr}",
                 o.status
             );
