@@ -17,11 +17,17 @@
 //! mass (raw and sorted) only in a scene with a mirrored ramp, whose ghosts under the ramp's
 //! top carry a share of their particle's ([`crate::boundary::Ghost::w`]).
 //!
-//! Per fluid particle this is 6 reals of state and pressure, the rates (3 reals, 5 with XSPH),
-//! what the integrator keeps (3 reals for Verlet, 5 for symplectic, none for Euler), the
-//! unfiltered density when the Shepard filter is on with Euler or symplectic, the id and a
-//! sort index (2 u32) and the region byte: 105 bytes for the dam break with Verlet and Shepard
-//! in f64. Two arrays share a slot with one that is dead while they live:
+//! Per fluid particle this is 6 reals of state and pressure, the rates (3 reals) and a free
+//! pair (2 reals: the XSPH sums with XSPH, else two spare arrays), what the integrator keeps
+//! (3 reals for Verlet, 5 for symplectic, none for Euler), the unfiltered density when the
+//! Shepard filter is on with Euler or symplectic, the id and a sort index (2 u32) and the
+//! region byte: 121 bytes for the dam break with Verlet and Shepard in f64. Several arrays
+//! hold something else while they are dead:
+//! - The rates and the free pair are dead from the update to the next pair loop: the update
+//!   computes each new state into them (velocity and density over the slot's rates, the
+//!   positions into the pair), then they trade places with the state's arrays, so a failed
+//!   step leaves the state untouched without computing it twice; the sort gathers each array
+//!   into the pair's first, which then takes its place.
 //! - With Verlet a filtered step is an Euler step (SPEC 1.6), so the previous step's density
 //!   is dead during it: the Shepard filter keeps the unfiltered density there (8 bytes).
 //! - The sort index is dead between sorts: it holds each particle's ghost count and the
@@ -124,12 +130,20 @@ pub struct Buffers<'a, R> {
     pub rho_unfiltered: &'a mut [R],
     /// Region of each fluid particle near the plate's edge (SPEC 2.2); 0 elsewhere.
     pub region: &'a mut [u8],
-    /// Rates of the fluid (and scratch of the sort and the Shepard filter).
+    /// Rates of the fluid (and scratch of the Shepard filter; the update's new velocity and
+    /// density).
     pub deriv: &'a mut [Deriv<R>],
     /// XSPH correction sums \[m/s\] (SPEC 1.6, without eps), x and y (empty without XSPH).
     pub xsph_x: &'a mut [R],
     /// XSPH correction sums, y.
     pub xsph_y: &'a mut [R],
+    /// Two spare per-particle arrays without XSPH (empty with it, the XSPH sums serve): with
+    /// them the free pair, free from the time step to the next pair loop. The update writes
+    /// the new positions there, then they trade places with the state's; the sort gathers
+    /// into them.
+    pub spare_x: &'a mut [R],
+    /// The second spare array.
+    pub spare_y: &'a mut [R],
     /// Fluid sort: new slot -> old slot. Free between sorts, it is the per-slot scratch of
     /// the step: each particle's ghost count, then the update's flags (reflected, failed).
     pub perm: &'a mut [u32],
@@ -215,6 +229,8 @@ impl<'a, R: Real> Buffers<'a, R> {
             deriv: &mut deriv[..nf],
             xsph_x: take(&mut r, sizes.xsph),
             xsph_y: take(&mut r, sizes.xsph),
+            spare_x: take(&mut r, sizes.spare),
+            spare_y: take(&mut r, sizes.spare),
             perm: take(&mut u, nf),
             cell_start: take(&mut u, sizes.cells + 1),
             raw: RawBoundary {

@@ -287,6 +287,9 @@ pub struct Sizes {
     pub unfiltered: usize,
     /// Fluid particles with XSPH sums: the fluid count with XSPH on, else 0.
     pub xsph: usize,
+    /// Fluid particles with two spare reals, where the update puts the new positions (and
+    /// the sort gathers): the fluid count without XSPH, else 0 (the XSPH sums serve).
+    pub spare: usize,
     /// Boundary points with a mass of their own: the boundary count with a mirrored ramp
     /// (whose convex top shares its solid between two walls' images, weighted), else 0.
     pub weighted: usize,
@@ -304,6 +307,7 @@ impl Sizes {
             + 3 * self.saved_velocities
             + self.unfiltered
             + 2 * self.xsph
+            + 2 * self.spare
             + crate::particles::REAL_FIELDS_POINT * self.boundary
             + 2 * self.weighted
     }
@@ -801,6 +805,7 @@ impl<R: Real> Scene<R> {
                 (Some(_), Integrator::Euler | Integrator::Symplectic) => fluid,
             },
             xsph: if c.xsph_eps.is_some() { fluid } else { 0 },
+            spare: if c.xsph_eps.is_some() { 0 } else { fluid },
         };
         let ramp_f64 = c.ramp.map(|r| Ramp {
             x0: r.x0,

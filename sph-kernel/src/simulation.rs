@@ -29,7 +29,6 @@ use crate::filter::mls_density;
 use crate::forces::{rates_on, Neighbourhood, Points, Terms};
 use crate::gauge::{surface_height, SURFACE_DENSITY};
 use crate::grid;
-use crate::parallel::Chunks;
 use crate::parallel::Executor;
 use crate::particles::{Buffers, Deriv};
 use crate::probe::FluidField;
@@ -115,6 +114,42 @@ impl<'a, R: Real> Simulation<'a, R> {
                 buffer: Buffer::Fluid,
                 needed: need,
                 capacity: buf.fluid.x.len(),
+            });
+        }
+        // The update and the sort trade the state's arrays with the free pair and the kept
+        // ones: each must hold the fluid.
+        let free = if buf.xsph_x.is_empty() {
+            buf.spare_x.len().min(buf.spare_y.len())
+        } else {
+            buf.xsph_x.len().min(buf.xsph_y.len())
+        };
+        let f = &buf.fluid;
+        let sv = &buf.saved;
+        let mut held = [
+            f.x.len(),
+            f.y.len(),
+            f.vx.len(),
+            f.vy.len(),
+            f.rho.len(),
+            f.p.len(),
+        ]
+        .into_iter()
+        .chain([free, buf.perm.len(), buf.id.len(), buf.deriv.len()])
+        .chain(
+            [sv.vx.len(), sv.vy.len(), sv.rho.len()]
+                .into_iter()
+                .filter(|_| scene.sizes.saved_velocities > 0),
+        )
+        .chain(
+            [sv.x.len(), sv.y.len()]
+                .into_iter()
+                .filter(|_| scene.sizes.saved_positions > 0),
+        );
+        if let Some(short) = held.find(|&len| len < need) {
+            return Err(Error::Capacity {
+                buffer: Buffer::Fluid,
+                needed: need,
+                capacity: short,
             });
         }
         // Where the Shepard filter keeps the unfiltered density (`unfiltered`).
@@ -587,8 +622,7 @@ impl<'a, R: Real> Simulation<'a, R> {
     /// (insertion sort: the runs are nearly in order), give the permutation (`buf.perm`: new
     /// slot -> old slot). Every per-particle array that lives across the phases of a step is
     /// gathered in parallel into a free array of its length, which then takes its place (the
-    /// XSPH sums are free here; without XSPH, through the rate buffer three at a time and
-    /// copied back).
+    /// first of the free pair: the XSPH sums, or the spare arrays without XSPH).
     fn sort_fluid<E: Executor>(&mut self, exec: &E) -> Result<(), Error> {
         let n = self.n;
         let b = &mut self.buf;
@@ -640,23 +674,18 @@ impl<'a, R: Real> Simulation<'a, R> {
             &mut sv.x,
             &mut sv.y,
         ];
-        let free = b.xsph_x.len();
-        if free >= n && kept.iter().all(|a| a.is_empty() || a.len() == free) {
-            // The XSPH sums are free until the next pair loop: each array is gathered into
-            // the free one, which then takes its place (one pass, no copy back).
-            for a in kept {
-                if !a.is_empty() {
-                    permute_into(exec, perm, a, b.xsph_x);
-                    core::mem::swap(a, &mut b.xsph_x);
-                }
-            }
+        // The free pair (the XSPH sums or the spare arrays) is free until the next pair loop:
+        // each array is gathered into it, and then takes its place (one pass, no copy back).
+        let free = if b.xsph_x.is_empty() {
+            &mut b.spare_x
         } else {
-            let scratch = &mut b.deriv[..n];
-            let [x, y, vx, vy, rho, p, kvx, kvy, krho, kx, ky] = kept;
-            permute3(exec, perm, scratch, [&mut **x, &mut **y, &mut **vx]);
-            permute3(exec, perm, scratch, [&mut **vy, &mut **rho, &mut **p]);
-            permute3(exec, perm, scratch, [&mut **kvx, &mut **kvy, &mut **krho]);
-            permute3(exec, perm, scratch, [&mut **kx, &mut **ky, &mut []]);
+            &mut b.xsph_x
+        };
+        for a in kept {
+            if !a.is_empty() {
+                permute_into(exec, perm, a, free);
+                core::mem::swap(a, free);
+            }
         }
         // The particle numbers last, through the sort index itself (no longer needed), which
         // then takes their place.
@@ -1039,7 +1068,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         exec: &E,
         t_new: R,
         walls: &Walls<R>,
-        new_state: impl Fn(&Old<R>, &Deriv<R>, (R, R), bool) -> NewState<R> + Sync,
+        new_state: impl Fn(&Old<R>, &Deriv<R>, (R, R)) -> NewState<R> + Sync,
         keep: Keep,
     ) -> Result<u64, Error> {
         let lim = Limits {
@@ -1076,7 +1105,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             Integrator::Euler | Integrator::Symplectic => (false, Keep::Nothing),
         };
         let two_dt = dt + dt;
-        let new_state = |o: &Old<R>, d: &Deriv<R>, xs: (R, R), may_hit: bool| {
+        let new_state = |o: &Old<R>, d: &Deriv<R>, xs: (R, R)| {
             let (ax, ay) = (d.ax, d.ay - g);
             let (ux, uy) = if xsph {
                 (o.vx + eps * xs.0, o.vy + eps * xs.1)
@@ -1098,7 +1127,7 @@ impl<'a, R: Real> Simulation<'a, R> {
                 vx,
                 vy,
             );
-            let hit = may_hit && walls.contain(o.x, &mut q);
+            let hit = walls.contain(o.x, &mut q);
             (q.0, q.1, q.2, q.3, rho, hit)
         };
         let reflections = self.update(exec, t_new, &walls, new_state, keep)?;
@@ -1154,7 +1183,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         let eps = self.scene.xsph_eps.unwrap_or(R::ZERO);
         let g = self.scene.g.unwrap_or(R::ZERO);
         let xsph = self.scene.xsph_eps.is_some();
-        let new_state = |o: &Old<R>, d: &Deriv<R>, xs: (R, R), may_hit: bool| {
+        let new_state = |o: &Old<R>, d: &Deriv<R>, xs: (R, R)| {
             let (ax, ay) = (d.ax, d.ay - g);
             let (ux, uy) = if xsph {
                 (o.vx + eps * xs.0, o.vy + eps * xs.1)
@@ -1167,7 +1196,7 @@ impl<'a, R: Real> Simulation<'a, R> {
                 o.vx + half * ax,
                 o.vy + half * ay,
             );
-            let hit = may_hit && walls.contain(o.x, &mut q);
+            let hit = walls.contain(o.x, &mut q);
             (q.0, q.1, q.2, q.3, o.rho + half * d.drho, hit)
         };
         self.update(exec, t_half, &walls, new_state, Keep::Start)
@@ -1197,7 +1226,7 @@ impl<'a, R: Real> Simulation<'a, R> {
         let eps = self.scene.xsph_eps.unwrap_or(R::ZERO);
         let g = self.scene.g.unwrap_or(R::ZERO);
         let xsph = self.scene.xsph_eps.is_some();
-        let new_state = |o: &Old<R>, d: &Deriv<R>, xs: (R, R), may_hit: bool| {
+        let new_state = |o: &Old<R>, d: &Deriv<R>, xs: (R, R)| {
             let (ax, ay) = (d.ax, d.ay - g);
             let (vx, vy) = (o.kept_vx + dt * ax, o.kept_vy + dt * ay);
             let (ux, uy) = if xsph {
@@ -1208,7 +1237,7 @@ impl<'a, R: Real> Simulation<'a, R> {
             let e = -(d.drho / o.rho) * dt;
             let rho = o.kept_rho * (two - e) / (two + e);
             let mut q = (o.x + half * ux, o.y + half * uy, vx, vy);
-            let hit = may_hit && walls.contain(o.x, &mut q);
+            let hit = walls.contain(o.x, &mut q);
             (q.0, q.1, q.2, q.3, rho, hit)
         };
         self.update(exec, t_new, &walls, new_state, Keep::Nothing)
@@ -1341,62 +1370,6 @@ fn permute_into<R: Real, E: Executor>(exec: &E, perm: &[u32], from: &[R], to: &m
     });
 }
 
-/// `a[s] = a[perm[s]]` for each of three arrays (an empty one is skipped), gathered into
-/// the three fields of `scratch` and copied back, both in parallel chunks.
-fn permute3<R: Real, E: Executor>(
-    exec: &E,
-    perm: &[u32],
-    scratch: &mut [Deriv<R>],
-    arrays: [&mut [R]; 3],
-) {
-    let n = perm.len();
-    let [a0, a1, a2] = arrays;
-    if a0.len() < n {
-        return;
-    }
-    let present = |a: &[R]| a.len() >= n;
-    let (p1, p2) = (present(a1), present(a2));
-    {
-        let (a0, a1, a2) = (&*a0, &*a1, &*a2);
-        exec.for_each_chunk(scratch, &|start, out| {
-            for (d, &p) in out.iter_mut().zip(&perm[start..]) {
-                let p = p as usize;
-                d.drho = a0[p];
-                if p1 {
-                    d.ax = a1[p];
-                }
-                if p2 {
-                    d.ay = a2[p];
-                }
-            }
-        });
-    }
-    let scratch = &*scratch;
-    fn cut<R>(a: &mut [R], n: usize, on: bool) -> &mut [R] {
-        if on {
-            &mut a[..n]
-        } else {
-            &mut a[..0]
-        }
-    }
-    exec.for_each_split((&mut a0[..n], (cut(a1, n, p1), cut(a2, n, p2))), &|start,
-                                                                            (
-        c0,
-        (c1, c2),
-    )| {
-        for (i, v) in c0.iter_mut().enumerate() {
-            let d = &scratch[start + i];
-            *v = d.drho;
-            if let Some(v) = c1.get_mut(i) {
-                *v = d.ax;
-            }
-            if let Some(v) = c2.get_mut(i) {
-                *v = d.ay;
-            }
-        }
-    });
-}
-
 /// What a new particle state must respect: finite, density within bounds, inside the tank
 /// and above the floor. `step` and `time` go into the error.
 struct Limits<R> {
@@ -1500,117 +1473,56 @@ fn check<R: Real>(
     }
 }
 
-/// The mutable per-particle arrays the update writes, cut into chunks alike.
-struct StateChunk<'c, R> {
-    x: &'c mut [R],
-    y: &'c mut [R],
-    vx: &'c mut [R],
-    vy: &'c mut [R],
-    rho: &'c mut [R],
-    kept_x: &'c mut [R],
-    kept_y: &'c mut [R],
-    kept_vx: &'c mut [R],
-    kept_vy: &'c mut [R],
-    kept_rho: &'c mut [R],
-}
-
-impl<R: Send> Chunks for StateChunk<'_, R> {
-    fn len(&self) -> usize {
-        self.x.len()
-    }
-    fn split_at(self, mid: usize) -> (Self, Self) {
-        let (x0, x1) = Chunks::split_at(self.x, mid);
-        let (y0, y1) = Chunks::split_at(self.y, mid);
-        let (vx0, vx1) = Chunks::split_at(self.vx, mid);
-        let (vy0, vy1) = Chunks::split_at(self.vy, mid);
-        let (r0, r1) = Chunks::split_at(self.rho, mid);
-        let (kx0, kx1) = Chunks::split_at(self.kept_x, mid);
-        let (ky0, ky1) = Chunks::split_at(self.kept_y, mid);
-        let (kvx0, kvx1) = Chunks::split_at(self.kept_vx, mid);
-        let (kvy0, kvy1) = Chunks::split_at(self.kept_vy, mid);
-        let (kr0, kr1) = Chunks::split_at(self.kept_rho, mid);
-        (
-            StateChunk {
-                x: x0,
-                y: y0,
-                vx: vx0,
-                vy: vy0,
-                rho: r0,
-                kept_x: kx0,
-                kept_y: ky0,
-                kept_vx: kvx0,
-                kept_vy: kvy0,
-                kept_rho: kr0,
-            },
-            StateChunk {
-                x: x1,
-                y: y1,
-                vx: vx1,
-                vy: vy1,
-                rho: r1,
-                kept_x: kx1,
-                kept_y: ky1,
-                kept_vx: kvx1,
-                kept_vy: kvy1,
-                kept_rho: kr1,
-            },
-        )
-    }
-}
-
-impl<R: Real> StateChunk<'_, R> {
-    /// Slot `i`'s old state (zeros for what is not kept).
-    #[inline(always)]
-    fn old(&self, i: usize) -> Old<R> {
-        let kept = |a: &[R]| a.get(i).copied().unwrap_or(R::ZERO);
-        Old {
-            x: self.x[i],
-            y: self.y[i],
-            vx: self.vx[i],
-            vy: self.vy[i],
-            rho: self.rho[i],
-            kept_vx: kept(self.kept_vx),
-            kept_vy: kept(self.kept_vy),
-            kept_rho: kept(self.kept_rho),
-        }
-    }
-}
-
 /// The two passes of every update, both in parallel chunks. Pass 1: each fluid particle's
-/// new state (`new_state(old state, rates, XSPH sums)`) and its check, into flags; nothing
+/// new state (`new_state(old state, rates, XSPH sums)`) and its check into flags, the new
+/// state into storage free during the update (density and velocity over the slot's rates,
+/// each slot read before it is written; the positions into the free pair, the XSPH sums or
+/// the spare arrays, [`Buffers::spare_x`]); nothing
 /// of the state is written. The first failure by particle number (a min-reduction, exact in
-/// any order) is returned as the error. Pass 2 computes the same new states again (the same
-/// function of the same inputs: the same bits), saves what `keep` asks of the old state and
-/// writes them, each slot its own. Returns the wall reflections.
+/// any order) is returned as the error. Pass 2, when nothing failed: the arrays trade places
+/// (the new positions become the state, the old ones free, or kept by `keep`; what `keep`
+/// asks of the old velocity and density becomes the kept arrays) and the new velocity and
+/// density are copied from the rates, each slot its own. Returns the wall reflections.
 fn update_fluid<R: Real, E: Executor>(
     exec: &E,
     b: &mut Buffers<'_, R>,
     n: usize,
     lim: &Limits<R>,
     walls: &Walls<R>,
-    new_state: impl Fn(&Old<R>, &Deriv<R>, (R, R), bool) -> NewState<R> + Sync,
+    new_state: impl Fn(&Old<R>, &Deriv<R>, (R, R)) -> NewState<R> + Sync,
     keep: Keep,
 ) -> Result<u64, Error> {
-    let deriv = &b.deriv[..n];
-    let (xs_x, xs_y) = (&*b.xsph_x, &*b.xsph_y);
-    let xs = |s: usize| {
-        (
-            xs_x.get(s).copied().unwrap_or(R::ZERO),
-            xs_y.get(s).copied().unwrap_or(R::ZERO),
-        )
-    };
-    let cut = |a: &[R]| a.len().min(n);
-    let kept_len = (cut(b.saved.x), cut(b.saved.vx));
-    // Pass 1: new states and checks.
+    let xsph = !b.xsph_x.is_empty();
+    // Pass 1: new states into free storage, checks into flags.
     {
         let (f, sv) = (&b.fluid, &b.saved);
-        exec.for_each_chunk(&mut b.perm[..n], &|start, flags| {
+        let (nx, ny) = if xsph {
+            (&mut *b.xsph_x, &mut *b.xsph_y)
+        } else {
+            (&mut *b.spare_x, &mut *b.spare_y)
+        };
+        let chunk = (
+            &mut b.perm[..n],
+            (&mut b.deriv[..n], (&mut nx[..n], &mut ny[..n])),
+        );
+        exec.for_each_split(chunk, &|start, (flags, (deriv, (nx, ny)))| {
             for (i, fl) in flags.iter_mut().enumerate() {
-                let s = start + i;
-                let o = Old::at(f, sv, s);
-                let (x, y, vx, vy, rho, hit) = new_state(&o, &deriv[s], xs(s), true);
+                let o = Old::at(f, sv, start + i);
+                let xs = if xsph {
+                    (nx[i], ny[i])
+                } else {
+                    (R::ZERO, R::ZERO)
+                };
+                let (x, y, vx, vy, rho, hit) = new_state(&o, &deriv[i], xs);
                 let bad = check(lim, walls, 0, x, y, vx, vy, rho).is_some();
                 *fl = (hit as u32 * REFLECTED) | (bad as u32 * FAILED);
+                deriv[i] = Deriv {
+                    drho: rho,
+                    ax: vx,
+                    ay: vy,
+                };
+                nx[i] = x;
+                ny[i] = y;
             }
         });
     }
@@ -1623,57 +1535,39 @@ fn update_fluid<R: Real, E: Executor>(
             first = Some((id, s));
         }
     }
+    let (f, sv) = (&mut b.fluid, &mut b.saved);
+    let (nx, ny) = if xsph {
+        (&mut b.xsph_x, &mut b.xsph_y)
+    } else {
+        (&mut b.spare_x, &mut b.spare_y)
+    };
     if let Some((id, s)) = first {
-        let (f, sv) = (&b.fluid, &b.saved);
-        let o = Old::at(f, sv, s);
-        let (x, y, vx, vy, rho, _) = new_state(&o, &deriv[s], xs(s), true);
-        if let Some(e) = check(lim, walls, id as usize, x, y, vx, vy, rho) {
+        let d = &b.deriv[s];
+        if let Some(e) = check(lim, walls, id as usize, nx[s], ny[s], d.ax, d.ay, d.drho) {
             return Err(e);
         }
     }
-    // Pass 2: write.
-    let flags = &b.perm[..n];
-    let (f, sv) = (&mut b.fluid, &mut b.saved);
-    let chunk = StateChunk {
-        x: &mut f.x[..n],
-        y: &mut f.y[..n],
-        vx: &mut f.vx[..n],
-        vy: &mut f.vy[..n],
-        rho: &mut f.rho[..n],
-        kept_x: &mut sv.x[..kept_len.0],
-        kept_y: &mut sv.y[..kept_len.0],
-        kept_vx: &mut sv.vx[..kept_len.1],
-        kept_vy: &mut sv.vy[..kept_len.1],
-        kept_rho: &mut sv.rho[..kept_len.1],
-    };
-    exec.for_each_split(chunk, &|start, c| {
-        for i in 0..c.x.len() {
-            let s = start + i;
-            let o = c.old(i);
-            // The wall safety net changes a state only where pass 1 saw it hit (`contain`
-            // leaves a state it does not reflect untouched): the same bits without the call.
-            let may_hit = flags[s] & REFLECTED != 0;
-            let (x, y, vx, vy, rho, _) = new_state(&o, &deriv[s], xs(s), may_hit);
-            match keep {
-                Keep::Nothing => {}
-                Keep::Previous => {
-                    c.kept_vx[i] = o.vx;
-                    c.kept_vy[i] = o.vy;
-                    c.kept_rho[i] = o.rho;
-                }
-                Keep::Start => {
-                    c.kept_x[i] = o.x;
-                    c.kept_y[i] = o.y;
-                    c.kept_vx[i] = o.vx;
-                    c.kept_vy[i] = o.vy;
-                    c.kept_rho[i] = o.rho;
-                }
-            }
-            c.x[i] = x;
-            c.y[i] = y;
-            c.vx[i] = vx;
-            c.vy[i] = vy;
-            c.rho[i] = rho;
+    // Pass 2: the new positions take the state's place (the old ones go where `keep` asks,
+    // or become free), the old velocity and density become the kept ones if asked (the
+    // arrays they replace, free, receive the new ones).
+    if keep == Keep::Start {
+        core::mem::swap(&mut sv.x, &mut f.x);
+        core::mem::swap(&mut sv.y, &mut f.y);
+    }
+    core::mem::swap(&mut f.x, nx);
+    core::mem::swap(&mut f.y, ny);
+    if keep != Keep::Nothing {
+        core::mem::swap(&mut sv.vx, &mut f.vx);
+        core::mem::swap(&mut sv.vy, &mut f.vy);
+        core::mem::swap(&mut sv.rho, &mut f.rho);
+    }
+    let deriv = &b.deriv[..n];
+    let chunk = (&mut f.vx[..n], (&mut f.vy[..n], &mut f.rho[..n]));
+    exec.for_each_split(chunk, &|start, (vx, (vy, rho))| {
+        for (i, d) in deriv[start..start + vx.len()].iter().enumerate() {
+            vx[i] = d.ax;
+            vy[i] = d.ay;
+            rho[i] = d.drho;
         }
     });
     Ok(reflections)
