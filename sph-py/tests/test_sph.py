@@ -43,7 +43,8 @@ def test_an_override_changes_both_alike(tmp_path):
 
 def test_gauges_are_those_of_gauges_csv(tmp_path):
     r = sph.run(str(CASE), out=str(tmp_path / "py"))
-    csv = np.loadtxt(tmp_path / "py" / "gauges.csv", delimiter=",", skiprows=2)
+    # One header line (t,WG1,...); comment lines, if any, start with #.
+    csv = np.loadtxt(tmp_path / "py" / "gauges.csv", delimiter=",", skiprows=1, comments="#")
     assert r["eta"].shape == (3, csv.shape[0])
     np.testing.assert_allclose(r["t"], csv[:, 0], atol=5e-7)
     np.testing.assert_allclose(r["eta"].T, csv[:, 1:], rtol=1e-6, atol=1e-9)
