@@ -70,7 +70,8 @@ fn run<'py>(
     opts.threads = threads.max(1);
     opts.write_files = out.is_some();
     let o = py.detach(|| run_case(&c, &opts)).map_err(|e| match e {
-        RunError::Input(e) => InputError::new_err(e.to_string()),
+        // Located as `sph run` locates them (file and line, or the override), same message.
+        RunError::Input(e) => InputError::new_err(c.locate(e).to_string()),
         RunError::Numerical(m) => NumericalError::new_err(m),
         RunError::Io(m) => OutputError::new_err(m),
     })?;
