@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The default accuracy-versus-time study (docs/performance.md, "Accuracy against cost"), in one
+# The default accuracy-versus-time study (docs/reports/performance.md, "Accuracy against cost"), in one
 # command:
 # the three sweeps (still water, fault rupture, dam break; one file per scene because a sweep
 # has one base case) and the Pareto picture. About 20 minutes on 2 cores.

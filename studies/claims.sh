@@ -3,7 +3,7 @@
 # typing them: the coarse default run's particles, steps and wall reflections (`sph run` with no
 # case), and the list of golden files with the test that checks each.
 #
-# The README's picture, docs/gauges_stacked_coarse_default.svg, is the run's own
+# The README's picture, docs/figures/gauges_stacked_coarse_default.svg, is the run's own
 # gauges_stacked.svg: with --check the script fails when the committed picture is not the file
 # the run writes today (.ci/run does this), with --write it copies the new picture over it.
 #
@@ -48,7 +48,7 @@ for f in tests/golden/*; do
   echo "- \`$f\`: $what (checked by ${by% })"
 done
 
-picture=docs/gauges_stacked_coarse_default.svg
+picture=docs/figures/gauges_stacked_coarse_default.svg
 case $mode in
   --check)
     if ! cmp -s "$out/coarse_default/gauges_stacked.svg" "$picture"; then

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fault injection (docs/reliability.md): `kill -9` at random moments, and SIGINT, SIGTERM and
+# Fault injection (docs/reports/reliability.md): `kill -9` at random moments, and SIGINT, SIGTERM and
 # SIGHUP part way, of `sph run` on the still-water tank (dx = 0.01 m to 0.4 s, checkpoints every
 # 25 steps, three snapshots, one thread), and two runs started into one folder. Prints a table:
 # trials tried, held, failed.

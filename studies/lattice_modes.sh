@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Lattice modes of a still tank: which h/dx let rows or columns slide against each other, and
 # how fast, measured beside the linear analysis of the square lattice (sph_host::lattice).
-# Reproduces the table of docs/validation.md, "Why some h/dx grow a lattice mode"
+# Reproduces the table of docs/reports/validation.md, "Why some h/dx grow a lattice mode"
 # (recorded 2026-12-17).
 #
 # A 0.5 m tank, 0.2 m deep, the shipped cases' settings (Shepard every 10 steps, XSPH 0.5,

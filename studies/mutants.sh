@@ -3,7 +3,7 @@
 # or return value changed in one function) is built and the kernel's own tests are run against
 # it; a mutant that no test fails on is "missed". The golden-file test (tests/tiny_scene.rs) and
 # the doc tests are left out, so that a caught mutant is caught by a test that checks physics or
-# geometry, not by a pinned hash. Results per module and the survivors: docs/testing.md.
+# geometry, not by a pinned hash. Results per module and the survivors: docs/reports/testing.md.
 #
 # Usage: studies/mutants.sh [MODULE...]   (default: terms eos wendland boundary motion)
 # ITERATE=1 re-tests only the mutants a previous run in the same folder did not catch.

@@ -3,7 +3,7 @@
 #   tank length 3.0 / 5.5 / 7.5 m at dx = 0.006 (Figs 5-6),
 #   plate displacement 0.03 / 0.06 / 0.09 m in the 3 m tank (Fig. 8),
 #   resolution 0.006 against 0.003 at WG1 (Fig. 7; the 0.003 run is
-#   separate: see docs/validation.md).
+#   separate: see docs/reports/validation.md).
 # Usage: studies/paper_studies.sh [SPH_BINARY] [OUT_DIR] [THREADS]
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The propagation study's table (docs/validation.md, propagation): SPH gauges against linear
+"""The propagation study's table (docs/reports/validation.md, propagation): SPH gauges against linear
 theory for cases/propagation.toml.
 
 For each resolution RUNS/wave_<ppd>/gauges.csv (and its still-water control

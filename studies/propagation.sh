@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The propagation study (docs/validation.md, "Propagation"): cases/propagation.toml, a small
+# The propagation study (docs/reports/validation.md, "Propagation"): cases/propagation.toml, a small
 # uplift (linear crest 4 % of the 0.1 m depth) in a 2.5 m tank with gauges 1 to 15 depths beyond
 # the plate's edge, at 10, 20 and 40 particles per depth, each with a still-water control (the
 # same case with the plate off) whose gauge drift is subtracted; the crest, the RMS of the series
@@ -10,7 +10,7 @@
 #                                                  about eight times as long as 40)
 #
 # SETS="KEY=VALUE ..." adds --set overrides to every run, wave and control, e.g.
-# SETS="shepard.method=mls h_over_dx=2.0" (docs/validation.md, "Propagation").
+# SETS="shepard.method=mls h_over_dx=2.0" (docs/reports/validation.md, "Propagation").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-out/propagation}

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 # Pressure noise along the ramp's slope (rms of p - kernel-weighted mean p of the fluid around,
 # over fluid particles within 2h of the slope) and max |rho/rho0 - 1|, from the snapshots of
-# /tmp/ramp_mirror and /tmp/ramp_dummy (docs/validation.md, the ramp; dx = 0.012, h = 1.5 dx).
+# /tmp/ramp_mirror and /tmp/ramp_dummy (docs/reports/validation.md, the ramp; dx = 0.012, h = 1.5 dx).
 import csv, math, sys
 dx=0.012; h=1.5*dx; R=2*h; aD=7/(4*math.pi*h*h)
 def W(r):

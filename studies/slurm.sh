@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A sweep under a real Slurm on one machine (docs/sweeps.md, "Slurm"): installs Debian's Slurm
+# A sweep under a real Slurm on one machine (docs/reference/sweeps.md, "Slurm"): installs Debian's Slurm
 # and MUNGE when missing, starts a one-node cluster (munged, slurmctld and slurmd on localhost),
 # submits the sweep as a job array (sbatch --array=1-TASKS, one shard a task, `--shard slurm`),
 # merges in a job that depends on the array, then runs the same sweep in one process and checks

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The solitary-wave study's tables (docs/validation.md, "Solitary wave"): SPH gauges of
+"""The solitary-wave study's tables (docs/reports/validation.md, "Solitary wave"): SPH gauges of
 cases/solitary.toml against the solitary-wave relations.
 
 For each resolution RUNS/wave_<ppd>/gauges.csv (eta = y_surface - D) and its still-water control

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The solitary-wave study (docs/validation.md, "Solitary wave"): cases/solitary.toml, a crest of
+# The solitary-wave study (docs/reports/validation.md, "Solitary wave"): cases/solitary.toml, a crest of
 # 15 % of the 0.1 m depth started at x0 = 0.6 m in a flat 3.2 m channel, gauges every 2 depths
 # from the start to 20 depths on, at 10, 20 and 40 particles per depth, each with a still-water
 # control (the same case with initial.wave = "none") whose gauge drift is subtracted; the crest

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Still water: does the free surface stay where it is? Reproduces the tables of
-# docs/validation.md, "A free surface at rest" (recorded 2026-12-17).
+# docs/reports/validation.md, "A free surface at rest" (recorded 2026-12-17).
 #
 # A 0.5 m tank, 0.2 m deep, three gauges (x = 0.125, 0.25, 0.375 m), 3 s, with each suspect of
 # a drifting level switched on and off (`sph-host/examples/still_drift.rs` prints the rows; its

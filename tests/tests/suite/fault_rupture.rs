@@ -556,7 +556,7 @@ fn coarse_fault_rupture_run_sends_a_wave_past_the_gauges() {
         "the summary names the reference level"
     );
     // The still-water drift before the plate moves (1.09 s), at every gauge: the level falls
-    // (the Shepard filter at the free surface, docs/validation.md "Still water"), by about a
+    // (the Shepard filter at the free surface, docs/reports/validation.md "Still water"), by about a
     // millimetre at this spacing; the detector's level at t = 0 is about half of h below D.
     assert_eq!(o.get("gauge_level"), Some("initial"));
     let t_still = num("gauge_still_drift_t");

@@ -6,7 +6,7 @@
 //! replaced while a run writes into it, a folder reused by another run (its files listed in
 //! its manifest), a forgotten `--resume`, sweeps that are signalled, locked, or hold points of
 //! another solver, memory and thread limits, `nohup`, and damaged or foreign checkpoints
-//! (docs/reliability.md lists the promises these tests hold the program to).
+//! (docs/reports/reliability.md lists the promises these tests hold the program to).
 //!
 //! The scene is the still-water tank, small: `dx = 0.02` runs 0.3 s in well under a second,
 //! `dx = 0.01` runs 0.4 s in a few seconds (long enough to be signalled part way).

@@ -1,6 +1,6 @@
 //! Why h/dx = 1.3 grows a column mode in a still tank, and h/dx = 1.5 a bed mode at 40
 //! particles per depth: the square lattice is unstable to shear under pressure at those
-//! smoothing lengths (`sph_host::lattice`, docs/validation.md "Why some h/dx grow a lattice
+//! smoothing lengths (`sph_host::lattice`, docs/reports/validation.md "Why some h/dx grow a lattice
 //! mode").
 //!
 //! The analysis of the infinite lattice says which h/dx are unstable, at which wavenumber and

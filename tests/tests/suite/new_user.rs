@@ -138,9 +138,10 @@ fn snapshots_at_an_interval_start_at_t_zero_and_keep_the_list() {
     );
 }
 
-/// The keys of docs/cases.md's key table (`provenance.*` aside).
+/// The keys of docs/reference/cases.md's key table (`provenance.*` aside).
 fn documented_keys() -> Vec<String> {
-    let doc = fs::read_to_string(sph_tests::workspace_root().join("docs/cases.md")).unwrap();
+    let doc =
+        fs::read_to_string(sph_tests::workspace_root().join("docs/reference/cases.md")).unwrap();
     let table = doc
         .split("## Keys")
         .nth(1)
@@ -168,7 +169,10 @@ fn the_help_and_the_docs_list_every_key_of_the_schema() {
     let mut doc = documented_keys();
     schema.sort();
     doc.sort();
-    assert_eq!(doc, schema, "docs/cases.md's key table against the schema");
+    assert_eq!(
+        doc, schema,
+        "docs/reference/cases.md's key table against the schema"
+    );
     let help = String::from_utf8(ok(&["run", "--help"]).stdout).unwrap();
     // The keys the README uses, and every other.
     for k in sph_host::schema::KEYS {

@@ -21,7 +21,7 @@ fn probes_read_the_particles_pressure_field_in_still_water() {
     // pressures of the particles in the tank's interior, P(y) = a + b y, evaluated at the
     // probe's height. The probe must agree with it to 1 % of the local hydrostatic pressure at
     // every sample over 1 s, while the field itself drifts off rho0 g (D - y) (recorded, see
-    // docs/validation.md, pressure probes).
+    // docs/reports/validation.md, pressure probes).
     let cfg = still_water(0.02);
     let mut worst_fit = 0.0_f64;
     let mut worst_hydro = 0.0_f64;
@@ -64,7 +64,7 @@ fn probes_read_the_particles_pressure_field_in_still_water() {
         "probe against the particles' pressure: {worst_fit}"
     );
     // The tank's own pressure is within 3 % of rho0 g D of hydrostatic over the second (about
-    // 2.7 % at this dx, see docs/validation.md); the 1 % holds at the start (next test).
+    // 2.7 % at this dx, see docs/reports/validation.md); the 1 % holds at the start (next test).
     assert!(
         worst_hydro < 0.03,
         "probe against hydrostatic: {worst_hydro}"
@@ -99,7 +99,7 @@ fn worst_off_hydrostatic(c_s: Option<f64>) -> f64 {
 #[test]
 fn with_twice_the_sound_speed_the_probes_stay_within_1_percent_of_hydrostatic() {
     // The still tank's pressure settles about g D / c_s^2 above rho0 g (D - y) (the weak
-    // compressibility of the discrete equilibrium, docs/validation.md): 2-3 % at the default
+    // compressibility of the discrete equilibrium, docs/reports/validation.md): 2-3 % at the default
     // c_s = 10 sqrt(g D), within 1 % at 20 sqrt(g D). Measured 2026-12-17: 0.0318 and 0.0102.
     let default = worst_off_hydrostatic(None);
     let stiff = worst_off_hydrostatic(Some(20.0 * (G * D).sqrt()));

@@ -305,7 +305,7 @@ fn report(name: &str, seen: &Seen) {
 fn still_water_with_the_mirror_ramp_is_calm_at_its_rounded_foot() {
     // 1.5 s at dx = 0.02 (the ramp's face is three particles high), ghost walls, no plate.
     // The foot rounded by its arc and the columns over the ramp fitted to the floor (SPEC 3.3,
-    // docs/validation.md, the ramp): measured, max |rho/rho0 - 1| 0.0104 after 0.5 s, within
+    // docs/reports/validation.md, the ramp): measured, max |rho/rho0 - 1| 0.0104 after 0.5 s, within
     // 0.1 m of the foot at most 0.070 m/s after 0.5 s, no wall reflection. With the sharp foot
     // and the lattice cut at the slope: 1.13 m/s at (0.815, 0.0025), 1.7 dx from the foot, and
     // 1004 reflections.
@@ -325,7 +325,7 @@ fn still_water_with_the_mirror_ramp_is_calm_at_its_rounded_foot() {
 fn still_water_with_the_mirror_ramp_stays_calm_at_its_top() {
     // 3 s at dx = 0.02. Under the ramp's convex top the face's and the slope's ghosts share
     // the solid, each fading out where the other takes over (`ramp_ghosts.rs`, continuity).
-    // Measured (docs/validation.md, the ramp): the fastest particle 0.128 m/s after 0.5 s (at
+    // Measured (docs/reports/validation.md, the ramp): the fastest particle 0.128 m/s after 0.5 s (at
     // the top, (0.608, 0.063), at 2.94 s; to 1.5 s 0.078 m/s, over the slope's lower half
     // near the surface), no wall reflection; bounded, not growing, to 4.5 s.
     // With each ghost kept whole on its side of the bisector instead, the fluid beside the

@@ -66,7 +66,7 @@ fn a_coarse_solitary_wave_keeps_its_crest_and_celerity_over_fourteen_depths() {
     let crests: Vec<(f64, f64)> = (1..=xs.len()).map(|k| crest(&wave, &still, k)).collect();
     eprintln!("crests (t_mid, height): {crests:?}");
     for (k, &(t, h)) in crests.iter().enumerate() {
-        // Measured (2026-12-17): see docs/validation.md, "Solitary wave".
+        // Measured (2026-12-17): see docs/reports/validation.md, "Solitary wave".
         assert!(
             (0.70 * a..=1.05 * a).contains(&h),
             "WG{}: crest {h} m at {t} s, expected 0.70-1.05 A",

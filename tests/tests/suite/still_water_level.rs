@@ -1,4 +1,4 @@
-//! A still tank's free surface stays where it is (docs/validation.md, "Still water").
+//! A still tank's free surface stays where it is (docs/reports/validation.md, "Still water").
 //!
 //! Shepard's filter (SPEC 1.5) is a weighted mean of the densities around a particle; at the
 //! free surface those lie below it, where the hydrostatic density is higher, so each filter
