@@ -20,20 +20,30 @@ fn output(cmd: &str, args: &[&str]) -> Option<String> {
 fn main() {
     let commit = output("git", &["rev-parse", "--short=7", "HEAD"]);
     let commit = commit.unwrap_or_else(|| "unknown".into());
-    // Rebuild when HEAD moves: HEAD itself and the ref it names (in a worktree, under its own
-    // git folder), and packed refs.
+    // Rebuild when HEAD moves: HEAD itself, the folder of the ref it names (in a worktree,
+    // under its own git folder; the folder, because a commit may create the loose ref), and
+    // packed refs. Only paths that exist: cargo counts a missing one as changed on every
+    // build, which would rebuild the host each time cargo runs (a fresh clone may have no
+    // loose ref, a repository no packed-refs).
+    let watch = |p: &Path| {
+        if p.exists() {
+            println!("cargo:rerun-if-changed={}", p.display());
+        }
+    };
     if let Some(head) = output(
         "git",
         &["rev-parse", "--path-format=absolute", "--git-path", "HEAD"],
     ) {
-        println!("cargo:rerun-if-changed={head}");
+        watch(Path::new(&head));
         if let Ok(text) = std::fs::read_to_string(&head) {
             if let Some(r) = text.trim().strip_prefix("ref: ") {
                 if let Some(p) = output(
                     "git",
                     &["rev-parse", "--path-format=absolute", "--git-path", r],
                 ) {
-                    println!("cargo:rerun-if-changed={p}");
+                    if let Some(dir) = Path::new(&p).parent() {
+                        watch(dir);
+                    }
                 }
             }
         }
@@ -42,10 +52,7 @@ fn main() {
         "git",
         &["rev-parse", "--path-format=absolute", "--git-common-dir"],
     ) {
-        println!(
-            "cargo:rerun-if-changed={}",
-            Path::new(&p).join("packed-refs").display()
-        );
+        watch(&Path::new(&p).join("packed-refs"));
     }
     let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
     let compiler = output(&rustc, &["--version"]).unwrap_or_else(|| "rustc (unknown)".into());

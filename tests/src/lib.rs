@@ -131,6 +131,11 @@ pub fn cases_dir() -> std::path::PathBuf {
 
 /// The `sph` binary of the profile these tests run under, built once per test binary (by
 /// `cargo build`, so a test that runs the command line always runs the current code).
+///
+/// It is built as `cargo test --workspace` builds it (`cargo test --workspace --no-run`:
+/// sph-host's own integration test asks for the binary), with the features of the whole
+/// workspace. Under `cargo test --workspace` that build is already done and costs a second;
+/// `cargo build -p sph-host --bin sph` would unify fewer features and compile the host again.
 pub fn sph_binary() -> &'static std::path::Path {
     use std::path::{Path, PathBuf};
     use std::process::Command;
@@ -138,12 +143,15 @@ pub fn sph_binary() -> &'static std::path::Path {
     BIN.get_or_init(|| {
         let mut cmd = Command::new(env!("CARGO"));
         cmd.current_dir(workspace_root())
-            .args(["build", "--quiet", "-p", "sph-host", "--bin", "sph"]);
+            .args(["test", "--quiet", "--workspace", "--no-run"]);
         if !cfg!(debug_assertions) {
             cmd.arg("--release");
         }
         let status = cmd.status().expect("cargo runs");
-        assert!(status.success(), "cargo build -p sph-host failed: {status}");
+        assert!(
+            status.success(),
+            "cargo test --workspace --no-run failed: {status}"
+        );
         // A test binary is target/<profile>/deps/NAME-<hash>; sph is in target/<profile>.
         let exe = std::env::current_exe().expect("test binary path");
         let dir = exe
