@@ -515,25 +515,17 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
     /// order.
     #[inline(always)]
     fn scatter<L: Lanes<R = R>>(&mut self, idx: &[u32], n: usize, back: &Back<L>) {
-        let mut t = [[R::ZERO; BLOCK]; 5];
-        back.drho.store(&mut t[0]);
-        back.force.0.store(&mut t[1]);
-        back.force.1.store(&mut t[2]);
+        let shares = (back.drho, back.force.0, back.force.1);
+        L::add_to_slots(self.out, idx, self.w0, n, shares);
         if X::ON {
-            back.xs.0.store(&mut t[3]);
-            back.xs.1.store(&mut t[4]);
-        }
-        for (l, &b) in idx.iter().enumerate().take(n) {
-            let j = (b as usize).wrapping_sub(self.w0);
-            if let Some(o) = self.out.get_mut(j) {
-                o.drho += t[0][l];
-                o.ax += t[1][l];
-                o.ay += t[2][l];
-            }
-            if X::ON {
+            let mut t = [[R::ZERO; BLOCK]; 2];
+            back.xs.0.store(&mut t[0]);
+            back.xs.1.store(&mut t[1]);
+            for (l, &b) in idx.iter().enumerate().take(n) {
+                let j = (b as usize).wrapping_sub(self.w0);
                 if let (Some(x), Some(y)) = (self.xs_out.0.get_mut(j), self.xs_out.1.get_mut(j)) {
-                    *x += t[3][l];
-                    *y += t[4][l];
+                    *x += t[0][l];
+                    *y += t[1][l];
                 }
             }
         }

@@ -46,8 +46,10 @@ pub const REAL_FIELDS_FLUID: usize = 6;
 /// Real-valued fields per boundary point: raw (x, y, vx, vy) and sorted (x, y, vx, vy, rho, p).
 pub const REAL_FIELDS_POINT: usize = 10;
 
-/// Rates of one fluid particle from the pair loop, in the fluid's (cell) order.
+/// Rates of one fluid particle from the pair loop, in the fluid's (cell) order. `repr(C)`:
+/// the vector paths add a register's lanes to `drho` and `ax` as one pair ([`crate::simd`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
 pub struct Deriv<R> {
     /// d rho / dt \[kg/m^3/s\] (SPEC 1.2); the Shepard pass stores the filtered density here.
     pub drho: R,

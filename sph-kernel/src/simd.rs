@@ -40,9 +40,11 @@
 //! with a [`Checked`] path, made only by [`VectorPath::check`] after the CPU itself said it has
 //! every feature those functions enable or imply and the OS saves their registers
 //! ([`CpuWords::allow`]), or when the build itself enables every one of them. Memory is
-//! touched only through bounds-checked slices of exactly one register's length, or by gathers
-//! whose indices are first clamped to the slice.
+//! touched only through bounds-checked slices of exactly one register's length, by gathers
+//! whose indices are first clamped to the slice, or through one bounds-checked `&mut Deriv`
+//! (b's share of a pair, `repr(C)`: its three fields at known offsets).
 
+use crate::particles::Deriv;
 use crate::real::Real;
 use core::ops::{Add, Div, Mul, Sub};
 
@@ -337,6 +339,30 @@ pub trait Lanes:
     /// The fields of the neighbours `list.idx[at..at + WIDTH]` (an index past the source reads
     /// its last point; an empty source reads zeros).
     fn gather(src: &Source<'_, Self::R>, idx: &[u32], at: usize) -> Gathered<Self>;
+    /// Adds lane `l` of `drho`, `ax` and `ay` to the rates `out[idx[l] - w0]`, for the lanes
+    /// `l < n` in lane order (`n <= WIDTH`); a slot outside `out` is skipped. Each slot gets
+    /// one `+` per field, so every path gives the same bits. This default is the scalar twin
+    /// of the register-wide versions.
+    #[inline(always)]
+    fn add_to_slots(
+        out: &mut [Deriv<Self::R>],
+        idx: &[u32],
+        w0: usize,
+        n: usize,
+        (drho, ax, ay): (Self, Self, Self),
+    ) {
+        let mut t = [[Self::R::ZERO; BLOCK]; 3];
+        drho.store(&mut t[0]);
+        ax.store(&mut t[1]);
+        ay.store(&mut t[2]);
+        for (l, &b) in idx.iter().enumerate().take(n) {
+            if let Some(o) = out.get_mut((b as usize).wrapping_sub(w0)) {
+                o.drho += t[0][l];
+                o.ax += t[1][l];
+                o.ay += t[2][l];
+            }
+        }
+    }
 }
 
 /// Appends to `list`, in order, the candidates `b` in `run` of a source (its positions `x`,
@@ -553,7 +579,7 @@ mod x86 {
     //! only on a CPU that has the feature (see `avx2_f64`), so each instruction can execute.
     //! Memory operands are slices of exactly one register, bounds-checked when sliced.
 
-    use super::{Gathered, Lanes, List, OnLanes, Source, BLOCK};
+    use super::{Deriv, Gathered, Lanes, List, OnLanes, Source, BLOCK};
     use core::arch::x86_64::*;
     use core::ops::{Add, Div, Mul, Sub};
 
@@ -761,6 +787,21 @@ mod x86 {
         }
     }
 
+    /// `o.drho += d`, `o.ax += a` and `o.ay += y` for `da = [d, a]` and the low lane `y` of
+    /// `ys`: the scalar `+` of each field, two of them in one instruction.
+    #[inline(always)]
+    fn add_lane(o: &mut Deriv<f64>, da: __m128d, ys: __m128d) {
+        let p: *mut f64 = (o as *mut Deriv<f64>).cast();
+        // SAFETY: `Deriv` is `repr(C)` with three f64 fields, so `p` points to `drho`, `p + 1`
+        // to `ax` and `p + 2` to `ay` of the one `Deriv` that `o` borrows exclusively (two
+        // readable and writable f64 at `p`, one at `p + 2`; unaligned loads are allowed).
+        unsafe {
+            _mm_storeu_pd(p, _mm_add_pd(_mm_loadu_pd(p), da));
+            let y = p.add(2);
+            _mm_store_sd(y, _mm_add_sd(_mm_load_sd(y), ys));
+        }
+    }
+
     impl Lanes for Avx2F64 {
         type R = f64;
         type Mask = __m256d;
@@ -838,6 +879,43 @@ mod x86 {
                     p: Avx2F64(_mm256_i32gather_pd::<8>(src.p.as_ptr(), v)),
                     vx: Avx2F64(_mm256_i32gather_pd::<8>(src.vx.as_ptr(), v)),
                     vy: Avx2F64(_mm256_i32gather_pd::<8>(src.vy.as_ptr(), v)),
+                }
+            }
+        }
+
+        #[inline(always)]
+        fn add_to_slots(
+            out: &mut [Deriv<f64>],
+            idx: &[u32],
+            w0: usize,
+            n: usize,
+            (drho, ax, ay): (Self, Self, Self),
+        ) {
+            // SAFETY: register operands only (the memory is touched in `add_lane`).
+            let (pairs, ys) = unsafe {
+                // [d0 a0 d2 a2] and [d1 a1 d3 a3]: each lane's (drho, ax) in one half.
+                let lo = _mm256_unpacklo_pd(drho.0, ax.0);
+                let hi = _mm256_unpackhi_pd(drho.0, ax.0);
+                let y01 = _mm256_castpd256_pd128(ay.0);
+                let y23 = _mm256_extractf128_pd::<1>(ay.0);
+                (
+                    [
+                        _mm256_castpd256_pd128(lo),
+                        _mm256_castpd256_pd128(hi),
+                        _mm256_extractf128_pd::<1>(lo),
+                        _mm256_extractf128_pd::<1>(hi),
+                    ],
+                    [
+                        y01,
+                        _mm_unpackhi_pd(y01, y01),
+                        y23,
+                        _mm_unpackhi_pd(y23, y23),
+                    ],
+                )
+            };
+            for (l, &b) in idx.iter().enumerate().take(n.min(4)) {
+                if let Some(o) = out.get_mut((b as usize).wrapping_sub(w0)) {
+                    add_lane(o, pairs[l], ys[l]);
                 }
             }
         }
