@@ -516,19 +516,12 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
     #[inline(always)]
     fn scatter<L: Lanes<R = R>>(&mut self, idx: &[u32], n: usize, back: &Back<L>) {
         let shares = (back.drho, back.force.0, back.force.1);
-        L::add_to_slots(self.out, idx, self.w0, n, shares);
-        if X::ON {
-            let mut t = [[R::ZERO; BLOCK]; 2];
-            back.xs.0.store(&mut t[0]);
-            back.xs.1.store(&mut t[1]);
-            for (l, &b) in idx.iter().enumerate().take(n) {
-                let j = (b as usize).wrapping_sub(self.w0);
-                if let (Some(x), Some(y)) = (self.xs_out.0.get_mut(j), self.xs_out.1.get_mut(j)) {
-                    *x += t[0][l];
-                    *y += t[1][l];
-                }
-            }
-        }
+        let xs = if X::ON {
+            Some((&mut *self.xs_out.0, &mut *self.xs_out.1, back.xs))
+        } else {
+            None
+        };
+        L::add_to_slots((self.out, xs), idx, self.w0, n, shares);
     }
 
     /// Lists the neighbours of `q` in the runs of one source and adds them to `sums` (with

@@ -291,6 +291,9 @@ impl<L: Copy> Gathered<L> {
     }
 }
 
+/// The XSPH sums' slots (x and y) and the register of values to add to them, when XSPH is on.
+pub type XsSlots<'o, L> = Option<(&'o mut [<L as Lanes>::R], &'o mut [<L as Lanes>::R], (L, L))>;
+
 /// `W` lanes of reals, element by element (`W` = [`Lanes::WIDTH`] divides [`BLOCK`]). The pair
 /// terms are written once over this trait; each path implements it with its own registers.
 pub trait Lanes:
@@ -339,27 +342,40 @@ pub trait Lanes:
     /// The fields of the neighbours `list.idx[at..at + WIDTH]` (an index past the source reads
     /// its last point; an empty source reads zeros).
     fn gather(src: &Source<'_, Self::R>, idx: &[u32], at: usize) -> Gathered<Self>;
-    /// Adds lane `l` of `drho`, `ax` and `ay` to the rates `out[idx[l] - w0]`, for the lanes
-    /// `l < n` in lane order (`n <= WIDTH`); a slot outside `out` is skipped. Each slot gets
-    /// one `+` per field, so every path gives the same bits. This default is the scalar twin
-    /// of the register-wide versions.
+    /// Adds lane `l` of `drho`, `ax` and `ay` to the rates `out[idx[l] - w0]`, and with XSPH
+    /// lane `l` of its register to the XSPH sums' slots of the same index, for the lanes
+    /// `l < n` in lane order (`n <= WIDTH`); a slot outside its array is skipped. Each slot
+    /// gets one `+` per field, so every path gives the same bits. This default is the scalar
+    /// twin of the register-wide versions.
     #[inline(always)]
     fn add_to_slots(
-        out: &mut [Deriv<Self::R>],
+        (out, xs_out): (&mut [Deriv<Self::R>], XsSlots<'_, Self>),
         idx: &[u32],
         w0: usize,
         n: usize,
         (drho, ax, ay): (Self, Self, Self),
     ) {
-        let mut t = [[Self::R::ZERO; BLOCK]; 3];
+        let mut t = [[Self::R::ZERO; BLOCK]; 5];
         drho.store(&mut t[0]);
         ax.store(&mut t[1]);
         ay.store(&mut t[2]);
+        if let Some((_, _, xs)) = &xs_out {
+            xs.0.store(&mut t[3]);
+            xs.1.store(&mut t[4]);
+        }
+        let mut xs_out = xs_out;
         for (l, &b) in idx.iter().enumerate().take(n) {
-            if let Some(o) = out.get_mut((b as usize).wrapping_sub(w0)) {
+            let j = (b as usize).wrapping_sub(w0);
+            if let Some(o) = out.get_mut(j) {
                 o.drho += t[0][l];
                 o.ax += t[1][l];
                 o.ay += t[2][l];
+            }
+            if let Some((x, y, _)) = &mut xs_out {
+                if let (Some(x), Some(y)) = (x.get_mut(j), y.get_mut(j)) {
+                    *x += t[3][l];
+                    *y += t[4][l];
+                }
             }
         }
     }
@@ -579,7 +595,7 @@ mod x86 {
     //! only on a CPU that has the feature (see `avx2_f64`), so each instruction can execute.
     //! Memory operands are slices of exactly one register, bounds-checked when sliced.
 
-    use super::{Deriv, Gathered, Lanes, List, OnLanes, Source, BLOCK};
+    use super::{Deriv, Gathered, Lanes, List, OnLanes, Source, XsSlots, BLOCK};
     use core::arch::x86_64::*;
     use core::ops::{Add, Div, Mul, Sub};
 
@@ -885,7 +901,7 @@ mod x86 {
 
         #[inline(always)]
         fn add_to_slots(
-            out: &mut [Deriv<f64>],
+            (out, xs_out): (&mut [Deriv<f64>], XsSlots<'_, Self>),
             idx: &[u32],
             w0: usize,
             n: usize,
@@ -913,9 +929,22 @@ mod x86 {
                     ],
                 )
             };
+            let mut t = [[0.0; 4]; 2];
+            if let Some((_, _, xs)) = &xs_out {
+                xs.0.store(&mut t[0]);
+                xs.1.store(&mut t[1]);
+            }
+            let mut xs_out = xs_out;
             for (l, &b) in idx.iter().enumerate().take(n.min(4)) {
-                if let Some(o) = out.get_mut((b as usize).wrapping_sub(w0)) {
+                let j = (b as usize).wrapping_sub(w0);
+                if let Some(o) = out.get_mut(j) {
                     add_lane(o, pairs[l], ys[l]);
+                }
+                if let Some((x, y, _)) = &mut xs_out {
+                    if let (Some(x), Some(y)) = (x.get_mut(j), y.get_mut(j)) {
+                        *x += t[0][l];
+                        *y += t[1][l];
+                    }
                 }
             }
         }
