@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Lattice modes of a still tank: which h/dx let rows or columns slide against each other, and
-# how fast, measured beside the linear analysis of the square lattice (sph_host::lattice).
+# how fast, measured beside the linear analysis of the square lattice (sph_host::analysis::lattice).
 # Reproduces the table of docs/validation.md, "Why some h/dx grow a lattice mode"
 # (recorded 2026-12-17).
 #

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Wave speeds WG4 to WG8 of run folders, four ways (sph-host/src/metrics.rs defines them;
+"""Wave speeds WG4 to WG8 of run folders, four ways (sph-host/src/analysis/metrics.rs defines them;
 `summary.csv` reports them for runs made since they were added): from the crests' times, the
 zero down-crossings after the crests, the half-height up-crossings (each gauge's own crest),
 and the lag that best overlays WG4's leading wave on WG8.

@@ -13,7 +13,7 @@
 
 use ouroboros::self_referencing;
 use sph_host::case::{parse_case, Case, Precision};
-use sph_host::exec::Threads;
+use sph_host::run::exec::Threads;
 use sph_host::run::HostStore;
 use sph_kernel::{Fx, PlateSegment, Real, Scene, Simulation};
 use std::fmt;

@@ -7,7 +7,7 @@
 //! pair from the mean (pairs counted once per step from the state).
 
 use sph_host::case::{parse_case, DEFAULT_CASE};
-use sph_host::exec::Threads;
+use sph_host::run::exec::Threads;
 use sph_host::run::HostStore;
 use sph_kernel::{Scene, Sequential, Simulation};
 use std::path::Path;

@@ -3,7 +3,7 @@
 //! `h_over_dx`, `xsph`, `shepard`, `visc`, `alpha`, `integ`, `walls`, `filter`, `diffusion`,
 //! `delta`, `cfl`), `t_end` \[3\] s and `every` \[0.02\] s between rows.
 //!
-//! The shear modes of the square lattice that a pressure can drive (`sph_host::lattice`):
+//! The shear modes of the square lattice that a pressure can drive (`sph_host::analysis::lattice`):
 //! rows sliding horizontally against each other and columns sliding vertically. Each row: t
 //! \[s\]; the RMS over the initial lattice rows of each row's mean horizontal velocity (mm/s)
 //! and the vertical wavenumber over pi/dx of the largest Fourier component of those means; the
@@ -16,7 +16,7 @@
 
 mod common;
 
-use sph_host::lattice::{self, Lattice, ShearModes};
+use sph_host::analysis::lattice::{self, Lattice, ShearModes};
 use sph_host::run::HostStore;
 use sph_kernel::{Scene, Sequential};
 
@@ -89,7 +89,7 @@ fn main() {
             break;
         }
     }
-    let c_s = sph_host::resolved::speed_of_sound(&c);
+    let c_s = sph_host::case::resolved::speed_of_sound(&c);
     let lambda = c.g * c.depth / (c_s * c_s);
     let mode = Lattice::Square.scan(c.h_over_dx, lambda, 40);
     let eps = c.xsph_eps.unwrap_or(0.0);

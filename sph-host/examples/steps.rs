@@ -2,7 +2,7 @@
 //! `steps CASE WARMUP STEPS THREADS [PATH] [KEY=VALUE]...` (`precision=f32` for f32); prints
 //! the time of the measured steps, particle-steps per second and the state hash.
 use sph_host::case::{parse_case, Precision};
-use sph_host::exec::Threads;
+use sph_host::run::exec::Threads;
 use sph_host::run::HostStore;
 use sph_kernel::{Real, Scene, SceneConfig, VectorPath};
 use std::path::Path;

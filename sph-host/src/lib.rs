@@ -1,34 +1,21 @@
 //! # sph-host
 //!
-//! The `sph` command's library: case files ([`case`]), the run driver ([`run`]), the parallel
-//! executor ([`exec`]), figures of merit ([`metrics`]) and output ([`io`]).
+//! The `sph` command's library, in layers; a module imports only from the layers below it
+//! (ARCHITECTURE.md):
+//!
+//! - the command line, its subcommands (`main.rs`);
+//! - [`sweep`]: grids of runs, their shards and merge;
+//! - [`run`]: the run driver, checkpoints, progress, the parallel executor;
+//! - [`instruments`] (gauges, probes, the dam-break front) and [`analysis`] (figures of
+//!   merit, comparisons, limits);
+//! - [`case`]: case files, their overrides, the initial state, the resolved case;
+//! - [`output`]: files written atomically, snapshots, pictures.
 
 #![deny(missing_docs)]
 
+pub mod analysis;
 pub mod case;
-pub mod catalog;
-pub mod checkpoint;
-pub mod column;
-pub mod compare;
-pub mod dambreak;
-pub mod exec;
-pub mod folder;
-pub mod gauges;
-pub mod initial;
-pub mod io;
-pub mod lattice;
-pub mod limits;
-pub mod metrics;
-pub mod origin;
-pub mod pareto;
-pub mod plot;
-pub mod probes;
-pub mod progress;
-pub mod resolved;
+pub mod instruments;
+pub mod output;
 pub mod run;
-pub mod runlog;
-pub mod schema;
-pub mod snapshot;
-pub mod summary;
 pub mod sweep;
-pub mod vtk;

@@ -1,9 +1,9 @@
 //! The dam break (SPEC 4) of `cases/dam_break.toml`, coarse (dx = 0.04 m, 1,250 particles,
 //! about 4,600 steps, ~3 s in release), run through the kernel and measured with
-//! `sph_host::dambreak::DamBreakProbe` against Martin & Moyce (1952), n^2 = 2.
+//! `sph_host::instruments::dambreak::DamBreakProbe` against Martin & Moyce (1952), n^2 = 2.
 
 use sph_host::case::load_case;
-use sph_host::dambreak::DamBreakProbe;
+use sph_host::instruments::dambreak::DamBreakProbe;
 use sph_kernel::{Integrator, Real, SceneConfig, Sequential, Viscosity, WallMethod};
 use sph_tests::{cases_dir, run};
 

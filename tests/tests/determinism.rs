@@ -1,6 +1,6 @@
 //! The determinism contract: same inputs, same bits, whatever the thread count.
 
-use sph_host::exec::Rayon;
+use sph_host::run::exec::Rayon;
 use sph_kernel::{Sequential, CHUNK};
 use sph_tests::{run, still_water};
 

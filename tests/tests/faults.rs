@@ -180,9 +180,9 @@ fn a_folder_replaced_under_a_running_run_gets_none_of_its_files() {
 #[test]
 fn a_folder_lock_excludes_a_second_holder_and_temporaries_are_unique() {
     let tmp = tempfile::tempdir().unwrap();
-    let l1 = sph_host::io::FolderLock::try_new(tmp.path()).unwrap();
+    let l1 = sph_host::output::io::FolderLock::try_new(tmp.path()).unwrap();
     assert!(l1.is_some());
-    assert!(sph_host::io::FolderLock::try_new(tmp.path())
+    assert!(sph_host::output::io::FolderLock::try_new(tmp.path())
         .unwrap()
         .is_none());
     drop(l1);
@@ -190,13 +190,13 @@ fn a_folder_lock_excludes_a_second_holder_and_temporaries_are_unique() {
     // this moment holds a copy of the folder's descriptor (and so its lock) until its exec
     // closes it, so wait for the release instead of asserting it on the first try.
     wait_until("the dropped lock's release", || {
-        sph_host::io::FolderLock::try_new(tmp.path())
+        sph_host::output::io::FolderLock::try_new(tmp.path())
             .unwrap()
             .is_some()
     });
     // A failed write leaves nothing behind (10), and no fixed `<file>.tmp` name is used (1, 9).
     let p = tmp.path().join("x.csv");
-    let e = sph_host::io::write_atomic_with(&p, |w| {
+    let e = sph_host::output::io::write_atomic_with(&p, |w| {
         w.write_all(b"half")?;
         Err(std::io::Error::other("disk full"))
     });
@@ -204,7 +204,7 @@ fn a_folder_lock_excludes_a_second_holder_and_temporaries_are_unique() {
     let left: Vec<_> = fs::read_dir(tmp.path()).unwrap().collect();
     assert!(left.is_empty(), "left behind: {left:?}");
     fs::write(tmp.path().join("x.csv.tmp"), "planted").unwrap();
-    sph_host::io::write_atomic(&p, b"whole").unwrap();
+    sph_host::output::io::write_atomic(&p, b"whole").unwrap();
     assert_eq!(fs::read_to_string(&p).unwrap(), "whole");
     assert_eq!(
         fs::read_to_string(tmp.path().join("x.csv.tmp")).unwrap(),

@@ -1,13 +1,13 @@
 //! Why h/dx = 1.3 grows a column mode in a still tank, and h/dx = 1.5 a bed mode at 40
 //! particles per depth: the square lattice is unstable to shear under pressure at those
-//! smoothing lengths (`sph_host::lattice`, docs/validation.md "Why some h/dx grow a lattice
+//! smoothing lengths (`sph_host::analysis::lattice`, docs/validation.md "Why some h/dx grow a lattice
 //! mode").
 //!
 //! The analysis of the infinite lattice says which h/dx are unstable, at which wavenumber and
 //! how fast; a small still tank at h/dx = 1.3 grows that mode at that rate, and at h/dx = 2,
 //! where the analysis finds no unstable mode, nothing grows.
 
-use sph_host::lattice::{self, Lattice, ShearModes};
+use sph_host::analysis::lattice::{self, Lattice, ShearModes};
 use sph_kernel::{Real, SceneConfig, Sequential};
 use sph_tests::run;
 

@@ -161,7 +161,7 @@ fn documented_keys() -> Vec<String> {
 
 #[test]
 fn the_help_and_the_docs_list_every_key_of_the_schema() {
-    let mut schema: Vec<String> = sph_host::schema::KEYS
+    let mut schema: Vec<String> = sph_host::case::schema::KEYS
         .iter()
         .map(|k| k.key.to_string())
         .collect();
@@ -171,7 +171,7 @@ fn the_help_and_the_docs_list_every_key_of_the_schema() {
     assert_eq!(doc, schema, "docs/cases.md's key table against the schema");
     let help = String::from_utf8(ok(&["run", "--help"]).stdout).unwrap();
     // The keys the README uses, and every other.
-    for k in sph_host::schema::KEYS {
+    for k in sph_host::case::schema::KEYS {
         assert!(
             help.contains(&format!("  {} ", k.key)),
             "--help lacks {}",

@@ -4,8 +4,8 @@
 //! header.
 
 use sph_host::case::load_case;
+use sph_host::output::snapshot::{read_index, CSV_HEADER};
 use sph_host::run::{run_case, RunOptions};
-use sph_host::snapshot::{read_index, CSV_HEADER};
 use sph_kernel::{Scene, Sequential};
 use sph_tests::{workspace_root, Heap};
 use std::fs;

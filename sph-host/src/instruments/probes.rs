@@ -16,8 +16,8 @@
 //!   its vertical faces between the bed and its top, zero while the top is at the bed;
 //! - `ramp_slope` (a scene with a ramp): the slope from the ramp's top to the bed.
 
-use crate::io::write_atomic;
-use crate::plot::{panels_svg, Panel, Series};
+use crate::output::io::write_atomic;
+use crate::output::plot::{panels_svg, Panel, Series};
 use sph_kernel::{Real, Simulation};
 use std::path::Path;
 

@@ -45,7 +45,7 @@ pub fn write_atomic_with(
 /// file left there by a process of the same number) is skipped, not an error.
 const TEMPORARY_TRIES: usize = 8;
 
-/// [`write_atomic_with`]; `record` asks [`crate::folder::record`] to list the file in its
+/// [`write_atomic_with`]; `record` asks [`crate::output::folder::record`] to list the file in its
 /// folder's manifest before it appears under its final name (the manifest itself is written
 /// with `record = false`).
 pub(crate) fn write_atomic_inner(
@@ -82,7 +82,7 @@ pub(crate) fn write_atomic_inner(
         f.sync_all()?;
         drop(f);
         if record {
-            crate::folder::record(path)?;
+            crate::output::folder::record(path)?;
         }
         // The temporary was just made, so a rename that cannot find it means its folder was
         // moved away (and maybe made again) meanwhile.
@@ -266,7 +266,7 @@ pub fn summary_case(dir: &Path) -> Option<String> {
 /// Prints a line on stdout; a closed or full stdout drops it (never a panic, never an error
 /// that stops a run).
 pub fn out_line(line: &str) {
-    crate::runlog::note(line);
+    crate::output::runlog::note(line);
     let mut o = std::io::stdout().lock();
     let _ = writeln!(o, "{line}");
     let _ = o.flush();
@@ -274,6 +274,6 @@ pub fn out_line(line: &str) {
 
 /// Prints a line on stderr; a closed or full stderr drops it.
 pub fn err_line(line: &str) {
-    crate::runlog::note(line);
+    crate::output::runlog::note(line);
     let _ = writeln!(std::io::stderr().lock(), "{line}");
 }

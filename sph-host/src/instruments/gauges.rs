@@ -1,8 +1,8 @@
 //! The gauge files beside `gauges.svg`: `gauges.csv` and `gauges_stacked.svg`, the eight
 //! records stacked on one time axis as papers show them.
 
-use crate::io::write_atomic;
-use crate::plot::{stacked_svg, Series};
+use crate::output::io::write_atomic;
+use crate::output::plot::{stacked_svg, Series};
 use std::path::Path;
 
 /// `gauges.csv`: the header `t,WG1,...,WGn` on the first line (so that `pandas.read_csv`

@@ -14,7 +14,7 @@
 //! listed. Point k runs into `DIR/points/<k>/` (its summary, gauges, ...), and `DIR/sweep.csv`
 //! has one row per point in grid order whatever the job count: `point`, the grid keys (a
 //! string value as its text), `status`, `particles`, `steps`, `wall_s`, `particle_steps_per_s`,
-//! `made_by` ([`crate::resolved::made_by`]: version, commit, numerics), then the case's metrics
+//! `made_by` ([`crate::case::resolved::made_by`]: version, commit, numerics), then the case's metrics
 //! (every summary key after `wall_reflections`). Every column but `wall_s` and
 //! `particle_steps_per_s` is identical for any `--jobs`, because each run is bit-reproducible.
 //!
@@ -55,7 +55,7 @@
 //!
 //! When the points record gauges (the fault-rupture scene), `sweep.csv` ends with the column
 //! `gauge_rms_vs_finest` \[m\]: for each successful point, the RMS over all gauges and the common
-//! sample times of `eta - eta_finest` ([`crate::metrics::gauge_rms_difference`]), where the
+//! sample times of `eta - eta_finest` ([`crate::analysis::metrics::gauge_rms_difference`]), where the
 //! finest run is the successful point with the smallest `dx` in the whole sweep (the lowest
 //! point index among equal spacings, i.e. the first in grid order). One reference for every
 //! point, so points that differ in other keys (integrator, walls, backend) are measured against
@@ -65,7 +65,7 @@
 //! `sph sweep merge` adds it, from `DIR/points/`, once the shards are joined.
 
 use crate::case::{load_case, read_text, toml_syntax_error, Case, InputError};
-use crate::io::write_atomic;
+use crate::output::io::write_atomic;
 use crate::run::{run_case, RunError, RunOptions};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -497,7 +497,7 @@ pub struct Manifest {
     pub table_sha256: String,
     /// The sweep's grid, keys in table order.
     pub grid: Vec<ManifestKey>,
-    /// What made the shard's points ([`crate::resolved::made_by`]).
+    /// What made the shard's points ([`crate::case::resolved::made_by`]).
     #[serde(default = "unknown_maker")]
     pub made_by: String,
     /// The kernel's numerics version of the binary that ran the shard (`None` in manifests of
@@ -515,7 +515,7 @@ const MANIFEST_FORMAT: u32 = 1;
 struct PointRecord {
     fingerprint: String,
     summary_sha256: String,
-    /// What made the point ([`crate::resolved::made_by`]).
+    /// What made the point ([`crate::case::resolved::made_by`]).
     #[serde(default = "unknown_maker")]
     made_by: String,
 }
@@ -539,9 +539,9 @@ enum Found {
 }
 
 /// What made the run in `dir` by its `case.resolved.toml`'s `[provenance]` (version, commit,
-/// numerics), in the form of [`crate::resolved::made_by`]; `None` without the file.
+/// numerics), in the form of [`crate::case::resolved::made_by`]; `None` without the file.
 fn provenance(dir: &Path) -> Option<String> {
-    let text = std::fs::read_to_string(dir.join(crate::resolved::FILE)).ok()?;
+    let text = std::fs::read_to_string(dir.join(crate::case::resolved::FILE)).ok()?;
     let t: toml::Table = text.parse().ok()?;
     let p = t.get("provenance")?.as_table()?;
     let get = |k: &str| {
@@ -584,7 +584,7 @@ fn found(dir: &Path, fingerprint: &str, maker: Option<&str>) -> Found {
             Found::Stale(format!(
                 "was made by {} (its {}), not by this {}",
                 provenance(dir).unwrap_or_default(),
-                crate::resolved::FILE,
+                crate::case::resolved::FILE,
                 maker.unwrap_or_default()
             ))
         }
@@ -618,12 +618,12 @@ fn run_point(
         let m = m.replace(&prefix, "");
         vec![("status".to_string(), format!("failed: {m}"))]
     };
-    let maker = crate::resolved::made_by();
+    let maker = crate::case::resolved::made_by();
     if crate::run::signal_caught().is_some() {
         let status = "interrupted: not started (the sweep was stopped by a signal)";
         return (vec![("status".into(), status.into())], true);
     }
-    let interrupted = crate::folder::interrupted_checkpoint(&dir);
+    let interrupted = crate::output::folder::interrupted_checkpoint(&dir);
     match found(&dir, fingerprint, Some(&maker)) {
         Found::Done(summary) => return (summary, false),
         Found::Stale(_) | Found::Nothing if interrupted.is_some() => {}
@@ -791,7 +791,7 @@ pub fn run(
             .par_iter()
             .map(|(k, case, fp)| {
                 let (mut summary, ran) = run_point(*k, case, fp, out);
-                summary.push(("made_by".into(), crate::resolved::made_by()));
+                summary.push(("made_by".into(), crate::case::resolved::made_by()));
                 (*k, cells_of_summary(&summary), ran)
             })
             .collect()
@@ -857,7 +857,7 @@ pub fn run(
                     values: values.clone(),
                 })
                 .collect(),
-            made_by: crate::resolved::made_by(),
+            made_by: crate::case::resolved::made_by(),
             numerics: Some(sph_kernel::NUMERICS),
             point: results
                 .iter()
@@ -893,7 +893,10 @@ pub fn run(
 /// Locks a sweep's folder (made if missing): a whole sweep or a merge holds it alone; the
 /// shards of a sweep share it, each holding its own `sweep.shard-I-of-N.lock` alone. A second
 /// holder is refused at once (exit status 2).
-fn lock_sweep(out: &Path, shard: Option<Shard>) -> Result<Vec<crate::io::FolderLock>, RunError> {
+fn lock_sweep(
+    out: &Path,
+    shard: Option<Shard>,
+) -> Result<Vec<crate::output::io::FolderLock>, RunError> {
     let shown = out.display().to_string();
     std::fs::create_dir_all(out).map_err(|e| RunError::Io(format!("{shown}: {e}")))?;
     let busy = |what: &str| -> RunError {
@@ -908,19 +911,19 @@ fn lock_sweep(out: &Path, shard: Option<Shard>) -> Result<Vec<crate::io::FolderL
     let mut locks = Vec::new();
     match shard {
         None => locks.push(
-            crate::io::FolderLock::try_new(out)
+            crate::output::io::FolderLock::try_new(out)
                 .map_err(cannot)?
                 .ok_or_else(|| busy("sweep or merge"))?,
         ),
         Some(s) => {
             locks.push(
-                crate::io::FolderLock::try_shared(out)
+                crate::output::io::FolderLock::try_shared(out)
                     .map_err(cannot)?
                     .ok_or_else(|| busy("sweep or merge"))?,
             );
             let file = out.join(format!("{}.lock", s.stem()));
             locks.push(
-                crate::io::FolderLock::try_file(&file)
+                crate::output::io::FolderLock::try_file(&file)
                     .map_err(cannot)?
                     .ok_or_else(|| busy(&format!("sweep shard {s}")))?,
             );
@@ -1452,7 +1455,7 @@ pub fn with_gauge_rms_vs_finest(dir: &Path, text: &str) -> String {
     let (t_ref, eta_ref) = &finest.2;
     let mut value = vec![String::new(); rows.len()];
     for (i, _, (t, eta)) in &runs {
-        if let Some(v) = crate::metrics::gauge_rms_difference(t, eta, t_ref, eta_ref) {
+        if let Some(v) = crate::analysis::metrics::gauge_rms_difference(t, eta, t_ref, eta_ref) {
             value[*i] = format!("{v:.6e}");
         }
     }

@@ -5,7 +5,7 @@
 //! README spells it) runs the built-in copy.
 
 use crate::case::{load_case, parse_case, Case, InputError};
-use crate::io::write_atomic;
+use crate::output::io::write_atomic;
 use std::path::{Path, PathBuf};
 
 /// A shipped case.
@@ -24,37 +24,37 @@ pub const CASES: &[Builtin] = &[
     Builtin {
         name: "fault_rupture",
         about: "the paper's scene: 5.5 m tank, 0.3 m of water, the plate rising 0.06 m, gauges WG1-WG8, dx 0.006, 3.5 s",
-        text: include_str!("../../cases/fault_rupture.toml"),
+        text: include_str!("../../../cases/fault_rupture.toml"),
     },
     Builtin {
         name: "fault_rupture_ramp_dummy",
         about: "the paper's scene with the sloped ramp, dummy walls and a dummy ramp",
-        text: include_str!("../../cases/fault_rupture_ramp_dummy.toml"),
+        text: include_str!("../../../cases/fault_rupture_ramp_dummy.toml"),
     },
     Builtin {
         name: "still_water",
         about: "a 1 m hydrostatic tank, 0.3 m of water, dx 0.01, 2 s: the pressure error at rest",
-        text: include_str!("../../cases/still_water.toml"),
+        text: include_str!("../../../cases/still_water.toml"),
     },
     Builtin {
         name: "dam_break",
         about: "Martin & Moyce's n^2 = 2 dam break (1 m x 2 m column), 0.8 s: front and wall height against their data",
-        text: include_str!("../../cases/dam_break.toml"),
+        text: include_str!("../../../cases/dam_break.toml"),
     },
     Builtin {
         name: "dam_break_square",
         about: "Martin & Moyce's square column (1 m x 1 m), 1.1 s",
-        text: include_str!("../../cases/dam_break_square.toml"),
+        text: include_str!("../../../cases/dam_break_square.toml"),
     },
     Builtin {
         name: "solitary",
         about: "a solitary wave (A = 0.15 D) over 20 depths of a flat channel, 2.25 s",
-        text: include_str!("../../cases/solitary.toml"),
+        text: include_str!("../../../cases/solitary.toml"),
     },
     Builtin {
         name: "propagation",
         about: "a small uplift in a long shallow tank, against linear theory",
-        text: include_str!("../../cases/propagation.toml"),
+        text: include_str!("../../../cases/propagation.toml"),
     },
 ];
 
@@ -62,19 +62,19 @@ pub const CASES: &[Builtin] = &[
 pub const MOTIONS: &[(&str, &str)] = &[
     (
         "plate_displacement.csv",
-        include_str!("../../cases/plate_displacement.csv"),
+        include_str!("../../../cases/plate_displacement.csv"),
     ),
     (
         "plate_displacement_propagation.csv",
-        include_str!("../../cases/plate_displacement_propagation.csv"),
+        include_str!("../../../cases/plate_displacement_propagation.csv"),
     ),
     (
         "plate_displacement_rise0.03.csv",
-        include_str!("../../cases/plate_displacement_rise0.03.csv"),
+        include_str!("../../../cases/plate_displacement_rise0.03.csv"),
     ),
     (
         "plate_displacement_rise0.09.csv",
-        include_str!("../../cases/plate_displacement_rise0.09.csv"),
+        include_str!("../../../cases/plate_displacement_rise0.09.csv"),
     ),
 ];
 

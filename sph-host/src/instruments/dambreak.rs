@@ -64,8 +64,8 @@
 //! `docs/refdata/dambreak/`, which give their own provenance (repeated at each array); a unit
 //! test checks the copies against those files.
 
-use crate::io::write_atomic;
-use crate::plot::{panels_svg, Panel, Series};
+use crate::output::io::write_atomic;
+use crate::output::plot::{panels_svg, Panel, Series};
 use std::path::Path;
 
 /// Martin & Moyce (1952), n^2 = 2, a = 2.25 in: surge front `(T, Z)`, `T = t sqrt(2 g/a)`,

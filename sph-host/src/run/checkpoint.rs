@@ -19,7 +19,7 @@
 //! file that merely starts like a checkpoint is refused at once.
 
 use crate::case::InputError;
-use crate::io::write_atomic_with;
+use crate::output::io::write_atomic_with;
 use crate::run::{Recorder, RunError};
 use sha2::{Digest, Sha256};
 use sph_kernel::{Real, Simulation};
@@ -107,8 +107,8 @@ pub(crate) fn write<R: Real>(
     })
     .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
     remember(path, sim.steps(), sim.time().to_f64());
-    // The checkpoint of a replaced run kept aside (crate::folder) is superseded.
-    let _ = std::fs::remove_file(path.with_file_name(crate::folder::PREVIOUS_CHECKPOINT));
+    // The checkpoint of a replaced run kept aside (crate::output::folder) is superseded.
+    let _ = std::fs::remove_file(path.with_file_name(crate::output::folder::PREVIOUS_CHECKPOINT));
     Ok(())
 }
 
@@ -360,13 +360,14 @@ pub(crate) fn restore<R: Real>(
     rec.snap_checked = snap_checked;
     rec.snapshots_written = written;
     if let Some(p) = rec.dam.as_mut() {
-        *p = crate::dambreak::DamBreakProbe::new(p.a, p.n2, p.g, p.dx).in_tank(p.length);
+        *p = crate::instruments::dambreak::DamBreakProbe::new(p.a, p.n2, p.g, p.dx)
+            .in_tank(p.length);
         for [t, front, height, sheet] in dam {
             p.push_raw(t, front, height, sheet);
         }
     }
     if let Some(p) = rec.probes.as_mut() {
-        *p = crate::probes::ProbeRecord {
+        *p = crate::instruments::probes::ProbeRecord {
             t: Vec::new(),
             p: vec![Vec::new(); p.p.len()],
             force: vec![Vec::new(); p.force.len()],

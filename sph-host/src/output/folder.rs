@@ -3,7 +3,7 @@
 //! `kill -9` never leaves an unlisted output), and a run that takes a folder over removes the
 //! files of the run before it, or is refused, naming them.
 //!
-//! Every file written through [`crate::io::write_atomic_with`] into a folder that a run holds
+//! Every file written through [`crate::output::io::write_atomic_with`] into a folder that a run holds
 //! ([`Recording`]) is listed automatically: a new output needs no change here. Files of other
 //! names (a user's notes) are never touched.
 //!
@@ -63,7 +63,11 @@ fn write_manifest(dir: &Path, names: &[String]) -> io::Result<()> {
         text.push_str(n);
         text.push('\n');
     }
-    crate::io::write_atomic_inner(&dir.join(MANIFEST), |w| w.write_all(text.as_bytes()), false)
+    crate::output::io::write_atomic_inner(
+        &dir.join(MANIFEST),
+        |w| w.write_all(text.as_bytes()),
+        false,
+    )
 }
 
 /// Lists `path` in its folder's manifest if a run is recording that folder (called by the
@@ -160,8 +164,8 @@ fn is_output_name(name: &str) -> bool {
         "probes.svg",
         "forces.csv",
         "forces.svg",
-        crate::snapshot::INDEX,
-        crate::snapshot::COLLECTION,
+        crate::output::snapshot::INDEX,
+        crate::output::snapshot::COLLECTION,
         MANIFEST,
     ];
     NAMES.contains(&name) || name.starts_with("snapshot_t") || name.starts_with("last_good")
@@ -355,13 +359,13 @@ mod tests {
     fn files_written_while_recording_are_listed_once_and_others_never() {
         let tmp = tempfile::tempdir().unwrap();
         let dir = tmp.path();
-        crate::io::write_atomic(&dir.join("before.csv"), b"x").unwrap();
+        crate::output::io::write_atomic(&dir.join("before.csv"), b"x").unwrap();
         let rec = Recording::start(dir, vec!["kept.csv".into()]).unwrap();
-        crate::io::write_atomic(&dir.join("a.csv"), b"1").unwrap();
-        crate::io::write_atomic(&dir.join("a.csv"), b"2").unwrap();
-        crate::io::write_atomic(&dir.join("b.svg"), b"3").unwrap();
+        crate::output::io::write_atomic(&dir.join("a.csv"), b"1").unwrap();
+        crate::output::io::write_atomic(&dir.join("a.csv"), b"2").unwrap();
+        crate::output::io::write_atomic(&dir.join("b.svg"), b"3").unwrap();
         drop(rec);
-        crate::io::write_atomic(&dir.join("after.csv"), b"4").unwrap();
+        crate::output::io::write_atomic(&dir.join("after.csv"), b"4").unwrap();
         assert_eq!(
             read_manifest(dir).unwrap(),
             ["kept.csv", "a.csv", "b.svg"].map(String::from)

@@ -2,7 +2,7 @@
 //! `docs/refdata/uplift/wana2019_linear_cos.csv`) in one picture, one panel per gauge.
 
 use crate::case::InputError;
-use crate::plot::{panels_svg, Panel, Series};
+use crate::output::plot::{panels_svg, Panel, Series};
 use std::path::Path;
 
 /// A table of columns read from a CSV with a header line (`#` lines skipped).
@@ -98,7 +98,7 @@ fn gauge_level(run: &Path) -> Option<String> {
 /// The settings of a run folder's `case.resolved.toml` as `key=value` pairs (dotted keys, the
 /// provenance left out), or `None` without one.
 fn settings(run: &Path) -> Option<Vec<(String, String)>> {
-    let text = std::fs::read_to_string(run.join(crate::resolved::FILE)).ok()?;
+    let text = std::fs::read_to_string(run.join(crate::case::resolved::FILE)).ok()?;
     let table: toml::Table = text.parse().ok()?;
     fn flat(prefix: &str, t: &toml::Table, out: &mut Vec<(String, String)>) {
         for (k, v) in t {
@@ -239,7 +239,7 @@ pub fn compare(
         });
     }
     let svg = panels_svg(title, &panels, 1);
-    crate::io::write_atomic(out, svg.as_bytes())
+    crate::output::io::write_atomic(out, svg.as_bytes())
         .map_err(|e| crate::run::RunError::Io(format!("{}: {e}", out.display())))
 }
 

@@ -1,15 +1,15 @@
 //! Particle snapshots: the CSV of the fluid, the VTK XML files of the fluid and the boundary
-//! points ([`crate::vtk`]), and the run's index of snapshots (`snapshot_times.csv`, with the
+//! points ([`crate::output::vtk`]), and the run's index of snapshots (`snapshot_times.csv`, with the
 //! time and step of each) with its ParaView collection (`snapshots.pvd`).
 //!
-//! Every file is written atomically ([`crate::io::write_atomic_with`]) and streams to disk:
+//! Every file is written atomically ([`crate::output::io::write_atomic_with`]) and streams to disk:
 //! each value is read from the kernel's arrays through the particle order, with no copy of a
 //! field (the text of a 250,000-particle snapshot is tens of MB).
 
-use crate::column::{Column, Indexed};
-use crate::io::{write_atomic, write_atomic_with};
+use crate::output::column::{Column, Indexed};
+use crate::output::io::{write_atomic, write_atomic_with};
+use crate::output::vtk::{self, CollectionEntry, IdField, PointField, VectorField};
 use crate::run::RunError;
-use crate::vtk::{self, CollectionEntry, IdField, PointField, VectorField};
 use sph_kernel::{Real, Simulation};
 use std::fmt::Write as _;
 use std::io::Write;

@@ -13,7 +13,7 @@
 //! `[plate]` or `[ramp]` table), so that `summary.csv`'s `effects` reads the same.
 
 use crate::case::{Case, CaseKind, Precision};
-use crate::io::write_atomic;
+use crate::output::io::write_atomic;
 use crate::run::RunError;
 use sph_kernel::{
     DensityDiffusion, DensityFilter, EdgeImage, Integrator, RampWalls, SceneConfig, Viscosity,

@@ -11,7 +11,7 @@
 //!
 //! Files stream to their writer as they are made: no copy of a field is held in memory.
 
-use crate::column::Column;
+use crate::output::column::Column;
 use base64::engine::general_purpose::STANDARD;
 use base64::write::EncoderWriter;
 use std::io::{self, Write};

@@ -90,7 +90,7 @@ impl Progress {
 
     /// Simulated time `t` reached after `steps` steps (cheap: call it after every step).
     pub fn update(&self, t: f64, steps: u64) {
-        if self.bar.is_none() && !self.log && !crate::runlog::collecting() {
+        if self.bar.is_none() && !self.log && !crate::output::runlog::collecting() {
             return;
         }
         let frac = (t / self.t_end).clamp(0.0, 1.0);
@@ -105,7 +105,7 @@ impl Progress {
         }
         // The bar's periodic lines go to the run's log alone; without a bar, to stderr too.
         let since_line = now.duration_since(self.last_line.get());
-        if (self.bar.is_some() || self.log || crate::runlog::collecting())
+        if (self.bar.is_some() || self.log || crate::output::runlog::collecting())
             && log_due(frac, self.next_log.get(), since_line)
         {
             self.last.set(now);
@@ -117,9 +117,9 @@ impl Progress {
                 frac * 100.0
             );
             if self.log {
-                crate::io::err_line(&line);
+                crate::output::io::err_line(&line);
             } else {
-                crate::runlog::note(&line);
+                crate::output::runlog::note(&line);
             }
             while self.next_log.get() <= frac {
                 self.next_log.set(self.next_log.get() + 0.05);

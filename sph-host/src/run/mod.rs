@@ -1,9 +1,13 @@
 //! Drives the kernel: allocation, the time loop, progress, gauges, snapshots, the summary.
 
+pub mod checkpoint;
+pub mod exec;
+pub mod progress;
+
+use crate::analysis::metrics;
 use crate::case::{Case, CaseKind, GaugeDetector, GaugeLevel, InputError, Precision};
-use crate::exec::Threads;
-use crate::io::{err_line, key_value_csv, summary_case, write_atomic, write_atomic_with};
-use crate::metrics;
+use crate::output::io::{err_line, key_value_csv, summary_case, write_atomic, write_atomic_with};
+use crate::run::exec::Threads;
 use sha2::{Digest, Sha256};
 use sph_kernel::{Buffers, Deriv, Error, Real, Scene, Simulation};
 use std::fmt::Write as _;
@@ -49,7 +53,7 @@ pub struct RunOptions {
     /// Allow writing into a folder that holds another case's output, a checkpoint of this
     /// case with other settings (recorded in the folder's [`FOLDER_RECORD`] at the start of
     /// the run that wrote it), the files of a run with other outputs (removed), or the
-    /// checkpoint of an interrupted run (kept aside, see [`crate::folder`]).
+    /// checkpoint of an interrupted run (kept aside, see [`crate::output::folder`]).
     pub force: bool,
     /// Write output files (a sweep may only want the summary rows).
     pub write_files: bool,
@@ -122,7 +126,7 @@ static SIGNAL: AtomicUsize = AtomicUsize::new(0);
 pub fn catch_signals() -> std::io::Result<()> {
     use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
     let all = [SIGINT, SIGTERM, SIGHUP];
-    let ignored = crate::limits::ignored_signals(&all);
+    let ignored = crate::analysis::limits::ignored_signals(&all);
     let caught: Vec<i32> = all.into_iter().filter(|s| !ignored.contains(s)).collect();
     let mut signals = signal_hook::iterator::Signals::new(&caught)?;
     std::thread::Builder::new()
@@ -135,7 +139,7 @@ pub fn catch_signals() -> std::io::Result<()> {
                 if first {
                     continue;
                 }
-                let resumes = match crate::checkpoint::newest() {
+                let resumes = match crate::run::checkpoint::newest() {
                     Some((p, step, t)) if p.is_file() => format!(
                         "; the last checkpoint written, {} (step {step}, t = {t} s), still resumes",
                         p.display()
@@ -265,8 +269,8 @@ pub fn run_case_with(
     opts: &RunOptions,
     extra: &RunExtra,
 ) -> Result<Outcome, RunError> {
-    let ckpt = opts.out.join(crate::folder::CHECKPOINT);
-    crate::checkpoint::forget(&ckpt);
+    let ckpt = opts.out.join(crate::output::folder::CHECKPOINT);
+    crate::run::checkpoint::forget(&ckpt);
     let r = match case.precision {
         Precision::F64 => simulate::<f64>(case, opts, extra),
         Precision::F32 => simulate::<f32>(case, opts, extra),
@@ -274,12 +278,12 @@ pub fn run_case_with(
     };
     // An output error after this run wrote (or resumed) a checkpoint: it still resumes.
     r.map_err(|e| match e {
-        RunError::Io(m) => RunError::Io(match crate::checkpoint::last(&ckpt) {
+        RunError::Io(m) => RunError::Io(match crate::run::checkpoint::last(&ckpt) {
             Some((step, t)) if ckpt.is_file() => format!(
                 "{m}\nthe checkpoint of step {step} (t = {t} s) in {} still resumes this run: \
                  resume with: {}",
                 ckpt.display(),
-                crate::folder::resume_command(&ckpt, &opts.out)
+                crate::output::folder::resume_command(&ckpt, &opts.out)
             ),
             _ => m,
         }),
@@ -289,7 +293,7 @@ pub fn run_case_with(
 
 /// The kernel's scene of a case (`cfg`: [`Case::scene_config`]) on the backend `R`, with an
 /// initial wave's deeper block (the host places the wave over it:
-/// [`crate::initial::Solitary::place`]); a scene the kernel refuses is the input error that
+/// [`crate::case::initial::Solitary::place`]); a scene the kernel refuses is the input error that
 /// `sph run` reports.
 pub fn scene_of<R: Real>(
     case: &Case,
@@ -330,7 +334,7 @@ fn scene_error<R: Real>(
         key: e.key.to_string(),
         message: format!("expected {}", e.expected),
     };
-    crate::origin::bound(cfg, &mut err);
+    crate::case::origin::bound(cfg, &mut err);
     if e.key != "precision" {
         return err;
     }
@@ -414,9 +418,9 @@ fn check_out_path(opts: &RunOptions) -> Result<(), RunError> {
 
 /// The folder of a run, locked for as long as the value lives.
 struct OutFolder {
-    lock: crate::io::FolderLock,
+    lock: crate::output::io::FolderLock,
     /// The manifest of the files this run writes.
-    recording: crate::folder::Recording,
+    recording: crate::output::folder::Recording,
 }
 
 impl OutFolder {
@@ -454,7 +458,7 @@ fn open_out_folder(
     };
     std::fs::create_dir_all(out)
         .map_err(|e| RunError::Io(format!("{shown}: cannot create the folder: {e}")))?;
-    let lock = crate::io::FolderLock::try_new(out)
+    let lock = crate::output::io::FolderLock::try_new(out)
         .map_err(|e| RunError::Io(format!("{shown}: cannot lock the folder: {e}")))?
         .ok_or_else(|| {
             input(
@@ -498,31 +502,31 @@ fn open_out_folder(
             )));
         }
     }
-    crate::io::check_writable(out)
+    crate::output::io::check_writable(out)
         .map_err(|e| RunError::Io(format!("{shown}: cannot write into the folder: {e}")))?;
-    crate::io::clear_stale_temporaries(out)
+    crate::output::io::clear_stale_temporaries(out)
         .map_err(|e| RunError::Io(format!("{shown}: cannot remove stale temporary files: {e}")))?;
-    // The folder's files: the previous run's removed or refused (crate::folder).
+    // The folder's files: the previous run's removed or refused (crate::output::folder).
     let run = crate::sweep::point_fingerprint(case)?;
     let continuing = opts.resume.as_ref().is_some_and(|r| {
         r.parent() == Some(out.as_path())
             && [
-                crate::folder::CHECKPOINT,
-                crate::folder::PREVIOUS_CHECKPOINT,
+                crate::output::folder::CHECKPOINT,
+                crate::output::folder::PREVIOUS_CHECKPOINT,
             ]
             .iter()
             .any(|n| r.file_name() == Some(std::ffi::OsStr::new(n)))
     });
-    let recording = crate::folder::TakeOver {
+    let recording = crate::output::folder::TakeOver {
         dir: out,
         continuing,
         force: opts.force,
         same_physics: other_fp.as_deref() == Some(digest.as_str()),
-        same_run: crate::folder::csv_value(&record, "run").as_deref() == Some(run.as_str()),
+        same_run: crate::output::folder::csv_value(&record, "run").as_deref() == Some(run.as_str()),
         fresh: opts.resume.is_none(),
     }
     .apply()
-    .map_err(|crate::folder::Refused(m)| input(m))?
+    .map_err(|crate::output::folder::Refused(m)| input(m))?
     .map_err(|e| {
         RunError::Io(format!(
             "{shown}: cannot remove the earlier run's files: {e}"
@@ -569,16 +573,16 @@ pub(crate) struct Recorder {
     /// The times of the snapshots written so far.
     pub(crate) snapshots_written: Vec<f64>,
     /// The dam-break probe (kind = "dam_break"), sampled every `gauges.interval`.
-    pub(crate) dam: Option<crate::dambreak::DamBreakProbe>,
+    pub(crate) dam: Option<crate::instruments::dambreak::DamBreakProbe>,
     /// The pressure probes and wall forces (`[probes]`), sampled every `probes.interval`.
-    pub(crate) probes: Option<crate::probes::ProbeRecord>,
+    pub(crate) probes: Option<crate::instruments::probes::ProbeRecord>,
 }
 
 /// Identifies the physics of a run: a checkpoint resumes only a run with the same
 /// fingerprint (end time, snapshots and step limits may differ).
 pub fn fingerprint(case: &Case, cfg: &sph_kernel::SceneConfig<'_>) -> String {
     // The default speed of sound written out, so that a run's case.resolved.toml resumes it.
-    let cfg = crate::resolved::with_speed_of_sound(cfg);
+    let cfg = crate::case::resolved::with_speed_of_sound(cfg);
     let mut fp = format!("name={};precision={:?};{cfg:?}", case.name, case.precision);
     // What is probed is part of what a checkpoint holds (a case without probes keeps the
     // fingerprint it always had).
@@ -612,8 +616,8 @@ fn simulate<R: Real>(
         }
         .into()
     };
-    if let Some(room) = crate::limits::memory_headroom().filter(|r| need > r.bytes) {
-        return Err(too_large(crate::limits::too_large(
+    if let Some(room) = crate::analysis::limits::memory_headroom().filter(|r| need > r.bytes) {
+        return Err(too_large(crate::analysis::limits::too_large(
             sizes.fluid,
             need,
             &room,
@@ -649,14 +653,14 @@ fn simulate<R: Real>(
         snap_checked: f64::NEG_INFINITY,
         snapshots_written: Vec::new(),
         dam: (case.kind == CaseKind::DamBreak)
-            .then(|| crate::dambreak::DamBreakProbe::for_scene(&cfg)),
+            .then(|| crate::instruments::dambreak::DamBreakProbe::for_scene(&cfg)),
         probes: case
             .probes
             .clone()
-            .map(|spec| crate::probes::ProbeRecord::new(spec, &sim)),
+            .map(|spec| crate::instruments::probes::ProbeRecord::new(spec, &sim)),
     };
     if let Some(path) = &opts.resume {
-        crate::checkpoint::restore(path, &fingerprint, &mut sim, &mut rec)?;
+        crate::run::checkpoint::restore(path, &fingerprint, &mut sim, &mut rec)?;
         check_resume(case, path, &sim, &rec, &snapshots)?;
     }
     // Snapshots still to write: the listed times not yet looked at (a resume checked above
@@ -690,15 +694,15 @@ fn simulate<R: Real>(
     let folder_ours = || folder.as_ref().map_or(Ok(()), |f| f.check(&opts.out));
     if opts.write_files {
         folder_ours()?;
-        crate::resolved::write(case, &cfg, &opts.out, sim.vector_path().path().name())?;
-        crate::snapshot::start(&opts.out, opts.resume.is_some());
+        crate::case::resolved::write(case, &cfg, &opts.out, sim.vector_path().path().name())?;
+        crate::output::snapshot::start(&opts.out, opts.resume.is_some());
     }
 
     let threads = Threads::new(opts.threads).map_err(RunError::Io)?;
     let n = sim.n_fluid();
     let t_end = R::from_f64(case.t_end);
     let max_steps = case.max_steps.unwrap_or(u64::MAX);
-    let progress = crate::progress::Progress::new(sim.time().to_f64(), case.t_end, opts.quiet);
+    let progress = crate::run::progress::Progress::new(sim.time().to_f64(), case.t_end, opts.quiet);
     let start = Instant::now();
     let mut failure: Option<String> = None;
     let mut interrupted: Option<i32> = None;
@@ -828,7 +832,7 @@ fn simulate<R: Real>(
             }
             if by_steps || by_time || by_wall {
                 folder_ours()?;
-                crate::checkpoint::write(&ckpt_path, &fingerprint, &sim, &rec)?;
+                crate::run::checkpoint::write(&ckpt_path, &fingerprint, &sim, &rec)?;
                 ck_last_wall = Instant::now();
             }
         }
@@ -915,7 +919,7 @@ fn simulate<R: Real>(
         };
         if let Some(sig) = interrupted {
             note(
-                crate::checkpoint::write(&ckpt_path, &fingerprint, &sim, &rec).map_err(|e| {
+                crate::run::checkpoint::write(&ckpt_path, &fingerprint, &sim, &rec).map_err(|e| {
                     RunError::Io(format!(
                         "interrupted by {} at step {} (t = {} s), but no checkpoint of that step \
                          could be written: {e}",
@@ -946,9 +950,9 @@ fn simulate<R: Real>(
             write_atomic(&path, key_value_csv(&summary).as_bytes())
                 .map_err(|e| RunError::Io(format!("{}: {e}", path.display()))),
         );
-        let path = opts.out.join(crate::summary::JSON);
+        let path = opts.out.join(crate::output::summary::JSON);
         note(
-            write_atomic(&path, crate::summary::json(&summary).as_bytes())
+            write_atomic(&path, crate::output::summary::json(&summary).as_bytes())
                 .map_err(|e| RunError::Io(format!("{}: {e}", path.display()))),
         );
         if failure.is_some() {
@@ -1258,18 +1262,18 @@ fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError>
     let definition = case
         .gauge_level
         .definition(case.depth(), case.gauge_detector);
-    let csv = crate::gauges::gauges_csv(&rec.gauge_t, &eta);
+    let csv = crate::instruments::gauges::gauges_csv(&rec.gauge_t, &eta);
     let path = out.join("gauges.csv");
     write_atomic(&path, &csv).map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
     // The eight gauge series in the layout of the paper's Fig. 10 (two columns).
-    let panels: Vec<crate::plot::Panel> = eta
+    let panels: Vec<crate::output::plot::Panel> = eta
         .iter()
         .enumerate()
-        .map(|(k, e)| crate::plot::Panel {
+        .map(|(k, e)| crate::output::plot::Panel {
             title: format!("WG{} (x = {} m)", k + 1, case.gauges[k]),
             x_label: "t [s]".into(),
             y_label: format!("{definition} [m]"),
-            series: vec![crate::plot::Series {
+            series: vec![crate::output::plot::Series {
                 label: String::new(),
                 x: rec.gauge_t.clone(),
                 y: e.clone(),
@@ -1280,7 +1284,7 @@ fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError>
             ..Default::default()
         })
         .collect();
-    let svg = crate::plot::panels_svg(
+    let svg = crate::output::plot::panels_svg(
         &format!("{}: free-surface elevation at the gauges", case.name),
         &panels,
         2,
@@ -1291,7 +1295,7 @@ fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError>
     let labels: Vec<String> = panels.iter().map(|p| p.title.clone()).collect();
     let title = format!("{}: free-surface elevation", case.name);
     let path = out.join("gauges_stacked.svg");
-    crate::gauges::write_stacked(out, &title, &definition, &labels, &rec.gauge_t, &eta)
+    crate::instruments::gauges::write_stacked(out, &title, &definition, &labels, &rec.gauge_t, &eta)
         .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))
 }
 
@@ -1303,7 +1307,7 @@ struct Rows<'a, R> {
     bnd: &'a [R],
 }
 
-impl<R: Real> crate::column::Column for Rows<'_, R> {
+impl<R: Real> crate::output::column::Column for Rows<'_, R> {
     fn len(&self) -> usize {
         self.order.len() + self.bnd.len()
     }
@@ -1315,7 +1319,7 @@ impl<R: Real> crate::column::Column for Rows<'_, R> {
     }
 }
 
-/// Writes a snapshot ([`crate::snapshot`]): the fluid as CSV (`id,x,y,vx,vy,rho,p`), the fluid
+/// Writes a snapshot ([`crate::output::snapshot`]): the fluid as CSV (`id,x,y,vx,vy,rho,p`), the fluid
 /// and the boundary points of the last step as VTK XML PolyData, the snapshot's time and step
 /// in the run's index and collection, and, for a scene with a plate, pictures of the pressure
 /// and the vertical velocity near the plate (the paper's Figs 15-17).
@@ -1334,17 +1338,17 @@ fn write_snapshot<R: Real>(
     // Rows by particle number (the kernel stores the fluid in cell order).
     let order = id_order(f.id);
     let n = order.len();
-    crate::snapshot::write_csv(sim, &order, out, stem)?;
-    crate::snapshot::write_vtp(sim, &order, out, stem)?;
+    crate::output::snapshot::write_csv(sim, &order, out, stem)?;
+    crate::output::snapshot::write_vtp(sim, &order, out, stem)?;
     let field = |fluid, bnd| Rows {
         order: &order,
         fluid,
         bnd,
     };
-    let p = crate::column::Indexed(n, |i: usize| {
+    let p = crate::output::column::Indexed(n, |i: usize| {
         eos.pressure(f.rho[order[i] as usize]).to_f64()
     });
-    use crate::column::Column;
+    use crate::output::column::Column;
 
     if let Some(plate) = &sim.scene().plate {
         let x1 = plate.x1.to_f64();
@@ -1352,7 +1356,7 @@ fn write_snapshot<R: Real>(
         let bounds = (0.0, (2.5 * x1).min(sim.scene().length.to_f64()), 0.0, 0.45);
         // The fluid rows only (the pictures read their window from the kernel's arrays).
         let (x, y, vy) = (field(f.x, &[]), field(f.y, &[]), field(f.vy, &[]));
-        let p = crate::column::Indexed(n, |i: usize| p.at(i));
+        let p = crate::output::column::Indexed(n, |i: usize| p.at(i));
         let (x, y, vy, p) = (&x, &y, &vy, &p);
         let top = plate.motion.state(sim.time()).top.to_f64();
         let title = format!(
@@ -1362,9 +1366,18 @@ fn write_snapshot<R: Real>(
         let picture = |name: &str, title: &str, v: &dyn Column, label: &str, signed: bool| {
             write_atomic_with(&out.join(format!("{stem}_{name}.svg")), |w| {
                 if signed {
-                    crate::plot::field_svg_signed(w, title, x, y, v, label, bounds, 0.5 * dx)
+                    crate::output::plot::field_svg_signed(
+                        w,
+                        title,
+                        x,
+                        y,
+                        v,
+                        label,
+                        bounds,
+                        0.5 * dx,
+                    )
                 } else {
-                    crate::plot::field_svg(w, title, x, y, v, label, bounds, 0.5 * dx, None)
+                    crate::output::plot::field_svg(w, title, x, y, v, label, bounds, 0.5 * dx, None)
                 }
             })
             .map_err(io_err(format!("{stem}_{name}.svg")))

@@ -2,9 +2,9 @@
 //! Pareto front drawn (the points no other point beats in both time and error), and the
 //! combined table `accuracy.csv`.
 
+use crate::analysis::compare::read_table_with;
 use crate::case::InputError;
-use crate::compare::read_table_with;
-use crate::plot::{panels_svg, Panel, Series};
+use crate::output::plot::{panels_svg, Panel, Series};
 use std::path::Path;
 
 /// One input: a sweep.csv, the metric column to plot, and a label.
@@ -131,7 +131,7 @@ pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), crate::run::RunError> 
         }
         let mut x_label = "wall time [s]".to_string();
         if !hidden.is_empty() {
-            crate::io::err_line(&format!(
+            crate::output::io::err_line(&format!(
                 "note: {}: not on the log axes (error 0 or not finite): {}",
                 inp.csv.display(),
                 hidden.join("; ")
@@ -151,10 +151,10 @@ pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), crate::run::RunError> 
     let svg = panels_svg("What accuracy costs in time", &panels, 1);
     let io =
         |p: &Path, e: std::io::Error| crate::run::RunError::Io(format!("{}: {e}", p.display()));
-    crate::io::write_atomic(out, svg.as_bytes()).map_err(|e| io(out, e))?;
+    crate::output::io::write_atomic(out, svg.as_bytes()).map_err(|e| io(out, e))?;
     let acc = out.with_file_name("accuracy.csv");
     let bytes = csv.into_inner().map_err(|e| io(&acc, e.into_error()))?;
-    crate::io::write_atomic(&acc, &bytes).map_err(|e| io(&acc, e))
+    crate::output::io::write_atomic(&acc, &bytes).map_err(|e| io(&acc, e))
 }
 
 /// Sweep point `i`'s settings: `name=value` for each of the columns `cols`.

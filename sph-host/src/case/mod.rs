@@ -4,6 +4,12 @@
 //! paths (`tank.length`, `viscosity.nu`); `docs/cases.md` lists them all. Unknown keys are
 //! errors, so a typo never silently falls back to a default.
 
+pub mod catalog;
+pub mod initial;
+pub mod origin;
+pub mod resolved;
+pub mod schema;
+
 use serde::Deserialize;
 use sph_kernel::{
     DensityDiffusion, DensityFilter, EdgeImage, Integrator, PlateConfig, RampConfig, RampWalls,
@@ -272,7 +278,7 @@ fn default_gauge_interval() -> f64 {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct InitialToml {
-    /// `none` (water at rest, the default) or `solitary` ([`crate::initial::Solitary`]).
+    /// `none` (water at rest, the default) or `solitary` ([`crate::case::initial::Solitary`]).
     wave: String,
     /// Crest amplitude above the still level [m].
     #[serde(default)]
@@ -369,7 +375,7 @@ struct CaseToml {
     #[serde(default)]
     initial: Option<InitialToml>,
     run: RunToml,
-    /// What produced a resolved case (`case.resolved.toml`, [`crate::resolved`]): read, not
+    /// What produced a resolved case (`case.resolved.toml`, [`crate::case::resolved`]): read, not
     /// used.
     #[serde(default, rename = "provenance")]
     _provenance: Option<toml::Table>,
@@ -402,7 +408,7 @@ pub enum CaseKind {
     /// The fault-rupture scene (gauge metrics).
     FaultRupture,
     /// A dam break: surge front and back-wall height against Martin & Moyce (1952)
-    /// ([`crate::dambreak`]).
+    /// ([`crate::instruments::dambreak`]).
     DamBreak,
     /// Anything else.
     Generic,
@@ -437,22 +443,22 @@ pub struct Case {
     /// Gauge positions.
     pub gauges: Vec<f64>,
     /// Pressure probes and wall forces (`[probes]`), if asked for.
-    pub probes: Option<crate::probes::ProbeSpec>,
+    pub probes: Option<crate::instruments::probes::ProbeSpec>,
     /// What the gauges' elevations are measured against.
     pub gauge_level: GaugeLevel,
     /// How the gauges find the surface.
     pub gauge_detector: GaugeDetector,
     /// The initial wave (`[initial]`), if any: `None` is water at rest.
-    pub initial: Option<crate::initial::Solitary>,
-    /// Where each value came from, for messages ([`crate::origin`]).
-    pub(crate) origins: crate::origin::Origins,
+    pub initial: Option<crate::case::initial::Solitary>,
+    /// Where each value came from, for messages ([`crate::case::origin`]).
+    pub(crate) origins: crate::case::origin::Origins,
     cfg: CaseToml,
 }
 
 /// Built-in default case: the paper's scene at a coarse resolution (see `cases/`).
-pub const DEFAULT_CASE: &str = include_str!("../../cases/fault_rupture.toml");
+pub const DEFAULT_CASE: &str = include_str!("../../../cases/fault_rupture.toml");
 /// The default scene's displacement record.
-pub const DEFAULT_MOTION: &str = include_str!("../../cases/plate_displacement.csv");
+pub const DEFAULT_MOTION: &str = include_str!("../../../cases/plate_displacement.csv");
 
 /// Parses a `--set KEY=VALUE` value as TOML (number, boolean, array, string) or, failing
 /// that, as a bare string.
@@ -514,7 +520,7 @@ pub fn parse_case(
     overrides: &[String],
 ) -> Result<Case, InputError> {
     parse_case_here(source, text, base, overrides)
-        .map_err(|e| crate::origin::Origins::new(source, text, overrides).locate(e))
+        .map_err(|e| crate::case::origin::Origins::new(source, text, overrides).locate(e))
 }
 
 fn parse_case_here(
@@ -663,7 +669,7 @@ fn parse_case_here(
                 None => PathBuf::from(file),
             };
             // A shipped case read without a folder (built in) uses the shipped record.
-            if let Some(text) = crate::catalog::motion(file).filter(|_| base.is_none()) {
+            if let Some(text) = crate::case::catalog::motion(file).filter(|_| base.is_none()) {
                 read_motion_csv(&format!("cases/{file} (built in)"), text)?
             } else {
                 let name = path.display().to_string();
@@ -712,7 +718,7 @@ fn parse_case_here(
                          t = 0 is the wave's, not the still level)",
                     ));
                 }
-                Some(crate::initial::Solitary {
+                Some(crate::case::initial::Solitary {
                     amplitude: need(i.amplitude, "initial.amplitude")?,
                     x0: need(i.x0, "initial.x0")?,
                 })
@@ -737,7 +743,7 @@ fn parse_case_here(
         gauge_level,
         gauge_detector,
         initial,
-        origins: crate::origin::Origins::new(source, text, overrides),
+        origins: crate::case::origin::Origins::new(source, text, overrides),
         cfg,
     })
 }
@@ -750,7 +756,7 @@ fn probe_spec(
     src: &str,
     cfg: &CaseToml,
     p: &ProbesToml,
-) -> Result<crate::probes::ProbeSpec, InputError> {
+) -> Result<crate::instruments::probes::ProbeSpec, InputError> {
     if p.points.len() > MAX_PROBES {
         return Err(input_err(
             src,
@@ -788,7 +794,7 @@ fn probe_spec(
             "no points and forces = false: expected probe points or forces (or no [probes] table)",
         ));
     }
-    Ok(crate::probes::ProbeSpec {
+    Ok(crate::instruments::probes::ProbeSpec {
         points: p.points.iter().map(|&[x, y]| (x, y)).collect(),
         forces: p.forces,
         interval,

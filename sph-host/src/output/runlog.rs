@@ -1,7 +1,7 @@
 //! `DIR/run.log`: what `sph run` printed, kept in its output folder so that the folder explains
 //! itself after the terminal is gone: the start-up note, warnings, the progress as periodic
 //! lines (also when the terminal showed a bar), the figures of merit, the state hash and the
-//! exit status. Lines are collected from [`crate::io::out_line`] and [`crate::io::err_line`]
+//! exit status. Lines are collected from [`crate::output::io::out_line`] and [`crate::output::io::err_line`]
 //! once [`start`] was called (only `sph run` calls it: a library user or a sweep collects
 //! nothing), and written atomically by [`write()`] when the run ends.
 
@@ -43,5 +43,5 @@ pub fn write(dir: &Path, status: u8) -> std::io::Result<()> {
         .unwrap_or_default();
     let mut text = lines.join("\n");
     text.push_str(&format!("\nexit status: {status}\n"));
-    crate::io::write_atomic(&dir.join(FILE), text.as_bytes())
+    crate::output::io::write_atomic(&dir.join(FILE), text.as_bytes())
 }

@@ -159,7 +159,7 @@ impl Solitary {
         SceneConfig {
             fluid_x1: cfg.fluid_x0 + a as f64 * sx,
             depth: b as f64 * sy,
-            c_s: Some(crate::resolved::speed_of_sound(cfg)),
+            c_s: Some(crate::case::resolved::speed_of_sound(cfg)),
             ..*cfg
         }
     }
@@ -198,7 +198,7 @@ impl Solitary {
     /// (see the module documentation). Returns the particles placed.
     pub fn place<R: Real>(&self, cfg: &SceneConfig<'_>, sim: &mut Simulation<'_, R>) -> usize {
         let (d, g, rho0) = (cfg.depth, cfg.g, cfg.rho0);
-        let c_s = crate::resolved::speed_of_sound(cfg);
+        let c_s = crate::case::resolved::speed_of_sound(cfg);
         let (_, _, sx, sy) = Self::lattice(cfg);
         let cols = self.columns(cfg, sim.n_fluid());
         let c = self.celerity(g, d);

@@ -11,7 +11,7 @@
 //! code (ticks, colormap, layout); numbers are written with limited precision
 //! and never as NaN or infinity.
 
-use crate::column::Column;
+use crate::output::column::Column;
 use std::fmt::Write as _;
 
 /// One line (or scatter) series of a [`Panel`].
