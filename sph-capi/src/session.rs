@@ -201,7 +201,7 @@ impl fmt::Debug for Session {
 
 fn build<R: Real + Send + Sync + 'static>(case: &Case) -> Result<Box<dyn Ops>, SessionError> {
     // Located as `sph run` locates them, so both print the same message.
-    let input = |e: sph_host::case::InputError| SessionError::Input(case.locate(e).to_string());
+    let input = |e: sph_host::error::InputError| SessionError::Input(case.locate(e).to_string());
     let cfg = case.scene_config().map_err(input)?;
     let scene: Scene<R> = sph_host::run::scene_of(case, &cfg).map_err(input)?;
     let store = HostStore::for_scene(&scene);

@@ -9,12 +9,14 @@
 //! - [`instruments`] (gauges, probes, the dam-break front) and [`analysis`] (figures of
 //!   merit, comparisons, limits);
 //! - [`case`]: case files, their overrides, the initial state, the resolved case;
-//! - [`output`]: files written atomically, snapshots, pictures.
+//! - [`output`]: files written atomically, snapshots, pictures;
+//! - [`error`]: bad input and how a run ended badly.
 
 #![deny(missing_docs)]
 
 pub mod analysis;
 pub mod case;
+pub mod error;
 pub mod instruments;
 pub mod output;
 pub mod run;

@@ -10,9 +10,10 @@
 //! stop a run.
 
 use clap::{Args, CommandFactory, Parser, Subcommand};
-use sph_host::case::InputError;
+use sph_host::error::InputError;
+use sph_host::error::RunError;
 use sph_host::output::io::{err_line, out_line};
-use sph_host::run::{run_case_with, RunError, RunExtra, RunOptions};
+use sph_host::run::{run_case_with, RunExtra, RunOptions};
 use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -2,7 +2,8 @@
 //! or mismatched checkpoint is an error, never a silent restart.
 
 use sph_host::case::{parse_case, DEFAULT_CASE};
-use sph_host::run::{run_case, RunError, RunOptions};
+use sph_host::error::RunError;
+use sph_host::run::{run_case, RunOptions};
 use sph_kernel::{CheckpointError, Error, PlateConfig, Scene, SceneConfig, Sequential};
 use sph_tests::{cases_dir, still_water, Heap};
 

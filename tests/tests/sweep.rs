@@ -184,7 +184,7 @@ fn shard_from_scheduler_variables_for_both_index_bases() {
     // The recipe the old help gave, $((SLURM_ARRAY_TASK_ID+1)) with --array=1-4, made 5/4: the
     // I/N form refuses it, and `slurm` makes it unnecessary.
     assert!(parse_shard("5/4", &env_of(vec![])).is_err());
-    let refused = |r: Result<Shard, sph_host::case::InputError>, says: &str| {
+    let refused = |r: Result<Shard, sph_host::error::InputError>, says: &str| {
         let e = r.expect_err("refused").to_string();
         assert!(e.contains("--shard") && e.contains(says), "{e}");
     };

@@ -1,7 +1,7 @@
 //! `sph compare`: gauge series of several runs (and optionally the linear-theory reference of
 //! `docs/refdata/uplift/wana2019_linear_cos.csv`) in one picture, one panel per gauge.
 
-use crate::case::InputError;
+use crate::error::InputError;
 use crate::output::plot::{panels_svg, Panel, Series};
 use std::path::Path;
 
@@ -159,8 +159,8 @@ pub fn run_labels(runs: &[std::path::PathBuf]) -> Vec<String> {
 
 /// Writes `out` (SVG) with panels for the given gauges (1-based) of each run folder, and the
 /// linear-theory columns `eta_x<x>_m` of `linear` for the gauge positions `gauge_x`. Bad
-/// inputs are [`crate::run::RunError::Input`], an SVG that cannot be written
-/// [`crate::run::RunError::Io`].
+/// inputs are [`crate::error::RunError::Input`], an SVG that cannot be written
+/// [`crate::error::RunError::Io`].
 pub fn compare(
     out: &Path,
     runs: &[std::path::PathBuf],
@@ -168,7 +168,7 @@ pub fn compare(
     linear: Option<&Path>,
     gauge_x: &[f64],
     title: &str,
-) -> Result<(), crate::run::RunError> {
+) -> Result<(), crate::error::RunError> {
     let mut tables = Vec::new();
     let names = run_labels(runs);
     for (r, name) in runs.iter().zip(names) {
@@ -240,7 +240,7 @@ pub fn compare(
     }
     let svg = panels_svg(title, &panels, 1);
     crate::output::io::write_atomic(out, svg.as_bytes())
-        .map_err(|e| crate::run::RunError::Io(format!("{}: {e}", out.display())))
+        .map_err(|e| crate::error::RunError::Io(format!("{}: {e}", out.display())))
 }
 
 #[cfg(test)]

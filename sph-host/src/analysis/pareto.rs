@@ -3,7 +3,7 @@
 //! combined table `accuracy.csv`.
 
 use crate::analysis::compare::read_table_with;
-use crate::case::InputError;
+use crate::error::InputError;
 use crate::output::plot::{panels_svg, Panel, Series};
 use std::path::Path;
 
@@ -52,8 +52,8 @@ pub fn pareto_front(t: &[f64], e: &[f64]) -> Vec<usize> {
 }
 
 /// Writes `out.svg` and `accuracy.csv` beside it. Bad inputs are
-/// [`crate::run::RunError::Input`], files that cannot be written [`crate::run::RunError::Io`].
-pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), crate::run::RunError> {
+/// [`crate::error::RunError::Input`], files that cannot be written [`crate::error::RunError::Io`].
+pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), crate::error::RunError> {
     let mut panels = Vec::new();
     let mut csv = csv::Writer::from_writer(Vec::new());
     csv.write_record([
@@ -150,7 +150,7 @@ pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), crate::run::RunError> 
     }
     let svg = panels_svg("What accuracy costs in time", &panels, 1);
     let io =
-        |p: &Path, e: std::io::Error| crate::run::RunError::Io(format!("{}: {e}", p.display()));
+        |p: &Path, e: std::io::Error| crate::error::RunError::Io(format!("{}: {e}", p.display()));
     crate::output::io::write_atomic(out, svg.as_bytes()).map_err(|e| io(out, e))?;
     let acc = out.with_file_name("accuracy.csv");
     let bytes = csv.into_inner().map_err(|e| io(&acc, e.into_error()))?;

@@ -4,7 +4,9 @@
 //! otherwise a shipped case's name (`fault_rupture`, or `cases/fault_rupture.toml` as the
 //! README spells it) runs the built-in copy.
 
-use crate::case::{load_case, parse_case, Case, InputError};
+use crate::case::{load_case, parse_case, Case};
+
+use crate::error::InputError;
 use crate::output::io::write_atomic;
 use std::path::{Path, PathBuf};
 
@@ -146,7 +148,7 @@ pub fn listing() -> String {
 
 /// `sph new DIR --from NAME`: writes `DIR/NAME.toml` and the plate record it names into a new
 /// (or empty) folder `DIR`. Returns the files written.
-pub fn new_case(dir: &Path, from: &str) -> Result<Vec<PathBuf>, crate::run::RunError> {
+pub fn new_case(dir: &Path, from: &str) -> Result<Vec<PathBuf>, crate::error::RunError> {
     let b = find(from).ok_or_else(|| InputError {
         file: "command line".into(),
         key: "--from".into(),
@@ -166,7 +168,7 @@ pub fn new_case(dir: &Path, from: &str) -> Result<Vec<PathBuf>, crate::run::RunE
         }
     }
     let io =
-        |p: &Path, e: std::io::Error| crate::run::RunError::Io(format!("{}: {e}", p.display()));
+        |p: &Path, e: std::io::Error| crate::error::RunError::Io(format!("{}: {e}", p.display()));
     std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
     let mut written = Vec::new();
     let case = dir.join(format!("{}.toml", b.name));

@@ -31,7 +31,7 @@
 //! as for any block (within half a spacing over the depth of dx: 3 % at 10 particles per
 //! depth for a 15 % wave), so it can differ a little from the still block's.
 
-use crate::case::InputError;
+use crate::error::InputError;
 use sph_kernel::eos::Tait;
 use sph_kernel::{Real, SceneConfig, Simulation};
 

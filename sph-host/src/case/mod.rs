@@ -10,36 +10,13 @@ pub mod origin;
 pub mod resolved;
 pub mod schema;
 
+use crate::error::InputError;
 use serde::Deserialize;
 use sph_kernel::{
     DensityDiffusion, DensityFilter, EdgeImage, Integrator, PlateConfig, RampConfig, RampWalls,
     SceneConfig, Viscosity, WallMethod,
 };
-use std::fmt;
 use std::path::{Path, PathBuf};
-
-/// A bad input: file, key or line, and what was expected. Exit status 2.
-#[derive(Debug, Clone, PartialEq)]
-pub struct InputError {
-    /// The file (or `--set`, or the option name).
-    pub file: String,
-    /// The key or line.
-    pub key: String,
-    /// What was wrong and what was expected.
-    pub message: String,
-}
-
-impl fmt::Display for InputError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.key.is_empty() {
-            write!(f, "{}: {}", self.file, self.message)
-        } else {
-            write!(f, "{}: {}: {}", self.file, self.key, self.message)
-        }
-    }
-}
-
-impl std::error::Error for InputError {}
 
 fn input_err(file: &str, key: &str, message: impl Into<String>) -> InputError {
     InputError {
@@ -443,7 +420,7 @@ pub struct Case {
     /// Gauge positions.
     pub gauges: Vec<f64>,
     /// Pressure probes and wall forces (`[probes]`), if asked for.
-    pub probes: Option<crate::instruments::probes::ProbeSpec>,
+    pub probes: Option<ProbeSpec>,
     /// What the gauges' elevations are measured against.
     pub gauge_level: GaugeLevel,
     /// How the gauges find the surface.
@@ -751,12 +728,19 @@ fn parse_case_here(
 /// The most probe points a case may have (each is a column of `probes.csv`).
 pub const MAX_PROBES: usize = 64;
 
+/// What a case asks to be probed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProbeSpec {
+    /// Probe points (x, y) \[m\].
+    pub points: Vec<(f64, f64)>,
+    /// Whether the wall forces are recorded.
+    pub forces: bool,
+    /// Sampling interval \[s\].
+    pub interval: f64,
+}
+
 /// Checks `[probes]`: points inside the tank, a sampling interval of at least 1 us.
-fn probe_spec(
-    src: &str,
-    cfg: &CaseToml,
-    p: &ProbesToml,
-) -> Result<crate::instruments::probes::ProbeSpec, InputError> {
+fn probe_spec(src: &str, cfg: &CaseToml, p: &ProbesToml) -> Result<ProbeSpec, InputError> {
     if p.points.len() > MAX_PROBES {
         return Err(input_err(
             src,
@@ -794,7 +778,7 @@ fn probe_spec(
             "no points and forces = false: expected probe points or forces (or no [probes] table)",
         ));
     }
-    Ok(crate::instruments::probes::ProbeSpec {
+    Ok(ProbeSpec {
         points: p.points.iter().map(|&[x, y]| (x, y)).collect(),
         forces: p.forces,
         interval,

@@ -3,7 +3,9 @@
 //! or the default (the key is in neither). [`Origins::locate`] rewrites an [`InputError`] about
 //! a case to name that origin; [`bound`] adds the bound a range check failed against.
 
-use crate::case::{Case, InputError};
+use crate::case::Case;
+
+use crate::error::InputError;
 use sph_kernel::SceneConfig;
 
 /// The origins of a case's values.

@@ -13,8 +13,8 @@
 //! `[plate]` or `[ramp]` table), so that `summary.csv`'s `effects` reads the same.
 
 use crate::case::{Case, CaseKind, Precision};
+use crate::error::RunError;
 use crate::output::io::write_atomic;
-use crate::run::RunError;
 use sph_kernel::{
     DensityDiffusion, DensityFilter, EdgeImage, Integrator, RampWalls, SceneConfig, Viscosity,
     WallMethod,

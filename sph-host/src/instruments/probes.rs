@@ -16,21 +16,11 @@
 //!   its vertical faces between the bed and its top, zero while the top is at the bed;
 //! - `ramp_slope` (a scene with a ramp): the slope from the ramp's top to the bed.
 
+use crate::case::ProbeSpec;
 use crate::output::io::write_atomic;
 use crate::output::plot::{panels_svg, Panel, Series};
 use sph_kernel::{Real, Simulation};
 use std::path::Path;
-
-/// What a case asks to be probed.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ProbeSpec {
-    /// Probe points (x, y) \[m\].
-    pub points: Vec<(f64, f64)>,
-    /// Whether the wall forces are recorded.
-    pub forces: bool,
-    /// Sampling interval \[s\].
-    pub interval: f64,
-}
 
 /// A named straight wall segment: `(name, start, end)`, points (x, y) in metres.
 pub type Segment = (&'static str, (f64, f64), (f64, f64));

@@ -6,10 +6,10 @@
 //! each value is read from the kernel's arrays through the particle order, with no copy of a
 //! field (the text of a 250,000-particle snapshot is tens of MB).
 
+use crate::error::RunError;
 use crate::output::column::{Column, Indexed};
 use crate::output::io::{write_atomic, write_atomic_with};
 use crate::output::vtk::{self, CollectionEntry, IdField, PointField, VectorField};
-use crate::run::RunError;
 use sph_kernel::{Real, Simulation};
 use std::fmt::Write as _;
 use std::io::Write;

@@ -18,9 +18,10 @@
 //! implies, with the kernel's part exactly the length this scene's checkpoint has, so a huge
 //! file that merely starts like a checkpoint is refused at once.
 
-use crate::case::InputError;
+use crate::error::InputError;
+use crate::error::RunError;
 use crate::output::io::write_atomic_with;
-use crate::run::{Recorder, RunError};
+use crate::run::Recorder;
 use sha2::{Digest, Sha256};
 use sph_kernel::{Real, Simulation};
 use std::fs::File;

@@ -5,7 +5,8 @@ pub mod exec;
 pub mod progress;
 
 use crate::analysis::metrics;
-use crate::case::{Case, CaseKind, GaugeDetector, GaugeLevel, InputError, Precision};
+use crate::case::{Case, CaseKind, GaugeDetector, GaugeLevel, Precision};
+use crate::error::{InputError, RunError};
 use crate::output::io::{err_line, key_value_csv, summary_case, write_atomic, write_atomic_with};
 use crate::run::exec::Threads;
 use sha2::{Digest, Sha256};
@@ -14,32 +15,6 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
-
-/// How a run ended badly.
-#[derive(Debug)]
-pub enum RunError {
-    /// Bad input (exit status 2): nothing was written.
-    Input(InputError),
-    /// Numerical failure (exit status 3): the last good state was written.
-    Numerical(String),
-    /// Could not write output (exit status 1).
-    Io(String),
-}
-
-impl From<InputError> for RunError {
-    fn from(e: InputError) -> Self {
-        RunError::Input(e)
-    }
-}
-
-impl std::fmt::Display for RunError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            RunError::Input(e) => write!(f, "{e}"),
-            RunError::Numerical(m) | RunError::Io(m) => f.write_str(m),
-        }
-    }
-}
 
 /// Options of one run.
 #[derive(Debug, Clone)]
@@ -507,7 +482,7 @@ fn open_out_folder(
     crate::output::io::clear_stale_temporaries(out)
         .map_err(|e| RunError::Io(format!("{shown}: cannot remove stale temporary files: {e}")))?;
     // The folder's files: the previous run's removed or refused (crate::output::folder).
-    let run = crate::sweep::point_fingerprint(case)?;
+    let run = point_fingerprint(case)?;
     let continuing = opts.resume.as_ref().is_some_and(|r| {
         r.parent() == Some(out.as_path())
             && [
@@ -540,15 +515,6 @@ fn open_out_folder(
     write_atomic(&record, key_value_csv(&rows).as_bytes())
         .map_err(|e| RunError::Io(format!("{}: {e}", record.display())))?;
     Ok(OutFolder { lock, recording })
-}
-
-/// SHA-256 of `bytes`, hex.
-fn sha256_hex(bytes: &[u8]) -> String {
-    let mut s = String::new();
-    for b in Sha256::digest(bytes) {
-        let _ = write!(s, "{b:02x}");
-    }
-    s
 }
 
 /// The largest time step a scene can take \[s\]: the kernel's step is
@@ -1387,4 +1353,28 @@ fn write_snapshot<R: Real>(
         picture("vy", &title, vy, "vy [m/s]", true)?;
     }
     Ok(())
+}
+
+pub(crate) fn sha256_hex(bytes: &[u8]) -> String {
+    let mut s = String::with_capacity(64);
+    for b in Sha256::digest(bytes) {
+        let _ = write!(s, "{b:02x}");
+    }
+    s
+}
+
+/// The fingerprint of a point's resolved case (see the module docs): the SHA-256, in hex, of
+/// the run fingerprint of [`fingerprint`] and of the scene kind, end time, step
+/// limit and snapshot times. Equal fingerprints give equal results, bit for bit.
+pub fn point_fingerprint(case: &Case) -> Result<String, InputError> {
+    let cfg = case.scene_config()?;
+    let text = format!(
+        "{};kind={:?};t_end={:?};max_steps={:?};snapshots={:?}",
+        fingerprint(case, &cfg),
+        case.kind,
+        case.t_end,
+        case.max_steps,
+        case.snapshots
+    );
+    Ok(sha256_hex(text.as_bytes()))
 }

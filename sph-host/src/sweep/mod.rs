@@ -64,12 +64,14 @@
 //! depend on `--jobs`; a shard's table leaves it out (it sees only its own points) and
 //! `sph sweep merge` adds it, from `DIR/points/`, once the shards are joined.
 
-use crate::case::{load_case, read_text, toml_syntax_error, Case, InputError};
+use crate::case::{load_case, read_text, toml_syntax_error, Case};
+
+use crate::error::InputError;
+use crate::error::RunError;
 use crate::output::io::write_atomic;
-use crate::run::{run_case, RunError, RunOptions};
+use crate::run::{point_fingerprint, run_case, sha256_hex, RunOptions};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 use std::fmt::{self, Write as _};
 use std::io::Write as _;
@@ -225,30 +227,6 @@ impl Sweep {
         }
         set
     }
-}
-
-fn sha256_hex(bytes: &[u8]) -> String {
-    let mut s = String::with_capacity(64);
-    for b in Sha256::digest(bytes) {
-        let _ = write!(s, "{b:02x}");
-    }
-    s
-}
-
-/// The fingerprint of a point's resolved case (see the module docs): the SHA-256, in hex, of
-/// the run fingerprint of [`crate::run::fingerprint`] and of the scene kind, end time, step
-/// limit and snapshot times. Equal fingerprints give equal results, bit for bit.
-pub fn point_fingerprint(case: &Case) -> Result<String, InputError> {
-    let cfg = case.scene_config()?;
-    let text = format!(
-        "{};kind={:?};t_end={:?};max_steps={:?};snapshots={:?}",
-        crate::run::fingerprint(case, &cfg),
-        case.kind,
-        case.t_end,
-        case.max_steps,
-        case.snapshots
-    );
-    Ok(sha256_hex(text.as_bytes()))
 }
 
 /// Which points one process of a sharded sweep runs: those with `k % count == index - 1`.
