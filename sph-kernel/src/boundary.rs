@@ -453,7 +453,7 @@ impl<R: Real> Walls<R> {
     /// where the other wall's ghosts do not reach: as a particle moves, none appears or
     /// vanishes inside a neighbour's support. (Kept whole on the side of the bisector
     /// nearer its own wall instead, a ghost popped in and out there, and the fluid round the
-    /// top did not stay at rest: docs/validation.md, the ramp.) With the face covered (the
+    /// top did not stay at rest: docs/reports/validation.md, the ramp.) With the face covered (the
     /// plate's top at the ramp's) the slope's ghosts carry everything right of the face.
     #[inline]
     pub fn ramp_ghosts(&self, x: R, y: R, vx: R, vy: R, mut emit: impl FnMut(Ghost<R>)) {

@@ -6,7 +6,7 @@
 //! where the neighbourhood is symmetric. At a free surface the neighbourhood lies below the
 //! particle, where the hydrostatic density is higher, so every filter raises the top rows'
 //! density and pressure; the extra pressure pushes the top row up, away from the row below
-//! (docs/validation.md, "Still water").
+//! (docs/reports/validation.md, "Still water").
 //!
 //! MLS (Colagrossi & Landrini 2003, J. Comput. Phys. 191; Dalrymple & Rogers 2006) corrects
 //! the kernel to first order: `rho_a = sum_b m_b W_ab (beta . p_ab)`, `p_ab = (1, x_ab, y_ab)`,

@@ -69,7 +69,7 @@ pub enum DensityFilter {
     /// Shepard's zeroth-order filter of SPEC 1.5 (the paper's):
     /// `rho_a = sum_b m_b W_ab / sum_b (m_b/rho_b) W_ab`. At a free surface it raises the top
     /// rows' density toward that of the rows below, and the level of a still tank falls
-    /// (docs/validation.md, "Still water").
+    /// (docs/reports/validation.md, "Still water").
     #[default]
     Shepard,
     /// The first-order moving-least-squares filter ([`crate::filter::mls_density`]): keeps
@@ -124,7 +124,7 @@ pub enum EdgeImage {
     /// Through the edge point (SPEC 2.2, the paper's). The image turns with the particle round
     /// the edge, so the two push each other apart sideways as well, with a force that grows
     /// with the absolute pressure: a raised plate's edge in still water starts a swirl
-    /// (docs/validation.md, "The plate's edge in still water").
+    /// (docs/reports/validation.md, "The plate's edge in still water").
     #[default]
     Point,
     /// Across the chamfer, the line through the edge point at 45 degrees to the top and the
@@ -695,7 +695,7 @@ impl<R: Real> Scene<R> {
                         )?;
                     }
                     // Allowed, though it reproduces the paper's unstable case (SPEC 3.3;
-                    // README, Boundary treatment; tests/tests/ramp_mirror.rs): the free surface
+                    // README, Boundary treatment; tests/tests/suite/ramp_mirror.rs): the free surface
                     // matches the dummy ramp's, the pressure along the slope is noisier, and
                     // still water is not at rest at the slope's foot. `sph run` warns.
                 }

@@ -1210,7 +1210,7 @@ const fn feature(name: &'static str, word: CpuidWord, bit: u32) -> CpuFeature {
 }
 
 /// Every feature the AVX2 path's functions enable (`avx2,popcnt`) or imply, as rustc 1.95
-/// lists them (`tests/tests/cpu_features.rs` compares the two).
+/// lists them (`tests/tests/suite/cpu_features.rs` compares the two).
 const AVX2_FEATURES: [CpuFeature; 10] = [
     feature("fxsr", CpuidWord::Leaf1Edx, 24),
     feature("sse", CpuidWord::Leaf1Edx, 25),

@@ -1,39 +1,22 @@
 //! Case files: TOML to a validated scene, with `--set` overrides.
 //!
 //! Every error names the file and the key (or the line) and what was expected. Keys are dotted
-//! paths (`tank.length`, `viscosity.nu`); `docs/cases.md` lists them all. Unknown keys are
+//! paths (`tank.length`, `viscosity.nu`); `docs/reference/cases.md` lists them all. Unknown keys are
 //! errors, so a typo never silently falls back to a default.
 
+pub mod catalog;
+pub mod initial;
+pub mod origin;
+pub mod resolved;
+pub mod schema;
+
+use crate::error::InputError;
 use serde::Deserialize;
 use sph_kernel::{
     DensityDiffusion, DensityFilter, EdgeImage, Integrator, PlateConfig, RampConfig, RampWalls,
     SceneConfig, Viscosity, WallMethod,
 };
-use std::fmt;
 use std::path::{Path, PathBuf};
-
-/// A bad input: file, key or line, and what was expected. Exit status 2.
-#[derive(Debug, Clone, PartialEq)]
-pub struct InputError {
-    /// The file (or `--set`, or the option name).
-    pub file: String,
-    /// The key or line.
-    pub key: String,
-    /// What was wrong and what was expected.
-    pub message: String,
-}
-
-impl fmt::Display for InputError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.key.is_empty() {
-            write!(f, "{}: {}", self.file, self.message)
-        } else {
-            write!(f, "{}: {}: {}", self.file, self.key, self.message)
-        }
-    }
-}
-
-impl std::error::Error for InputError {}
 
 fn input_err(file: &str, key: &str, message: impl Into<String>) -> InputError {
     InputError {
@@ -272,7 +255,7 @@ fn default_gauge_interval() -> f64 {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct InitialToml {
-    /// `none` (water at rest, the default) or `solitary` ([`crate::initial::Solitary`]).
+    /// `none` (water at rest, the default) or `solitary` ([`crate::case::initial::Solitary`]).
     wave: String,
     /// Crest amplitude above the still level [m].
     #[serde(default)]
@@ -369,7 +352,7 @@ struct CaseToml {
     #[serde(default)]
     initial: Option<InitialToml>,
     run: RunToml,
-    /// What produced a resolved case (`case.resolved.toml`, [`crate::resolved`]): read, not
+    /// What produced a resolved case (`case.resolved.toml`, [`crate::case::resolved`]): read, not
     /// used.
     #[serde(default, rename = "provenance")]
     _provenance: Option<toml::Table>,
@@ -402,7 +385,7 @@ pub enum CaseKind {
     /// The fault-rupture scene (gauge metrics).
     FaultRupture,
     /// A dam break: surge front and back-wall height against Martin & Moyce (1952)
-    /// ([`crate::dambreak`]).
+    /// ([`crate::instruments::dambreak`]).
     DamBreak,
     /// Anything else.
     Generic,
@@ -437,22 +420,22 @@ pub struct Case {
     /// Gauge positions.
     pub gauges: Vec<f64>,
     /// Pressure probes and wall forces (`[probes]`), if asked for.
-    pub probes: Option<crate::probes::ProbeSpec>,
+    pub probes: Option<ProbeSpec>,
     /// What the gauges' elevations are measured against.
     pub gauge_level: GaugeLevel,
     /// How the gauges find the surface.
     pub gauge_detector: GaugeDetector,
     /// The initial wave (`[initial]`), if any: `None` is water at rest.
-    pub initial: Option<crate::initial::Solitary>,
-    /// Where each value came from, for messages ([`crate::origin`]).
-    pub(crate) origins: crate::origin::Origins,
+    pub initial: Option<crate::case::initial::Solitary>,
+    /// Where each value came from, for messages ([`crate::case::origin`]).
+    pub(crate) origins: crate::case::origin::Origins,
     cfg: CaseToml,
 }
 
 /// Built-in default case: the paper's scene at a coarse resolution (see `cases/`).
-pub const DEFAULT_CASE: &str = include_str!("../../cases/fault_rupture.toml");
+pub const DEFAULT_CASE: &str = include_str!("../../../cases/fault_rupture.toml");
 /// The default scene's displacement record.
-pub const DEFAULT_MOTION: &str = include_str!("../../cases/plate_displacement.csv");
+pub const DEFAULT_MOTION: &str = include_str!("../../../cases/plate_displacement.csv");
 
 /// Parses a `--set KEY=VALUE` value as TOML (number, boolean, array, string) or, failing
 /// that, as a bare string.
@@ -514,7 +497,7 @@ pub fn parse_case(
     overrides: &[String],
 ) -> Result<Case, InputError> {
     parse_case_here(source, text, base, overrides)
-        .map_err(|e| crate::origin::Origins::new(source, text, overrides).locate(e))
+        .map_err(|e| crate::case::origin::Origins::new(source, text, overrides).locate(e))
 }
 
 fn parse_case_here(
@@ -663,7 +646,7 @@ fn parse_case_here(
                 None => PathBuf::from(file),
             };
             // A shipped case read without a folder (built in) uses the shipped record.
-            if let Some(text) = crate::catalog::motion(file).filter(|_| base.is_none()) {
+            if let Some(text) = crate::case::catalog::motion(file).filter(|_| base.is_none()) {
                 read_motion_csv(&format!("cases/{file} (built in)"), text)?
             } else {
                 let name = path.display().to_string();
@@ -712,7 +695,7 @@ fn parse_case_here(
                          t = 0 is the wave's, not the still level)",
                     ));
                 }
-                Some(crate::initial::Solitary {
+                Some(crate::case::initial::Solitary {
                     amplitude: need(i.amplitude, "initial.amplitude")?,
                     x0: need(i.x0, "initial.x0")?,
                 })
@@ -737,7 +720,7 @@ fn parse_case_here(
         gauge_level,
         gauge_detector,
         initial,
-        origins: crate::origin::Origins::new(source, text, overrides),
+        origins: crate::case::origin::Origins::new(source, text, overrides),
         cfg,
     })
 }
@@ -745,12 +728,19 @@ fn parse_case_here(
 /// The most probe points a case may have (each is a column of `probes.csv`).
 pub const MAX_PROBES: usize = 64;
 
+/// What a case asks to be probed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ProbeSpec {
+    /// Probe points (x, y) \[m\].
+    pub points: Vec<(f64, f64)>,
+    /// Whether the wall forces are recorded.
+    pub forces: bool,
+    /// Sampling interval \[s\].
+    pub interval: f64,
+}
+
 /// Checks `[probes]`: points inside the tank, a sampling interval of at least 1 us.
-fn probe_spec(
-    src: &str,
-    cfg: &CaseToml,
-    p: &ProbesToml,
-) -> Result<crate::probes::ProbeSpec, InputError> {
+fn probe_spec(src: &str, cfg: &CaseToml, p: &ProbesToml) -> Result<ProbeSpec, InputError> {
     if p.points.len() > MAX_PROBES {
         return Err(input_err(
             src,
@@ -788,7 +778,7 @@ fn probe_spec(
             "no points and forces = false: expected probe points or forces (or no [probes] table)",
         ));
     }
-    Ok(crate::probes::ProbeSpec {
+    Ok(ProbeSpec {
         points: p.points.iter().map(|&[x, y]| (x, y)).collect(),
         forces: p.forces,
         interval,

@@ -1,7 +1,7 @@
 //! The case schema: every key a case file accepts, with its type, default and allowed values,
 //! in one list. `sph run --help` prints its key list from it ([`help_text`]), `sph config show`
 //! names the defaults a resolved case leaves out ([`unset_defaults`]), and the tests check it
-//! against the parser (every key it accepts, no other) and against docs/cases.md's key table.
+//! against the parser (every key it accepts, no other) and against docs/reference/cases.md's key table.
 
 /// One key of a case file.
 #[derive(Debug, Clone, Copy)]
@@ -11,7 +11,7 @@ pub struct Key {
     /// `number`, `integer`, `boolean`, `text`, `[number, number]`, `[number, ...]` or
     /// `[[x, y], ...]`.
     pub ty: &'static str,
-    /// The default, as docs/cases.md states it (`required` when there is none).
+    /// The default, as docs/reference/cases.md states it (`required` when there is none).
     pub default: &'static str,
     /// The allowed values of a text key (empty for any value of its type).
     pub choices: &'static [&'static str],
@@ -40,7 +40,7 @@ const INT: &str = "integer";
 const BOOL: &str = "boolean";
 const TEXT: &str = "text";
 
-/// Every key, in the order of docs/cases.md's table.
+/// Every key, in the order of docs/reference/cases.md's table.
 pub const KEYS: &[Key] = &[
     k("name", TEXT, "required", &[], "\"x\""),
     k(
@@ -203,7 +203,7 @@ pub fn help_text() -> String {
     let width = KEYS.iter().map(|k| k.key.len()).max().unwrap_or(0);
     let mut s = String::from(
         "Keys for --set KEY=VALUE (dotted paths; every key, its type, default and allowed values; \
-         docs/cases.md explains each):\n",
+         docs/reference/cases.md explains each):\n",
     );
     for k in KEYS {
         let choices = if k.choices.is_empty() {

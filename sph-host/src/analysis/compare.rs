@@ -1,8 +1,8 @@
 //! `sph compare`: gauge series of several runs (and optionally the linear-theory reference of
 //! `docs/refdata/uplift/wana2019_linear_cos.csv`) in one picture, one panel per gauge.
 
-use crate::case::InputError;
-use crate::plot::{panels_svg, Panel, Series};
+use crate::error::InputError;
+use crate::output::plot::{panels_svg, Panel, Series};
 use std::path::Path;
 
 /// A table of columns read from a CSV with a header line (`#` lines skipped).
@@ -98,7 +98,7 @@ fn gauge_level(run: &Path) -> Option<String> {
 /// The settings of a run folder's `case.resolved.toml` as `key=value` pairs (dotted keys, the
 /// provenance left out), or `None` without one.
 fn settings(run: &Path) -> Option<Vec<(String, String)>> {
-    let text = std::fs::read_to_string(run.join(crate::resolved::FILE)).ok()?;
+    let text = std::fs::read_to_string(run.join(crate::case::resolved::FILE)).ok()?;
     let table: toml::Table = text.parse().ok()?;
     fn flat(prefix: &str, t: &toml::Table, out: &mut Vec<(String, String)>) {
         for (k, v) in t {
@@ -159,8 +159,8 @@ pub fn run_labels(runs: &[std::path::PathBuf]) -> Vec<String> {
 
 /// Writes `out` (SVG) with panels for the given gauges (1-based) of each run folder, and the
 /// linear-theory columns `eta_x<x>_m` of `linear` for the gauge positions `gauge_x`. Bad
-/// inputs are [`crate::run::RunError::Input`], an SVG that cannot be written
-/// [`crate::run::RunError::Io`].
+/// inputs are [`crate::error::RunError::Input`], an SVG that cannot be written
+/// [`crate::error::RunError::Io`].
 pub fn compare(
     out: &Path,
     runs: &[std::path::PathBuf],
@@ -168,7 +168,7 @@ pub fn compare(
     linear: Option<&Path>,
     gauge_x: &[f64],
     title: &str,
-) -> Result<(), crate::run::RunError> {
+) -> Result<(), crate::error::RunError> {
     let mut tables = Vec::new();
     let names = run_labels(runs);
     for (r, name) in runs.iter().zip(names) {
@@ -239,8 +239,8 @@ pub fn compare(
         });
     }
     let svg = panels_svg(title, &panels, 1);
-    crate::io::write_atomic(out, svg.as_bytes())
-        .map_err(|e| crate::run::RunError::Io(format!("{}: {e}", out.display())))
+    crate::output::io::write_atomic(out, svg.as_bytes())
+        .map_err(|e| crate::error::RunError::Io(format!("{}: {e}", out.display())))
 }
 
 #[cfg(test)]

@@ -24,7 +24,7 @@
 //! `sqrt(g D)/dx`, so it shows sooner at a finer spacing. A Shepard or MLS filter, the
 //! viscosity and the integrator do not enter; the sound speed does not either.
 //!
-//! docs/validation.md ("Why some h/dx grow a lattice mode") sets these rates beside the
+//! docs/reports/validation.md ("Why some h/dx grow a lattice mode") sets these rates beside the
 //! measured ones; `sph-host/examples/lattice_mode.rs` measures them.
 
 use sph_kernel::wendland::WendlandC2;
