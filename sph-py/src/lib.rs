@@ -11,8 +11,8 @@ use pyo3::exceptions::{PyException, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use sph_capi::session::{Field, Session, SessionError};
-use sph_host::run::{run_case, RunOptions};
 use sph_host::error::RunError;
+use sph_host::run::{run_case, RunOptions};
 use std::path::PathBuf;
 
 create_exception!(sph, SphError, PyException, "An error of the sph solver.");
