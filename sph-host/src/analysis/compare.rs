@@ -2,7 +2,7 @@
 //! `docs/refdata/uplift/wana2019_linear_cos.csv`) in one picture, one panel per gauge.
 
 use crate::error::InputError;
-use crate::output::plot::{panels_svg, Panel, Series};
+use sph_plot::{panels_svg, Panel, Series};
 use std::path::Path;
 
 /// A table of columns read from a CSV with a header line (`#` lines skipped).

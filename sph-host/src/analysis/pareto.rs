@@ -4,7 +4,7 @@
 
 use crate::analysis::compare::read_table_with;
 use crate::error::InputError;
-use crate::output::plot::{panels_svg, Panel, Series};
+use sph_plot::{panels_svg, Panel, Series};
 use std::path::Path;
 
 /// One input: a sweep.csv, the metric column to plot, and a label.

@@ -65,7 +65,7 @@
 //! test checks the copies against those files.
 
 use crate::output::io::write_atomic;
-use crate::output::plot::{panels_svg, Panel, Series};
+use sph_plot::{panels_svg, Panel, Series};
 use std::path::Path;
 
 /// Martin & Moyce (1952), n^2 = 2, a = 2.25 in: surge front `(T, Z)`, `T = t sqrt(2 g/a)`,

@@ -2,7 +2,7 @@
 //! records stacked on one time axis as papers show them.
 
 use crate::output::io::write_atomic;
-use crate::output::plot::{stacked_svg, Series};
+use sph_plot::{stacked_svg, Series};
 use std::path::Path;
 
 /// `gauges.csv`: the header `t,WG1,...,WGn` on the first line (so that `pandas.read_csv`

@@ -18,8 +18,8 @@
 
 use crate::case::ProbeSpec;
 use crate::output::io::write_atomic;
-use crate::output::plot::{panels_svg, Panel, Series};
 use sph_kernel::{Real, Simulation};
+use sph_plot::{panels_svg, Panel, Series};
 use std::path::Path;
 
 /// A named straight wall segment: `(name, start, end)`, points (x, y) in metres.

@@ -7,10 +7,10 @@
 //! field (the text of a 250,000-particle snapshot is tens of MB).
 
 use crate::error::RunError;
-use crate::output::column::{Column, Indexed};
 use crate::output::io::{write_atomic, write_atomic_with};
 use crate::output::vtk::{self, CollectionEntry, IdField, PointField, VectorField};
 use sph_kernel::{Real, Simulation};
+use sph_plot::column::{Column, Indexed};
 use std::fmt::Write as _;
 use std::io::Write;
 use std::path::Path;

@@ -11,9 +11,9 @@
 //!
 //! Files stream to their writer as they are made: no copy of a field is held in memory.
 
-use crate::output::column::Column;
 use base64::engine::general_purpose::STANDARD;
 use base64::write::EncoderWriter;
+use sph_plot::column::Column;
 use std::io::{self, Write};
 
 /// A scalar field with one value per point (written as `Float64`).

@@ -1232,14 +1232,14 @@ fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError>
     let path = out.join("gauges.csv");
     write_atomic(&path, &csv).map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
     // The eight gauge series in the layout of the paper's Fig. 10 (two columns).
-    let panels: Vec<crate::output::plot::Panel> = eta
+    let panels: Vec<sph_plot::Panel> = eta
         .iter()
         .enumerate()
-        .map(|(k, e)| crate::output::plot::Panel {
+        .map(|(k, e)| sph_plot::Panel {
             title: format!("WG{} (x = {} m)", k + 1, case.gauges[k]),
             x_label: "t [s]".into(),
             y_label: format!("{definition} [m]"),
-            series: vec![crate::output::plot::Series {
+            series: vec![sph_plot::Series {
                 label: String::new(),
                 x: rec.gauge_t.clone(),
                 y: e.clone(),
@@ -1250,7 +1250,7 @@ fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError>
             ..Default::default()
         })
         .collect();
-    let svg = crate::output::plot::panels_svg(
+    let svg = sph_plot::panels_svg(
         &format!("{}: free-surface elevation at the gauges", case.name),
         &panels,
         2,
@@ -1273,7 +1273,7 @@ struct Rows<'a, R> {
     bnd: &'a [R],
 }
 
-impl<R: Real> crate::output::column::Column for Rows<'_, R> {
+impl<R: Real> sph_plot::column::Column for Rows<'_, R> {
     fn len(&self) -> usize {
         self.order.len() + self.bnd.len()
     }
@@ -1311,10 +1311,10 @@ fn write_snapshot<R: Real>(
         fluid,
         bnd,
     };
-    let p = crate::output::column::Indexed(n, |i: usize| {
+    let p = sph_plot::column::Indexed(n, |i: usize| {
         eos.pressure(f.rho[order[i] as usize]).to_f64()
     });
-    use crate::output::column::Column;
+    use sph_plot::column::Column;
 
     if let Some(plate) = &sim.scene().plate {
         let x1 = plate.x1.to_f64();
@@ -1322,7 +1322,7 @@ fn write_snapshot<R: Real>(
         let bounds = (0.0, (2.5 * x1).min(sim.scene().length.to_f64()), 0.0, 0.45);
         // The fluid rows only (the pictures read their window from the kernel's arrays).
         let (x, y, vy) = (field(f.x, &[]), field(f.y, &[]), field(f.vy, &[]));
-        let p = crate::output::column::Indexed(n, |i: usize| p.at(i));
+        let p = sph_plot::column::Indexed(n, |i: usize| p.at(i));
         let (x, y, vy, p) = (&x, &y, &vy, &p);
         let top = plate.motion.state(sim.time()).top.to_f64();
         let title = format!(
@@ -1332,18 +1332,9 @@ fn write_snapshot<R: Real>(
         let picture = |name: &str, title: &str, v: &dyn Column, label: &str, signed: bool| {
             write_atomic_with(&out.join(format!("{stem}_{name}.svg")), |w| {
                 if signed {
-                    crate::output::plot::field_svg_signed(
-                        w,
-                        title,
-                        x,
-                        y,
-                        v,
-                        label,
-                        bounds,
-                        0.5 * dx,
-                    )
+                    sph_plot::field_svg_signed(w, title, x, y, v, label, bounds, 0.5 * dx)
                 } else {
-                    crate::output::plot::field_svg(w, title, x, y, v, label, bounds, 0.5 * dx, None)
+                    sph_plot::field_svg(w, title, x, y, v, label, bounds, 0.5 * dx, None)
                 }
             })
             .map_err(io_err(format!("{stem}_{name}.svg")))

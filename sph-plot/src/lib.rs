@@ -11,7 +11,11 @@
 //! code (ticks, colormap, layout); numbers are written with limited precision
 //! and never as NaN or infinity.
 
-use crate::output::column::Column;
+#![deny(missing_docs)]
+
+pub mod column;
+
+use crate::column::Column;
 use std::fmt::Write as _;
 
 /// One line (or scatter) series of a [`Panel`].
