@@ -26,7 +26,14 @@ impl fmt::Display for InputError {
 
 impl std::error::Error for InputError {}
 
-/// How a run ended badly.
+impl InputError {
+    /// The process's exit status for bad input: 2.
+    pub fn exit_code(&self) -> u8 {
+        2
+    }
+}
+
+/// How a run ended badly; [`RunError::exit_code`] is the status `sph` exits with.
 #[derive(Debug)]
 pub enum RunError {
     /// Bad input (exit status 2): nothing was written.
@@ -48,6 +55,26 @@ impl fmt::Display for RunError {
         match self {
             RunError::Input(e) => write!(f, "{e}"),
             RunError::Numerical(m) | RunError::Io(m) => f.write_str(m),
+        }
+    }
+}
+
+impl std::error::Error for RunError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            RunError::Input(e) => Some(e),
+            RunError::Numerical(_) | RunError::Io(_) => None,
+        }
+    }
+}
+
+impl RunError {
+    /// The process's exit status: 2 bad input, 3 numerical failure, 1 output error.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            RunError::Input(e) => e.exit_code(),
+            RunError::Numerical(_) => 3,
+            RunError::Io(_) => 1,
         }
     }
 }

@@ -9,7 +9,7 @@
 //! - [`instruments`] (gauges, probes, the dam-break front) and [`analysis`] (figures of
 //!   merit, comparisons, limits);
 //! - [`case`]: case files, their overrides, the initial state, the resolved case;
-//! - [`output`]: files written atomically, snapshots, pictures;
+//! - [`output`]: files written atomically, snapshots (the pictures are the `sph-plot` crate);
 //! - [`error`]: bad input and how a run ended badly.
 
 #![deny(missing_docs)]

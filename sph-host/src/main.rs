@@ -280,7 +280,7 @@ fn config_show(
         }
         Err(e) => {
             err_line(&format!("error: {e}"));
-            ExitCode::from(2)
+            ExitCode::from(e.exit_code())
         }
     }
 }
@@ -346,21 +346,8 @@ fn sweep_main(a: SweepArgs) -> ExitCode {
         }
         Err(e) => {
             let _ = writeln!(std::io::stderr(), "error: {e}");
-            ExitCode::from(match e {
-                RunError::Input(_) => 2,
-                RunError::Numerical(_) => 3,
-                RunError::Io(_) => 1,
-            })
+            ExitCode::from(e.exit_code())
         }
-    }
-}
-
-/// The exit status of a failed run: 2 bad input, 3 numerical failure, 1 output error.
-fn run_error_status(e: &RunError) -> u8 {
-    match e {
-        RunError::Input(_) => 2,
-        RunError::Numerical(_) => 3,
-        RunError::Io(_) => 1,
     }
 }
 
@@ -441,7 +428,7 @@ fn main() -> ExitCode {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
                     err_line(&format!("error: {e}"));
-                    ExitCode::from(run_error_status(&e))
+                    ExitCode::from(e.exit_code())
                 }
             }
         }
@@ -460,7 +447,7 @@ fn main() -> ExitCode {
             }
             Err(e) => {
                 err_line(&format!("error: {e}"));
-                ExitCode::from(run_error_status(&e))
+                ExitCode::from(e.exit_code())
             }
         },
         Command::Config {
@@ -504,7 +491,7 @@ fn main() -> ExitCode {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
                     err_line(&format!("error: {e}"));
-                    ExitCode::from(run_error_status(&e))
+                    ExitCode::from(e.exit_code())
                 }
             }
         }
@@ -635,7 +622,7 @@ fn main() -> ExitCode {
                 Ok(Some(sig)) => (128 + sig).clamp(0, 255) as u8,
                 Err(e) => {
                     err_line(&format!("error: {e}"));
-                    run_error_status(e)
+                    e.exit_code()
                 }
             };
             // Bad input writes nothing, not even a log; nor does a run whose folder was
