@@ -19,7 +19,7 @@
 mod common;
 
 use sph_host::run::HostStore;
-use sph_kernel::{Real, Scene, Sequential};
+use sph_kernel::{Arith, Scene, Sequential};
 
 fn main() {
     let args = common::Args::from_env();

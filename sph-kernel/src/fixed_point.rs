@@ -15,7 +15,7 @@
 //! Division by zero saturates too. `sqrt` is the crate's integer square root (a negative
 //! argument gives 0).
 
-use crate::real::Real;
+use crate::real::{Arith, Real};
 use core::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
 use fixed::types::I32F32;
 
@@ -75,7 +75,7 @@ impl SubAssign for Fx {
     }
 }
 
-impl Real for Fx {
+impl Arith for Fx {
     const ZERO: Self = Fx(I32F32::ZERO);
     const ONE: Self = Fx(I32F32::ONE);
     const BYTES: usize = 8;
@@ -109,6 +109,9 @@ impl Real for Fx {
         Fx(I32F32::from_bits(i64::from_le_bytes(b)))
     }
 }
+
+/// No vector path: the pair loop runs on the scalar lanes.
+impl Real for Fx {}
 
 #[cfg(test)]
 mod tests {

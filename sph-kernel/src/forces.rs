@@ -28,7 +28,7 @@
 use crate::grid::GridGeometry;
 use crate::parallel::{Executor, Ranges, Sequential};
 use crate::particles::Deriv;
-use crate::real::Real;
+use crate::real::{Arith, Real};
 use crate::scene::{DiffusionModel, ViscosityModel};
 use crate::simd::{filter, Checked, Lanes, List, OnLanes, Query, Source, BLOCK, CAP, PIECE};
 use crate::terms::{

@@ -10,7 +10,7 @@
 //! Why `cs = 2h (1 + 1e-6)`: the computed cell of a point is rounded; a margin above 2h
 //! guarantees that two points closer than 2h never land two cells apart.
 
-use crate::real::Real;
+use crate::real::{Arith, Real};
 
 /// Geometry of the grid: origin, cell size, counts.
 #[derive(Clone, Copy, Debug)]

@@ -42,6 +42,7 @@
 #![deny(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod arith;
 pub mod boundary;
 pub mod checkpoint;
 pub mod checksum;
@@ -77,7 +78,7 @@ pub use fixed_point::Fx;
 pub use motion::{PlateSegment, PlateState};
 pub use parallel::{Executor, Sequential, CHUNK};
 pub use particles::{Buffers, Deriv, Storage};
-pub use real::Real;
+pub use real::{Arith, Real};
 pub use scene::{
     DensityDiffusion, DensityFilter, EdgeImage, Integrator, PlateConfig, RampConfig, RampWalls,
     Scene, SceneConfig, Sizes, Viscosity, WallMethod,

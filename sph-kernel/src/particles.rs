@@ -37,9 +37,8 @@
 //! candidate in the pair loop instead (8 bytes less) the loop ran 5-10 % slower (README,
 //! "Performance").
 
+use crate::arith::Arith;
 use crate::error::{Buffer, Error};
-use crate::real::Real;
-use crate::scene::Sizes;
 
 /// Real-valued fields per fluid particle always present (x, y, vx, vy, rho, p).
 pub const REAL_FIELDS_FLUID: usize = 6;
@@ -59,7 +58,7 @@ pub struct Deriv<R> {
     pub ay: R,
 }
 
-impl<R: Real> Deriv<R> {
+impl<R: Arith> Deriv<R> {
     /// All zero.
     pub const ZERO: Self = Deriv {
         drho: R::ZERO,
@@ -198,7 +197,7 @@ fn need(buffer: Buffer, needed: usize, capacity: usize) -> Result<(), Error> {
     }
 }
 
-impl<'a, R: Real> Buffers<'a, R> {
+impl<'a, R: Arith> Buffers<'a, R> {
     /// Carves the buffers for `sizes` out of the four slices (longer slices are fine).
     pub fn split(
         reals: &'a mut [R],
@@ -266,7 +265,7 @@ pub struct Storage<R, const NR: usize, const NU: usize, const NB: usize, const N
     deriv: [Deriv<R>; ND],
 }
 
-impl<R: Real, const NR: usize, const NU: usize, const NB: usize, const ND: usize>
+impl<R: Arith, const NR: usize, const NU: usize, const NB: usize, const ND: usize>
     Storage<R, NR, NU, NB, ND>
 {
     /// Zeroed storage (a `const fn`, so it can initialise a `static`).
@@ -291,10 +290,70 @@ impl<R: Real, const NR: usize, const NU: usize, const NB: usize, const ND: usize
     }
 }
 
-impl<R: Real, const NR: usize, const NU: usize, const NB: usize, const ND: usize> Default
+impl<R: Arith, const NR: usize, const NU: usize, const NB: usize, const ND: usize> Default
     for Storage<R, NR, NU, NB, ND>
 {
     fn default() -> Self {
         Self::new()
+    }
+}
+
+/// Buffer sizes a scene needs (see [`Buffers`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Sizes {
+    /// Fluid particles.
+    pub fluid: usize,
+    /// Boundary points (ghosts and dummies) at most.
+    pub boundary: usize,
+    /// Cells of the neighbour grid.
+    pub cells: usize,
+    /// Fluid particles whose step-start position is kept ([`Saved`]): the
+    /// fluid count with the symplectic integrator, else 0.
+    pub saved_positions: usize,
+    /// Fluid particles whose velocity and density are kept: the fluid count with Verlet
+    /// (the previous step) and symplectic (the step's start), 0 with Euler.
+    pub saved_velocities: usize,
+    /// Fluid particles whose unfiltered density is kept apart: the fluid count with the
+    /// Shepard filter on and the Euler or symplectic integrator, else 0 (Verlet keeps it in
+    /// its previous step's density, see this module).
+    pub unfiltered: usize,
+    /// Fluid particles with XSPH sums: the fluid count with XSPH on, else 0.
+    pub xsph: usize,
+    /// Fluid particles with two spare reals, where the update puts the new positions (and
+    /// the sort gathers): the fluid count without XSPH, else 0 (the XSPH sums serve).
+    pub spare: usize,
+    /// Boundary points with a mass of their own: the boundary count with a mirrored ramp
+    /// (whose convex top shares its solid between two walls' images, weighted), else 0.
+    pub weighted: usize,
+}
+
+impl Sizes {
+    /// All points (fluid and boundary).
+    pub const fn points(&self) -> usize {
+        self.fluid + self.boundary
+    }
+    /// Entries of the real-number buffer.
+    pub const fn reals(&self) -> usize {
+        REAL_FIELDS_FLUID * self.fluid
+            + 2 * self.saved_positions
+            + 3 * self.saved_velocities
+            + self.unfiltered
+            + 2 * self.xsph
+            + 2 * self.spare
+            + REAL_FIELDS_POINT * self.boundary
+            + 2 * self.weighted
+    }
+    /// Entries of the u32 buffer (fluid id and sort index, two cell-start tables, boundary
+    /// sources raw and sorted, sort index and cells).
+    pub const fn u32s(&self) -> usize {
+        2 * self.fluid + 4 * self.boundary + 2 * (self.cells + 1)
+    }
+    /// Entries of the u8 buffer (fluid region, boundary tags raw and sorted).
+    pub const fn u8s(&self) -> usize {
+        self.fluid + 2 * self.boundary
+    }
+    /// Entries of the derivative buffer.
+    pub const fn derivs(&self) -> usize {
+        self.fluid
     }
 }

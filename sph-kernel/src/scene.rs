@@ -14,6 +14,9 @@ use crate::real::Real;
 use crate::wendland::WendlandC2;
 use heapless::Vec;
 
+/// The buffer sizes a scene needs live with the buffers; named here too, where a scene gives them.
+pub use crate::particles::Sizes;
+
 /// Most wave gauges a scene can have.
 pub const MAX_GAUGES: usize = 16;
 
@@ -263,66 +266,6 @@ impl Default for SceneConfig<'_> {
             gauge_interval: 0.01,
             density_bounds: (0.8, 1.25),
         }
-    }
-}
-
-/// Buffer sizes a scene needs (see [`crate::Buffers`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Sizes {
-    /// Fluid particles.
-    pub fluid: usize,
-    /// Boundary points (ghosts and dummies) at most.
-    pub boundary: usize,
-    /// Cells of the neighbour grid.
-    pub cells: usize,
-    /// Fluid particles whose step-start position is kept ([`crate::particles::Saved`]): the
-    /// fluid count with the symplectic integrator, else 0.
-    pub saved_positions: usize,
-    /// Fluid particles whose velocity and density are kept: the fluid count with Verlet
-    /// (the previous step) and symplectic (the step's start), 0 with Euler.
-    pub saved_velocities: usize,
-    /// Fluid particles whose unfiltered density is kept apart: the fluid count with the
-    /// Shepard filter on and the Euler or symplectic integrator, else 0 (Verlet keeps it in
-    /// its previous step's density, see [`crate::particles`]).
-    pub unfiltered: usize,
-    /// Fluid particles with XSPH sums: the fluid count with XSPH on, else 0.
-    pub xsph: usize,
-    /// Fluid particles with two spare reals, where the update puts the new positions (and
-    /// the sort gathers): the fluid count without XSPH, else 0 (the XSPH sums serve).
-    pub spare: usize,
-    /// Boundary points with a mass of their own: the boundary count with a mirrored ramp
-    /// (whose convex top shares its solid between two walls' images, weighted), else 0.
-    pub weighted: usize,
-}
-
-impl Sizes {
-    /// All points (fluid and boundary).
-    pub const fn points(&self) -> usize {
-        self.fluid + self.boundary
-    }
-    /// Entries of the real-number buffer.
-    pub const fn reals(&self) -> usize {
-        crate::particles::REAL_FIELDS_FLUID * self.fluid
-            + 2 * self.saved_positions
-            + 3 * self.saved_velocities
-            + self.unfiltered
-            + 2 * self.xsph
-            + 2 * self.spare
-            + crate::particles::REAL_FIELDS_POINT * self.boundary
-            + 2 * self.weighted
-    }
-    /// Entries of the u32 buffer (fluid id and sort index, two cell-start tables, boundary
-    /// sources raw and sorted, sort index and cells).
-    pub const fn u32s(&self) -> usize {
-        2 * self.fluid + 4 * self.boundary + 2 * (self.cells + 1)
-    }
-    /// Entries of the u8 buffer (fluid region, boundary tags raw and sorted).
-    pub const fn u8s(&self) -> usize {
-        self.fluid + 2 * self.boundary
-    }
-    /// Entries of the derivative buffer.
-    pub const fn derivs(&self) -> usize {
-        self.fluid
     }
 }
 
@@ -602,13 +545,9 @@ impl<R: Real> Scene<R> {
                     PlateMotion::new(p.motion)?
                 };
                 let (dmin, dmax) = (motion.min_displacement(), motion.max_displacement());
+                check(dmin.to_f64() >= 0.0, "plate.motion", "displacements >= 0 m")?;
                 check(
-                    Real::to_f64(dmin) >= 0.0,
-                    "plate.motion",
-                    "displacements >= 0 m",
-                )?;
-                check(
-                    Real::to_f64(dmax) < c.depth - 2.0 * c.dx,
+                    dmax.to_f64() < c.depth - 2.0 * c.dx,
                     "plate.motion",
                     "a top that stays at least 2 dx below the still-water depth",
                 )?;

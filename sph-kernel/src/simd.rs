@@ -44,8 +44,8 @@
 //! whose indices are first clamped to the slice, or through one bounds-checked `&mut Deriv`
 //! (b's share of a pair, `repr(C)`: its three fields at known offsets).
 
+use crate::arith::Arith;
 use crate::particles::Deriv;
-use crate::real::Real;
 use core::ops::{Add, Div, Mul, Sub};
 
 /// Lanes of the lane-blocked order of sums (see the module documentation).
@@ -120,7 +120,7 @@ impl Checked {
 
 /// Combines the eight lane partials of a sum in the one fixed order.
 #[inline(always)]
-pub fn tree<R: Real>(s: [R; BLOCK]) -> R {
+pub fn tree<R: Arith>(s: [R; BLOCK]) -> R {
     ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]))
 }
 
@@ -300,7 +300,7 @@ pub trait Lanes:
     Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self>
 {
     /// The element type.
-    type R: Real;
+    type R: Arith;
     /// The result of a comparison, lane by lane.
     type Mask: Copy;
     /// Lanes per value.
@@ -469,7 +469,7 @@ pub struct One<R>(pub R);
 
 macro_rules! one_op {
     ($tr:ident, $f:ident, $op:tt) => {
-        impl<R: Real> $tr for One<R> {
+        impl<R: Arith> $tr for One<R> {
             type Output = Self;
             #[inline(always)]
             fn $f(self, o: Self) -> Self {
@@ -483,7 +483,7 @@ one_op!(Sub, sub, -);
 one_op!(Mul, mul, *);
 one_op!(Div, div, /);
 
-impl<R: Real> Lanes for One<R> {
+impl<R: Arith> Lanes for One<R> {
     type R = R;
     type Mask = bool;
     const WIDTH: usize = 1;
@@ -557,10 +557,10 @@ impl<R: Real> Lanes for One<R> {
     }
 }
 
-/// A computation compiled for each path's lane type ([`run_f64`], [`Real::on_lanes`]). `go` and everything it calls in
+/// A computation compiled for each path's lane type ([`run_f64`], [`crate::real::Real::on_lanes`]). `go` and everything it calls in
 /// the hot loop must be `#[inline(always)]`, so that it is compiled inside the path's
 /// `#[target_feature]` function.
-pub trait OnLanes<R: Real> {
+pub trait OnLanes<R: Arith> {
     /// What the computation returns.
     type Output;
     /// Runs it on lanes `L`.

@@ -23,7 +23,7 @@
 //! loop is bound by them. The fixed-point backend, whose range cannot hold that product, divides
 //! by each denominator instead ([`Real::ONE_DIVISION`]).
 
-use crate::real::Real;
+use crate::real::{Arith, Real};
 use crate::simd::Lanes;
 use crate::wendland::WendlandC2;
 

@@ -9,7 +9,7 @@
 //! which needs no division by `r` and is therefore finite (and the gradient zero) at `r = 0`.
 //! Support radius `2h`; units: `h` in m, `W` in 1/m^2, `F` in 1/m^4.
 
-use crate::real::Real;
+use crate::arith::Arith;
 use crate::simd::{Lanes, One};
 
 /// The Wendland C2 kernel for one smoothing length, with its constants precomputed.
@@ -29,7 +29,7 @@ pub struct WendlandC2<R> {
     pub eta2: R,
 }
 
-impl<R: Real> WendlandC2<R> {
+impl<R: Arith> WendlandC2<R> {
     /// The kernel for smoothing length `h` (> 0). π and the constants are evaluated in f64.
     pub fn new(h: f64) -> Self {
         let a_d = 7.0 / (4.0 * core::f64::consts::PI * h * h);

@@ -4,7 +4,7 @@
 
 use sph_host::case::load_case;
 use sph_host::instruments::dambreak::DamBreakProbe;
-use sph_kernel::{Integrator, Real, SceneConfig, Sequential, Viscosity, WallMethod};
+use sph_kernel::{Arith, Integrator, SceneConfig, Sequential, Viscosity, WallMethod};
 use sph_tests::{cases_dir, run};
 
 /// Coarse spacing of this test \[m\].

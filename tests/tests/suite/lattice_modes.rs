@@ -8,7 +8,7 @@
 //! where the analysis finds no unstable mode, nothing grows.
 
 use sph_host::analysis::lattice::{self, Lattice, ShearModes};
-use sph_kernel::{Real, SceneConfig, Sequential};
+use sph_kernel::{Arith, SceneConfig, Sequential};
 use sph_tests::run;
 
 /// p/(rho0 c^2) at the bed of a still tank with the default sound speed, 10 sqrt(g D).

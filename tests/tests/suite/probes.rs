@@ -4,7 +4,7 @@
 
 use sph_host::case::{parse_case, Case};
 use sph_host::run::{run_case, RunOptions};
-use sph_kernel::{Real, Sequential};
+use sph_kernel::{Arith, Sequential};
 use sph_tests::{cases_dir, run, still_water};
 
 const RHO0: f64 = 1000.0;

@@ -9,7 +9,7 @@
 use sph_kernel::boundary::Walls;
 use sph_kernel::motion::PlateMotion;
 use sph_kernel::{
-    Error, Fx, PlateConfig, RampConfig, Real, Scene, SceneConfig, Sequential, Simulation,
+    Arith, Error, Fx, PlateConfig, RampConfig, Real, Scene, SceneConfig, Sequential, Simulation,
     Viscosity, WallMethod,
 };
 use sph_tests::{still_water, Heap};
@@ -291,10 +291,10 @@ fn particles_placed_exactly_on_walls_borders_and_the_edge() {
             let _ = k;
             assert!(sim.set_particle(
                 f.id[i] as usize,
-                Real::from_f64(x),
-                Real::from_f64(y),
-                Real::ZERO,
-                Real::ZERO,
+                Arith::from_f64(x),
+                Arith::from_f64(y),
+                Arith::ZERO,
+                Arith::ZERO,
                 rho
             ));
         }

@@ -1,7 +1,7 @@
 //! The still-water tank stays hydrostatic (issue: the kernel and the still-water tank).
 //! Resolution dx = 0.02 m (750 particles) for 2 s, small enough for CI.
 
-use sph_kernel::{Real, Sequential};
+use sph_kernel::{Arith, Sequential};
 use sph_tests::{run, still_water};
 
 #[test]

@@ -12,7 +12,7 @@
 //!
 //! A 0.5 m tank, 0.2 m deep, dx = 0.02 (10 particles per depth), 2 s: small enough for CI.
 
-use sph_kernel::{DensityDiffusion, DensityFilter, Real, SceneConfig, Sequential};
+use sph_kernel::{Arith, DensityDiffusion, DensityFilter, SceneConfig, Sequential};
 use sph_tests::run;
 
 const GAUGES: [f64; 3] = [0.125, 0.25, 0.375];

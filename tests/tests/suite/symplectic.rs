@@ -5,7 +5,7 @@
 //! symplectic step is in `determinism.rs`.
 
 use sph_kernel::{
-    Error, Integrator, PlateConfig, Real, Scene, SceneConfig, Sequential, Simulation, Viscosity,
+    Arith, Error, Integrator, PlateConfig, Scene, SceneConfig, Sequential, Simulation, Viscosity,
 };
 use sph_tests::{run, still_water, Heap};
 
