@@ -2,7 +2,7 @@
 //!
 //! Byte stream (all little endian): the step count (u64), the time t (the run's real type),
 //! the number of fluid particles (u64), then for each fluid particle in index order
-//! `x, y, vx, vy, rho` (the run's real type, [`crate::Real::write_le_bytes`]). Pressures are
+//! `x, y, vx, vy, rho` (the run's real type, [`crate::Arith::write_le_bytes`]). Pressures are
 //! not included: they are a function of rho. Any hash of this stream identifies the state; the
 //! `sph` command prints its SHA-256, and [`Fnv1a`] gives a dependency-free 64-bit digest for
 //! embedded programs.

@@ -11,7 +11,7 @@
 //! kinematic viscosity 1e-6 m^2/s about 4,300: the viscous term is the least accurate one.
 //!
 //! Overflow saturates instead of wrapping or panicking, and a saturated value counts as not
-//! finite ([`crate::Real::is_finite`]), so an overflow stops the run like a NaN would (exit 3).
+//! finite ([`crate::Arith::is_finite`]), so an overflow stops the run like a NaN would (exit 3).
 //! Division by zero saturates too. `sqrt` is the crate's integer square root (a negative
 //! argument gives 0).
 

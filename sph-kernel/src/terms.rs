@@ -21,7 +21,7 @@
 //! `|r_ab|^2 + eta^2`) come from the one reciprocal `1 / (rho_a rho_b (|r_ab|^2 + eta^2)
 //! (rho_a + rho_b))` ([`Factors`]); a division costs as much as ten multiplications, and the
 //! loop is bound by them. The fixed-point backend, whose range cannot hold that product, divides
-//! by each denominator instead ([`Real::ONE_DIVISION`]).
+//! by each denominator instead ([`Arith::ONE_DIVISION`]).
 
 use crate::real::{Arith, Real};
 use crate::simd::Lanes;
