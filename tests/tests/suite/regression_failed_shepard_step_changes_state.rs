@@ -6,7 +6,7 @@
 //! and the update are checked. When the update then fails (`Numerical`: density out of bounds,
 //! or `LeftDomain`), the step returns `Err` but the fluid densities are the filtered ones: the
 //! "last good state" that the host reports (state hash, final output) is no state the run ever
-//! had, and a retry from it is not the step that failed. The kernel's contract (simulation.rs
+//! had, and a retry from it is not the step that failed. The kernel's contract (simulation/mod.rs
 //! module doc): "A step that fails ... returns an error and leaves the state as it was before
 //! the step".
 //!

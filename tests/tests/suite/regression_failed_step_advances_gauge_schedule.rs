@@ -5,7 +5,7 @@
 //! the update then fails, the step returns `Err` but has already advanced `next_sample` (part of
 //! the checkpoint: "everything the next steps depend on") and replaced `gauge_sample()`. A
 //! caller that retries or checkpoints after the error skips the sample at that time. The
-//! kernel's contract (simulation.rs module doc): "A step that fails ... leaves the state as it
+//! kernel's contract (simulation/mod.rs module doc): "A step that fails ... leaves the state as it
 //! was before the step".
 //!
 //! Expected: `write_checkpoint` bytes are identical before and after a failed step (commit the
