@@ -172,7 +172,8 @@ pub fn new_case(dir: &Path, from: &str) -> Result<Vec<PathBuf>, crate::error::Ru
     std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
     let mut written = Vec::new();
     let case = dir.join(format!("{}.toml", b.name));
-    write_atomic(&case, b.text.as_bytes()).map_err(|e| io(&case, e))?;
+    let text = as_accurate(b.text);
+    write_atomic(&case, text.as_bytes()).map_err(|e| io(&case, e))?;
     written.push(case);
     let table: toml::Table = b.text.parse().expect("a shipped case parses");
     let file = table
@@ -187,9 +188,78 @@ pub fn new_case(dir: &Path, from: &str) -> Result<Vec<PathBuf>, crate::error::Ru
     Ok(written)
 }
 
+/// A shipped case as a new case starts: on the accurate method preset. Its `method` line
+/// says `accurate` (one is added after `kind` or `name` where there is none), and the lines
+/// that set one of the preset's keys to another value are left out, so the preset gives them
+/// (the paper's numerics stay one line away: `method = "wana2019"`).
+pub fn as_accurate(text: &str) -> String {
+    let Some(preset) = crate::case::method::find("accurate") else {
+        return text.to_string();
+    };
+    let table: toml::Table = text.parse().unwrap_or_default();
+    let lines = crate::case::origin::key_lines(text);
+    let value = |key: &str| {
+        let mut v: Option<&toml::Value> = None;
+        let mut t = Some(&table);
+        for p in key.split('.') {
+            v = t.and_then(|t| t.get(p));
+            t = v.and_then(|v| v.as_table());
+        }
+        v.cloned()
+    };
+    let drop: Vec<usize> = preset
+        .values
+        .iter()
+        .filter(|(k, _)| preset.defining.contains(k))
+        .filter_map(|(k, v)| {
+            let want: toml::Table = format!("v = {v}").parse().ok()?;
+            let differs = value(k).is_some_and(|have| Some(&have) != want.get("v"));
+            let line = lines.iter().find(|(l, _)| l == k)?.1;
+            differs.then_some(line)
+        })
+        .collect();
+    let method_line = lines.iter().find(|(k, _)| k == "method").map(|(_, l)| *l);
+    let anchor = lines
+        .iter()
+        .find(|(k, _)| k == "kind")
+        .or_else(|| lines.iter().find(|(k, _)| k == "name"))
+        .map(|(_, l)| *l);
+    let ours = "method = \"accurate\"    # numerics preset (docs/reference/cases.md); the paper's: \"wana2019\"";
+    let mut out = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let n = i + 1;
+        if drop.contains(&n) {
+            continue;
+        }
+        if Some(n) == method_line {
+            out.push_str(ours);
+        } else {
+            out.push_str(line);
+        }
+        out.push('\n');
+        if method_line.is_none() && Some(n) == anchor {
+            out.push_str(ours);
+            out.push('\n');
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_new_case_starts_on_the_accurate_preset() {
+        for c in CASES {
+            let text = as_accurate(c.text);
+            let case = parse_case(c.name, &text, None, &[])
+                .unwrap_or_else(|e| panic!("{}: {e}\n{text}", c.name));
+            assert_eq!(case.method, Some("accurate"), "{}", c.name);
+            let cfg = case.scene_config().unwrap();
+            assert_eq!(cfg.h_over_dx, 2.0, "{}", c.name);
+        }
+    }
 
     #[test]
     fn every_shipped_case_is_built_in_and_parses_with_its_record() {

@@ -6,6 +6,7 @@
 
 pub mod catalog;
 pub mod initial;
+pub mod method;
 pub mod origin;
 pub mod resolved;
 pub mod schema;
@@ -310,6 +311,10 @@ pub const MAX_INPUT_BYTES: u64 = 16 << 20;
 #[serde(deny_unknown_fields)]
 struct CaseToml {
     name: String,
+    /// Checked and applied before deserialising ([`method::apply`]).
+    #[serde(default)]
+    #[allow(dead_code)]
+    method: Option<String>,
     #[serde(default)]
     kind: Option<String>,
     dx: f64,
@@ -396,6 +401,8 @@ pub enum CaseKind {
 pub struct Case {
     /// Where it came from (for messages).
     pub source: String,
+    /// The method preset the case names (`method`), if any ([`method`]).
+    pub method: Option<&'static str>,
     /// `name` key.
     pub name: String,
     /// Scene kind.
@@ -523,6 +530,8 @@ fn parse_case_here(
     } else {
         format!("{source} (with --set)")
     };
+    // A method preset fills the keys the case and the overrides leave out.
+    let method = method::apply(&src, &mut table)?.map(|(p, _)| p.name);
     let cfg: CaseToml =
         serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
             let path = e.path().to_string();
@@ -721,6 +730,7 @@ fn parse_case_here(
         gauge_detector,
         initial,
         origins: crate::case::origin::Origins::new(source, text, overrides),
+        method,
         cfg,
     })
 }

@@ -60,7 +60,34 @@ impl Origins {
                 o.set(k.trim(), format!("--set {s}"));
             }
         }
+        o.preset_keys(text, overrides);
         o
+    }
+
+    /// The keys a method preset filled in (those neither the file nor an override sets) come
+    /// from `method = "NAME"`.
+    fn preset_keys(&mut self, text: &str, overrides: &[String]) {
+        let mut table: toml::Table = text.parse().unwrap_or_default();
+        let mut method = table.remove("method");
+        for s in overrides {
+            if let Some(("method", v)) = s.split_once('=').map(|(k, v)| (k.trim(), v.trim())) {
+                method = Some(toml::Value::String(v.trim_matches('"').to_string()));
+            }
+        }
+        let Some(preset) = method
+            .as_ref()
+            .and_then(|m| m.as_str())
+            .and_then(crate::case::method::find)
+        else {
+            return;
+        };
+        for (k, _) in preset.values {
+            let written = self.lines.iter().any(|(l, _)| l == k);
+            let set = self.set.iter().any(|(l, _)| l == k);
+            if !written && !set {
+                self.set(k, format!("method = \"{}\"", preset.name));
+            }
+        }
     }
 
     /// Records that `key` was set by `how` (replacing an earlier origin).

@@ -101,6 +101,9 @@ pub fn resolved_table(
         t.insert(k.to_string(), v);
     };
     put("name", Value::String(case.name.clone()));
+    if let Some(m) = case.method {
+        put("method", Value::String(m.into()));
+    }
     let kind = match case.kind {
         CaseKind::StillWater => "still_water",
         CaseKind::FaultRupture => "fault_rupture",

@@ -44,6 +44,13 @@ const TEXT: &str = "text";
 pub const KEYS: &[Key] = &[
     k("name", TEXT, "required", &[], "\"x\""),
     k(
+        "method",
+        TEXT,
+        "none",
+        crate::case::method::NAMES,
+        "\"wana2019\"",
+    ),
+    k(
         "kind",
         TEXT,
         "generic",

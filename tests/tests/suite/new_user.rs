@@ -278,8 +278,16 @@ fn shipped_cases_run_by_name_from_anywhere_and_copy_into_a_folder() {
     ));
     here(&["new", "mine", "--from", "fault_rupture"]);
     assert!(dir.path().join("mine/plate_displacement.csv").is_file());
+    // The copy starts on the accurate preset; one key takes it back to the paper's numerics.
+    let paper = ["--set", "method=\"wana2019\""];
     let copy = hash(here(
-        &[&["run", "mine/fault_rupture.toml"][..], &small, &["c"]].concat(),
+        &[
+            &["run", "mine/fault_rupture.toml"][..],
+            &paper,
+            &small,
+            &["c"],
+        ]
+        .concat(),
     ));
     let repo = sph_tests::cases_dir().join("fault_rupture.toml");
     let repo = hash(here(
