@@ -3,7 +3,9 @@
 # lists every edge `module -> module` that a `crate::<module>` path in code makes (comments,
 # including doc links, are not imports), and fails when an edge goes sideways or upwards
 # against the layer order below, or when the edges make a circle (tsort). ARCHITECTURE.md
-# explains the layers. Usage: studies/imports.sh (from anywhere in the repository).
+# explains the layers. Then the same graph of sph-kernel's modules (a folder counts as one
+# module), which has no layers written down but may have no circle either.
+# Usage: studies/imports.sh (from anywhere in the repository).
 set -euo pipefail
 cd "$(dirname "$0")/../sph-host/src"
 
@@ -65,4 +67,28 @@ if ! echo "$edges" | tsort >/dev/null 2>/tmp/imports.$$; then
 fi
 rm -f /tmp/imports.$$
 [ $status = 0 ] && echo "ok: $(echo "$edges" | grep -c .) edges, all downwards, no circle"
+
+# The kernel: every edge, and no circle.
+cd ../../sph-kernel/src
+kedges=$(
+  for f in $(find . -name '*.rs' | sort); do
+    f=${f#./}
+    [ "$f" = lib.rs ] && continue
+    from=${f%%/*}
+    from=${from%.rs}
+    sed -e 's#//.*##' "$f" | grep -oE '\bcrate::[a-z_]+' | sed 's/crate:://' | sort -u |
+      while read -r to; do
+        [ "$to" != "$from" ] && echo "$from $to"
+      done
+  done | sort -u
+)
+if ! echo "$kedges" | tsort >/dev/null 2>/tmp/imports.$$; then
+  echo "FAILED: the kernel's imports make a circle:" >&2
+  cat /tmp/imports.$$ >&2
+  status=1
+else
+  echo "ok: the kernel's $(echo "$kedges" | grep -c .) edges make no circle; lowest first:" \
+    "$(echo "$kedges" | tsort | tac | tr '\n' ' ')"
+fi
+rm -f /tmp/imports.$$
 exit $status

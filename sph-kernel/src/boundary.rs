@@ -29,10 +29,26 @@
 //! region is assigned, and the plate only lends its velocity to the ghosts above it. So a plate
 //! at rest gives exactly the run of a flat bed.
 
-use crate::dummies::Ramp;
 use crate::motion::{PlateMotion, PlateState};
+use crate::ramp::Ramp;
 use crate::real::Real;
-use crate::scene::EdgeImage;
+
+/// The ghost of a fluid particle beyond the plate's convex edge, above its top and beside its
+/// face (SPEC 2.2's region 4; ghost walls only): the scene picks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum EdgeImage {
+    /// Through the edge point (SPEC 2.2, the paper's). The image turns with the particle round
+    /// the edge, so the two push each other apart sideways as well, with a force that grows
+    /// with the absolute pressure: a raised plate's edge in still water starts a swirl
+    /// (docs/reports/validation.md, "The plate's edge in still water").
+    #[default]
+    Point,
+    /// Across the chamfer, the line through the edge point at 45 degrees to the top and the
+    /// face. The image moves as a mirror image does, with no sideways push, and the images of
+    /// the lattice beyond the edge are that lattice's continuation into the plate; at the
+    /// region borders the image jumps (by up to sqrt 2 times the distance to the edge).
+    Chamfer,
+}
 
 /// The scene's choices at the plate's edges ([`Walls::ghosts_with`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

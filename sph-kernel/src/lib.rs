@@ -58,6 +58,7 @@ pub mod motion;
 pub mod parallel;
 pub mod particles;
 pub mod probe;
+pub mod ramp;
 pub mod real;
 pub mod scene;
 pub mod simd;

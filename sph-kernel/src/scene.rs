@@ -17,6 +17,9 @@ use heapless::Vec;
 /// The buffer sizes a scene needs live with the buffers; named here too, where a scene gives them.
 pub use crate::particles::Sizes;
 
+/// The image beyond the plate's edge is a boundary rule; named here too, where a scene picks it.
+pub use crate::boundary::EdgeImage;
+
 /// Most wave gauges a scene can have.
 pub const MAX_GAUGES: usize = 16;
 
@@ -118,23 +121,6 @@ pub enum WallMethod {
     Ghost,
     /// Two lines of fixed dummy particles behind every wall (SPEC 2.3).
     Dummy,
-}
-
-/// The ghost of a fluid particle beyond the plate's convex edge, above its top and beside its
-/// face (SPEC 2.2's region 4; ghost walls only): the scene picks.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum EdgeImage {
-    /// Through the edge point (SPEC 2.2, the paper's). The image turns with the particle round
-    /// the edge, so the two push each other apart sideways as well, with a force that grows
-    /// with the absolute pressure: a raised plate's edge in still water starts a swirl
-    /// (docs/reports/validation.md, "The plate's edge in still water").
-    #[default]
-    Point,
-    /// Across the chamfer, the line through the edge point at 45 degrees to the top and the
-    /// face. The image moves as a mirror image does, with no sideways push, and the images of
-    /// the lattice beyond the edge are that lattice's continuation into the plate; at the
-    /// region borders the image jumps (by up to sqrt 2 times the distance to the edge).
-    Chamfer,
 }
 
 /// How the sloped ramp is walled (SPEC 3.3): the scene picks.
