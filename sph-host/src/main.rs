@@ -74,6 +74,10 @@ enum Command {
         #[arg(long, default_value = "gauge comparison")]
         title: String,
     },
+    /// Measure a run again at its snapshots' times (after it ended, or was interrupted): gauges at
+    /// any x, field values at points and along a line, by the kernel's own interpolation (equal to
+    /// what the run recorded there), e.g. `sph measure out/fault_rupture --gauge 1.2 --probe 0.9,0.1`.
+    Measure(sph_host::run::measure::MeasureArgs),
     /// List the cases shipped in the binary, one line each (run one with `sph run NAME`).
     Cases,
     /// Write an editable copy of a shipped case (and the plate record it names) into a new
@@ -433,6 +437,7 @@ fn main() -> ExitCode {
             }
         }
         Command::Sweep(a) => sweep_main(a),
+        Command::Measure(a) => sph_host::run::measure::command(&a),
         Command::Cases => {
             let _ = write!(std::io::stdout(), "{}", sph_host::case::catalog::listing());
             ExitCode::SUCCESS

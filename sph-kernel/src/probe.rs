@@ -24,6 +24,9 @@
 //! the free surface the hydrostatic correction extrapolates below zero) count as zero, as for
 //! the dummy pressure of SPEC 2.3: a wall pushes, it does not pull.
 //!
+//! [`FluidField::shepard_at`] is the same interpolation of any per-particle value (the
+//! velocity, the density), as `sph measure` reads fields at points.
+//!
 //! The neighbours of a point are those of the 3x3 cell stencil of its cell
 //! ([`GridGeometry::stencil`] over the fluid's cell table), visited in cell order, so the
 //! reading has the same bits for any thread count. No allocation, no panics: a point outside
@@ -72,6 +75,25 @@ impl<R: Real> FluidField<'_, R> {
     /// The probe reading at (x, y); `None` if the point is outside the grid or the tables are
     /// shorter than the grid needs.
     pub fn pressure_at(&self, x: R, y: R) -> Option<Reading<R>> {
+        let (eos, g) = (self.eos, self.g);
+        let (p, fill) =
+            self.shepard_at(x, y, |_, yb, rho| eos.pressure(rho) + rho * g * (yb - y))?;
+        Some(Reading { p, fill })
+    }
+
+    /// The Shepard interpolation at (x, y) of a value of each fluid particle,
+    /// `sum_b v_b W V_b / sum_b W V_b` (0 where no particle is within 2h), and the fill
+    /// `sum_b W V_b`, over the stencil in cell order as [`FluidField::pressure_at`] (which is
+    /// this with `v_b = P_b + rho_b g (y_b - y)`). `value(b, y_b, rho_b)` gives particle b's
+    /// value (`b` is its slot, the index into `x`, `y`, `rho`: a field of the simulation in the
+    /// same storage order, e.g. `FluidView::vx`). `None` if the point is outside the grid or
+    /// the tables are shorter than the grid needs.
+    pub fn shepard_at(
+        &self,
+        x: R,
+        y: R,
+        mut value: impl FnMut(usize, R, R) -> R,
+    ) -> Option<(R, R)> {
         let cell = self.geo.cell(x, y)?;
         // The stencil reads the table up to the cell after the next row's last.
         if self.cell_start.len() <= self.geo.cells() {
@@ -84,23 +106,20 @@ impl<R: Real> FluidField<'_, R> {
             if lo > hi || hi > n {
                 return None;
             }
-            let run = self.x[lo..hi]
-                .iter()
-                .zip(&self.y[lo..hi])
-                .zip(&self.rho[lo..hi]);
-            for ((&xb, &yb), &rho) in run {
+            for b in lo..hi {
+                let (xb, yb, rho) = (self.x[b], self.y[b], self.rho[b]);
                 let (rx, ry) = (x - xb, y - yb);
                 let r2 = rx * rx + ry * ry;
                 if r2 >= k.support2 || rho <= R::ZERO {
                     continue;
                 }
                 let wv = k.w(r2.sqrt()) * self.m / rho;
-                num += (self.eos.pressure(rho) + rho * self.g * (yb - y)) * wv;
+                num += value(b, yb, rho) * wv;
                 den += wv;
             }
         }
-        let p = if den > R::ZERO { num / den } else { R::ZERO };
-        Some(Reading { p, fill: den })
+        let v = if den > R::ZERO { num / den } else { R::ZERO };
+        Some((v, den))
     }
 
     /// The pressure force per unit width \[N/m\] on the straight segment from `a` to `b`:

@@ -27,7 +27,6 @@ use crate::eos::Tait;
 use crate::error::{Buffer, CheckpointError, Error, Quantity, SceneError};
 use crate::filter::mls_density;
 use crate::forces::{rates_on, Neighbourhood, Points, Terms};
-use crate::gauge::{surface_height, SURFACE_DENSITY};
 use crate::grid;
 use crate::motion::{PlateSegment, PlateState};
 use crate::parallel::Executor;
@@ -37,6 +36,8 @@ use crate::real::Real;
 use crate::scene::{DensityFilter, Integrator, Scene, WallMethod, MAX_GAUGES};
 use crate::simd::{Checked, VectorPath};
 use heapless::Vec;
+
+mod prepare;
 
 /// What one step did.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -1366,18 +1367,9 @@ impl<'a, R: Real> Simulation<'a, R> {
 
     fn measure_gauges(&self, walls: &Walls<R>) -> GaugeSample<R> {
         let nb = self.neighbourhood();
-        let dy = self.scene.dx / R::from_u32(10);
-        let threshold = R::from_f64(SURFACE_DENSITY);
         let mut y = Vec::new();
         for &x in &self.scene.gauges {
-            let _ = y.push(surface_height(
-                &nb,
-                x,
-                walls.floor(x),
-                self.scene.height,
-                dy,
-                threshold,
-            ));
+            let _ = y.push(self.gauge_height(&nb, walls, x));
         }
         GaugeSample { t: self.t, y }
     }

@@ -249,8 +249,9 @@ impl ProbeRecord {
     }
 }
 
-/// A table `t,<names>` with t to 6 decimals and values to 7 significant digits.
-fn table_csv(t: &[f64], names: &[String], cols: &[Vec<f64>]) -> Vec<u8> {
+/// A table `t,<names>` with t to 6 decimals and values to 7 significant digits (the header on
+/// the first line).
+pub fn table_csv(t: &[f64], names: &[String], cols: &[Vec<f64>]) -> Vec<u8> {
     let mut w = csv::Writer::from_writer(Vec::new());
     let header = std::iter::once("t".to_string()).chain(names.iter().cloned());
     w.write_record(header).expect("a CSV in memory");

@@ -2,6 +2,7 @@
 
 pub mod checkpoint;
 pub mod exec;
+pub mod measure;
 pub mod progress;
 
 use crate::analysis::metrics;

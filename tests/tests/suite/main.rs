@@ -15,6 +15,7 @@ mod gauge_level;
 mod ghost_physics;
 mod lanes;
 mod lattice_modes;
+mod measure;
 mod new_user;
 mod outputs;
 mod probes;
