@@ -2,7 +2,6 @@
 
 use super::{GaugeSample, Simulation};
 use crate::boundary::Walls;
-use crate::gauge::{surface_height, SURFACE_DENSITY};
 use crate::real::Real;
 use heapless::Vec;
 
@@ -41,18 +40,9 @@ impl<'a, R: Real> Simulation<'a, R> {
 
     pub(super) fn measure_gauges(&self, walls: &Walls<R>) -> GaugeSample<R> {
         let nb = self.neighbourhood();
-        let dy = self.scene.dx / R::from_u32(10);
-        let threshold = R::from_f64(SURFACE_DENSITY);
         let mut y = Vec::new();
         for &x in &self.scene.gauges {
-            let _ = y.push(surface_height(
-                &nb,
-                x,
-                walls.floor(x),
-                self.scene.height,
-                dy,
-                threshold,
-            ));
+            let _ = y.push(self.gauge_height(&nb, walls, x));
         }
         GaugeSample { t: self.t, y }
     }

@@ -112,6 +112,7 @@ mod gauges;
 mod init;
 mod pair_loop;
 mod persist;
+mod prepare;
 mod shepard;
 mod sort;
 mod time_step;
