@@ -25,6 +25,14 @@
 //! Over the ramp's span the bed is not a wall (no bed ghost); a ramp standing at the plate's
 //! edge walls it (no convex edge there, only the joint of the plate's top and the ramp).
 //!
+//! A plate below the bed (`top < 0`, a negative displacement) is the floor of a pit: SPEC 2.2
+//! mirrored ([`Walls::pit_ghosts`]). The bed beside the pit ([`region::BED`], the mirror of
+//! TOP) is mirrored across the bed; in the pit below the bed (the face regions) across the
+//! pit's face and through the floor's concave corner; over the pit at or above the bed (the
+//! diagonal regions) through the rim, the bed's convex corner. Every particle over the pit
+//! is mirrored across its floor, untagged. Region borders: `x == x1` is the bed, `y == 0`
+//! diagonal.
+//!
 //! While the plate's top is at the bed (`top == 0`) there is no edge: the bed is flat, no
 //! region is assigned, and the plate only lends its velocity to the ghosts above it. So a plate
 //! at rest gives exactly the run of a flat bed.
@@ -58,6 +66,17 @@ pub mod region {
     pub const LEFT_DIAG: u8 = 4;
     /// Left of the left face, below the top.
     pub const LEFT_FACE: u8 = 5;
+    /// A sunken plate: on the bed beside the pit (outside `x0 < x < x1`), the mirror of
+    /// [`TOP`]: its bed ghosts are seen by this region only.
+    pub const BED: u8 = 6;
+    /// In the pit below the bed (`y < 0`), nearer its right face (the mirror of region 5).
+    pub const PIT_RIGHT_FACE: u8 = 7;
+    /// Over the pit at or above the bed (`y >= 0`), nearer its right rim (the mirror of 4).
+    pub const PIT_RIGHT_DIAG: u8 = 8;
+    /// In the pit below the bed, nearer its left face.
+    pub const PIT_LEFT_FACE: u8 = 9;
+    /// Over the pit at or above the bed, nearer its left rim.
+    pub const PIT_LEFT_DIAG: u8 = 10;
 }
 
 /// The moving plate on the bed (SPEC 3.2).
@@ -138,6 +157,9 @@ impl<R: Real> Walls<R> {
         let Some((x0, x1, s)) = self.plate else {
             return region::NONE;
         };
+        if s.top < R::ZERO {
+            return self.pit_region(x, y, x0, x1);
+        }
         if s.top <= R::ZERO {
             return region::NONE;
         }
@@ -172,11 +194,36 @@ impl<R: Real> Walls<R> {
         }
     }
 
+    /// The region of a fluid particle at (x, y) beside a sunken plate's pit (SPEC 2.2
+    /// mirrored): over the pit's span (`x0 < x < x1`, borders as in [`Walls::over_plate`]) a
+    /// particle belongs to the side of the nearer rim that is not a tank wall, below the bed
+    /// (`y < 0`) to its face region, at or above it to its diagonal region; outside the span,
+    /// to [`region::BED`]. With tank walls on both sides the span's particles take the right
+    /// side's codes, which then only mark the pit's floor (no face, no rim).
+    #[inline]
+    fn pit_region(&self, x: R, y: R, x0: R, x1: R) -> u8 {
+        if !self.over_plate(x, x0, x1) {
+            return region::BED;
+        }
+        let (right, left) = (x1 < self.length, x0 > R::ZERO);
+        let right_side = !left || (right && x1 - x <= x - x0);
+        match (right_side, y < R::ZERO) {
+            (true, true) => region::PIT_RIGHT_FACE,
+            (true, false) => region::PIT_RIGHT_DIAG,
+            (false, true) => region::PIT_LEFT_FACE,
+            (false, false) => region::PIT_LEFT_DIAG,
+        }
+    }
+
     /// The bottom under a particle of region `reg` at x: (level \[m\], wall velocity \[m/s\], tag).
+    /// Over a pit, its floor (untagged, as the bed beside a raised plate); beside it, the bed
+    /// (tagged [`region::BED`], as a raised plate's top is tagged [`region::TOP`]).
     #[inline]
     fn bottom(&self, x: R, reg: u8) -> (R, R, u8) {
         match self.plate {
             Some((_, _, s)) if reg == region::TOP => (s.top, s.v, region::TOP),
+            Some((_, _, s)) if reg >= region::PIT_RIGHT_FACE => (s.top, s.v, region::NONE),
+            Some(_) if reg == region::BED => (R::ZERO, R::ZERO, region::BED),
             // A plate flush with the bed moves the bed above it (no edge yet).
             Some((x0, x1, s)) if !self.edge_active() && self.over_plate(x, x0, x1) => {
                 (R::ZERO, s.v, region::NONE)
@@ -260,6 +307,18 @@ impl<R: Real> Walls<R> {
                         None
                     }
                 }
+                // Entered the bed beside a pit through the pit's face: it was over the pit.
+                Some((x0, x1, s))
+                    if s.top < zero && !self.over_plate(p.0, x0, x1) && p.1 < zero =>
+                {
+                    if x1 < self.length && p.0 >= x1 && x_old < x1 {
+                        Some(x1)
+                    } else if x0 > zero && p.0 <= x0 && x_old > x0 {
+                        Some(x0)
+                    } else {
+                        None
+                    }
+                }
                 _ => match self.ramp {
                     // Entered the ramp through its left face.
                     Some(r) if x_old < r.x0 && p.0 >= r.x0 => Some(r.x0),
@@ -333,12 +392,24 @@ impl<R: Real> Walls<R> {
         if near_b {
             let (yb, vyb) = (mirror(lvl, y), mirror(vb, vy));
             let low_plate = matches!(self.plate, Some((_, _, s)) if s.top < r);
+            let shallow_pit = matches!(self.plate, Some((_, _, s)) if zero - s.top < r);
             let tags = match reg {
                 region::RIGHT_FACE | region::RIGHT_DIAG if rules.bed_regions && low_plate => {
                     [region::RIGHT_FACE, region::RIGHT_DIAG]
                 }
                 region::LEFT_FACE | region::LEFT_DIAG if rules.bed_regions && low_plate => {
                     [region::LEFT_FACE, region::LEFT_DIAG]
+                }
+                // The mirror: a shallow pit's floor ghosts seen by the pit's regions only.
+                region::PIT_RIGHT_FACE | region::PIT_RIGHT_DIAG
+                    if rules.bed_regions && shallow_pit =>
+                {
+                    [region::PIT_RIGHT_FACE, region::PIT_RIGHT_DIAG]
+                }
+                region::PIT_LEFT_FACE | region::PIT_LEFT_DIAG
+                    if rules.bed_regions && shallow_pit =>
+                {
+                    [region::PIT_LEFT_FACE, region::PIT_LEFT_DIAG]
                 }
                 _ => [tb, tb],
             };
@@ -360,6 +431,12 @@ impl<R: Real> Walls<R> {
         let (edge, face, diag) = match reg {
             region::RIGHT_FACE | region::RIGHT_DIAG => (x1, region::RIGHT_FACE, region::RIGHT_DIAG),
             region::LEFT_FACE | region::LEFT_DIAG => (x0, region::LEFT_FACE, region::LEFT_DIAG),
+            region::PIT_RIGHT_FACE | region::PIT_RIGHT_DIAG if x1 < self.length => {
+                return self.pit_ghosts(x, y, vx, vy, reg, x1, rules, s, emit);
+            }
+            region::PIT_LEFT_FACE | region::PIT_LEFT_DIAG if x0 > zero => {
+                return self.pit_ghosts(x, y, vx, vy, reg, x0, rules, s, emit);
+            }
             _ => return,
         };
         let d = x - edge;
@@ -403,6 +480,64 @@ impl<R: Real> Walls<R> {
 }
 
 impl<R: Real> Walls<R> {
+    /// The ghosts of a particle of pit region `reg` at its rim `edge` (a sunken plate's pit,
+    /// SPEC 2.2 mirrored; [`Walls::pit_region`]), after its floor ghosts:
+    /// - face region (in the pit, `y < 0`): across the pit's vertical face `x = edge` (the bed
+    ///   beside the pit, at rest), `(2 edge - x, y)`, velocity `(-u_x, u_y)`, and through the
+    ///   floor's concave corner `(edge, top)`, `(2 edge - x, 2 top - y)`, velocity
+    ///   `(-u_x, 2 v - u_y)`, each within 2h of its wall;
+    /// - diagonal region (over the pit, `y >= 0`): within 2h of the rim `(edge, 0)`, the bed's
+    ///   convex corner, its image through the rim point `(2 edge - x, -y)`, velocity `-u`, or
+    ///   across the chamfer at 45 degrees through it ([`EdgeImage::Chamfer`]):
+    ///   `(edge + y, x - edge)`, velocity `(u_y, u_x)` at a right rim, `(edge - y, edge - x)`,
+    ///   velocity `(-u_y, -u_x)` at a left one.
+    ///
+    /// Each tagged with the particle's region, seen by that region only. Every image lies in
+    /// the bed beside the pit (`x` beyond the rim, `y < 0`).
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn pit_ghosts(
+        &self,
+        x: R,
+        y: R,
+        vx: R,
+        vy: R,
+        reg: u8,
+        edge: R,
+        rules: EdgeRules,
+        s: PlateState<R>,
+        mut emit: impl FnMut(Ghost<R>),
+    ) {
+        let zero = R::ZERO;
+        let r = self.reach;
+        let d = x - edge;
+        let xe = mirror(edge, x);
+        let vxm = mirror(zero, vx);
+        if reg == region::PIT_RIGHT_FACE || reg == region::PIT_LEFT_FACE {
+            if d.abs() < r {
+                emit(Ghost::whole(xe, y, vxm, vy, reg));
+                if y - s.top < r {
+                    emit(Ghost::whole(
+                        xe,
+                        mirror(s.top, y),
+                        vxm,
+                        mirror(s.v, vy),
+                        reg,
+                    ));
+                }
+            }
+        } else if d * d + y * y < r * r {
+            let g = match rules.image {
+                EdgeImage::Point => Ghost::whole(xe, mirror(zero, y), vxm, mirror(zero, vy), reg),
+                EdgeImage::Chamfer if reg == region::PIT_RIGHT_DIAG => {
+                    Ghost::whole(edge + y, d, vy, vx, reg)
+                }
+                EdgeImage::Chamfer => Ghost::whole(edge - y, zero - d, zero - vy, zero - vx, reg),
+            };
+            emit(g);
+        }
+    }
+
     /// The floor left of the ramp's face and its velocity: the plate's top if the plate ends at
     /// the face, else the bed.
     #[inline]
@@ -664,5 +799,89 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// A plate 0.05 m below the bed between x = 0.4 and 0.6 (a pit with two faces).
+    fn pit(v: f64) -> Walls<f64> {
+        Walls {
+            length: 2.0,
+            reach: 0.026,
+            plate: Some((0.4, 0.6, PlateState { top: -0.05, v })),
+            ramp: None,
+        }
+    }
+
+    #[test]
+    fn pit_regions_and_their_ghosts() {
+        let w = pit(-0.3);
+        // Regions: the bed beside the pit, the pit's faces below the bed and its diagonals
+        // over it, each side by the nearer rim; borders: x == x1 is the bed, y == 0 diagonal.
+        for &(x, y, reg) in &[
+            (0.61, 0.01, region::BED),
+            (0.6, -0.001, region::BED),
+            (0.39, 0.01, region::BED),
+            (0.59, -0.01, region::PIT_RIGHT_FACE),
+            (0.59, 0.0, region::PIT_RIGHT_DIAG),
+            (0.41, -0.04, region::PIT_LEFT_FACE),
+            (0.41, 0.02, region::PIT_LEFT_DIAG),
+        ] {
+            assert_eq!(w.region(x, y), reg, "({x}, {y})");
+        }
+        // The bed beside the rim: one bed ghost, tagged BED.
+        let g = collect(&w, 0.61, 0.01);
+        assert_eq!(g.len(), 1);
+        assert_eq!((g[0].tag, g[0].y), (region::BED, -0.01));
+        // In the pit's right concave corner: face, corner (moving with the floor), floor.
+        let g = collect(&w, 0.595, -0.045);
+        assert_eq!(g.len(), 3, "{g:?}");
+        assert_eq!(g[0].tag, region::NONE, "the floor's ghost is seen by all");
+        assert!((g[0].y + 0.055).abs() < 1e-15 && (g[0].vy - (-0.6 + 0.2)).abs() < 1e-15);
+        assert_eq!((g[1].tag, g[1].vx), (region::PIT_RIGHT_FACE, -0.1));
+        assert!((g[1].x - 0.605).abs() < 1e-15 && g[1].y == -0.045);
+        assert!((g[2].x - 0.605).abs() < 1e-15 && (g[2].y + 0.055).abs() < 1e-15);
+        // Over the pit near the right rim: the image through the rim point, seen by its region.
+        let g = collect(&w, 0.59, 0.01);
+        assert_eq!(g.len(), 1);
+        assert_eq!(g[0].tag, region::PIT_RIGHT_DIAG);
+        assert!((g[0].x - 0.61).abs() < 1e-15 && g[0].y == -0.01);
+        assert_eq!((g[0].vx, g[0].vy), (-0.1, 0.2));
+        // Every ghost lies in a solid: the bed beside the pit, under the floor, or beyond a
+        // tank wall; the chamfer's too.
+        for image in [EdgeImage::Point, EdgeImage::Chamfer] {
+            let rules = EdgeRules {
+                bed_regions: false,
+                image,
+            };
+            for i in 0..=80 {
+                for j in 0..=40 {
+                    let (x, y) = (0.36 + i as f64 * 0.0035, -0.049 + j as f64 * 0.002);
+                    if y < w.floor(x) {
+                        continue;
+                    }
+                    let reg = w.region(x, y);
+                    w.ghosts_with(x, y, 0.1, -0.2, reg, rules, |gh| {
+                        let in_bed = gh.y <= 0.0 && (gh.x >= 0.6 || gh.x <= 0.4);
+                        let under_floor = gh.y <= -0.05;
+                        assert!(in_bed || under_floor, "{gh:?} from ({x}, {y}) {reg}");
+                    });
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_pit_reflects_a_particle_that_crossed_its_face() {
+        let w = pit(0.0);
+        // Into the bed through the right face: reflected about the face.
+        let mut p = (0.602, -0.02, 0.3, 0.0);
+        assert!(w.contain(0.598, &mut p));
+        assert!((p.0 - 0.598).abs() < 1e-15 && p.1 == -0.02 && p.2 == -0.3);
+        // Through the floor: about the floor.
+        let mut p = (0.5, -0.051, 0.0, -0.1);
+        assert!(w.contain(0.5, &mut p));
+        assert!((p.1 + 0.049).abs() < 1e-15 && p.3 == 0.1);
+        // In the pit, above its floor: untouched.
+        let mut p = (0.5, -0.04, 0.0, -0.1);
+        assert!(!w.contain(0.5, &mut p));
     }
 }

@@ -187,24 +187,49 @@ pub fn dummies<R: Real>(walls: &Walls<R>, lay: &DummyLayout<R>, mut emit: impl F
                 }
                 i += 1;
             }
-            // Faces: columns inside the plate below the two top lines, down to the bed lines.
-            let faces = [
-                (x1 < walls.length, x1 - lines[0], x1 - lines[1]),
-                (x0 > zero, x0 + lines[0], x0 + lines[1]),
-            ];
-            for (present, xa, xb) in faces {
-                if !present {
-                    continue;
-                }
-                let mut k = 2u32;
-                loop {
-                    let y = s.top - (R::from_u32(k) + half) * dx;
-                    if y < -lines[1] {
-                        break;
+            if s.top >= zero {
+                // Faces: columns inside the plate below the two top lines, down to the bed lines.
+                let faces = [
+                    (x1 < walls.length, x1 - lines[0], x1 - lines[1]),
+                    (x0 > zero, x0 + lines[0], x0 + lines[1]),
+                ];
+                for (present, xa, xb) in faces {
+                    if !present {
+                        continue;
                     }
-                    emit(xa, y, zero, s.v);
-                    emit(xb, y, zero, s.v);
-                    k += 1;
+                    let mut k = 2u32;
+                    loop {
+                        let y = s.top - (R::from_u32(k) + half) * dx;
+                        if y < -lines[1] {
+                            break;
+                        }
+                        emit(xa, y, zero, s.v);
+                        emit(xb, y, zero, s.v);
+                        k += 1;
+                    }
+                }
+            } else {
+                // A sunken plate's pit: its faces are columns in the bed beside it, at rest,
+                // below the bed's two lines down to the floor's (so they fill the floor's
+                // concave corners).
+                let faces = [
+                    (x1 < walls.length, x1 + lines[0], x1 + lines[1]),
+                    (x0 > zero, x0 - lines[0], x0 - lines[1]),
+                ];
+                for (present, xa, xb) in faces {
+                    if !present {
+                        continue;
+                    }
+                    let mut k = 2u32;
+                    loop {
+                        let y = zero - (R::from_u32(k) + half) * dx;
+                        if y < s.top - lines[1] {
+                            break;
+                        }
+                        emit(xa, y, zero, zero);
+                        emit(xb, y, zero, zero);
+                        k += 1;
+                    }
                 }
             }
         }

@@ -36,12 +36,24 @@ impl<R: Real> GridGeometry<R> {
     /// A grid over the tank `[0, length] x [0, height]` with room for boundary points within
     /// `max(2h, 2 dx)` outside it.
     pub fn new(length: f64, height: f64, h: f64, dx: f64) -> Self {
+        Self::with_floor(length, height, 0.0, h, dx)
+    }
+
+    /// [`GridGeometry::new`] over `[0, length] x [-pit, height]`: a pit `pit` \[m\] deep
+    /// below the bed (a sunken plate) and its margin. With `pit = 0` the grid of `new`.
+    pub fn with_floor(length: f64, height: f64, pit: f64, h: f64, dx: f64) -> Self {
         let cs = 2.0 * h * (1.0 + 1e-6);
         let margin = (2.0 * h).max(2.0 * dx);
         // One padding cell, then the cells that hold the margin.
         let pad = (margin / cs + 1.0) as u32 + 1;
         let x_min = -(pad as f64) * cs;
-        let y_min = -(pad as f64) * cs;
+        // Whole cells below for the pit: the cells' edges stay where they are without one.
+        let below = if pit > 0.0 {
+            libm::ceil(pit / cs) as u32
+        } else {
+            0
+        };
+        let y_min = -((pad + below) as f64) * cs;
         let nx = (((length + margin) - x_min) / cs) as u32 + 2;
         let ny = (((height + margin) - y_min) / cs) as u32 + 2;
         GridGeometry {

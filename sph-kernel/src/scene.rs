@@ -602,10 +602,18 @@ impl<R: Real> Scene<R> {
                     PlateMotion::new(p.motion)?
                 };
                 let (dmin, dmax) = (motion.min_displacement(), motion.max_displacement());
+                // A negative displacement sinks the plate into a pit in the bed (SPEC 2.2
+                // mirrored: the pit's rims are convex corners of the bed, its floor's corners
+                // concave; `boundary`).
                 check(
-                    Real::to_f64(dmin) >= 0.0,
+                    Real::to_f64(dmin) > -c.depth,
                     "plate.motion",
-                    "displacements >= 0 m",
+                    "displacements > -fluid.depth (a pit floor less than the still-water depth below the bed)",
+                )?;
+                check(
+                    Real::to_f64(dmin) >= 0.0 || c.ramp.is_none(),
+                    "plate.motion",
+                    "displacements >= 0 m with a ramp (a subsiding plate beside a ramp is not modelled)",
                 )?;
                 check(
                     Real::to_f64(dmax) < c.depth - 2.0 * c.dx,
@@ -755,14 +763,14 @@ impl<R: Real> Scene<R> {
                 "a numeric backend that holds the scene's constants to 0.1 % (fixed point: dx >= ~5 mm; see sph_kernel::fixed_point)",
             )?;
         }
-        let grid = GridGeometry::new(c.tank_length, c.tank_height, h, c.dx);
+        let grid = GridGeometry::with_floor(c.tank_length, c.tank_height, pit_depth(c), h, c.dx);
         check(
             grid.cells() <= 50_000_000,
             "dx",
             "a grid of at most 5e7 cells",
         )?;
         let (nx, ny) = lattice_counts(c.fluid_x1 - c.fluid_x0, c.depth, c.dx);
-        let fluid = nx * ny;
+        let fluid = nx * ny + pit_particles(c, plate_top0, px0, px1);
         check(fluid >= 1, "dx", "at least one fluid particle")?;
         check(fluid <= 100_000_000, "dx", "at most 1e8 particles")?;
         let boundary = match c.walls {
@@ -777,7 +785,7 @@ impl<R: Real> Scene<R> {
                 (
                     p.x0,
                     p.x1,
-                    p.motion.iter().fold(0.0_f64, |a, &(_, d)| a.max(d)),
+                    p.motion.iter().fold(0.0_f64, |a, &(_, d)| a.max(d.abs())),
                 )
             }),
             c.ramp
@@ -895,6 +903,45 @@ pub fn lattice_counts(width: f64, depth: f64, dx: f64) -> (usize, usize) {
     (n(width), n(depth))
 }
 
+/// How far below the bed the plate's top can go \[m\] (0 for a plate that never sinks): the
+/// grid reaches that much further down.
+fn pit_depth(c: &SceneConfig<'_>) -> f64 {
+    c.plate.map_or(0.0, |p| {
+        p.motion.iter().fold(0.0_f64, |a, &(_, d)| a.max(-d))
+    })
+}
+
+/// The rows of the starting lattice continued below the bed into a pit (a plate whose top
+/// starts at `top0 < 0`): the nearest whole number of spacings `sy` in the pit's depth
+/// (0 for a plate at or above the bed).
+pub(crate) fn pit_rows(top0: f64, sy: f64) -> usize {
+    if top0 < 0.0 {
+        libm::round(-top0 / sy) as usize
+    } else {
+        0
+    }
+}
+
+/// Whether the lattice column at x lies over the plate `[x0, x1)` (the starting state's rule).
+pub(crate) fn over_plate_start(x: f64, x0: f64, x1: f64) -> bool {
+    x >= x0 && x < x1
+}
+
+/// The fluid particles in the pit at the start ([`pit_rows`] under each lattice column over the
+/// plate), counted as the starting state places them.
+fn pit_particles(c: &SceneConfig<'_>, top0: f64, px0: f64, px1: f64) -> usize {
+    let (nx, ny) = lattice_counts(c.fluid_x1 - c.fluid_x0, c.depth, c.dx);
+    let (sx, sy) = ((c.fluid_x1 - c.fluid_x0) / nx as f64, c.depth / ny as f64);
+    let rows = pit_rows(top0, sy);
+    if rows == 0 {
+        return 0;
+    }
+    let columns = (0..nx)
+        .filter(|&i| over_plate_start(c.fluid_x0 + (i as f64 + 0.5) * sx, px0, px1))
+        .count();
+    columns * rows
+}
+
 /// The tangent length \[m\] of the mirrored ramp's rounded foot ([`Ramp::foot`]): 3h, at most
 /// half the slope, and short enough that the arc ends 2h clear of the right wall and of a plate
 /// beyond the foot (the scene's checks keep the foot itself that clear). The arc then stands at
@@ -919,7 +966,7 @@ fn boundary_capacity(c: &SceneConfig<'_>, h: f64, fluid: usize) -> usize {
     let band = 2.0 * h + c.dx;
     let mut perimeter = 2.0 * c.tank_height + c.tank_length;
     if let Some(p) = &c.plate {
-        let dmax = p.motion.iter().fold(0.0_f64, |a, &(_, d)| a.max(d));
+        let dmax = p.motion.iter().fold(0.0_f64, |a, &(_, d)| a.max(d.abs()));
         perimeter += 2.0 * dmax + 2.0 * (p.x1 - p.x0) + 8.0 * band;
     }
     if let (Some(r), RampWalls::Mirror) = (&c.ramp, c.ramp_walls) {

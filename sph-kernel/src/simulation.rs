@@ -218,14 +218,22 @@ impl<'a, R: Real> Simulation<'a, R> {
                     },
                     None => y_row,
                 };
-                let rho = Tait::<f64>::hydrostatic_density(ib.rho0, ib.c_s, ib.g, ib.depth - y);
-                let f = &mut sim.buf.fluid;
-                f.x[n] = R::from_f64(x);
-                f.y[n] = R::from_f64(y);
-                f.vx[n] = R::ZERO;
-                f.vy[n] = R::ZERO;
-                f.rho[n] = R::from_f64(rho);
-                sim.buf.id[n] = n as u32;
+                place_at_rest(&mut sim.buf, &ib, n, x, y);
+                n += 1;
+            }
+        }
+        // A plate that starts below the bed: its pit full of water, the lattice's columns over
+        // the plate continued down, stretched to the pit's depth (the lowest particle half a
+        // spacing above the floor).
+        let pit = crate::scene::pit_rows(ib.plate_top0, sy);
+        for j in 0..pit {
+            let y = ib.plate_top0 + (j as f64 + 0.5) * (-ib.plate_top0 / pit as f64);
+            for i in 0..nx {
+                let x = ib.x0 + (i as f64 + 0.5) * sx;
+                if !crate::scene::over_plate_start(x, ib.plate_x0, ib.plate_x1) {
+                    continue;
+                }
+                place_at_rest(&mut sim.buf, &ib, n, x, y);
                 n += 1;
             }
         }
@@ -1502,6 +1510,25 @@ enum Keep {
     Previous,
     /// Position, velocity and density: the symplectic step's start.
     Start,
+}
+
+/// Fluid particle `n` of the starting state at rest at (x, y), numbered `n`, with the
+/// hydrostatic density of its depth.
+fn place_at_rest<R: Real>(
+    buf: &mut Buffers<'_, R>,
+    ib: &crate::scene::InitBlock,
+    n: usize,
+    x: f64,
+    y: f64,
+) {
+    let rho = Tait::<f64>::hydrostatic_density(ib.rho0, ib.c_s, ib.g, ib.depth - y);
+    let f = &mut buf.fluid;
+    f.x[n] = R::from_f64(x);
+    f.y[n] = R::from_f64(y);
+    f.vx[n] = R::ZERO;
+    f.vy[n] = R::ZERO;
+    f.rho[n] = R::from_f64(rho);
+    buf.id[n] = n as u32;
 }
 
 /// Flag bits of the update, per slot in `Buffers::perm` (the sort index, free between sorts).

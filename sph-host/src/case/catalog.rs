@@ -58,6 +58,11 @@ pub const CASES: &[Builtin] = &[
         about: "a small uplift in a long shallow tank, against linear theory",
         text: include_str!("../../../cases/propagation.toml"),
     },
+    Builtin {
+        name: "subsidence",
+        about: "the propagation case's plate sinking 0.008 m into a pit, 1.5 s: the leading trough against linear theory",
+        text: include_str!("../../../cases/subsidence.toml"),
+    },
 ];
 
 /// The plate records the shipped cases name (`plate.motion`), by file name.
@@ -69,6 +74,10 @@ pub const MOTIONS: &[(&str, &str)] = &[
     (
         "plate_displacement_propagation.csv",
         include_str!("../../../cases/plate_displacement_propagation.csv"),
+    ),
+    (
+        "plate_displacement_subsidence.csv",
+        include_str!("../../../cases/plate_displacement_subsidence.csv"),
     ),
     (
         "plate_displacement_rise0.03.csv",

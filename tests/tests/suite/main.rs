@@ -33,6 +33,7 @@ mod solitary;
 mod stability;
 mod still_water;
 mod still_water_level;
+mod subsidence;
 mod sweep;
 mod sweep_schedulers;
 mod symplectic;
