@@ -208,3 +208,55 @@ fn still_water_over_a_pit_stays_still() {
     let e = sph_kernel::Scene::<f64>::new(&cfg).unwrap_err();
     assert_eq!(e.key, "plate.motion");
 }
+
+#[test]
+fn a_plate_that_sinks_and_then_rises_past_the_bed_runs_through_both_walls() {
+    // One record through both signs: down 0.03 m, up to 0.03 m above the bed (crossing it at
+    // 0.5 s, 0.3 m/s), back to the bed, with ghost and with dummy walls. The kernel refuses a
+    // particle below the solid under it, so a run that ends is one where none went through
+    // the pit's walls or the plate's.
+    let motion = [
+        (0.0, 0.0),
+        (0.1, 0.0),
+        (0.3, -0.03),
+        (0.5, 0.0),
+        (0.7, 0.03),
+        (0.9, 0.0),
+    ];
+    for (walls, edge_image) in [
+        (WallMethod::Ghost, EdgeImage::Chamfer),
+        (WallMethod::Dummy, EdgeImage::Point),
+    ] {
+        let cfg = sph_kernel::SceneConfig {
+            walls,
+            edge_image,
+            plate: Some(PlateConfig {
+                x0: 0.3,
+                x1: 0.7,
+                motion: &motion,
+            }),
+            ..still_water(0.02)
+        };
+        let (mut top_min, mut top_max, mut fastest) = (0.0_f64, 0.0_f64, 0.0_f64);
+        let mut reflections = 0;
+        run::<f64, _>(&cfg, 1.0, u64::MAX, &Sequential, |sim| {
+            let s = sim.plate_state().unwrap();
+            (top_min, top_max) = (top_min.min(s.top), top_max.max(s.top));
+            let f = sim.fluid();
+            for i in 0..sim.n_fluid() {
+                fastest = fastest.max(f.vx[i].hypot(f.vy[i]));
+            }
+            reflections = sim.wall_reflections();
+        })
+        .unwrap_or_else(|e| panic!("{walls:?}: {e}"));
+        eprintln!(
+            "{walls:?}: top {top_min:.4} to {top_max:.4} m, fastest {fastest:.3} m/s, \
+             {reflections} reflections"
+        );
+        // Measured (2026-12-22): ghost walls 1.15 m/s at most and 78 reflections by the safety
+        // net, dummy walls 0.49 m/s and 6, while the plate reverses at its knots (a jump of
+        // 0.3 m/s in its velocity).
+        assert!(top_min < -0.029 && top_max > 0.029, "{top_min} {top_max}");
+        assert!(fastest.is_finite(), "{walls:?}: {fastest} m/s");
+    }
+}
