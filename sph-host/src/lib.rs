@@ -3,7 +3,7 @@
 //! The `sph` command's library, in layers; a module imports only from the layers below it
 //! (ARCHITECTURE.md):
 //!
-//! - the command line, its subcommands (`main.rs`);
+//! - [`cli`]: the command line, its subcommands (`main.rs` parses and dispatches);
 //! - [`sweep`]: grids of runs, their shards and merge;
 //! - [`run`]: the run driver, checkpoints, progress, the parallel executor;
 //! - [`instruments`] (gauges, probes, the dam-break front) and [`analysis`] (figures of
@@ -16,6 +16,7 @@
 
 pub mod analysis;
 pub mod case;
+pub mod cli;
 pub mod error;
 pub mod instruments;
 pub mod output;
