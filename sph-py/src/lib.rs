@@ -75,6 +75,7 @@ fn run<'py>(
         RunError::Input(e) => InputError::new_err(c.locate(e).to_string()),
         RunError::Numerical(m) => NumericalError::new_err(m),
         RunError::Io(m) => OutputError::new_err(m),
+        e @ RunError::File(_) => OutputError::new_err(e.to_string()),
     })?;
     let d = PyDict::new(py);
     let summary = PyDict::new(py);

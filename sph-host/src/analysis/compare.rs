@@ -1,7 +1,7 @@
 //! `sph compare`: gauge series of several runs (and optionally the linear-theory reference of
 //! `docs/refdata/uplift/wana2019_linear_cos.csv`) in one picture, one panel per gauge.
 
-use crate::error::InputError;
+use crate::error::{InputError, IoContext as _};
 use sph_plot::{panels_svg, Panel, Series};
 use std::path::Path;
 
@@ -239,8 +239,7 @@ pub fn compare(
         });
     }
     let svg = panels_svg(title, &panels, 1);
-    crate::output::io::write_atomic(out, svg.as_bytes())
-        .map_err(|e| crate::error::RunError::Io(format!("{}: {e}", out.display())))
+    crate::output::io::write_atomic(out, svg.as_bytes()).at(out)
 }
 
 #[cfg(test)]

@@ -149,8 +149,7 @@ pub fn pareto(out: &Path, inputs: &[Input]) -> Result<(), crate::error::RunError
         });
     }
     let svg = panels_svg("What accuracy costs in time", &panels, 1);
-    let io =
-        |p: &Path, e: std::io::Error| crate::error::RunError::Io(format!("{}: {e}", p.display()));
+    let io = |p: &Path, e: std::io::Error| crate::error::RunError::io(p, "", e);
     crate::output::io::write_atomic(out, svg.as_bytes()).map_err(|e| io(out, e))?;
     let acc = out.with_file_name("accuracy.csv");
     let bytes = csv.into_inner().map_err(|e| io(&acc, e.into_error()))?;

@@ -24,7 +24,7 @@ pub const CSV_HEADER: [&str; 7] = ["id", "x", "y", "vx", "vy", "rho", "p"];
 
 /// An output error naming the file.
 fn io_err(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
-    move |e| RunError::Io(format!("{}: {e}", path.display()))
+    move |e| RunError::io(path, "", e)
 }
 
 /// Starts the index of a run in `out`: a fresh run (not resumed from a checkpoint) removes the

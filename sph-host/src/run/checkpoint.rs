@@ -19,7 +19,7 @@
 //! file that merely starts like a checkpoint is refused at once.
 
 use crate::error::InputError;
-use crate::error::RunError;
+use crate::error::{IoContext as _, RunError};
 use crate::output::io::write_atomic_with;
 use crate::run::Recorder;
 use sha2::{Digest, Sha256};
@@ -106,7 +106,7 @@ pub(crate) fn write<R: Real>(
             None => w.write_all(&hash.finalize()),
         }
     })
-    .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
+    .at(path)?;
     remember(path, sim.steps(), sim.time().to_f64());
     // The checkpoint of a replaced run kept aside (crate::output::folder) is superseded.
     let _ = std::fs::remove_file(path.with_file_name(crate::output::folder::PREVIOUS_CHECKPOINT));

@@ -6,7 +6,7 @@ pub mod progress;
 
 use crate::analysis::metrics;
 use crate::case::{Case, CaseKind, GaugeDetector, GaugeLevel, Precision};
-use crate::error::{InputError, RunError};
+use crate::error::{InputError, IoContext as _, RunError};
 use crate::output::io::{err_line, key_value_csv, summary_case, write_atomic, write_atomic_with};
 use crate::run::exec::Threads;
 use sha2::{Digest, Sha256};
@@ -15,6 +15,15 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
+
+/// Several output errors in one line.
+fn joined(errors: &[RunError]) -> String {
+    errors
+        .iter()
+        .map(|e| e.to_string())
+        .collect::<Vec<_>>()
+        .join("; ")
+}
 
 /// Options of one run.
 #[derive(Debug, Clone)]
@@ -252,17 +261,14 @@ pub fn run_case_with(
         Precision::Fixed => simulate::<sph_kernel::Fx>(case, opts, extra),
     };
     // An output error after this run wrote (or resumed) a checkpoint: it still resumes.
-    r.map_err(|e| match e {
-        RunError::Io(m) => RunError::Io(match crate::run::checkpoint::last(&ckpt) {
-            Some((step, t)) if ckpt.is_file() => format!(
-                "{m}\nthe checkpoint of step {step} (t = {t} s) in {} still resumes this run: \
-                 resume with: {}",
-                ckpt.display(),
-                crate::output::folder::resume_command(&ckpt, &opts.out)
-            ),
-            _ => m,
-        }),
-        e => e,
+    r.map_err(|e| match crate::run::checkpoint::last(&ckpt) {
+        Some((step, t)) if ckpt.is_file() => e.with_note(format!(
+            "the checkpoint of step {step} (t = {t} s) in {} still resumes this run: \
+             resume with: {}",
+            ckpt.display(),
+            crate::output::folder::resume_command(&ckpt, &opts.out)
+        )),
+        _ => e,
     })
 }
 
@@ -431,10 +437,9 @@ fn open_out_folder(
         }
         .into()
     };
-    std::fs::create_dir_all(out)
-        .map_err(|e| RunError::Io(format!("{shown}: cannot create the folder: {e}")))?;
+    std::fs::create_dir_all(out).doing(out, "cannot create the folder")?;
     let lock = crate::output::io::FolderLock::try_new(out)
-        .map_err(|e| RunError::Io(format!("{shown}: cannot lock the folder: {e}")))?
+        .doing(out, "cannot lock the folder")?
         .ok_or_else(|| {
             input(
                 "another sph run is writing into this folder: wait for it or choose another --out"
@@ -477,10 +482,9 @@ fn open_out_folder(
             )));
         }
     }
-    crate::output::io::check_writable(out)
-        .map_err(|e| RunError::Io(format!("{shown}: cannot write into the folder: {e}")))?;
+    crate::output::io::check_writable(out).doing(out, "cannot write into the folder")?;
     crate::output::io::clear_stale_temporaries(out)
-        .map_err(|e| RunError::Io(format!("{shown}: cannot remove stale temporary files: {e}")))?;
+        .doing(out, "cannot remove stale temporary files")?;
     // The folder's files: the previous run's removed or refused (crate::output::folder).
     let run = point_fingerprint(case)?;
     let continuing = opts.resume.as_ref().is_some_and(|r| {
@@ -502,18 +506,13 @@ fn open_out_folder(
     }
     .apply()
     .map_err(|crate::output::folder::Refused(m)| input(m))?
-    .map_err(|e| {
-        RunError::Io(format!(
-            "{shown}: cannot remove the earlier run's files: {e}"
-        ))
-    })?;
+    .doing(out, "cannot remove the earlier run's files")?;
     let rows = vec![
         ("case".to_string(), case.name.clone()),
         ("fingerprint".to_string(), digest),
         ("run".to_string(), run),
     ];
-    write_atomic(&record, key_value_csv(&rows).as_bytes())
-        .map_err(|e| RunError::Io(format!("{}: {e}", record.display())))?;
+    write_atomic(&record, key_value_csv(&rows).as_bytes()).at(&record)?;
     Ok(OutFolder { lock, recording })
 }
 
@@ -873,14 +872,14 @@ fn simulate<R: Real>(
         gauge_levels(case, &rec, &mut summary);
     }
     // Output errors; after a numerical failure they are reported with it (exit status 3).
-    let mut write_errors: Vec<String> = Vec::new();
+    let mut write_errors: Vec<RunError> = Vec::new();
     if let Err(e) = folder_ours() {
-        write_errors.push(e.to_string());
+        write_errors.push(e);
     }
     if opts.write_files && write_errors.is_empty() {
         let mut note = |r: Result<(), RunError>| {
             if let Err(e) = r {
-                write_errors.push(e.to_string());
+                write_errors.push(e);
             }
         };
         if let Some(sig) = interrupted {
@@ -900,27 +899,15 @@ fn simulate<R: Real>(
             note(write_gauges(&opts.out, case, &rec));
         }
         if let Some(p) = &rec.dam {
-            note(
-                p.write_outputs(&opts.out)
-                    .map_err(|e| RunError::Io(format!("{}: {e}", opts.out.display()))),
-            );
+            note(p.write_outputs(&opts.out).at(&opts.out));
         }
         if let Some(p) = &rec.probes {
-            note(
-                p.write_outputs(&opts.out, &case.name)
-                    .map_err(|e| RunError::Io(format!("{}: {e}", opts.out.display()))),
-            );
+            note(p.write_outputs(&opts.out, &case.name).at(&opts.out));
         }
         let path = opts.out.join("summary.csv");
-        note(
-            write_atomic(&path, key_value_csv(&summary).as_bytes())
-                .map_err(|e| RunError::Io(format!("{}: {e}", path.display()))),
-        );
+        note(write_atomic(&path, key_value_csv(&summary).as_bytes()).at(&path));
         let path = opts.out.join(crate::output::summary::JSON);
-        note(
-            write_atomic(&path, crate::output::summary::json(&summary).as_bytes())
-                .map_err(|e| RunError::Io(format!("{}: {e}", path.display()))),
-        );
+        note(write_atomic(&path, crate::output::summary::json(&summary).as_bytes()).at(&path));
         if failure.is_some() {
             note(write_snapshot(&sim, &opts.out, "last_good"));
         }
@@ -939,14 +926,17 @@ fn simulate<R: Real>(
                 let _ = write!(
                     msg,
                     "; and the outputs could not all be written: {}",
-                    write_errors.join("; ")
+                    joined(&write_errors)
                 );
             }
         }
         return Err(RunError::Numerical(msg));
     }
+    if write_errors.len() == 1 {
+        return Err(write_errors.remove(0));
+    }
     if !write_errors.is_empty() {
-        return Err(RunError::Io(write_errors.join("; ")));
+        return Err(RunError::Io(joined(&write_errors)));
     }
     if let (Some(f), None) = (&folder, interrupted) {
         f.recording.drop_previous_checkpoint();
@@ -1230,7 +1220,7 @@ fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError>
         .definition(case.depth(), case.gauge_detector);
     let csv = crate::instruments::gauges::gauges_csv(&rec.gauge_t, &eta);
     let path = out.join("gauges.csv");
-    write_atomic(&path, &csv).map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
+    write_atomic(&path, &csv).at(&path)?;
     // The eight gauge series in the layout of the paper's Fig. 10 (two columns).
     let panels: Vec<sph_plot::Panel> = eta
         .iter()
@@ -1256,13 +1246,12 @@ fn write_gauges(out: &Path, case: &Case, rec: &Recorder) -> Result<(), RunError>
         2,
     );
     let path = out.join("gauges.svg");
-    write_atomic(&path, svg.as_bytes())
-        .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
+    write_atomic(&path, svg.as_bytes()).at(&path)?;
     let labels: Vec<String> = panels.iter().map(|p| p.title.clone()).collect();
     let title = format!("{}: free-surface elevation", case.name);
     let path = out.join("gauges_stacked.svg");
     crate::instruments::gauges::write_stacked(out, &title, &definition, &labels, &rec.gauge_t, &eta)
-        .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))
+        .at(&path)
 }
 
 /// One field of a snapshot: the fluid's values by particle number (`order[i]` is the slot of
@@ -1296,7 +1285,7 @@ fn write_snapshot<R: Real>(
 ) -> Result<(), RunError> {
     let io_err = |name: String| {
         let path = out.join(name);
-        move |e: std::io::Error| RunError::Io(format!("{}: {e}", path.display()))
+        move |e: std::io::Error| RunError::io(&path, "", e)
     };
     let f = sim.fluid();
     let eos = sim.scene().eos;

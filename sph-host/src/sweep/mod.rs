@@ -67,7 +67,7 @@
 use crate::case::{load_case, read_text, toml_syntax_error, Case};
 
 use crate::error::InputError;
-use crate::error::RunError;
+use crate::error::{IoContext as _, RunError};
 use crate::output::io::write_atomic;
 use crate::run::{point_fingerprint, run_case, sha256_hex, RunOptions};
 use rayon::prelude::*;
@@ -758,8 +758,7 @@ pub fn run(
         }
     }
     let _lock = lock_sweep(out, shard)?;
-    std::fs::create_dir_all(out.join("points"))
-        .map_err(|e| RunError::Io(format!("{}: {e}", out.display())))?;
+    std::fs::create_dir_all(out.join("points")).at(out)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.max(1))
         .build()
@@ -798,8 +797,7 @@ pub fn run(
             out.join("sweep.csv")
         }
     };
-    let io = |p: &Path, e: &dyn fmt::Display| RunError::Io(format!("{}: {e}", p.display()));
-    write_atomic(&path, text.as_bytes()).map_err(|e| io(&path, &e))?;
+    write_atomic(&path, text.as_bytes()).at(&path)?;
     let interrupted_by = crate::run::signal_caught();
     if let Some(sig) = interrupted_by {
         // No manifest: a merge sees an unfinished shard.
@@ -859,7 +857,7 @@ pub fn run(
             "# What `sph sweep --shard {s}` ran (docs/reference/sweeps.md); read by `sph sweep merge`.\n{body}"
         );
         let mpath = out.join(s.manifest_name());
-        write_atomic(&mpath, text.as_bytes()).map_err(|e| io(&mpath, &e))?;
+        write_atomic(&mpath, text.as_bytes()).at(&mpath)?;
     }
     Ok(Report {
         table: path,
@@ -876,7 +874,7 @@ fn lock_sweep(
     shard: Option<Shard>,
 ) -> Result<Vec<crate::output::io::FolderLock>, RunError> {
     let shown = out.display().to_string();
-    std::fs::create_dir_all(out).map_err(|e| RunError::Io(format!("{shown}: {e}")))?;
+    std::fs::create_dir_all(out).at(out)?;
     let busy = |what: &str| -> RunError {
         err(
             &shown,
@@ -885,7 +883,7 @@ fn lock_sweep(
         )
         .into()
     };
-    let cannot = |e: std::io::Error| RunError::Io(format!("{shown}: cannot lock the folder: {e}"));
+    let cannot = |e: std::io::Error| RunError::io(out, "cannot lock the folder", e);
     let mut locks = Vec::new();
     match shard {
         None => locks.push(
