@@ -9,7 +9,7 @@ cd "$(dirname "$0")/../sph-host/src"
 
 # Lowest first; modules on one line form one layer (they may not import each other).
 layers=(
-  "error"
+  "error series"
   "output"
   "case"
   "instruments analysis"

@@ -10,7 +10,7 @@
 //!   merit, comparisons, limits);
 //! - [`case`]: case files, their overrides, the initial state, the resolved case;
 //! - [`output`]: files written atomically, snapshots (the pictures are the `sph-plot` crate);
-//! - [`error`]: bad input and how a run ended badly.
+//! - [`error`]: bad input and how a run ended badly; [`series`]: interpolation of time series.
 
 #![deny(missing_docs)]
 
@@ -21,4 +21,5 @@ pub mod error;
 pub mod instruments;
 pub mod output;
 pub mod run;
+pub mod series;
 pub mod sweep;

@@ -691,6 +691,84 @@ fn draws_line(s: &Series) -> bool {
     !s.markers || s.dashed
 }
 
+/// The grid lines across `f` and the tick marks outside it at the major ticks, as path data;
+/// `px` and `py` place a tick on the picture.
+fn major_grid(
+    f: &Frame,
+    x_ticks: &Ticks,
+    y_ticks: &Ticks,
+    px: impl Fn(f64) -> f64,
+    py: impl Fn(f64) -> f64,
+) -> (String, String) {
+    let mut grid = String::new();
+    let mut marks = String::new();
+    for (t, _) in &x_ticks.major {
+        let x = num(px(*t));
+        let _ = write!(grid, "M{x} {}V{}", num(f.top), num(f.bottom));
+        let _ = write!(marks, "M{x} {}v4", num(f.bottom));
+    }
+    for (t, _) in &y_ticks.major {
+        let y = num(py(*t));
+        let _ = write!(grid, "M{} {y}H{}", num(f.left), num(f.right));
+        let _ = write!(marks, "M{} {y}h-4", num(f.left));
+    }
+    (grid, marks)
+}
+
+/// Grid lines (path data `d`) in `color`; nothing for none.
+fn grid_path(out: &mut String, d: &str, color: &str) {
+    if !d.is_empty() {
+        let _ = writeln!(
+            out,
+            "<path d=\"{d}\" stroke=\"{color}\" stroke-width=\"1\" fill=\"none\"/>"
+        );
+    }
+}
+
+/// The frame (`size`: its width and height as the caller computes them), the tick marks
+/// (`marks`, from [`major_grid`]) and the labels of the major ticks.
+fn frame_and_ticks(
+    out: &mut String,
+    f: &Frame,
+    size: (f64, f64),
+    marks: &str,
+    (x_ticks, y_ticks): (&Ticks, &Ticks),
+    px: impl Fn(f64) -> f64,
+    py: impl Fn(f64) -> f64,
+) {
+    let _ = writeln!(
+        out,
+        "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"{AXIS_COLOR}\" stroke-width=\"1\"/>",
+        num(f.left),
+        num(f.top),
+        num(size.0),
+        num(size.1)
+    );
+    grid_path(out, marks, AXIS_COLOR);
+    for (t, l) in &x_ticks.major {
+        text_el(
+            out,
+            px(*t),
+            f.bottom + 17.0,
+            TICK_FONT,
+            "middle",
+            "",
+            &l.body(TICK_FONT),
+        );
+    }
+    for (t, l) in &y_ticks.major {
+        text_el(
+            out,
+            f.left - 7.0,
+            py(*t) + 4.0,
+            TICK_FONT,
+            "end",
+            "",
+            &l.body(TICK_FONT),
+        );
+    }
+}
+
 /// Draws one panel with its top-left corner at (`ox`, `oy`).
 fn render_panel(out: &mut String, p: &Panel, ox: f64, oy: f64) {
     // Points drawable on both axes decide the automatic ranges.
@@ -737,30 +815,9 @@ fn render_panel(out: &mut String, p: &Panel, ox: f64, oy: f64) {
     for &t in &y_ticks.minor {
         let _ = write!(minor, "M{} {}H{}", num(left), num(py(t)), num(right));
     }
-    if !minor.is_empty() {
-        let _ = writeln!(
-            out,
-            "<path d=\"{minor}\" stroke=\"{MINOR_GRID_COLOR}\" stroke-width=\"1\" fill=\"none\"/>"
-        );
-    }
-    let mut grid = String::new();
-    let mut marks = String::new();
-    for (t, _) in &x_ticks.major {
-        let x = num(px(*t));
-        let _ = write!(grid, "M{x} {}V{}", num(top), num(bottom));
-        let _ = write!(marks, "M{x} {}v4", num(bottom));
-    }
-    for (t, _) in &y_ticks.major {
-        let y = num(py(*t));
-        let _ = write!(grid, "M{} {y}H{}", num(left), num(right));
-        let _ = write!(marks, "M{} {y}h-4", num(left));
-    }
-    if !grid.is_empty() {
-        let _ = writeln!(
-            out,
-            "<path d=\"{grid}\" stroke=\"{GRID_COLOR}\" stroke-width=\"1\" fill=\"none\"/>"
-        );
-    }
+    grid_path(out, &minor, MINOR_GRID_COLOR);
+    let (grid, marks) = major_grid(&f, &x_ticks, &y_ticks, px, py);
+    grid_path(out, &grid, GRID_COLOR);
 
     // Data.
     let mut entries = Vec::new();
@@ -823,42 +880,8 @@ fn render_panel(out: &mut String, p: &Panel, ox: f64, oy: f64) {
     }
 
     // Frame, tick marks and labels.
-    let _ = writeln!(
-        out,
-        "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"{AXIS_COLOR}\" stroke-width=\"1\"/>",
-        num(left),
-        num(top),
-        num(right - left),
-        num(bottom - top)
-    );
-    if !marks.is_empty() {
-        let _ = writeln!(
-            out,
-            "<path d=\"{marks}\" stroke=\"{AXIS_COLOR}\" stroke-width=\"1\" fill=\"none\"/>"
-        );
-    }
-    for (t, l) in &x_ticks.major {
-        text_el(
-            out,
-            px(*t),
-            bottom + 17.0,
-            TICK_FONT,
-            "middle",
-            "",
-            &l.body(TICK_FONT),
-        );
-    }
-    for (t, l) in &y_ticks.major {
-        text_el(
-            out,
-            left - 7.0,
-            py(*t) + 4.0,
-            TICK_FONT,
-            "end",
-            "",
-            &l.body(TICK_FONT),
-        );
-    }
+    let size = (right - left, bottom - top);
+    frame_and_ticks(out, &f, size, &marks, (&x_ticks, &y_ticks), px, py);
     let cx = 0.5 * (left + right);
     // A logarithmic axis says so in its label.
     let marked = |label: &str, log: bool| {
@@ -1398,24 +1421,14 @@ fn field_map(
     }
 
     // Light grid under the particles.
-    let mut grid = String::new();
-    let mut marks = String::new();
-    for (t, _) in &x_ticks.major {
-        let xx = num(px(*t));
-        let _ = write!(grid, "M{xx} {}V{}", num(top), num(bottom));
-        let _ = write!(marks, "M{xx} {}v4", num(bottom));
-    }
-    for (t, _) in &y_ticks.major {
-        let yy = num(py(*t));
-        let _ = write!(grid, "M{} {yy}H{}", num(left), num(right));
-        let _ = write!(marks, "M{} {yy}h-4", num(left));
-    }
-    if !grid.is_empty() {
-        let _ = writeln!(
-            out,
-            "<path d=\"{grid}\" stroke=\"{MINOR_GRID_COLOR}\" stroke-width=\"1\" fill=\"none\"/>"
-        );
-    }
+    let f = Frame {
+        left,
+        right,
+        top,
+        bottom,
+    };
+    let (grid, marks) = major_grid(&f, &x_ticks, &y_ticks, px, py);
+    grid_path(&mut out, &grid, MINOR_GRID_COLOR);
 
     // Particles, grouped by quantised colour (low values first).
     let r = radius * scale;
@@ -1473,42 +1486,7 @@ fn field_map(
     drop(bins);
 
     // Frame, ticks, axis labels.
-    let _ = writeln!(
-        out,
-        "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"{AXIS_COLOR}\" stroke-width=\"1\"/>",
-        num(left),
-        num(top),
-        num(pw),
-        num(ph)
-    );
-    if !marks.is_empty() {
-        let _ = writeln!(
-            out,
-            "<path d=\"{marks}\" stroke=\"{AXIS_COLOR}\" stroke-width=\"1\" fill=\"none\"/>"
-        );
-    }
-    for (t, l) in &x_ticks.major {
-        text_el(
-            &mut out,
-            px(*t),
-            bottom + 17.0,
-            TICK_FONT,
-            "middle",
-            "",
-            &l.body(TICK_FONT),
-        );
-    }
-    for (t, l) in &y_ticks.major {
-        text_el(
-            &mut out,
-            left - 7.0,
-            py(*t) + 4.0,
-            TICK_FONT,
-            "end",
-            "",
-            &l.body(TICK_FONT),
-        );
-    }
+    frame_and_ticks(&mut out, &f, (pw, ph), &marks, (&x_ticks, &y_ticks), px, py);
     text_el(
         &mut out,
         0.5 * (left + right),

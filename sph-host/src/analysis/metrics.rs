@@ -26,6 +26,8 @@
 //!   interpolated linearly at each (two runs at different dx sample at slightly different
 //!   times: a sample is taken by the first step at or after each multiple of the interval).
 
+use crate::series::{interpolate, Lerp};
+
 /// Closed-form weakly compressible equilibrium pressure \[Pa\] at height y \[m\] above the bed of
 /// a column of mass `mass` per unit area \[kg/m^2\], Tait stiffness `b` \[Pa\], `rho0`, `g`.
 pub fn wc_equilibrium_pressure(y: f64, mass: f64, b: f64, rho0: f64, g: f64) -> f64 {
@@ -86,21 +88,6 @@ pub fn zero_down_crossing(t: &[f64], eta: &[f64], t_after: f64) -> Option<f64> {
     None
 }
 
-/// Linear interpolation of the series `(t, v)` (times increasing) at `x`, `None` outside
-/// `[t[0], t[last]]`. Exact at the sample times.
-pub fn interpolate(t: &[f64], v: &[f64], x: f64) -> Option<f64> {
-    let last = t.len().checked_sub(1)?;
-    if !(x >= t[0] && x <= t[last]) {
-        return None;
-    }
-    let k = t.partition_point(|&ti| ti <= x);
-    if k == 0 || k > last {
-        return Some(v[k.min(last)]);
-    }
-    let (t0, t1) = (t[k - 1], t[k]);
-    Some(v[k - 1] + (v[k] - v[k - 1]) * (x - t0) / (t1 - t0))
-}
-
 /// RMS over all gauges and the sample times of `t` inside the reference's time range of
 /// `eta - eta_ref` (the reference interpolated linearly at those times). `eta[g]` is gauge g's
 /// series. `None` when the gauge counts differ or no sample time is common.
@@ -116,7 +103,7 @@ pub fn gauge_rms_difference(
     let (mut sum, mut count) = (0.0, 0usize);
     for (e, r) in eta.iter().zip(eta_ref) {
         for (&ti, &ei) in t.iter().zip(e) {
-            if let Some(ri) = interpolate(t_ref, r, ti) {
+            if let Some(ri) = interpolate(t_ref, r, ti, Lerp::Slope) {
                 sum += (ei - ri) * (ei - ri);
                 count += 1;
             }
@@ -271,7 +258,7 @@ mod tests {
         let r = gauge_rms_difference(&t2, &b, &t, &a).unwrap();
         assert!((r - (0.5_f64).sqrt()).abs() < 1e-12, "{r}");
         assert_eq!(gauge_rms_difference(&t, &a[..1], &t, &a), None);
-        assert_eq!(interpolate(&t, &a[0], 0.03), Some(3.0));
-        assert_eq!(interpolate(&t, &a[0], 0.031), None);
+        assert_eq!(interpolate(&t, &a[0], 0.03, Lerp::Slope), Some(3.0));
+        assert_eq!(interpolate(&t, &a[0], 0.031, Lerp::Slope), None);
     }
 }

@@ -65,6 +65,7 @@
 //! test checks the copies against those files.
 
 use crate::output::io::write_atomic;
+use crate::series::Lerp;
 use sph_plot::{panels_svg, Panel, Series};
 use std::path::Path;
 
@@ -380,21 +381,10 @@ pub fn sheet_front(x: &[f64], y: &[f64], dx: f64, min_depth: f64) -> Option<f64>
         .map(|k| (k + 1) as f64 * dx)
 }
 
-/// `v` at `at` by linear interpolation of the series `(t, v)` (`t` increasing); `None` outside
-/// `[t_first, t_last]` or next to a non-finite value.
-pub fn interpolate(t: &[f64], v: &[f64], at: f64) -> Option<f64> {
-    let n = t.len().min(v.len());
-    if n == 0 || !(at >= t[0] && at <= t[n - 1]) {
-        return None;
-    }
-    let k = t[..n].partition_point(|&s| s < at);
-    let r = if k == 0 || t[k] == at {
-        v[k]
-    } else {
-        let w = (at - t[k - 1]) / (t[k] - t[k - 1]);
-        v[k - 1] + w * (v[k] - v[k - 1])
-    };
-    r.is_finite().then_some(r)
+/// `v` at `at` by [`crate::series::interpolate`] under the rule of the dam-break comparisons
+/// ([`Lerp::Weight`]).
+fn interpolate(t: &[f64], v: &[f64], at: f64) -> Option<f64> {
+    crate::series::interpolate(t, v, at, Lerp::Weight)
 }
 
 /// RMS of `v(t_k) - v_k` over the data points `(t_k, v_k)` that [`interpolate`] can evaluate,
