@@ -769,6 +769,56 @@ fn frame_and_ticks(
     }
 }
 
+/// A panel's axis labels (a logarithmic axis says so) and its title.
+fn panel_labels(out: &mut String, p: &Panel, f: &Frame, ox: f64, oy: f64) {
+    let (left, right, top, bottom) = (f.left, f.right, f.top, f.bottom);
+    let cx = 0.5 * (left + right);
+    // A logarithmic axis says so in its label.
+    let marked = |label: &str, log: bool| {
+        if log && !label.is_empty() {
+            format!("{label} (log scale)")
+        } else {
+            label.to_string()
+        }
+    };
+    let (x_label, y_label) = (marked(&p.x_label, p.log_x), marked(&p.y_label, p.log_y));
+    if !p.x_label.is_empty() {
+        text_el(
+            out,
+            cx,
+            bottom + 36.0,
+            LABEL_FONT,
+            "middle",
+            "",
+            &esc(&fit_text(&x_label, LABEL_FONT, right - left)),
+        );
+    }
+    if !p.y_label.is_empty() {
+        let (x, y) = (ox + 16.0, 0.5 * (top + bottom));
+        let rot = format!(" transform=\"rotate(-90 {} {})\"", num(x), num(y));
+        text_el(
+            out,
+            x,
+            y,
+            LABEL_FONT,
+            "middle",
+            &rot,
+            &esc(&fit_text(&y_label, LABEL_FONT, bottom - top)),
+        );
+    }
+    if !p.title.is_empty() {
+        text_el(
+            out,
+            cx,
+            oy + 22.0,
+            TITLE_FONT,
+            "middle",
+            " font-weight=\"bold\"",
+            &esc(&fit_text(&p.title, TITLE_FONT * 1.1, PANEL_W - 16.0)),
+        );
+    }
+}
+
 /// Draws one panel with its top-left corner at (`ox`, `oy`).
 fn render_panel(out: &mut String, p: &Panel, ox: f64, oy: f64) {
     // Points drawable on both axes decide the automatic ranges.
@@ -882,51 +932,7 @@ fn render_panel(out: &mut String, p: &Panel, ox: f64, oy: f64) {
     // Frame, tick marks and labels.
     let size = (right - left, bottom - top);
     frame_and_ticks(out, &f, size, &marks, (&x_ticks, &y_ticks), px, py);
-    let cx = 0.5 * (left + right);
-    // A logarithmic axis says so in its label.
-    let marked = |label: &str, log: bool| {
-        if log && !label.is_empty() {
-            format!("{label} (log scale)")
-        } else {
-            label.to_string()
-        }
-    };
-    let (x_label, y_label) = (marked(&p.x_label, p.log_x), marked(&p.y_label, p.log_y));
-    if !p.x_label.is_empty() {
-        text_el(
-            out,
-            cx,
-            bottom + 36.0,
-            LABEL_FONT,
-            "middle",
-            "",
-            &esc(&fit_text(&x_label, LABEL_FONT, right - left)),
-        );
-    }
-    if !p.y_label.is_empty() {
-        let (x, y) = (ox + 16.0, 0.5 * (top + bottom));
-        let rot = format!(" transform=\"rotate(-90 {} {})\"", num(x), num(y));
-        text_el(
-            out,
-            x,
-            y,
-            LABEL_FONT,
-            "middle",
-            &rot,
-            &esc(&fit_text(&y_label, LABEL_FONT, bottom - top)),
-        );
-    }
-    if !p.title.is_empty() {
-        text_el(
-            out,
-            cx,
-            oy + 22.0,
-            TITLE_FONT,
-            "middle",
-            " font-weight=\"bold\"",
-            &esc(&fit_text(&p.title, TITLE_FONT * 1.1, PANEL_W - 16.0)),
-        );
-    }
+    panel_labels(out, p, &f, ox, oy);
     legend(out, &entries, &f, &occupied);
     out.push_str("</g>\n");
 }
@@ -1314,6 +1320,37 @@ struct Field<'a> {
     value_label: &'a str,
 }
 
+/// A field picture's definitions: the frame `(left, top, width, height)` as the clip path
+/// `id`c, the colour map as the gradient `id`g.
+fn field_defs(
+    out: &mut String,
+    id: &str,
+    (left, top, pw, ph): (f64, f64, f64, f64),
+    stops: &[(u8, u8, u8); 11],
+) {
+    let _ = writeln!(
+        out,
+        "<defs>\n<clipPath id=\"{id}c\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/></clipPath>",
+        num(left),
+        num(top),
+        num(pw),
+        num(ph)
+    );
+    let _ = writeln!(
+        out,
+        "<linearGradient id=\"{id}g\" x1=\"0\" y1=\"1\" x2=\"0\" y2=\"0\">"
+    );
+    for (i, c) in stops.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "<stop offset=\"{}\" stop-color=\"{}\"/>",
+            num(i as f64 / (stops.len() - 1) as f64),
+            hex(*c)
+        );
+    }
+    out.push_str("</linearGradient>\n</defs>\n");
+}
+
 fn field_map(
     w: &mut dyn std::io::Write,
     title: &str,
@@ -1386,27 +1423,7 @@ fn field_map(
     let mut out = String::new();
     svg_open(&mut out, width, height);
     let id = format!("f{:08x}", id_hash(&[title, value_label], n));
-    let _ = writeln!(
-        out,
-        "<defs>\n<clipPath id=\"{id}c\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/></clipPath>",
-        num(left),
-        num(top),
-        num(pw),
-        num(ph)
-    );
-    let _ = writeln!(
-        out,
-        "<linearGradient id=\"{id}g\" x1=\"0\" y1=\"1\" x2=\"0\" y2=\"0\">"
-    );
-    for (i, c) in stops.iter().enumerate() {
-        let _ = writeln!(
-            out,
-            "<stop offset=\"{}\" stop-color=\"{}\"/>",
-            num(i as f64 / (stops.len() - 1) as f64),
-            hex(*c)
-        );
-    }
-    out.push_str("</linearGradient>\n</defs>\n");
+    field_defs(&mut out, &id, (left, top, pw, ph), stops);
     if !title.is_empty() {
         let t = fit_text(title, FIG_TITLE_FONT * 1.1, width - 20.0);
         text_el(
@@ -1431,59 +1448,17 @@ fn field_map(
     grid_path(&mut out, &grid, MINOR_GRID_COLOR);
 
     // Particles, grouped by quantised colour (low values first).
-    let r = radius * scale;
-    let r = num(if r.is_finite() && r > 0.0 {
-        r.max(0.4)
-    } else {
-        1.0
-    });
-    const LEVELS: usize = 256;
-    let mut bins: Vec<Vec<(f64, f64)>> = vec![Vec::new(); LEVELS + 1];
-    for &(x, y, v) in &pts {
-        let b = if v.is_finite() {
-            let t = ((v - vlo) / (vhi - vlo)).clamp(0.0, 1.0);
-            if t.is_nan() {
-                0
-            } else {
-                1 + (t * (LEVELS - 1) as f64).round() as usize
-            }
-        } else {
-            0
-        };
-        bins[b].push((px(x), py(y)));
-    }
-    let _ = writeln!(out, "<g clip-path=\"url(#{id}c)\">");
-    // The circles go out in pieces of about 64 KB.
-    let mut flush = |out: &mut String, at_least: usize| -> std::io::Result<()> {
-        if out.len() >= at_least {
-            w.write_all(out.as_bytes())?;
-            out.clear();
-        }
-        Ok(())
-    };
-    for (b, list) in bins.iter().enumerate() {
-        if list.is_empty() {
-            continue;
-        }
-        let color = if b == 0 {
-            MISSING_COLOR.to_string()
-        } else {
-            hex(map_color(stops, (b - 1) as f64 / (LEVELS - 1) as f64))
-        };
-        let _ = writeln!(out, "<g fill=\"{color}\">");
-        for &(cx, cy) in list {
-            let _ = writeln!(
-                out,
-                "<circle cx=\"{}\" cy=\"{}\" r=\"{r}\"/>",
-                trim_zeros(format!("{cx:.1}")),
-                trim_zeros(format!("{cy:.1}"))
-            );
-            flush(&mut out, 1 << 16)?;
-        }
-        out.push_str("</g>\n");
-    }
-    out.push_str("</g>\n");
-    drop(bins);
+    let place = |x: f64, y: f64| (px(x), py(y));
+    particles(
+        w,
+        &mut out,
+        &id,
+        &pts,
+        (vlo, vhi),
+        radius * scale,
+        stops,
+        place,
+    )?;
 
     // Frame, ticks, axis labels.
     frame_and_ticks(&mut out, &f, (pw, ph), &marks, (&x_ticks, &y_ticks), px, py);
@@ -1501,6 +1476,103 @@ fn field_map(
     text_el(&mut out, lx, ly, LABEL_FONT, "middle", &rot, "y [m]");
 
     // Colour bar with min, mid and max ticks.
+    let bar = ColourBar {
+        x: cb_x,
+        top,
+        w: cb_w,
+        h: cb_h,
+        label_x: cb_label_x,
+    };
+    colour_bar(&mut out, &id, &bar, &cb_ticks, value_label);
+    out.push_str("</svg>");
+    w.write_all(out.as_bytes())
+}
+
+/// The particles of a field picture as circles of `radius_px` (clipped to the frame `id`c),
+/// grouped by their colour quantised over `(vlo, vhi)` (low values first, missing values
+/// apart); `place` puts a particle on the picture. `out` goes to `w` whenever it holds
+/// about 64 KB.
+#[allow(clippy::too_many_arguments)]
+fn particles(
+    w: &mut dyn std::io::Write,
+    out: &mut String,
+    id: &str,
+    pts: &[(f64, f64, f64)],
+    (vlo, vhi): (f64, f64),
+    radius_px: f64,
+    stops: &[(u8, u8, u8); 11],
+    place: impl Fn(f64, f64) -> (f64, f64),
+) -> std::io::Result<()> {
+    let r = radius_px;
+    let r = num(if r.is_finite() && r > 0.0 {
+        r.max(0.4)
+    } else {
+        1.0
+    });
+    const LEVELS: usize = 256;
+    let mut bins: Vec<Vec<(f64, f64)>> = vec![Vec::new(); LEVELS + 1];
+    for &(x, y, v) in pts {
+        let b = if v.is_finite() {
+            let t = ((v - vlo) / (vhi - vlo)).clamp(0.0, 1.0);
+            if t.is_nan() {
+                0
+            } else {
+                1 + (t * (LEVELS - 1) as f64).round() as usize
+            }
+        } else {
+            0
+        };
+        bins[b].push(place(x, y));
+    }
+    let _ = writeln!(out, "<g clip-path=\"url(#{id}c)\">");
+    for (b, list) in bins.iter().enumerate() {
+        if list.is_empty() {
+            continue;
+        }
+        let color = if b == 0 {
+            MISSING_COLOR.to_string()
+        } else {
+            hex(map_color(stops, (b - 1) as f64 / (LEVELS - 1) as f64))
+        };
+        let _ = writeln!(out, "<g fill=\"{color}\">");
+        for &(cx, cy) in list {
+            let _ = writeln!(
+                out,
+                "<circle cx=\"{}\" cy=\"{}\" r=\"{r}\"/>",
+                trim_zeros(format!("{cx:.1}")),
+                trim_zeros(format!("{cy:.1}"))
+            );
+            // The circles go out in pieces of about 64 KB.
+            if out.len() >= 1 << 16 {
+                w.write_all(out.as_bytes())?;
+                out.clear();
+            }
+        }
+        out.push_str("</g>\n");
+    }
+    out.push_str("</g>\n");
+    Ok(())
+}
+
+/// Where a field picture's colour bar stands.
+struct ColourBar {
+    x: f64,
+    top: f64,
+    w: f64,
+    h: f64,
+    /// The x of the value's label (rotated).
+    label_x: f64,
+}
+
+/// The colour bar (its gradient `id`g), its ticks and the value's label.
+fn colour_bar(
+    out: &mut String,
+    id: &str,
+    bar: &ColourBar,
+    cb_ticks: &[(f64, String)],
+    value_label: &str,
+) {
+    let (cb_x, top, cb_w, cb_h, cb_label_x) = (bar.x, bar.top, bar.w, bar.h, bar.label_x);
     let _ = writeln!(
         out,
         "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"url(#{id}g)\" stroke=\"{AXIS_COLOR}\" stroke-width=\"0.8\"/>",
@@ -1510,11 +1582,11 @@ fn field_map(
         num(cb_h)
     );
     let mut cb_marks = String::new();
-    for (f, label) in &cb_ticks {
+    for (f, label) in cb_ticks {
         let yy = top + cb_h * (1.0 - f);
         let _ = write!(cb_marks, "M{} {}h4", num(cb_x + cb_w), num(yy));
         text_el(
-            &mut out,
+            out,
             cb_x + cb_w + 7.0,
             yy + 4.0,
             TICK_FONT,
@@ -1531,7 +1603,7 @@ fn field_map(
         let ly = top + 0.5 * cb_h;
         let rot = format!(" transform=\"rotate(-90 {} {})\"", num(cb_label_x), num(ly));
         text_el(
-            &mut out,
+            out,
             cb_label_x,
             ly,
             LABEL_FONT,
@@ -1540,8 +1612,6 @@ fn field_map(
             &esc(&fit_text(value_label, LABEL_FONT, cb_h)),
         );
     }
-    out.push_str("</svg>");
-    flush(&mut out, 0)
 }
 
 impl Axis {

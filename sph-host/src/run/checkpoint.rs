@@ -193,14 +193,50 @@ pub(crate) fn restore<R: Real>(
     sim: &mut Simulation<'_, R>,
     rec: &mut Recorder,
 ) -> Result<(), RunError> {
-    let name = path.display().to_string();
-    let err = |m: &str| {
-        RunError::Input(InputError {
-            file: name.clone(),
-            key: "--resume".into(),
-            message: m.to_string(),
-        })
-    };
+    let err = |m: &str| resume_error(path, m);
+    let cannot = |e: io::Error| err(&format!("cannot read: {e}"));
+    let (mut file, size) = open_checkpoint(path)?;
+    let body = size - 32;
+    let h = read_header(&mut file, body).ok_or_else(|| err(MALFORMED))?;
+    h.check(fingerprint, sim, rec, size).map_err(|m| err(&m))?;
+    let mut hash = Sha256::new();
+    stream(&mut file, 0, body, &mut |b| hash.update(b)).map_err(cannot)?;
+    let mut digest = [0u8; 32];
+    file.read_exact(&mut digest).map_err(cannot)?;
+    if hash.finalize().as_slice() != digest {
+        return Err(err("checksum mismatch: the checkpoint is corrupt"));
+    }
+    let mut failed = None;
+    let restored = sim.restore_checkpoint_from(|sink| {
+        if failed.is_none() {
+            failed = stream(&mut file, h.offset, h.klen, sink).err();
+        }
+    });
+    if let Some(e) = failed {
+        return Err(cannot(e));
+    }
+    restored.map_err(|e| err(&e.to_string()))?;
+    remember(path, sim.steps(), sim.time().to_f64());
+    h.apply(rec);
+    Ok(())
+}
+
+/// The message of a checkpoint that is cut short or does not parse.
+const MALFORMED: &str = "truncated or malformed checkpoint";
+
+/// A checkpoint that cannot be resumed: bad input naming the file and `--resume`.
+fn resume_error(path: &Path, message: &str) -> RunError {
+    RunError::Input(InputError {
+        file: path.display().to_string(),
+        key: "--resume".into(),
+        message: message.to_string(),
+    })
+}
+
+/// Opens a checkpoint, after its magic (its size in bytes beside it): refused when it is not
+/// a regular file, too short, or not a checkpoint of this format.
+fn open_checkpoint(path: &Path) -> Result<(File, u64), RunError> {
+    let err = |m: &str| resume_error(path, m);
     let cannot = |e: io::Error| err(&format!("cannot read: {e}"));
     // Before opening: opening a FIFO blocks until a writer comes.
     let meta = std::fs::metadata(path).map_err(cannot)?;
@@ -225,159 +261,200 @@ pub(crate) fn restore<R: Real>(
         }
         return Err(err("not an sph checkpoint of this version"));
     }
-    let body = size - 32;
-    let corrupt = || err("truncated or malformed checkpoint");
-    // The header, read and hashed before anything else; every count is bounded by the file's
-    // size before anything is allocated for it, and nothing is compared with this run's scene
-    // before the header's checksum says the header is intact.
+    Ok((file, size))
+}
+
+/// A checkpoint's header (after the magic): the writer's numerics version and the run's
+/// fingerprint, what the host recorded, and where the kernel's part lies.
+struct Header {
+    numerics: u64,
+    fingerprint: Vec<u8>,
+    gauge_t: Vec<f64>,
+    gauge_y: Vec<Vec<f64>>,
+    snap_checked: f64,
+    snapshots_written: Vec<f64>,
+    /// The dam-break samples: time, front, height, sheet front.
+    dam: Vec<[f64; 4]>,
+    /// The probes' values per sample, and each sample's time and values.
+    channels: u64,
+    probe_rows: Vec<(f64, Vec<f64>)>,
+    /// The kernel's part: its length and where it starts in the file.
+    klen: u64,
+    offset: u64,
+    /// Whether the header's SHA-256 matches the one stored after it.
+    intact: bool,
+}
+
+/// Reads the header, every count bounded by `body` (the file's length before its digest)
+/// before anything is allocated for it; `None` for a truncated or malformed one. Nothing in
+/// it may be compared with this run's scene before [`Header::intact`] says it is.
+fn read_header(file: &mut File, body: u64) -> Option<Header> {
     let mut r = Reader {
-        inner: BufReader::new(&mut file),
+        inner: BufReader::new(file),
         pos: 8,
         hash: Sha256::new(),
     };
     r.hash.update(MAGIC);
-    let numerics = r.u64().ok_or_else(corrupt)?;
-    let flen = r.u64().ok_or_else(corrupt)?;
+    let numerics = r.u64()?;
+    let flen = r.u64()?;
     if flen > body {
-        return Err(corrupt());
+        return None;
     }
-    let f = r.take(flen as usize).ok_or_else(corrupt)?;
-    let _step = r.u64().ok_or_else(corrupt)?;
-    let gauges = r.u64().ok_or_else(corrupt)?;
-    let samples = r.u64().ok_or_else(corrupt)?;
+    let fingerprint = r.take(flen as usize)?;
+    let _step = r.u64()?;
+    let gauges = r.u64()?;
+    let samples = r.u64()?;
     if samples
         .checked_mul(gauges.saturating_add(1))
         .is_none_or(|n| n > body / 8)
     {
-        return Err(corrupt());
+        return None;
     }
     let (gauges, samples) = (gauges as usize, samples as usize);
-    let (mut gt, mut gy) = (
+    let (mut gauge_t, mut gauge_y) = (
         Vec::with_capacity(samples),
         vec![Vec::with_capacity(samples); gauges],
     );
     for _ in 0..samples {
-        gt.push(f64::from_bits(r.u64().ok_or_else(corrupt)?));
-        for g in gy.iter_mut() {
-            g.push(f64::from_bits(r.u64().ok_or_else(corrupt)?));
+        gauge_t.push(f64::from_bits(r.u64()?));
+        for g in gauge_y.iter_mut() {
+            g.push(f64::from_bits(r.u64()?));
         }
     }
-    let snap_checked = f64::from_bits(r.u64().ok_or_else(corrupt)?);
-    let n_snap = r.u64().ok_or_else(corrupt)?;
+    let snap_checked = f64::from_bits(r.u64()?);
+    let n_snap = r.u64()?;
     if n_snap > body / 8 {
-        return Err(corrupt());
+        return None;
     }
-    let mut written = Vec::with_capacity(n_snap as usize);
+    let mut snapshots_written = Vec::with_capacity(n_snap as usize);
     for _ in 0..n_snap {
-        written.push(f64::from_bits(r.u64().ok_or_else(corrupt)?));
+        snapshots_written.push(f64::from_bits(r.u64()?));
     }
-    let dam_samples = r.u64().ok_or_else(corrupt)? as usize;
+    let dam_samples = r.u64()? as usize;
     if dam_samples as u64 > body / 32 {
-        return Err(corrupt());
+        return None;
     }
     let mut dam = Vec::with_capacity(dam_samples);
     for _ in 0..dam_samples {
         let mut v = [0.0; 4];
         for x in v.iter_mut() {
-            *x = f64::from_bits(r.u64().ok_or_else(corrupt)?);
+            *x = f64::from_bits(r.u64()?);
         }
         dam.push(v);
     }
-    let probe_samples = r.u64().ok_or_else(corrupt)?;
-    let channels = r.u64().ok_or_else(corrupt)?;
+    let probe_samples = r.u64()?;
+    let channels = r.u64()?;
     if probe_samples
         .checked_mul(channels.saturating_add(1))
         .is_none_or(|n| n > body / 8)
     {
-        return Err(corrupt());
+        return None;
     }
     let mut probe_rows = Vec::with_capacity(probe_samples as usize);
     for _ in 0..probe_samples {
-        let t = f64::from_bits(r.u64().ok_or_else(corrupt)?);
+        let t = f64::from_bits(r.u64()?);
         let mut row = Vec::with_capacity(channels as usize);
         for _ in 0..channels {
-            row.push(f64::from_bits(r.u64().ok_or_else(corrupt)?));
+            row.push(f64::from_bits(r.u64()?));
         }
         probe_rows.push((t, row));
     }
-    let klen = r.u64().ok_or_else(corrupt)?;
+    let klen = r.u64()?;
     let header_hash = r.hash.clone().finalize();
-    let stored = r.take(32).ok_or_else(corrupt)?;
-    let offset = r.pos;
-    drop(r);
-    if header_hash.as_slice() != stored {
-        return Err(err(
-            "damaged: the checksum of its header does not match (a changed, flipped or missing \
-             byte): the checkpoint cannot be resumed",
-        ));
-    }
-    if numerics != u64::from(sph_kernel::NUMERICS) {
-        return Err(err(&format!(
-            "written by an sph of numerics version {numerics}, and this sph computes with numerics \
-             version {}: the resumed run could not equal an uninterrupted one; rerun from the \
-             start, or resume with the sph that wrote it",
-            sph_kernel::NUMERICS
-        )));
-    }
-    if f != fingerprint.as_bytes() {
-        return Err(err(
-            "written for another case or other settings (the physics must match to resume)",
-        ));
-    }
-    if gauges != rec.gauge_y.len()
-        || (dam_samples > 0 && rec.dam.is_none())
-        || channels != rec.probes.as_ref().map_or(0, |p| p.channels()) as u64
-    {
-        return Err(corrupt());
-    }
-    if klen != sim.checkpoint_len() as u64 || offset.checked_add(klen) != Some(body) {
-        return Err(err(&format!(
-            "truncated or malformed checkpoint: {size} bytes, expected {} from its header",
-            offset
-                .saturating_add(sim.checkpoint_len() as u64)
-                .saturating_add(32)
-        )));
-    }
-    let mut hash = Sha256::new();
-    stream(&mut file, 0, body, &mut |b| hash.update(b)).map_err(cannot)?;
-    let mut digest = [0u8; 32];
-    file.read_exact(&mut digest).map_err(cannot)?;
-    if hash.finalize().as_slice() != digest {
-        return Err(err("checksum mismatch: the checkpoint is corrupt"));
-    }
-    let mut failed = None;
-    let restored = sim.restore_checkpoint_from(|sink| {
-        if failed.is_none() {
-            failed = stream(&mut file, offset, klen, sink).err();
+    let stored = r.take(32)?;
+    Some(Header {
+        numerics,
+        fingerprint,
+        gauge_t,
+        gauge_y,
+        snap_checked,
+        snapshots_written,
+        dam,
+        channels,
+        probe_rows,
+        klen,
+        offset: r.pos,
+        intact: header_hash.as_slice() == stored,
+    })
+}
+
+impl Header {
+    /// Whether this run may resume from it: an intact header of this numerics version and
+    /// this run's fingerprint, with the run's instruments and the kernel's length (`size`:
+    /// the file's); else what is wrong.
+    fn check<R: Real>(
+        &self,
+        fingerprint: &str,
+        sim: &Simulation<'_, R>,
+        rec: &Recorder,
+        size: u64,
+    ) -> Result<(), String> {
+        if !self.intact {
+            return Err(
+                "damaged: the checksum of its header does not match (a changed, \
+                        flipped or missing byte): the checkpoint cannot be resumed"
+                    .into(),
+            );
         }
-    });
-    if let Some(e) = failed {
-        return Err(cannot(e));
+        if self.numerics != u64::from(sph_kernel::NUMERICS) {
+            return Err(format!(
+                "written by an sph of numerics version {}, and this sph computes with numerics \
+                 version {}: the resumed run could not equal an uninterrupted one; rerun from \
+                 the start, or resume with the sph that wrote it",
+                self.numerics,
+                sph_kernel::NUMERICS
+            ));
+        }
+        if self.fingerprint != fingerprint.as_bytes() {
+            return Err(
+                "written for another case or other settings (the physics must match to resume)"
+                    .into(),
+            );
+        }
+        if self.gauge_y.len() != rec.gauge_y.len()
+            || (!self.dam.is_empty() && rec.dam.is_none())
+            || self.channels != rec.probes.as_ref().map_or(0, |p| p.channels()) as u64
+        {
+            return Err(MALFORMED.into());
+        }
+        let body = size - 32;
+        if self.klen != sim.checkpoint_len() as u64
+            || self.offset.checked_add(self.klen) != Some(body)
+        {
+            return Err(format!(
+                "{MALFORMED}: {size} bytes, expected {} from its header",
+                self.offset
+                    .saturating_add(sim.checkpoint_len() as u64)
+                    .saturating_add(32)
+            ));
+        }
+        Ok(())
     }
-    restored.map_err(|e| err(&e.to_string()))?;
-    remember(path, sim.steps(), sim.time().to_f64());
-    rec.gauge_t = gt;
-    rec.gauge_y = gy;
-    rec.snap_checked = snap_checked;
-    rec.snapshots_written = written;
-    if let Some(p) = rec.dam.as_mut() {
-        *p = crate::instruments::dambreak::DamBreakProbe::new(p.a, p.n2, p.g, p.dx)
-            .in_tank(p.length);
-        for [t, front, height, sheet] in dam {
-            p.push_raw(t, front, height, sheet);
+
+    /// Puts what the host recorded back into `rec`.
+    fn apply(self, rec: &mut Recorder) {
+        rec.gauge_t = self.gauge_t;
+        rec.gauge_y = self.gauge_y;
+        rec.snap_checked = self.snap_checked;
+        rec.snapshots_written = self.snapshots_written;
+        if let Some(p) = rec.dam.as_mut() {
+            *p = crate::instruments::dambreak::DamBreakProbe::new(p.a, p.n2, p.g, p.dx)
+                .in_tank(p.length);
+            for [t, front, height, sheet] in self.dam {
+                p.push_raw(t, front, height, sheet);
+            }
+        }
+        if let Some(p) = rec.probes.as_mut() {
+            *p = crate::instruments::probes::ProbeRecord {
+                t: Vec::new(),
+                p: vec![Vec::new(); p.p.len()],
+                force: vec![Vec::new(); p.force.len()],
+                walls: p.walls.clone(),
+                spec: p.spec.clone(),
+            };
+            for (t, row) in self.probe_rows {
+                p.push_row(t, &row);
+            }
         }
     }
-    if let Some(p) = rec.probes.as_mut() {
-        *p = crate::instruments::probes::ProbeRecord {
-            t: Vec::new(),
-            p: vec![Vec::new(); p.p.len()],
-            force: vec![Vec::new(); p.force.len()],
-            walls: p.walls.clone(),
-            spec: p.spec.clone(),
-        };
-        for (t, row) in probe_rows {
-            p.push_row(t, &row);
-        }
-    }
-    Ok(())
 }

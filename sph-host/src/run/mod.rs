@@ -569,39 +569,31 @@ fn simulate<R: Real>(
     opts: &RunOptions,
     extra: &RunExtra,
 ) -> Result<Outcome, RunError> {
+    // The scene, checked against the memory the process may use, and its storage.
     let cfg = case.scene_config()?;
     let scene = scene_of::<R>(case, &cfg)?;
     let sizes = scene.sizes;
     let need = bytes_needed::<R>(&sizes);
-    let too_large = |message: String| -> RunError {
-        InputError {
-            file: case.source.clone(),
-            key: "dx".into(),
-            message,
-        }
-        .into()
-    };
     if let Some(room) = crate::analysis::limits::memory_headroom().filter(|r| need > r.bytes) {
-        return Err(too_large(crate::analysis::limits::too_large(
-            sizes.fluid,
-            need,
-            &room,
-        )));
+        let message = crate::analysis::limits::too_large(sizes.fluid, need, &room);
+        return Err(too_large(case, message));
     }
     if opts.write_files {
         check_out_path(opts)?;
     }
-    let mut snapshots = case.snapshots.clone();
-    snapshots.sort_by(f64::total_cmp);
     let dt_max = largest_dt(&scene);
-
     let mut store = HostStore::try_for_scene(&scene).map_err(|e| {
-        too_large(format!(
-            "{} particles need {need} bytes of buffers, which could not be allocated ({e}): \
-             choose a larger dx",
-            sizes.fluid
-        ))
+        too_large(
+            case,
+            format!(
+                "{} particles need {need} bytes of buffers, which could not be allocated ({e}): \
+                 choose a larger dx",
+                sizes.fluid
+            ),
+        )
     })?;
+
+    // The simulation at its start (or its checkpoint) and what it records.
     let mut sim = store
         .simulation(scene)
         .map_err(|e| RunError::Io(format!("internal: {e}")))?;
@@ -612,30 +604,94 @@ fn simulate<R: Real>(
         w.place(&cfg, &mut sim);
     }
     let fingerprint = fingerprint(case, &cfg);
-    let mut rec = Recorder {
-        gauge_t: Vec::new(),
-        gauge_y: vec![Vec::new(); case.gauges.len()],
-        snap_checked: f64::NEG_INFINITY,
-        snapshots_written: Vec::new(),
-        dam: (case.kind == CaseKind::DamBreak)
-            .then(|| crate::instruments::dambreak::DamBreakProbe::for_scene(&cfg)),
-        probes: case
-            .probes
-            .clone()
-            .map(|spec| crate::instruments::probes::ProbeRecord::new(spec, &sim)),
-    };
+    let mut rec = Recorder::new(case, &cfg, &sim);
+    let mut snapshots = case.snapshots.clone();
+    snapshots.sort_by(f64::total_cmp);
     if let Some(path) = &opts.resume {
         crate::run::checkpoint::restore(path, &fingerprint, &mut sim, &mut rec)?;
         check_resume(case, path, &sim, &rec, &snapshots)?;
     }
-    // Snapshots still to write: the listed times not yet looked at (a resume checked above
-    // that every earlier listed time was written before its checkpoint).
-    let pending: Vec<f64> = snapshots
-        .iter()
-        .copied()
-        .filter(|&t| t > rec.snap_checked)
-        .collect();
-    let t0 = sim.time().to_f64();
+    check_step_estimate(case, dt_max, sim.time().to_f64())?;
+
+    // The output folder, taken over and locked.
+    let folder = if opts.write_files {
+        Some(open_out_folder(case, opts, &fingerprint)?)
+    } else {
+        None
+    };
+    if opts.write_files {
+        still_ours(&folder, opts)?;
+        crate::case::resolved::write(case, &cfg, &opts.out, sim.vector_path().path().name())?;
+        crate::output::snapshot::start(&opts.out, opts.resume.is_some());
+    }
+
+    // The time loop, then the summary and the files.
+    let mut stepper = Stepper::new(
+        case,
+        opts,
+        extra,
+        &cfg,
+        &sim,
+        &rec,
+        &snapshots,
+        &folder,
+        &fingerprint,
+    );
+    let threads = Threads::new(opts.threads).map_err(RunError::Io)?;
+    let start = Instant::now();
+    let end = stepper.run(&threads, &mut sim, &mut rec)?;
+    let wall_s = start.elapsed().as_secs_f64();
+    let hash = state_hash(&sim);
+    let summary = summary_rows(
+        case,
+        opts,
+        &sim,
+        &rec,
+        end.status(&sim, case),
+        wall_s,
+        &hash,
+    );
+    let mut write_errors: Vec<RunError> = Vec::new();
+    if let Err(e) = still_ours(&folder, opts) {
+        write_errors.push(e);
+    }
+    if opts.write_files && write_errors.is_empty() {
+        write_errors = write_outputs(case, opts, &sim, &rec, &summary, &end, &fingerprint);
+    }
+    if let Some(e) = end.failure {
+        return Err(numerical_failure(case, opts, &sim, &e, &write_errors));
+    }
+    if write_errors.len() == 1 {
+        return Err(write_errors.remove(0));
+    }
+    if !write_errors.is_empty() {
+        return Err(RunError::Io(joined(&write_errors)));
+    }
+    if let (Some(f), None) = (&folder, end.interrupted) {
+        f.recording.drop_previous_checkpoint();
+    }
+    Ok(Outcome {
+        summary,
+        state_hash: hash,
+        gauge_eta: etas(case, &rec),
+        gauge_t: rec.gauge_t,
+        interrupted_by: end.interrupted,
+    })
+}
+
+/// The input error of a scene too large for the memory: it names `dx`.
+fn too_large(case: &Case, message: String) -> RunError {
+    InputError {
+        file: case.source.clone(),
+        key: "dx".into(),
+        message,
+    }
+    .into()
+}
+
+/// Refuses a run whose smallest number of steps to `t_end` (from `t0`, at the largest time
+/// step `dt_max` the scene allows, or `run.max_steps`) is above `run.max_estimated_steps`.
+fn check_step_estimate(case: &Case, dt_max: f64, t0: f64) -> Result<(), InputError> {
     let estimate = (case.t_end - t0) / dt_max;
     let step_cap = case.max_steps.map_or(f64::INFINITY, |m| m as f64);
     if estimate.min(step_cap) > case.max_estimated_steps {
@@ -648,167 +704,302 @@ fn simulate<R: Real>(
                  check dx, c_s, viscosity.nu and run.t_end, or raise run.max_estimated_steps",
                 case.t_end, case.max_estimated_steps
             ),
-        }
-        .into());
+        });
     }
-    let folder = if opts.write_files {
-        Some(open_out_folder(case, opts, &fingerprint)?)
-    } else {
-        None
-    };
-    let folder_ours = || folder.as_ref().map_or(Ok(()), |f| f.check(&opts.out));
-    if opts.write_files {
-        folder_ours()?;
-        crate::case::resolved::write(case, &cfg, &opts.out, sim.vector_path().path().name())?;
-        crate::output::snapshot::start(&opts.out, opts.resume.is_some());
+    Ok(())
+}
+
+/// An error unless the run writes no files or its folder is still the one it locked.
+fn still_ours(folder: &Option<OutFolder>, opts: &RunOptions) -> Result<(), RunError> {
+    folder.as_ref().map_or(Ok(()), |f| f.check(&opts.out))
+}
+
+impl Recorder {
+    /// Nothing recorded yet: the gauges', the dam-break fronts' (kind = "dam_break") and the
+    /// probes' series empty.
+    fn new<R: Real>(
+        case: &Case,
+        cfg: &sph_kernel::SceneConfig<'_>,
+        sim: &Simulation<'_, R>,
+    ) -> Self {
+        Recorder {
+            gauge_t: Vec::new(),
+            gauge_y: vec![Vec::new(); case.gauges.len()],
+            snap_checked: f64::NEG_INFINITY,
+            snapshots_written: Vec::new(),
+            dam: (case.kind == CaseKind::DamBreak)
+                .then(|| crate::instruments::dambreak::DamBreakProbe::for_scene(cfg)),
+            probes: case
+                .probes
+                .clone()
+                .map(|spec| crate::instruments::probes::ProbeRecord::new(spec, sim)),
+        }
+    }
+}
+
+/// Samples at `k * interval` (the first step at or after each), from t = 0.
+struct Every {
+    interval: f64,
+    /// The next `k`.
+    next: u64,
+}
+
+impl Every {
+    /// The next sample after `last`, the time of the last one taken (a resumed run's).
+    fn after(interval: f64, last: Option<f64>) -> Self {
+        Every {
+            interval,
+            next: last.map_or(0, |t| (t / interval).floor() as u64 + 1),
+        }
     }
 
-    let threads = Threads::new(opts.threads).map_err(RunError::Io)?;
-    let n = sim.n_fluid();
-    let t_end = R::from_f64(case.t_end);
-    let max_steps = case.max_steps.unwrap_or(u64::MAX);
-    let progress = crate::run::progress::Progress::new(sim.time().to_f64(), case.t_end, opts.quiet);
-    let start = Instant::now();
-    let mut failure: Option<String> = None;
-    let mut interrupted: Option<i32> = None;
-    let ckpt_path = opts.out.join("checkpoint.bin");
-    // Checkpoints by simulated time: at the first step at or after each multiple.
-    let ck_t = extra.checkpoint_every_t;
-    let mut ck_next_t = ck_t.map_or(f64::INFINITY, |dt| ((t0 / dt).floor() + 1.0) * dt);
-    let mut ck_last_wall = Instant::now();
-    // Dam-break samples at k * gauges.interval (the first step at or after each), from t = 0.
-    let dam_interval = cfg.gauge_interval;
-    let mut dam_next = rec
-        .dam
-        .as_ref()
-        .and_then(|p| p.times().last())
-        .map_or(0, |&t| (t / dam_interval).floor() as u64 + 1);
-    let mut dam_sample = |sim: &Simulation<'_, R>, rec: &mut Recorder| {
-        let Some(probe) = rec.dam.as_mut() else {
-            return;
+    /// Whether a sample is due at `t`; then the next is the first multiple after `t`.
+    fn due(&mut self, t: f64) -> bool {
+        if t < self.next as f64 * self.interval {
+            return false;
+        }
+        while self.next as f64 * self.interval <= t {
+            self.next += 1;
+        }
+        true
+    }
+}
+
+/// When checkpoints are written: every N steps, at the first step at or after each multiple
+/// of a simulated time, after a wall-clock time since the last.
+struct CheckpointClock {
+    every_steps: Option<u64>,
+    every_t: Option<f64>,
+    next_t: f64,
+    every_wall: Option<Duration>,
+    last_wall: Instant,
+}
+
+impl CheckpointClock {
+    fn new(opts: &RunOptions, extra: &RunExtra, t0: f64) -> Self {
+        let every_t = extra.checkpoint_every_t;
+        CheckpointClock {
+            every_steps: opts.checkpoint_every,
+            every_t,
+            next_t: every_t.map_or(f64::INFINITY, |dt| ((t0 / dt).floor() + 1.0) * dt),
+            every_wall: extra.checkpoint_every_wall,
+            last_wall: Instant::now(),
+        }
+    }
+
+    /// Whether a checkpoint is due after step `steps`, at time `t`.
+    fn due(&mut self, steps: u64, t: f64) -> bool {
+        let by_steps = self
+            .every_steps
+            .is_some_and(|every| steps.is_multiple_of(every));
+        let by_time = t >= self.next_t;
+        let by_wall = self
+            .every_wall
+            .is_some_and(|w| self.last_wall.elapsed() >= w);
+        if by_time {
+            let dt = self.every_t.unwrap_or(f64::INFINITY);
+            self.next_t = ((t / dt).floor() + 1.0) * dt;
+        }
+        by_steps || by_time || by_wall
+    }
+}
+
+/// How the time loop ended: a numerical failure, a signal, or neither (the end time or the
+/// step limit reached).
+struct End {
+    failure: Option<String>,
+    interrupted: Option<i32>,
+}
+
+impl End {
+    /// The summary's `status` (and the warning of a run stopped by `run.max_steps`).
+    fn status<R: Real>(&self, sim: &Simulation<'_, R>, case: &Case) -> &'static str {
+        if self.failure.is_some() {
+            "failed"
+        } else if self.interrupted.is_some() {
+            "interrupted"
+        } else if sim.time() < R::from_f64(case.t_end) {
+            err_line(&format!(
+                "warning: run.max_steps: the run stopped after {} steps at t = {} s, before \
+                 t_end = {} s (summary status max_steps)",
+                sim.steps(),
+                sim.time().to_f64(),
+                case.t_end
+            ));
+            "max_steps"
+        } else {
+            "ok"
+        }
+    }
+}
+
+/// The time loop and what it does between steps: snapshots, samples, checkpoints, progress.
+struct Stepper<'a> {
+    case: &'a Case,
+    opts: &'a RunOptions,
+    folder: &'a Option<OutFolder>,
+    fingerprint: &'a str,
+    ckpt_path: PathBuf,
+    /// Snapshots still to write: the listed times not yet looked at, and the next of them.
+    pending: Vec<f64>,
+    next_snapshot: usize,
+    dam: Every,
+    probes: Every,
+    checkpoints: CheckpointClock,
+}
+
+impl<'a> Stepper<'a> {
+    #[allow(clippy::too_many_arguments)]
+    fn new<R: Real>(
+        case: &'a Case,
+        opts: &'a RunOptions,
+        extra: &RunExtra,
+        cfg: &sph_kernel::SceneConfig<'_>,
+        sim: &Simulation<'_, R>,
+        rec: &Recorder,
+        snapshots: &[f64],
+        folder: &'a Option<OutFolder>,
+        fingerprint: &'a str,
+    ) -> Self {
+        // A resume checked that every earlier listed time was written before its checkpoint.
+        let pending = snapshots
+            .iter()
+            .copied()
+            .filter(|&t| t > rec.snap_checked)
+            .collect();
+        let probe_interval = case.probes.as_ref().map_or(f64::INFINITY, |p| p.interval);
+        Stepper {
+            case,
+            opts,
+            folder,
+            fingerprint,
+            ckpt_path: opts.out.join("checkpoint.bin"),
+            pending,
+            next_snapshot: 0,
+            dam: Every::after(
+                cfg.gauge_interval,
+                rec.dam.as_ref().and_then(|p| p.times().last().copied()),
+            ),
+            probes: Every::after(
+                probe_interval,
+                rec.probes.as_ref().and_then(|p| p.t.last().copied()),
+            ),
+            checkpoints: CheckpointClock::new(opts, extra, sim.time().to_f64()),
+        }
+    }
+
+    /// Steps to the end time or the step limit, a failure or a signal.
+    fn run<R: Real>(
+        &mut self,
+        threads: &Threads,
+        sim: &mut Simulation<'_, R>,
+        rec: &mut Recorder,
+    ) -> Result<End, RunError> {
+        let t_end = R::from_f64(self.case.t_end);
+        let max_steps = self.case.max_steps.unwrap_or(u64::MAX);
+        let progress = crate::run::progress::Progress::new(
+            sim.time().to_f64(),
+            self.case.t_end,
+            self.opts.quiet,
+        );
+        let mut end = End {
+            failure: None,
+            interrupted: None,
         };
-        let t = sim.time().to_f64();
-        if t < dam_next as f64 * dam_interval {
-            return;
-        }
-        while dam_next as f64 * dam_interval <= t {
-            dam_next += 1;
-        }
-        // Only the points near the floor or the back wall matter (`DamProbe::reach`).
-        let f = sim.fluid();
-        let reach = probe.reach();
-        let (x, y): (Vec<f64>, Vec<f64>) =
-            f.x.iter()
-                .zip(f.y)
-                .map(|(a, b)| (a.to_f64(), b.to_f64()))
-                .filter(|&(a, b)| !(a >= reach && b >= reach))
-                .unzip();
-        probe.sample(t, &x, &y);
-    };
-    dam_sample(&sim, &mut rec);
-    // Probe samples at k * probes.interval (the first step at or after each), from t = 0.
-    let probe_interval = case.probes.as_ref().map_or(f64::INFINITY, |p| p.interval);
-    let mut probe_next = rec
-        .probes
-        .as_ref()
-        .and_then(|p| p.t.last())
-        .map_or(0, |&t| (t / probe_interval).floor() as u64 + 1);
-    let mut probe_sample = |sim: &Simulation<'_, R>, rec: &mut Recorder| {
-        let Some(probes) = rec.probes.as_mut() else {
-            return;
-        };
-        let t = sim.time().to_f64();
-        if t < probe_next as f64 * probe_interval {
-            return;
-        }
-        while probe_next as f64 * probe_interval <= t {
-            probe_next += 1;
-        }
-        probes.sample(sim);
-    };
-    probe_sample(&sim, &mut rec);
-    let mut next_snapshot = 0;
-    let take_snapshots = |sim: &Simulation<'_, R>, rec: &mut Recorder, next: &mut usize| {
-        let t_now = sim.time().to_f64();
-        while *next < pending.len() && t_now >= pending[*next] {
-            let ts = pending[*next];
-            if opts.write_files {
-                folder_ours()?;
-                write_snapshot(sim, &opts.out, &crate::case::snapshot_stem(ts))?;
-            }
-            rec.snapshots_written.push(ts);
-            *next += 1;
-        }
-        rec.snap_checked = t_now;
-        Ok::<(), RunError>(())
-    };
-    while sim.time() < t_end && sim.steps() < max_steps {
-        // Between two steps: a caught signal stops the run here (with the state of a whole
-        // number of steps, which the checkpoint below holds).
-        if let Some(sig) = signal_caught() {
-            interrupted = Some(sig);
-            break;
-        }
-        // Snapshots of the state at the first step at or after each listed time.
-        let t_now = sim.time().to_f64();
-        take_snapshots(&sim, &mut rec, &mut next_snapshot)?;
-        match threads.step(&mut sim) {
-            Ok(_) => {}
-            Err(e) => {
-                failure = Some(e.to_string());
+        self.sample(sim, rec);
+        while sim.time() < t_end && sim.steps() < max_steps {
+            // Between two steps: a caught signal stops the run here (with the state of a
+            // whole number of steps, which the checkpoint written after the loop holds).
+            if let Some(sig) = signal_caught() {
+                end.interrupted = Some(sig);
                 break;
             }
-        }
-        if sim.time().to_f64() <= t_now {
-            // A time step below the clock's resolution: the run would never end.
-            failure = Some(format!(
-                "step {}: the time step no longer advances the time t = {t_now} s (too small \
-                 for the numeric backend's resolution)",
-                sim.steps()
-            ));
-            break;
-        }
-        dam_sample(&sim, &mut rec);
-        probe_sample(&sim, &mut rec);
-        if let Some(s) = sim.gauge_sample() {
-            rec.gauge_t.push(s.t.to_f64());
-            for (k, y) in s.y.iter().enumerate() {
-                let y = match case.gauge_detector {
-                    GaugeDetector::Density => y.to_f64(),
-                    GaugeDetector::Particles => {
-                        particle_surface(&sim, case.gauges[k], case.dx()).unwrap_or(y.to_f64())
-                    }
-                };
-                rec.gauge_y[k].push(y);
+            // Snapshots of the state at the first step at or after each listed time.
+            let t_now = sim.time().to_f64();
+            self.snapshots(sim, rec)?;
+            if let Err(e) = threads.step(sim) {
+                end.failure = Some(e.to_string());
+                break;
             }
-        }
-        if opts.write_files {
-            let t = sim.time().to_f64();
-            let by_steps = opts
-                .checkpoint_every
-                .is_some_and(|every| sim.steps().is_multiple_of(every));
-            let by_time = t >= ck_next_t;
-            let by_wall = extra
-                .checkpoint_every_wall
-                .is_some_and(|w| ck_last_wall.elapsed() >= w);
-            if by_time {
-                let dt = ck_t.unwrap_or(f64::INFINITY);
-                ck_next_t = ((t / dt).floor() + 1.0) * dt;
+            if sim.time().to_f64() <= t_now {
+                // A time step below the clock's resolution: the run would never end.
+                end.failure = Some(format!(
+                    "step {}: the time step no longer advances the time t = {t_now} s (too \
+                     small for the numeric backend's resolution)",
+                    sim.steps()
+                ));
+                break;
             }
-            if by_steps || by_time || by_wall {
-                folder_ours()?;
-                crate::run::checkpoint::write(&ckpt_path, &fingerprint, &sim, &rec)?;
-                ck_last_wall = Instant::now();
+            self.sample(sim, rec);
+            record_gauges(self.case, sim, rec);
+            if self.opts.write_files && self.checkpoints.due(sim.steps(), sim.time().to_f64()) {
+                still_ours(self.folder, self.opts)?;
+                crate::run::checkpoint::write(&self.ckpt_path, self.fingerprint, sim, rec)?;
+                self.checkpoints.last_wall = Instant::now();
             }
+            progress.update(sim.time().to_f64(), sim.steps());
         }
-        progress.update(sim.time().to_f64(), sim.steps());
+        progress.finish();
+        if end.failure.is_none() && end.interrupted.is_none() {
+            self.last_snapshots(sim, rec)?;
+        }
+        Ok(end)
     }
-    progress.finish();
-    if failure.is_none() && interrupted.is_none() {
-        // A listed time at or before the end time that the last step reached or passed
-        // (a snapshot at t_end is the state after the last step).
-        take_snapshots(&sim, &mut rec, &mut next_snapshot)?;
-        let late: Vec<String> = pending[next_snapshot..]
+
+    /// The dam-break fronts and the probes, when their samples are due.
+    fn sample<R: Real>(&mut self, sim: &Simulation<'_, R>, rec: &mut Recorder) {
+        let t = sim.time().to_f64();
+        if let Some(probe) = rec.dam.as_mut() {
+            if self.dam.due(t) {
+                // Only the points near the floor or the back wall matter (`DamProbe::reach`).
+                let f = sim.fluid();
+                let reach = probe.reach();
+                let (x, y): (Vec<f64>, Vec<f64>) =
+                    f.x.iter()
+                        .zip(f.y)
+                        .map(|(a, b)| (a.to_f64(), b.to_f64()))
+                        .filter(|&(a, b)| !(a >= reach && b >= reach))
+                        .unzip();
+                probe.sample(t, &x, &y);
+            }
+        }
+        if let Some(probes) = rec.probes.as_mut() {
+            if self.probes.due(t) {
+                probes.sample(sim);
+            }
+        }
+    }
+
+    /// The snapshots of the listed times the state has reached.
+    fn snapshots<R: Real>(
+        &mut self,
+        sim: &Simulation<'_, R>,
+        rec: &mut Recorder,
+    ) -> Result<(), RunError> {
+        let t_now = sim.time().to_f64();
+        while self.next_snapshot < self.pending.len() && t_now >= self.pending[self.next_snapshot] {
+            let ts = self.pending[self.next_snapshot];
+            if self.opts.write_files {
+                still_ours(self.folder, self.opts)?;
+                write_snapshot(sim, &self.opts.out, &crate::case::snapshot_stem(ts))?;
+            }
+            rec.snapshots_written.push(ts);
+            self.next_snapshot += 1;
+        }
+        rec.snap_checked = t_now;
+        Ok(())
+    }
+
+    /// After the last step: a listed time at or before the end time that the last step
+    /// reached or passed (a snapshot at t_end is the state after the last step); a warning
+    /// for the later ones.
+    fn last_snapshots<R: Real>(
+        &mut self,
+        sim: &Simulation<'_, R>,
+        rec: &mut Recorder,
+    ) -> Result<(), RunError> {
+        self.snapshots(sim, rec)?;
+        let late: Vec<String> = self.pending[self.next_snapshot..]
             .iter()
             .map(|t| t.to_string())
             .collect();
@@ -819,26 +1010,38 @@ fn simulate<R: Real>(
                 sim.time().to_f64()
             ));
         }
+        Ok(())
     }
-    let wall_s = start.elapsed().as_secs_f64();
-    let steps = sim.steps();
-    let hash = state_hash(&sim);
+}
 
-    let status = if failure.is_some() {
-        "failed"
-    } else if interrupted.is_some() {
-        "interrupted"
-    } else if sim.time() < t_end {
-        err_line(&format!(
-            "warning: run.max_steps: the run stopped after {steps} steps at t = {} s, before \
-             t_end = {} s (summary status max_steps)",
-            sim.time().to_f64(),
-            case.t_end
-        ));
-        "max_steps"
-    } else {
-        "ok"
-    };
+/// The gauges' sample of the last step, if one was due.
+fn record_gauges<R: Real>(case: &Case, sim: &Simulation<'_, R>, rec: &mut Recorder) {
+    if let Some(s) = sim.gauge_sample() {
+        rec.gauge_t.push(s.t.to_f64());
+        for (k, y) in s.y.iter().enumerate() {
+            let y = match case.gauge_detector {
+                GaugeDetector::Density => y.to_f64(),
+                GaugeDetector::Particles => {
+                    particle_surface(sim, case.gauges[k], case.dx()).unwrap_or(y.to_f64())
+                }
+            };
+            rec.gauge_y[k].push(y);
+        }
+    }
+}
+
+/// The run's summary: what ran, how it ended, its speed and state hash, and the figures of
+/// merit of its kind of case.
+fn summary_rows<R: Real>(
+    case: &Case,
+    opts: &RunOptions,
+    sim: &Simulation<'_, R>,
+    rec: &Recorder,
+    status: &str,
+    wall_s: f64,
+    hash: &str,
+) -> Vec<(String, String)> {
+    let (n, steps) = (sim.n_fluid(), sim.steps());
     let mut summary: Vec<(String, String)> = vec![
         ("case".into(), case.name.clone()),
         ("status".into(), status.into()),
@@ -856,98 +1059,102 @@ fn simulate<R: Real>(
             "particle_steps_per_s".into(),
             format!("{:.0}", n as f64 * steps as f64 / wall_s.max(1e-9)),
         ),
-        ("state_hash".into(), hash.clone()),
+        ("state_hash".into(), hash.to_string()),
         (
             "wall_reflections".into(),
             sim.wall_reflections().to_string(),
         ),
     ];
     match case.kind {
-        CaseKind::StillWater => still_water_metrics(case, &sim, &mut summary),
-        CaseKind::FaultRupture => gauge_metrics(case, &rec, &mut summary),
+        CaseKind::StillWater => still_water_metrics(case, sim, &mut summary),
+        CaseKind::FaultRupture => gauge_metrics(case, rec, &mut summary),
         CaseKind::DamBreak => summary.extend(rec.dam.iter().flat_map(|p| p.metrics())),
         CaseKind::Generic => {}
     }
     if !rec.gauge_t.is_empty() {
-        gauge_levels(case, &rec, &mut summary);
+        gauge_levels(case, rec, &mut summary);
     }
-    // Output errors; after a numerical failure they are reported with it (exit status 3).
-    let mut write_errors: Vec<RunError> = Vec::new();
-    if let Err(e) = folder_ours() {
-        write_errors.push(e);
+    summary
+}
+
+/// The files of a run that ended: the checkpoint of an interrupted run, the gauges, the
+/// dam-break fronts, the probes, the summary, the last good state after a failure; the errors
+/// of those that could not be written.
+fn write_outputs<R: Real>(
+    case: &Case,
+    opts: &RunOptions,
+    sim: &Simulation<'_, R>,
+    rec: &Recorder,
+    summary: &[(String, String)],
+    end: &End,
+    fingerprint: &str,
+) -> Vec<RunError> {
+    let mut errors = Vec::new();
+    let mut note = |r: Result<(), RunError>| {
+        if let Err(e) = r {
+            errors.push(e);
+        }
+    };
+    if let Some(sig) = end.interrupted {
+        let ckpt_path = opts.out.join("checkpoint.bin");
+        note(
+            crate::run::checkpoint::write(&ckpt_path, fingerprint, sim, rec).map_err(|e| {
+                RunError::Io(format!(
+                    "interrupted by {} at step {} (t = {} s), but no checkpoint of that step \
+                     could be written: {e}",
+                    signal_name(sig),
+                    sim.steps(),
+                    sim.time().to_f64()
+                ))
+            }),
+        );
     }
-    if opts.write_files && write_errors.is_empty() {
-        let mut note = |r: Result<(), RunError>| {
-            if let Err(e) = r {
-                write_errors.push(e);
-            }
-        };
-        if let Some(sig) = interrupted {
-            note(
-                crate::run::checkpoint::write(&ckpt_path, &fingerprint, &sim, &rec).map_err(|e| {
-                    RunError::Io(format!(
-                        "interrupted by {} at step {} (t = {} s), but no checkpoint of that step \
-                         could be written: {e}",
-                        signal_name(sig),
-                        sim.steps(),
-                        sim.time().to_f64()
-                    ))
-                }),
+    if !rec.gauge_t.is_empty() {
+        note(write_gauges(&opts.out, case, rec));
+    }
+    if let Some(p) = &rec.dam {
+        note(p.write_outputs(&opts.out).at(&opts.out));
+    }
+    if let Some(p) = &rec.probes {
+        note(p.write_outputs(&opts.out, &case.name).at(&opts.out));
+    }
+    let path = opts.out.join("summary.csv");
+    note(write_atomic(&path, key_value_csv(summary).as_bytes()).at(&path));
+    let path = opts.out.join(crate::output::summary::JSON);
+    note(write_atomic(&path, crate::output::summary::json(summary).as_bytes()).at(&path));
+    if end.failure.is_some() {
+        note(write_snapshot(sim, &opts.out, "last_good"));
+    }
+    errors
+}
+
+/// The error of a numerical failure: the case, the kernel's message, and where the last good
+/// state went (or the outputs that could not be written).
+fn numerical_failure<R: Real>(
+    case: &Case,
+    opts: &RunOptions,
+    sim: &Simulation<'_, R>,
+    e: &str,
+    write_errors: &[RunError],
+) -> RunError {
+    let mut msg = format!("{}: {e}", case.source);
+    if opts.write_files {
+        if write_errors.is_empty() {
+            let _ = write!(
+                msg,
+                "; last good state (t = {:.6} s) written to {}",
+                sim.time().to_f64(),
+                opts.out.join("last_good.csv").display()
+            );
+        } else {
+            let _ = write!(
+                msg,
+                "; and the outputs could not all be written: {}",
+                joined(write_errors)
             );
         }
-        if !rec.gauge_t.is_empty() {
-            note(write_gauges(&opts.out, case, &rec));
-        }
-        if let Some(p) = &rec.dam {
-            note(p.write_outputs(&opts.out).at(&opts.out));
-        }
-        if let Some(p) = &rec.probes {
-            note(p.write_outputs(&opts.out, &case.name).at(&opts.out));
-        }
-        let path = opts.out.join("summary.csv");
-        note(write_atomic(&path, key_value_csv(&summary).as_bytes()).at(&path));
-        let path = opts.out.join(crate::output::summary::JSON);
-        note(write_atomic(&path, crate::output::summary::json(&summary).as_bytes()).at(&path));
-        if failure.is_some() {
-            note(write_snapshot(&sim, &opts.out, "last_good"));
-        }
     }
-    if let Some(e) = failure {
-        let mut msg = format!("{}: {e}", case.source);
-        if opts.write_files {
-            if write_errors.is_empty() {
-                let _ = write!(
-                    msg,
-                    "; last good state (t = {:.6} s) written to {}",
-                    sim.time().to_f64(),
-                    opts.out.join("last_good.csv").display()
-                );
-            } else {
-                let _ = write!(
-                    msg,
-                    "; and the outputs could not all be written: {}",
-                    joined(&write_errors)
-                );
-            }
-        }
-        return Err(RunError::Numerical(msg));
-    }
-    if write_errors.len() == 1 {
-        return Err(write_errors.remove(0));
-    }
-    if !write_errors.is_empty() {
-        return Err(RunError::Io(joined(&write_errors)));
-    }
-    if let (Some(f), None) = (&folder, interrupted) {
-        f.recording.drop_previous_checkpoint();
-    }
-    Ok(Outcome {
-        summary,
-        state_hash: hash,
-        gauge_eta: etas(case, &rec),
-        gauge_t: rec.gauge_t,
-        interrupted_by: interrupted,
-    })
+    RunError::Numerical(msg)
 }
 
 /// Refuses a resume that cannot give the uninterrupted run's result: an end time or a step

@@ -703,55 +703,12 @@ pub fn run(
             Ok((case, fp))
         })
         .collect();
-    let fingerprints: Vec<String> = points
-        .iter()
-        .zip(&resolved)
-        .map(|(p, r)| match r {
-            Ok((_, fp)) => fp.clone(),
-            // Not the message: it names the base file's path, which differs between machines.
-            Err(e) => {
-                sha256_hex(format!("refused;{};{}", sweep.overrides(p).join(";"), e.key).as_bytes())
-            }
-        })
-        .collect();
-    let sweep_fingerprint = {
-        let mut text = String::new();
-        for (k, v) in &sweep.grid {
-            let _ = writeln!(text, "grid {k} = {}", v.join(" | "));
-        }
-        for f in &fingerprints {
-            let _ = writeln!(text, "point {f}");
-        }
-        sha256_hex(text.as_bytes())
-    };
+    let (fingerprints, sweep_fingerprint) = sweep_fingerprint(sweep, &points, &resolved);
     // Validate every point before running any (the scene's checks, no allocation). A point
     // the solver refuses (e.g. the fixed-point backend at a spacing it cannot hold) gets a
     // `refused: ...` row; if every point of the sweep is refused, the sweep itself is bad
     // input (exit 2, nothing run), whichever shard this is.
-    let mut cases = Vec::new();
-    let mut refused: Vec<(usize, Cells)> = Vec::new();
-    let mut first_err: Option<(usize, InputError)> = None;
-    let mut any_valid = false;
-    for (k, r) in resolved.into_iter().enumerate() {
-        let checked = r.and_then(|(c, fp)| {
-            let cfg = c.scene_config()?;
-            crate::run::validate(&c, &cfg)?;
-            Ok((c, fp))
-        });
-        any_valid |= checked.is_ok();
-        let owned = shard.is_none_or(|s| s.owns(k));
-        match checked {
-            Ok((case, fp)) if owned => cases.push((k, case, fp)),
-            Err(e) if owned => {
-                refused.push((k, vec![("status".into(), format!("refused: {e}"))]));
-                first_err.get_or_insert((k, e));
-            }
-            Err(e) => {
-                first_err.get_or_insert((k, e));
-            }
-            Ok(_) => {}
-        }
-    }
+    let (cases, refused, first_err, any_valid) = checked_points(resolved, shard);
     if !any_valid {
         if let Some((k, e)) = first_err {
             return Err(sweep.blame(k, &points[k], e).into());
@@ -864,6 +821,74 @@ pub fn run(
         tally,
         interrupted_by: None,
     })
+}
+
+/// Every point's fingerprint (a refused point's from its overrides and the key refused), and
+/// the sweep's: its grid and those, the same in every shard.
+fn sweep_fingerprint(
+    sweep: &Sweep,
+    points: &[Vec<String>],
+    resolved: &[Result<(Case, String), InputError>],
+) -> (Vec<String>, String) {
+    let fingerprints: Vec<String> = points
+        .iter()
+        .zip(resolved)
+        .map(|(p, r)| match r {
+            Ok((_, fp)) => fp.clone(),
+            // Not the message: it names the base file's path, which differs between machines.
+            Err(e) => {
+                sha256_hex(format!("refused;{};{}", sweep.overrides(p).join(";"), e.key).as_bytes())
+            }
+        })
+        .collect();
+    let mut text = String::new();
+    for (k, v) in &sweep.grid {
+        let _ = writeln!(text, "grid {k} = {}", v.join(" | "));
+    }
+    for f in &fingerprints {
+        let _ = writeln!(text, "point {f}");
+    }
+    (fingerprints, sha256_hex(text.as_bytes()))
+}
+
+/// The points resolved, checked by the scene's checks (no allocation): this shard's cases
+/// to run (index, case, fingerprint), its refused points' rows, the first refusal of any
+/// point, and whether any point of the whole sweep is valid.
+#[allow(clippy::type_complexity)]
+fn checked_points(
+    resolved: Vec<Result<(Case, String), InputError>>,
+    shard: Option<Shard>,
+) -> (
+    Vec<(usize, Case, String)>,
+    Vec<(usize, Cells)>,
+    Option<(usize, InputError)>,
+    bool,
+) {
+    let mut cases = Vec::new();
+    let mut refused: Vec<(usize, Cells)> = Vec::new();
+    let mut first_err: Option<(usize, InputError)> = None;
+    let mut any_valid = false;
+    for (k, r) in resolved.into_iter().enumerate() {
+        let checked = r.and_then(|(c, fp)| {
+            let cfg = c.scene_config()?;
+            crate::run::validate(&c, &cfg)?;
+            Ok((c, fp))
+        });
+        any_valid |= checked.is_ok();
+        let owned = shard.is_none_or(|s| s.owns(k));
+        match checked {
+            Ok((case, fp)) if owned => cases.push((k, case, fp)),
+            Err(e) if owned => {
+                refused.push((k, vec![("status".into(), format!("refused: {e}"))]));
+                first_err.get_or_insert((k, e));
+            }
+            Err(e) => {
+                first_err.get_or_insert((k, e));
+            }
+            Ok(_) => {}
+        }
+    }
+    (cases, refused, first_err, any_valid)
 }
 
 /// Locks a sweep's folder (made if missing): a whole sweep or a merge holds it alone; the
@@ -1042,197 +1067,25 @@ fn merge_locked(dir: &Path, partial: bool, mixed_numerics: bool) -> Result<Repor
         .map_err(|e| err(&name, "", format!("cannot read: {e}")))?
         .filter_map(|e| e.ok()?.file_name().into_string().ok())
         .collect();
-    let mut manifests: Vec<(Shard, Manifest)> = Vec::new();
-    let mut shards_with_manifest = Vec::new();
-    for f in &entries {
-        let Some(s) = shard_of_name(f, ".manifest.toml") else {
-            continue;
-        };
-        let path = dir.join(f);
-        let file = path.display().to_string();
-        let text = read_text(&path).map_err(|m| err(&file, "", m))?;
-        let m: Manifest = toml::from_str(&text)
-            .map_err(|e| err(&file, "", format!("not a shard manifest: {}", e.message())))?;
-        if m.format != MANIFEST_FORMAT || m.shard != s.index || m.shards != s.count {
-            return Err(err(
-                &file,
-                "",
-                format!(
-                    "expected format {MANIFEST_FORMAT} and shard {s} (its name), found format {} \
-                     and shard {}/{}",
-                    m.format, m.shard, m.shards
-                ),
-            ));
-        }
-        shards_with_manifest.push(s);
-        manifests.push((s, m));
-    }
-    manifests.sort_by_key(|(s, _)| (s.count, s.index));
+    let manifests = read_manifests(dir, &entries)?;
+    let with_manifest: Vec<Shard> = manifests.iter().map(|(s, _)| *s).collect();
     // Tables whose shard did not finish (a manifest is written last).
     let mut unfinished: Vec<Shard> = entries
         .iter()
         .filter_map(|f| shard_of_name(f, ".csv"))
-        .filter(|s| !shards_with_manifest.contains(s))
+        .filter(|s| !with_manifest.contains(s))
         .collect();
     unfinished.sort_by_key(|s| (s.count, s.index));
     if manifests.is_empty() {
-        let mut m = "no shard manifests (sweep.shard-I-of-N.manifest.toml) to merge".to_string();
-        if !unfinished.is_empty() {
-            let names: Vec<String> = unfinished.iter().map(|s| s.table_name()).collect();
-            let _ = write!(
-                m,
-                "; {} have no manifest: their shards did not finish (run them again)",
-                names.join(", ")
-            );
-        }
-        return Err(fail(m));
+        return Err(fail(no_manifests(&unfinished)));
     }
-    let shard_list = |v: &[Shard]| {
-        v.iter()
-            .map(|s| s.to_string())
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    let mut problems: Vec<String> = Vec::new();
-    // Foreign sweeps.
-    let mut sweeps: BTreeMap<&str, Vec<Shard>> = BTreeMap::new();
-    for (s, m) in &manifests {
-        sweeps
-            .entry(m.sweep_fingerprint.as_str())
-            .or_default()
-            .push(*s);
-    }
-    if sweeps.len() > 1 {
-        let groups: Vec<String> = sweeps
-            .iter()
-            .map(|(fp, v)| {
-                format!(
-                    "shards {} (sweep {})",
-                    shard_list(v),
-                    &fp[..fp.len().min(12)]
-                )
-            })
-            .collect();
-        problems.push(format!(
-            "shards of {} different sweeps: {}; merge the shards of one sweep (run each sweep \
-             into its own --out folder, or remove the other sweep's sweep.shard-* files)",
-            sweeps.len(),
-            groups.join(" and ")
-        ));
-    }
-    // Mixed N.
-    let mut counts: Vec<usize> = manifests.iter().map(|(s, _)| s.count).collect();
-    counts.dedup();
-    if counts.len() > 1 {
-        let all: Vec<Shard> = manifests.iter().map(|(s, _)| *s).collect();
-        problems.push(format!(
-            "shards of different N ({}): {}; merge the shards of one --shard I/N split (remove \
-             the other split's sweep.shard-* files)",
-            counts
-                .iter()
-                .map(|n| n.to_string())
-                .collect::<Vec<_>>()
-                .join(" and "),
-            shard_list(&all)
-        ));
-    }
-    // Made by kernels of different numerics: the results may differ in their last bits.
-    let mut makers: BTreeMap<Option<u32>, Vec<Shard>> = BTreeMap::new();
-    let mut made_by: BTreeMap<&str, Vec<Shard>> = BTreeMap::new();
-    for (s, m) in &manifests {
-        makers.entry(m.numerics).or_default().push(*s);
-        made_by.entry(m.made_by.as_str()).or_default().push(*s);
-    }
-    let makers_text = makers
-        .iter()
-        .map(|(n, v)| {
-            let n = n.map_or("not recorded".to_string(), |n| n.to_string());
-            format!("shards {} (numerics {n})", shard_list(v))
-        })
-        .collect::<Vec<_>>()
-        .join(" and ");
-    if makers.len() > 1 && !mixed_numerics {
-        problems.push(format!(
-            "shards made by sph binaries of different numerics versions: {makers_text}; rerun \
-             the shards of one version with one binary, or pass --mixed-numerics to merge them \
-             anyway (the made_by column says which made each point)"
-        ));
-    }
+    let shards = ShardSet::of(&manifests);
+    let mut problems = shards.problems(&manifests, mixed_numerics);
     let total = manifests[0].1.points_total;
-    let grid: Vec<(String, Vec<String>)> = manifests[0]
-        .1
-        .grid
-        .iter()
-        .map(|g| (g.key.clone(), g.values.clone()))
-        .collect();
-    if sweeps.len() == 1 {
-        for (s, m) in &manifests {
-            let owned: Vec<usize> = m.point.iter().map(|p| p.index).collect();
-            let expected: Vec<usize> = (0..total).filter(|&k| s.owns(k)).collect();
-            if owned != expected || m.points_total != total {
-                problems.push(format!(
-                    "{} lists points {} where shard {s} of {total} points owns {}",
-                    s.manifest_name(),
-                    list(&owned),
-                    list(&expected)
-                ));
-            }
-        }
-    }
-    // Doubled and missing points.
-    let mut owners: Vec<Vec<Shard>> = vec![Vec::new(); total];
-    for (s, m) in &manifests {
-        for p in &m.point {
-            if let Some(o) = owners.get_mut(p.index) {
-                o.push(*s);
-            }
-        }
-    }
-    let doubled: Vec<String> = owners
-        .iter()
-        .enumerate()
-        .filter(|(_, o)| o.len() > 1)
-        .map(|(k, o)| format!("{k} ({})", shard_list(o)))
-        .collect();
-    if !doubled.is_empty() {
-        let n = doubled.len();
-        let mut shown: Vec<String> = doubled.into_iter().take(20).collect();
-        if n > 20 {
-            shown.push(format!("... ({n} in all)"));
-        }
-        problems.push(format!(
-            "points owned by more than one shard: {}",
-            shown.join(", ")
-        ));
-    }
+    let owners = owners(&manifests, total);
+    problems.extend(doubled(&owners));
     let missing: Vec<usize> = (0..total).filter(|&k| owners[k].is_empty()).collect();
-    let missing_text = if missing.is_empty() {
-        String::new()
-    } else {
-        let mut m = format!("points missing: {}", list(&missing));
-        if counts.len() == 1 {
-            let n = counts[0];
-            let absent: Vec<Shard> = (1..=n)
-                .map(|index| Shard { index, count: n })
-                .filter(|s| !shards_with_manifest.contains(s))
-                .collect();
-            let _ = write!(m, " (shards {} not found", shard_list(&absent));
-            let unfinished_here: Vec<Shard> = unfinished
-                .iter()
-                .filter(|s| absent.contains(s))
-                .copied()
-                .collect();
-            if !unfinished_here.is_empty() {
-                let _ = write!(
-                    m,
-                    "; {} did not finish: a table without a manifest",
-                    shard_list(&unfinished_here)
-                );
-            }
-            m.push(')');
-        }
-        m
-    };
+    let missing_text = missing_text(&missing, &shards.counts, &with_manifest, &unfinished);
     if !missing.is_empty() && !partial {
         problems.push(format!(
             "{missing_text}; run the missing shards, or pass --partial for a table that marks \
@@ -1242,74 +1095,17 @@ fn merge_locked(dir: &Path, partial: bool, mixed_numerics: bool) -> Result<Repor
     if !problems.is_empty() {
         return Err(fail(problems.join("\n  ")));
     }
-    // Each table and each point folder must be the one its manifest describes.
-    let mut results: Vec<(usize, Cells)> = Vec::new();
+    let grid: Vec<(String, Vec<String>)> = manifests[0]
+        .1
+        .grid
+        .iter()
+        .map(|g| (g.key.clone(), g.values.clone()))
+        .collect();
     let keys: Vec<String> = grid.iter().map(|(k, _)| k.clone()).collect();
+    let mut results: Vec<(usize, Cells)> = Vec::new();
     for (s, m) in &manifests {
-        let tpath = dir.join(&m.table);
-        let tfile = tpath.display().to_string();
-        let bytes =
-            std::fs::read(&tpath).map_err(|e| err(&tfile, "", format!("cannot read: {e}")))?;
-        if m.table != s.table_name() || sha256_hex(&bytes) != m.table_sha256 {
-            return Err(err(
-                &tfile,
-                "",
-                format!(
-                    "does not match {} (the table was changed or replaced after the shard \
-                     finished): run shard {s} again",
-                    s.manifest_name()
-                ),
-            ));
-        }
-        let text = String::from_utf8_lossy(&bytes);
-        let table = csv_rows(&text).ok_or_else(|| err(&tfile, "", "expected a CSV table"))?;
-        let (header, body) = table
-            .split_first()
-            .map_or((&[][..], &[][..]), |(h, b)| (&h[..], b));
-        let skip = 1 + keys.len();
-        let mut seen = Vec::new();
-        for (i, c) in body.iter().enumerate() {
-            let k: usize = c
-                .first()
-                .and_then(|v| v.parse().ok())
-                .ok_or_else(|| err(&tfile, &format!("line {}", i + 2), "expected a point index"))?;
-            let cells: Cells = header
-                .iter()
-                .zip(c)
-                .skip(skip)
-                .filter(|(h, _)| h.as_str() != GAUGE_RMS_VS_FINEST)
-                .map(|(h, v)| (h.to_string(), v.to_string()))
-                .collect();
-            seen.push(k);
-            results.push((k, cells));
-        }
-        let listed: Vec<usize> = m.point.iter().map(|p| p.index).collect();
-        if seen != listed {
-            return Err(err(
-                &tfile,
-                "",
-                format!("its rows are not the points of {}", s.manifest_name()),
-            ));
-        }
-        for p in m.point.iter().filter(|p| p.status == "ok") {
-            let folder = dir.join(&p.folder);
-            let holds = match found(&folder, &p.fingerprint, None) {
-                Found::Done(_) => None,
-                Found::Stale(why) => Some(why),
-                Found::Nothing => Some("has no finished run".to_string()),
-            };
-            if let Some(why) = holds {
-                return Err(err(
-                    &folder.display().to_string(),
-                    "",
-                    format!(
-                        "{why}, not point {} of shard {s}: merge needs each shard's points/ \
-                         folders with its sweep.shard-* files (copy them together into one folder)",
-                        p.index
-                    ),
-                ));
-            }
-        }
+        results.extend(shard_rows(dir, *s, m, &keys)?);
+        check_point_folders(dir, *s, m)?;
     }
     for &k in &missing {
         results.push((k, vec![("status".into(), "missing".into())]));
@@ -1330,27 +1126,345 @@ fn merge_locked(dir: &Path, partial: bool, mixed_numerics: bool) -> Result<Repor
             path.display()
         ));
     }
-    if makers.len() > 1 {
-        note(&format!(
-            "warning: --mixed-numerics: merged {makers_text}; their results may differ in the \
-             last bits from one binary's (the made_by column of {} says which made each point)",
-            path.display()
-        ));
-    } else if made_by.len() > 1 {
-        let v: Vec<String> = made_by
-            .iter()
-            .map(|(m, v)| format!("shards {} by {m}", shard_list(v)))
-            .collect();
-        note(&format!(
-            "note: the shards were made by different builds of one numerics version: {}",
-            v.join(", ")
-        ));
-    }
+    shards.note_makers(&path);
     Ok(Report {
         table: path,
         tally,
         interrupted_by: None,
     })
+}
+
+/// The manifests in `dir` (`entries`: its file names), each checked against its name, in
+/// order of N, then I.
+fn read_manifests(dir: &Path, entries: &[String]) -> Result<Vec<(Shard, Manifest)>, InputError> {
+    let mut manifests: Vec<(Shard, Manifest)> = Vec::new();
+    for f in entries {
+        let Some(s) = shard_of_name(f, ".manifest.toml") else {
+            continue;
+        };
+        let path = dir.join(f);
+        let file = path.display().to_string();
+        let text = read_text(&path).map_err(|m| err(&file, "", m))?;
+        let m: Manifest = toml::from_str(&text)
+            .map_err(|e| err(&file, "", format!("not a shard manifest: {}", e.message())))?;
+        if m.format != MANIFEST_FORMAT || m.shard != s.index || m.shards != s.count {
+            return Err(err(
+                &file,
+                "",
+                format!(
+                    "expected format {MANIFEST_FORMAT} and shard {s} (its name), found format {} \
+                     and shard {}/{}",
+                    m.format, m.shard, m.shards
+                ),
+            ));
+        }
+        manifests.push((s, m));
+    }
+    manifests.sort_by_key(|(s, _)| (s.count, s.index));
+    Ok(manifests)
+}
+
+/// The message of a folder without manifests (naming the tables of unfinished shards).
+fn no_manifests(unfinished: &[Shard]) -> String {
+    let mut m = "no shard manifests (sweep.shard-I-of-N.manifest.toml) to merge".to_string();
+    if !unfinished.is_empty() {
+        let names: Vec<String> = unfinished.iter().map(|s| s.table_name()).collect();
+        let _ = write!(
+            m,
+            "; {} have no manifest: their shards did not finish (run them again)",
+            names.join(", ")
+        );
+    }
+    m
+}
+
+/// Shards as a list: `1/4, 3/4`.
+fn shard_list(v: &[Shard]) -> String {
+    v.iter()
+        .map(|s| s.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The shards to merge, grouped by what must be the same for all of them.
+struct ShardSet<'a> {
+    /// By sweep fingerprint.
+    sweeps: BTreeMap<&'a str, Vec<Shard>>,
+    /// The shard counts N (in order, without repeats).
+    counts: Vec<usize>,
+    /// By the numerics version of the binary that made them.
+    makers: BTreeMap<Option<u32>, Vec<Shard>>,
+    /// By the build that made them.
+    made_by: BTreeMap<&'a str, Vec<Shard>>,
+}
+
+impl<'a> ShardSet<'a> {
+    fn of(manifests: &'a [(Shard, Manifest)]) -> Self {
+        let mut set = ShardSet {
+            sweeps: BTreeMap::new(),
+            counts: manifests.iter().map(|(s, _)| s.count).collect(),
+            makers: BTreeMap::new(),
+            made_by: BTreeMap::new(),
+        };
+        set.counts.dedup();
+        for (s, m) in manifests {
+            set.sweeps
+                .entry(m.sweep_fingerprint.as_str())
+                .or_default()
+                .push(*s);
+            set.makers.entry(m.numerics).or_default().push(*s);
+            set.made_by.entry(m.made_by.as_str()).or_default().push(*s);
+        }
+        set
+    }
+
+    /// Shards of other sweeps, of other N, of other numerics versions (unless
+    /// `mixed_numerics`), manifests that list points their shard does not own.
+    fn problems(&self, manifests: &[(Shard, Manifest)], mixed_numerics: bool) -> Vec<String> {
+        let mut problems: Vec<String> = Vec::new();
+        if self.sweeps.len() > 1 {
+            let groups: Vec<String> = self
+                .sweeps
+                .iter()
+                .map(|(fp, v)| {
+                    format!(
+                        "shards {} (sweep {})",
+                        shard_list(v),
+                        &fp[..fp.len().min(12)]
+                    )
+                })
+                .collect();
+            problems.push(format!(
+                "shards of {} different sweeps: {}; merge the shards of one sweep (run each sweep \
+                 into its own --out folder, or remove the other sweep's sweep.shard-* files)",
+                self.sweeps.len(),
+                groups.join(" and ")
+            ));
+        }
+        if self.counts.len() > 1 {
+            let all: Vec<Shard> = manifests.iter().map(|(s, _)| *s).collect();
+            problems.push(format!(
+                "shards of different N ({}): {}; merge the shards of one --shard I/N split \
+                 (remove the other split's sweep.shard-* files)",
+                self.counts
+                    .iter()
+                    .map(|n| n.to_string())
+                    .collect::<Vec<_>>()
+                    .join(" and "),
+                shard_list(&all)
+            ));
+        }
+        // Made by kernels of different numerics: the results may differ in their last bits.
+        if self.makers.len() > 1 && !mixed_numerics {
+            problems.push(format!(
+                "shards made by sph binaries of different numerics versions: {}; rerun the \
+                 shards of one version with one binary, or pass --mixed-numerics to merge them \
+                 anyway (the made_by column says which made each point)",
+                self.makers_text()
+            ));
+        }
+        if self.sweeps.len() == 1 {
+            let total = manifests[0].1.points_total;
+            for (s, m) in manifests {
+                let owned: Vec<usize> = m.point.iter().map(|p| p.index).collect();
+                let expected: Vec<usize> = (0..total).filter(|&k| s.owns(k)).collect();
+                if owned != expected || m.points_total != total {
+                    problems.push(format!(
+                        "{} lists points {} where shard {s} of {total} points owns {}",
+                        s.manifest_name(),
+                        list(&owned),
+                        list(&expected)
+                    ));
+                }
+            }
+        }
+        problems
+    }
+
+    /// The shards by numerics version: `shards 1/2 (numerics 2) and shards 2/2 (numerics 3)`.
+    fn makers_text(&self) -> String {
+        self.makers
+            .iter()
+            .map(|(n, v)| {
+                let n = n.map_or("not recorded".to_string(), |n| n.to_string());
+                format!("shards {} (numerics {n})", shard_list(v))
+            })
+            .collect::<Vec<_>>()
+            .join(" and ")
+    }
+
+    /// On stderr after a merge into `table`: shards of several numerics versions (merged with
+    /// --mixed-numerics), or of several builds of one.
+    fn note_makers(&self, table: &Path) {
+        if self.makers.len() > 1 {
+            note(&format!(
+                "warning: --mixed-numerics: merged {}; their results may differ in the last bits \
+                 from one binary's (the made_by column of {} says which made each point)",
+                self.makers_text(),
+                table.display()
+            ));
+        } else if self.made_by.len() > 1 {
+            let v: Vec<String> = self
+                .made_by
+                .iter()
+                .map(|(m, v)| format!("shards {} by {m}", shard_list(v)))
+                .collect();
+            note(&format!(
+                "note: the shards were made by different builds of one numerics version: {}",
+                v.join(", ")
+            ));
+        }
+    }
+}
+
+/// The shards listing each of the `total` points.
+fn owners(manifests: &[(Shard, Manifest)], total: usize) -> Vec<Vec<Shard>> {
+    let mut owners: Vec<Vec<Shard>> = vec![Vec::new(); total];
+    for (s, m) in manifests {
+        for p in &m.point {
+            if let Some(o) = owners.get_mut(p.index) {
+                o.push(*s);
+            }
+        }
+    }
+    owners
+}
+
+/// The problem of points listed by more than one shard (the first 20 named), if any.
+fn doubled(owners: &[Vec<Shard>]) -> Option<String> {
+    let doubled: Vec<String> = owners
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| o.len() > 1)
+        .map(|(k, o)| format!("{k} ({})", shard_list(o)))
+        .collect();
+    if doubled.is_empty() {
+        return None;
+    }
+    let n = doubled.len();
+    let mut shown: Vec<String> = doubled.into_iter().take(20).collect();
+    if n > 20 {
+        shown.push(format!("... ({n} in all)"));
+    }
+    Some(format!(
+        "points owned by more than one shard: {}",
+        shown.join(", ")
+    ))
+}
+
+/// What is said of the points no shard lists (empty when there are none): with one N, the
+/// shards not found and those of them that did not finish.
+fn missing_text(
+    missing: &[usize],
+    counts: &[usize],
+    with_manifest: &[Shard],
+    unfinished: &[Shard],
+) -> String {
+    if missing.is_empty() {
+        return String::new();
+    }
+    let mut m = format!("points missing: {}", list(missing));
+    if counts.len() == 1 {
+        let n = counts[0];
+        let absent: Vec<Shard> = (1..=n)
+            .map(|index| Shard { index, count: n })
+            .filter(|s| !with_manifest.contains(s))
+            .collect();
+        let _ = write!(m, " (shards {} not found", shard_list(&absent));
+        let unfinished_here: Vec<Shard> = unfinished
+            .iter()
+            .filter(|s| absent.contains(s))
+            .copied()
+            .collect();
+        if !unfinished_here.is_empty() {
+            let _ = write!(
+                m,
+                "; {} did not finish: a table without a manifest",
+                shard_list(&unfinished_here)
+            );
+        }
+        m.push(')');
+    }
+    m
+}
+
+/// The rows of shard `s`'s table (the grid's `keys` left out), checked against its manifest
+/// `m`: the table's digest, its points.
+fn shard_rows(
+    dir: &Path,
+    s: Shard,
+    m: &Manifest,
+    keys: &[String],
+) -> Result<Vec<(usize, Cells)>, InputError> {
+    let tpath = dir.join(&m.table);
+    let tfile = tpath.display().to_string();
+    let bytes = std::fs::read(&tpath).map_err(|e| err(&tfile, "", format!("cannot read: {e}")))?;
+    if m.table != s.table_name() || sha256_hex(&bytes) != m.table_sha256 {
+        return Err(err(
+            &tfile,
+            "",
+            format!(
+                "does not match {} (the table was changed or replaced after the shard \
+                 finished): run shard {s} again",
+                s.manifest_name()
+            ),
+        ));
+    }
+    let text = String::from_utf8_lossy(&bytes);
+    let table = csv_rows(&text).ok_or_else(|| err(&tfile, "", "expected a CSV table"))?;
+    let (header, body) = table
+        .split_first()
+        .map_or((&[][..], &[][..]), |(h, b)| (&h[..], b));
+    let skip = 1 + keys.len();
+    let mut rows = Vec::new();
+    for (i, c) in body.iter().enumerate() {
+        let k: usize = c
+            .first()
+            .and_then(|v| v.parse().ok())
+            .ok_or_else(|| err(&tfile, &format!("line {}", i + 2), "expected a point index"))?;
+        let cells: Cells = header
+            .iter()
+            .zip(c)
+            .skip(skip)
+            .filter(|(h, _)| h.as_str() != GAUGE_RMS_VS_FINEST)
+            .map(|(h, v)| (h.to_string(), v.to_string()))
+            .collect();
+        rows.push((k, cells));
+    }
+    let seen: Vec<usize> = rows.iter().map(|r| r.0).collect();
+    let listed: Vec<usize> = m.point.iter().map(|p| p.index).collect();
+    if seen != listed {
+        return Err(err(
+            &tfile,
+            "",
+            format!("its rows are not the points of {}", s.manifest_name()),
+        ));
+    }
+    Ok(rows)
+}
+
+/// Each point of shard `s` that succeeded still has its finished run in its folder.
+fn check_point_folders(dir: &Path, s: Shard, m: &Manifest) -> Result<(), InputError> {
+    for p in m.point.iter().filter(|p| p.status == "ok") {
+        let folder = dir.join(&p.folder);
+        let holds = match found(&folder, &p.fingerprint, None) {
+            Found::Done(_) => None,
+            Found::Stale(why) => Some(why),
+            Found::Nothing => Some("has no finished run".to_string()),
+        };
+        if let Some(why) = holds {
+            return Err(err(
+                &folder.display().to_string(),
+                "",
+                format!(
+                    "{why}, not point {} of shard {s}: merge needs each shard's points/ \
+                     folders with its sweep.shard-* files (copy them together into one folder)",
+                    p.index
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The name of the column added by [`with_gauge_rms_vs_finest`].
