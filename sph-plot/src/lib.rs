@@ -691,6 +691,134 @@ fn draws_line(s: &Series) -> bool {
     !s.markers || s.dashed
 }
 
+/// The grid lines across `f` and the tick marks outside it at the major ticks, as path data;
+/// `px` and `py` place a tick on the picture.
+fn major_grid(
+    f: &Frame,
+    x_ticks: &Ticks,
+    y_ticks: &Ticks,
+    px: impl Fn(f64) -> f64,
+    py: impl Fn(f64) -> f64,
+) -> (String, String) {
+    let mut grid = String::new();
+    let mut marks = String::new();
+    for (t, _) in &x_ticks.major {
+        let x = num(px(*t));
+        let _ = write!(grid, "M{x} {}V{}", num(f.top), num(f.bottom));
+        let _ = write!(marks, "M{x} {}v4", num(f.bottom));
+    }
+    for (t, _) in &y_ticks.major {
+        let y = num(py(*t));
+        let _ = write!(grid, "M{} {y}H{}", num(f.left), num(f.right));
+        let _ = write!(marks, "M{} {y}h-4", num(f.left));
+    }
+    (grid, marks)
+}
+
+/// Grid lines (path data `d`) in `color`; nothing for none.
+fn grid_path(out: &mut String, d: &str, color: &str) {
+    if !d.is_empty() {
+        let _ = writeln!(
+            out,
+            "<path d=\"{d}\" stroke=\"{color}\" stroke-width=\"1\" fill=\"none\"/>"
+        );
+    }
+}
+
+/// The frame (`size`: its width and height as the caller computes them), the tick marks
+/// (`marks`, from [`major_grid`]) and the labels of the major ticks.
+fn frame_and_ticks(
+    out: &mut String,
+    f: &Frame,
+    size: (f64, f64),
+    marks: &str,
+    (x_ticks, y_ticks): (&Ticks, &Ticks),
+    px: impl Fn(f64) -> f64,
+    py: impl Fn(f64) -> f64,
+) {
+    let _ = writeln!(
+        out,
+        "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"{AXIS_COLOR}\" stroke-width=\"1\"/>",
+        num(f.left),
+        num(f.top),
+        num(size.0),
+        num(size.1)
+    );
+    grid_path(out, marks, AXIS_COLOR);
+    for (t, l) in &x_ticks.major {
+        text_el(
+            out,
+            px(*t),
+            f.bottom + 17.0,
+            TICK_FONT,
+            "middle",
+            "",
+            &l.body(TICK_FONT),
+        );
+    }
+    for (t, l) in &y_ticks.major {
+        text_el(
+            out,
+            f.left - 7.0,
+            py(*t) + 4.0,
+            TICK_FONT,
+            "end",
+            "",
+            &l.body(TICK_FONT),
+        );
+    }
+}
+
+/// A panel's axis labels (a logarithmic axis says so) and its title.
+fn panel_labels(out: &mut String, p: &Panel, f: &Frame, ox: f64, oy: f64) {
+    let (left, right, top, bottom) = (f.left, f.right, f.top, f.bottom);
+    let cx = 0.5 * (left + right);
+    // A logarithmic axis says so in its label.
+    let marked = |label: &str, log: bool| {
+        if log && !label.is_empty() {
+            format!("{label} (log scale)")
+        } else {
+            label.to_string()
+        }
+    };
+    let (x_label, y_label) = (marked(&p.x_label, p.log_x), marked(&p.y_label, p.log_y));
+    if !p.x_label.is_empty() {
+        text_el(
+            out,
+            cx,
+            bottom + 36.0,
+            LABEL_FONT,
+            "middle",
+            "",
+            &esc(&fit_text(&x_label, LABEL_FONT, right - left)),
+        );
+    }
+    if !p.y_label.is_empty() {
+        let (x, y) = (ox + 16.0, 0.5 * (top + bottom));
+        let rot = format!(" transform=\"rotate(-90 {} {})\"", num(x), num(y));
+        text_el(
+            out,
+            x,
+            y,
+            LABEL_FONT,
+            "middle",
+            &rot,
+            &esc(&fit_text(&y_label, LABEL_FONT, bottom - top)),
+        );
+    }
+    if !p.title.is_empty() {
+        text_el(
+            out,
+            cx,
+            oy + 22.0,
+            TITLE_FONT,
+            "middle",
+            " font-weight=\"bold\"",
+            &esc(&fit_text(&p.title, TITLE_FONT * 1.1, PANEL_W - 16.0)),
+        );
+    }
+}
+
 /// Draws one panel with its top-left corner at (`ox`, `oy`).
 fn render_panel(out: &mut String, p: &Panel, ox: f64, oy: f64) {
     // Points drawable on both axes decide the automatic ranges.
@@ -737,30 +865,9 @@ fn render_panel(out: &mut String, p: &Panel, ox: f64, oy: f64) {
     for &t in &y_ticks.minor {
         let _ = write!(minor, "M{} {}H{}", num(left), num(py(t)), num(right));
     }
-    if !minor.is_empty() {
-        let _ = writeln!(
-            out,
-            "<path d=\"{minor}\" stroke=\"{MINOR_GRID_COLOR}\" stroke-width=\"1\" fill=\"none\"/>"
-        );
-    }
-    let mut grid = String::new();
-    let mut marks = String::new();
-    for (t, _) in &x_ticks.major {
-        let x = num(px(*t));
-        let _ = write!(grid, "M{x} {}V{}", num(top), num(bottom));
-        let _ = write!(marks, "M{x} {}v4", num(bottom));
-    }
-    for (t, _) in &y_ticks.major {
-        let y = num(py(*t));
-        let _ = write!(grid, "M{} {y}H{}", num(left), num(right));
-        let _ = write!(marks, "M{} {y}h-4", num(left));
-    }
-    if !grid.is_empty() {
-        let _ = writeln!(
-            out,
-            "<path d=\"{grid}\" stroke=\"{GRID_COLOR}\" stroke-width=\"1\" fill=\"none\"/>"
-        );
-    }
+    grid_path(out, &minor, MINOR_GRID_COLOR);
+    let (grid, marks) = major_grid(&f, &x_ticks, &y_ticks, px, py);
+    grid_path(out, &grid, GRID_COLOR);
 
     // Data.
     let mut entries = Vec::new();
@@ -823,87 +930,9 @@ fn render_panel(out: &mut String, p: &Panel, ox: f64, oy: f64) {
     }
 
     // Frame, tick marks and labels.
-    let _ = writeln!(
-        out,
-        "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"{AXIS_COLOR}\" stroke-width=\"1\"/>",
-        num(left),
-        num(top),
-        num(right - left),
-        num(bottom - top)
-    );
-    if !marks.is_empty() {
-        let _ = writeln!(
-            out,
-            "<path d=\"{marks}\" stroke=\"{AXIS_COLOR}\" stroke-width=\"1\" fill=\"none\"/>"
-        );
-    }
-    for (t, l) in &x_ticks.major {
-        text_el(
-            out,
-            px(*t),
-            bottom + 17.0,
-            TICK_FONT,
-            "middle",
-            "",
-            &l.body(TICK_FONT),
-        );
-    }
-    for (t, l) in &y_ticks.major {
-        text_el(
-            out,
-            left - 7.0,
-            py(*t) + 4.0,
-            TICK_FONT,
-            "end",
-            "",
-            &l.body(TICK_FONT),
-        );
-    }
-    let cx = 0.5 * (left + right);
-    // A logarithmic axis says so in its label.
-    let marked = |label: &str, log: bool| {
-        if log && !label.is_empty() {
-            format!("{label} (log scale)")
-        } else {
-            label.to_string()
-        }
-    };
-    let (x_label, y_label) = (marked(&p.x_label, p.log_x), marked(&p.y_label, p.log_y));
-    if !p.x_label.is_empty() {
-        text_el(
-            out,
-            cx,
-            bottom + 36.0,
-            LABEL_FONT,
-            "middle",
-            "",
-            &esc(&fit_text(&x_label, LABEL_FONT, right - left)),
-        );
-    }
-    if !p.y_label.is_empty() {
-        let (x, y) = (ox + 16.0, 0.5 * (top + bottom));
-        let rot = format!(" transform=\"rotate(-90 {} {})\"", num(x), num(y));
-        text_el(
-            out,
-            x,
-            y,
-            LABEL_FONT,
-            "middle",
-            &rot,
-            &esc(&fit_text(&y_label, LABEL_FONT, bottom - top)),
-        );
-    }
-    if !p.title.is_empty() {
-        text_el(
-            out,
-            cx,
-            oy + 22.0,
-            TITLE_FONT,
-            "middle",
-            " font-weight=\"bold\"",
-            &esc(&fit_text(&p.title, TITLE_FONT * 1.1, PANEL_W - 16.0)),
-        );
-    }
+    let size = (right - left, bottom - top);
+    frame_and_ticks(out, &f, size, &marks, (&x_ticks, &y_ticks), px, py);
+    panel_labels(out, p, &f, ox, oy);
     legend(out, &entries, &f, &occupied);
     out.push_str("</g>\n");
 }
@@ -1291,6 +1320,37 @@ struct Field<'a> {
     value_label: &'a str,
 }
 
+/// A field picture's definitions: the frame `(left, top, width, height)` as the clip path
+/// `id`c, the colour map as the gradient `id`g.
+fn field_defs(
+    out: &mut String,
+    id: &str,
+    (left, top, pw, ph): (f64, f64, f64, f64),
+    stops: &[(u8, u8, u8); 11],
+) {
+    let _ = writeln!(
+        out,
+        "<defs>\n<clipPath id=\"{id}c\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/></clipPath>",
+        num(left),
+        num(top),
+        num(pw),
+        num(ph)
+    );
+    let _ = writeln!(
+        out,
+        "<linearGradient id=\"{id}g\" x1=\"0\" y1=\"1\" x2=\"0\" y2=\"0\">"
+    );
+    for (i, c) in stops.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "<stop offset=\"{}\" stop-color=\"{}\"/>",
+            num(i as f64 / (stops.len() - 1) as f64),
+            hex(*c)
+        );
+    }
+    out.push_str("</linearGradient>\n</defs>\n");
+}
+
 fn field_map(
     w: &mut dyn std::io::Write,
     title: &str,
@@ -1363,27 +1423,7 @@ fn field_map(
     let mut out = String::new();
     svg_open(&mut out, width, height);
     let id = format!("f{:08x}", id_hash(&[title, value_label], n));
-    let _ = writeln!(
-        out,
-        "<defs>\n<clipPath id=\"{id}c\"><rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\"/></clipPath>",
-        num(left),
-        num(top),
-        num(pw),
-        num(ph)
-    );
-    let _ = writeln!(
-        out,
-        "<linearGradient id=\"{id}g\" x1=\"0\" y1=\"1\" x2=\"0\" y2=\"0\">"
-    );
-    for (i, c) in stops.iter().enumerate() {
-        let _ = writeln!(
-            out,
-            "<stop offset=\"{}\" stop-color=\"{}\"/>",
-            num(i as f64 / (stops.len() - 1) as f64),
-            hex(*c)
-        );
-    }
-    out.push_str("</linearGradient>\n</defs>\n");
+    field_defs(&mut out, &id, (left, top, pw, ph), stops);
     if !title.is_empty() {
         let t = fit_text(title, FIG_TITLE_FONT * 1.1, width - 20.0);
         text_el(
@@ -1398,27 +1438,72 @@ fn field_map(
     }
 
     // Light grid under the particles.
-    let mut grid = String::new();
-    let mut marks = String::new();
-    for (t, _) in &x_ticks.major {
-        let xx = num(px(*t));
-        let _ = write!(grid, "M{xx} {}V{}", num(top), num(bottom));
-        let _ = write!(marks, "M{xx} {}v4", num(bottom));
-    }
-    for (t, _) in &y_ticks.major {
-        let yy = num(py(*t));
-        let _ = write!(grid, "M{} {yy}H{}", num(left), num(right));
-        let _ = write!(marks, "M{} {yy}h-4", num(left));
-    }
-    if !grid.is_empty() {
-        let _ = writeln!(
-            out,
-            "<path d=\"{grid}\" stroke=\"{MINOR_GRID_COLOR}\" stroke-width=\"1\" fill=\"none\"/>"
-        );
-    }
+    let f = Frame {
+        left,
+        right,
+        top,
+        bottom,
+    };
+    let (grid, marks) = major_grid(&f, &x_ticks, &y_ticks, px, py);
+    grid_path(&mut out, &grid, MINOR_GRID_COLOR);
 
     // Particles, grouped by quantised colour (low values first).
-    let r = radius * scale;
+    let place = |x: f64, y: f64| (px(x), py(y));
+    particles(
+        w,
+        &mut out,
+        &id,
+        &pts,
+        (vlo, vhi),
+        radius * scale,
+        stops,
+        place,
+    )?;
+
+    // Frame, ticks, axis labels.
+    frame_and_ticks(&mut out, &f, (pw, ph), &marks, (&x_ticks, &y_ticks), px, py);
+    text_el(
+        &mut out,
+        0.5 * (left + right),
+        bottom + 36.0,
+        LABEL_FONT,
+        "middle",
+        "",
+        "x [m]",
+    );
+    let (lx, ly) = (16.0, top + 0.5 * ph);
+    let rot = format!(" transform=\"rotate(-90 {} {})\"", num(lx), num(ly));
+    text_el(&mut out, lx, ly, LABEL_FONT, "middle", &rot, "y [m]");
+
+    // Colour bar with min, mid and max ticks.
+    let bar = ColourBar {
+        x: cb_x,
+        top,
+        w: cb_w,
+        h: cb_h,
+        label_x: cb_label_x,
+    };
+    colour_bar(&mut out, &id, &bar, &cb_ticks, value_label);
+    out.push_str("</svg>");
+    w.write_all(out.as_bytes())
+}
+
+/// The particles of a field picture as circles of `radius_px` (clipped to the frame `id`c),
+/// grouped by their colour quantised over `(vlo, vhi)` (low values first, missing values
+/// apart); `place` puts a particle on the picture. `out` goes to `w` whenever it holds
+/// about 64 KB.
+#[allow(clippy::too_many_arguments)]
+fn particles(
+    w: &mut dyn std::io::Write,
+    out: &mut String,
+    id: &str,
+    pts: &[(f64, f64, f64)],
+    (vlo, vhi): (f64, f64),
+    radius_px: f64,
+    stops: &[(u8, u8, u8); 11],
+    place: impl Fn(f64, f64) -> (f64, f64),
+) -> std::io::Result<()> {
+    let r = radius_px;
     let r = num(if r.is_finite() && r > 0.0 {
         r.max(0.4)
     } else {
@@ -1426,7 +1511,7 @@ fn field_map(
     });
     const LEVELS: usize = 256;
     let mut bins: Vec<Vec<(f64, f64)>> = vec![Vec::new(); LEVELS + 1];
-    for &(x, y, v) in &pts {
+    for &(x, y, v) in pts {
         let b = if v.is_finite() {
             let t = ((v - vlo) / (vhi - vlo)).clamp(0.0, 1.0);
             if t.is_nan() {
@@ -1437,17 +1522,9 @@ fn field_map(
         } else {
             0
         };
-        bins[b].push((px(x), py(y)));
+        bins[b].push(place(x, y));
     }
     let _ = writeln!(out, "<g clip-path=\"url(#{id}c)\">");
-    // The circles go out in pieces of about 64 KB.
-    let mut flush = |out: &mut String, at_least: usize| -> std::io::Result<()> {
-        if out.len() >= at_least {
-            w.write_all(out.as_bytes())?;
-            out.clear();
-        }
-        Ok(())
-    };
     for (b, list) in bins.iter().enumerate() {
         if list.is_empty() {
             continue;
@@ -1465,64 +1542,37 @@ fn field_map(
                 trim_zeros(format!("{cx:.1}")),
                 trim_zeros(format!("{cy:.1}"))
             );
-            flush(&mut out, 1 << 16)?;
+            // The circles go out in pieces of about 64 KB.
+            if out.len() >= 1 << 16 {
+                w.write_all(out.as_bytes())?;
+                out.clear();
+            }
         }
         out.push_str("</g>\n");
     }
     out.push_str("</g>\n");
-    drop(bins);
+    Ok(())
+}
 
-    // Frame, ticks, axis labels.
-    let _ = writeln!(
-        out,
-        "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"none\" stroke=\"{AXIS_COLOR}\" stroke-width=\"1\"/>",
-        num(left),
-        num(top),
-        num(pw),
-        num(ph)
-    );
-    if !marks.is_empty() {
-        let _ = writeln!(
-            out,
-            "<path d=\"{marks}\" stroke=\"{AXIS_COLOR}\" stroke-width=\"1\" fill=\"none\"/>"
-        );
-    }
-    for (t, l) in &x_ticks.major {
-        text_el(
-            &mut out,
-            px(*t),
-            bottom + 17.0,
-            TICK_FONT,
-            "middle",
-            "",
-            &l.body(TICK_FONT),
-        );
-    }
-    for (t, l) in &y_ticks.major {
-        text_el(
-            &mut out,
-            left - 7.0,
-            py(*t) + 4.0,
-            TICK_FONT,
-            "end",
-            "",
-            &l.body(TICK_FONT),
-        );
-    }
-    text_el(
-        &mut out,
-        0.5 * (left + right),
-        bottom + 36.0,
-        LABEL_FONT,
-        "middle",
-        "",
-        "x [m]",
-    );
-    let (lx, ly) = (16.0, top + 0.5 * ph);
-    let rot = format!(" transform=\"rotate(-90 {} {})\"", num(lx), num(ly));
-    text_el(&mut out, lx, ly, LABEL_FONT, "middle", &rot, "y [m]");
+/// Where a field picture's colour bar stands.
+struct ColourBar {
+    x: f64,
+    top: f64,
+    w: f64,
+    h: f64,
+    /// The x of the value's label (rotated).
+    label_x: f64,
+}
 
-    // Colour bar with min, mid and max ticks.
+/// The colour bar (its gradient `id`g), its ticks and the value's label.
+fn colour_bar(
+    out: &mut String,
+    id: &str,
+    bar: &ColourBar,
+    cb_ticks: &[(f64, String)],
+    value_label: &str,
+) {
+    let (cb_x, top, cb_w, cb_h, cb_label_x) = (bar.x, bar.top, bar.w, bar.h, bar.label_x);
     let _ = writeln!(
         out,
         "<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"url(#{id}g)\" stroke=\"{AXIS_COLOR}\" stroke-width=\"0.8\"/>",
@@ -1532,11 +1582,11 @@ fn field_map(
         num(cb_h)
     );
     let mut cb_marks = String::new();
-    for (f, label) in &cb_ticks {
+    for (f, label) in cb_ticks {
         let yy = top + cb_h * (1.0 - f);
         let _ = write!(cb_marks, "M{} {}h4", num(cb_x + cb_w), num(yy));
         text_el(
-            &mut out,
+            out,
             cb_x + cb_w + 7.0,
             yy + 4.0,
             TICK_FONT,
@@ -1553,7 +1603,7 @@ fn field_map(
         let ly = top + 0.5 * cb_h;
         let rot = format!(" transform=\"rotate(-90 {} {})\"", num(cb_label_x), num(ly));
         text_el(
-            &mut out,
+            out,
             cb_label_x,
             ly,
             LABEL_FONT,
@@ -1562,8 +1612,6 @@ fn field_map(
             &esc(&fit_text(value_label, LABEL_FONT, cb_h)),
         );
     }
-    out.push_str("</svg>");
-    flush(&mut out, 0)
 }
 
 impl Axis {

@@ -20,7 +20,7 @@
 
 use crate::case::{Case, GaugeDetector, GaugeLevel};
 use crate::error::{InputError, RunError};
-use crate::output::io::{out_line, write_atomic};
+use crate::output::io::write_atomic;
 use crate::output::snapshot::{IndexRow, CSV_HEADER, INDEX};
 use sph_kernel::checkpoint::{header_len, record_len, MAGIC, VERSION};
 use sph_kernel::{Real, Sequential, Simulation};
@@ -790,21 +790,4 @@ pub fn run(args: &MeasureArgs) -> Result<Vec<PathBuf>, RunError> {
         written.push(path);
     }
     Ok(written)
-}
-
-/// The command: [`run`], a line per file written on stdout, errors on stderr with their exit
-/// status.
-pub fn command(args: &MeasureArgs) -> std::process::ExitCode {
-    match run(args) {
-        Ok(paths) => {
-            for p in paths {
-                out_line(&format!("wrote {}", p.display()));
-            }
-            std::process::ExitCode::SUCCESS
-        }
-        Err(e) => {
-            crate::output::io::err_line(&format!("error: {e}"));
-            std::process::ExitCode::from(e.exit_code())
-        }
-    }
 }
