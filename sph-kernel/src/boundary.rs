@@ -26,7 +26,7 @@
 //! edge walls it (no convex edge there, only the joint of the plate's top and the ramp).
 //!
 //! A plate below the bed (`top < 0`, a negative displacement) is the floor of a pit: SPEC 2.2
-//! mirrored ([`Walls::pit_ghosts`]). The bed beside the pit ([`region::BED`], the mirror of
+//! mirrored (`Walls::pit_ghosts`). The bed beside the pit ([`region::BED`], the mirror of
 //! TOP) is mirrored across the bed; in the pit below the bed (the face regions) across the
 //! pit's face and through the floor's concave corner; over the pit at or above the bed (the
 //! diagonal regions) through the rim, the bed's convex corner. Every particle over the pit

@@ -387,7 +387,7 @@ fn interpolate(t: &[f64], v: &[f64], at: f64) -> Option<f64> {
     crate::series::interpolate(t, v, at, Lerp::Weight)
 }
 
-/// RMS of `v(t_k) - v_k` over the data points `(t_k, v_k)` that [`interpolate`] can evaluate,
+/// RMS of `v(t_k) - v_k` over the data points `(t_k, v_k)` that `interpolate` can evaluate,
 /// and how many those were; `None` when there are none.
 pub fn rms_error(t: &[f64], v: &[f64], data: &[(f64, f64)]) -> Option<(f64, usize)> {
     let (mut s, mut n) = (0.0, 0usize);

@@ -32,22 +32,22 @@ use std::path::{Path, PathBuf};
 pub struct MeasureArgs {
     /// The run's output folder: its case.resolved.toml, snapshot_times.csv and snapshot CSVs.
     pub dir: PathBuf,
-    /// A gauge at x [m] (repeatable): the free-surface elevation by the run's gauges.detector
+    /// A gauge at x (m) (repeatable): the free-surface elevation by the run's gauges.detector
     /// and gauges.level. Without --gauge, --probe and --profile: the case's gauges and probes.
     #[arg(long = "gauge", value_name = "X", allow_negative_numbers = true)]
     pub gauges: Vec<String>,
-    /// A probe at the point X,Y [m] (repeatable), e.g. --probe 0.9,0.1.
+    /// A probe at the point X,Y (m) (repeatable), e.g. --probe 0.9,0.1.
     #[arg(long = "probe", value_name = "X,Y", allow_negative_numbers = true)]
     pub probes: Vec<String>,
-    /// Values at N points along the line from (X0, Y0) to (X1, Y1) [m], both ends included.
+    /// Values at N points along the line from (X0, Y0) to (X1, Y1) (m), both ends included.
     #[arg(long, value_name = "X0,Y0,X1,Y1,N", allow_negative_numbers = true)]
     pub profile: Option<String>,
     /// The fields of the probes and the profile, comma-separated: p (the probes' pressure
-    /// [Pa], as probes.csv), rho [kg/m^3], vx, vy [m/s] (Shepard interpolations), fill (the
+    /// (Pa), as probes.csv), rho (kg/m^3), vx, vy (m/s) (Shepard interpolations), fill (the
     /// kernel's fill, 1 in the bulk, about 1/2 on a wall).
     #[arg(long, value_name = "LIST", default_value = "p")]
     pub fields: String,
-    /// Only the snapshot of time T [s] (repeatable; its file snapshot_tT.csv, T to the
+    /// Only the snapshot of time T (s) (repeatable; its file snapshot_tT.csv, T to the
     /// millisecond). Default: every snapshot in snapshot_times.csv.
     #[arg(long = "at", value_name = "T", allow_negative_numbers = true)]
     pub at: Vec<String>,
