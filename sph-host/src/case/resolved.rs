@@ -101,9 +101,6 @@ pub fn resolved_table(
         t.insert(k.to_string(), v);
     };
     put("name", Value::String(case.name.clone()));
-    if let Some(m) = case.method {
-        put("method", Value::String(m.into()));
-    }
     let kind = match case.kind {
         CaseKind::StillWater => "still_water",
         CaseKind::FaultRupture => "fault_rupture",
@@ -280,15 +277,22 @@ pub fn resolved_table(
     put("run", table(run));
     put(
         "provenance",
-        table(vec![
-            ("version", Value::String(VERSION.into())),
-            ("commit", Value::String(COMMIT.into())),
-            ("numerics", Value::Integer(sph_kernel::NUMERICS.into())),
-            ("compiler", Value::String(COMPILER.into())),
-            ("precision", Value::String(precision.into())),
-            ("vector_path", Value::String(vector_path.into())),
-            ("source", Value::String(case.source.clone())),
-        ]),
+        table(
+            vec![
+                ("version", Value::String(VERSION.into())),
+                ("commit", Value::String(COMMIT.into())),
+                ("numerics", Value::Integer(sph_kernel::NUMERICS.into())),
+                ("compiler", Value::String(COMPILER.into())),
+                ("precision", Value::String(precision.into())),
+                ("vector_path", Value::String(vector_path.into())),
+                ("source", Value::String(case.source.clone())),
+            ]
+            .into_iter()
+            // The preset that filled some of the values above: a record, not a key to apply again
+            // (the values are all written out).
+            .chain(case.method.map(|m| ("method", Value::String(m.into()))))
+            .collect(),
+        ),
     );
     t
 }

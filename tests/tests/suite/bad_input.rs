@@ -600,7 +600,10 @@ fn an_unknown_viscosity_model_is_refused() {
 
 #[test]
 fn an_unknown_wall_method_is_refused() {
-    let (dir, case, _) = edited_case("method", "method = \"magic\"");
+    // `method =` is on two lines (the numerics preset and the walls'): edit the walls'.
+    let text = shipped_case().replacen("method = \"ghost\"", "method = \"magic\"", 1);
+    assert_ne!(text, shipped_case());
+    let (dir, case) = folder(&text, Some(&shipped_csv()));
     refused(dir.path(), &[&case], &case, "walls.method", &["ghost"]);
 }
 
@@ -871,9 +874,10 @@ fn a_csv_with_a_wrong_header_or_column_count_is_refused_naming_the_line() {
 
 #[test]
 fn a_csv_displacement_out_of_range_is_refused() {
-    // Negative (the plate would sink into the bed), and a rise through the water surface.
+    // A pit deeper than the water (the shipped case's depth is 0.3 m), and a rise through the
+    // water surface.
     for csv in [
-        "t,displacement\n0,0\n1,-0.01\n",
+        "t,displacement\n0,0\n1,-0.5\n",
         "t,displacement\n0,0\n1,0.5\n",
     ] {
         let (dir, case) = folder(&shipped_case(), Some(csv));
