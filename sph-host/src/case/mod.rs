@@ -530,8 +530,18 @@ fn parse_case_here(
     } else {
         format!("{source} (with --set)")
     };
-    // A method preset fills the keys the case and the overrides leave out.
-    let method = method::apply(&src, &mut table)?.map(|(p, _)| p.name);
+    // A method preset fills the keys the case and the overrides leave out. A resolved case
+    // has every value written and keeps the preset as a record in [provenance], which passes
+    // on unapplied (so its own resolved case is the same file).
+    let recorded = table
+        .get("provenance")
+        .and_then(|p| p.get("method"))
+        .and_then(|m| m.as_str())
+        .and_then(method::find)
+        .map(|p| p.name);
+    let method = method::apply(&src, &mut table)?
+        .map(|(p, _)| p.name)
+        .or(recorded);
     let cfg: CaseToml =
         serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
             let path = e.path().to_string();
