@@ -24,7 +24,10 @@ for i in "${!layers[@]}"; do
   for m in ${layers[$i]}; do level[$m]=$i; done
 done
 
-edges=$(
+# Every edge `from to` of the crate in the current folder: a file's top-level module (its
+# folder, or the file) names `crate::to` in code. Comments (// to the end of the line) are
+# dropped; lib.rs and main.rs are left out.
+crate_edges() {
   for f in $(find . -name '*.rs' | sort); do
     f=${f#./}
     case $f in
@@ -32,13 +35,14 @@ edges=$(
     esac
     from=${f%%/*}
     from=${from%.rs}
-    # Drop comments (// to the end of the line), then collect crate::<module>.
     sed -e 's#//.*##' "$f" | grep -oE '\bcrate::[a-z_]+' | sed 's/crate:://' | sort -u |
       while read -r to; do
         [ "$to" != "$from" ] && echo "$from $to"
       done
   done | sort -u
-)
+}
+
+edges=$(crate_edges)
 
 status=0
 for m in $(find . -mindepth 1 -maxdepth 1 \( -type d -o -name '*.rs' \) | sed 's#^\./##; s#\.rs$##' | sort); do
@@ -70,18 +74,7 @@ rm -f /tmp/imports.$$
 
 # The kernel: every edge, and no circle.
 cd ../../sph-kernel/src
-kedges=$(
-  for f in $(find . -name '*.rs' | sort); do
-    f=${f#./}
-    [ "$f" = lib.rs ] && continue
-    from=${f%%/*}
-    from=${from%.rs}
-    sed -e 's#//.*##' "$f" | grep -oE '\bcrate::[a-z_]+' | sed 's/crate:://' | sort -u |
-      while read -r to; do
-        [ "$to" != "$from" ] && echo "$from $to"
-      done
-  done | sort -u
-)
+kedges=$(crate_edges)
 if ! echo "$kedges" | tsort >/dev/null 2>/tmp/imports.$$; then
   echo "FAILED: the kernel's imports make a circle:" >&2
   cat /tmp/imports.$$ >&2

@@ -207,22 +207,14 @@ pub fn as_accurate(text: &str) -> String {
     };
     let table: toml::Table = text.parse().unwrap_or_default();
     let lines = crate::case::origin::key_lines(text);
-    let value = |key: &str| {
-        let mut v: Option<&toml::Value> = None;
-        let mut t = Some(&table);
-        for p in key.split('.') {
-            v = t.and_then(|t| t.get(p));
-            t = v.and_then(|v| v.as_table());
-        }
-        v.cloned()
-    };
     let drop: Vec<usize> = preset
         .values
         .iter()
         .filter(|(k, _)| preset.defining.contains(k))
         .filter_map(|(k, v)| {
             let want: toml::Table = format!("v = {v}").parse().ok()?;
-            let differs = value(k).is_some_and(|have| Some(&have) != want.get("v"));
+            let differs =
+                crate::case::method::get(&table, k).is_some_and(|have| Some(have) != want.get("v"));
             let line = lines.iter().find(|(l, _)| l == k)?.1;
             differs.then_some(line)
         })

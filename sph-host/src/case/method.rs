@@ -93,19 +93,14 @@ pub fn chosen(source: &str, table: &toml::Table) -> Result<Option<&'static Prese
     })
 }
 
-/// Whether the dotted `key` has a value in `table`.
-fn has(table: &toml::Table, key: &str) -> bool {
-    let mut t = table;
-    let mut parts = key.split('.').peekable();
-    while let Some(p) = parts.next() {
-        match (t.get(p), parts.peek()) {
-            (None, _) => return false,
-            (Some(_), None) => return true,
-            (Some(toml::Value::Table(inner)), Some(_)) => t = inner,
-            (Some(_), Some(_)) => return false,
-        }
-    }
-    false
+/// The value of the dotted `key` in `table`, if it has one.
+pub fn get<'t>(table: &'t toml::Table, key: &str) -> Option<&'t toml::Value> {
+    let (head, last) = key.rsplit_once('.').unwrap_or(("", key));
+    let inner = head
+        .split('.')
+        .filter(|p| !p.is_empty())
+        .try_fold(table, |t, p| t.get(p)?.as_table())?;
+    inner.get(last)
 }
 
 /// The keys of `preset` that `table` leaves out, with their values.
@@ -113,7 +108,7 @@ pub fn missing(preset: &'static Preset, table: &toml::Table) -> Vec<(&'static st
     preset
         .values
         .iter()
-        .filter(|(k, _)| !has(table, k))
+        .filter(|(k, _)| get(table, k).is_none())
         .map(|&(k, v)| (k, parse(v)))
         .collect()
 }
@@ -136,24 +131,10 @@ pub fn apply(
     let fill = missing(preset, table);
     let mut keys = Vec::with_capacity(fill.len());
     for (k, v) in fill {
-        let mut t = &mut *table;
-        let parts: Vec<&str> = k.split('.').collect();
-        for p in &parts[..parts.len() - 1] {
-            let entry = t
-                .entry(p.to_string())
-                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-            t = match entry {
-                toml::Value::Table(tt) => tt,
-                _ => {
-                    return Err(InputError {
-                        file: source.to_string(),
-                        key: p.to_string(),
-                        message: "expected a table".into(),
-                    })
-                }
-            };
-        }
-        t.insert(parts[parts.len() - 1].to_string(), v);
+        super::apply_override(table, k, v).map_err(|e| InputError {
+            file: source.to_string(),
+            ..e
+        })?;
         keys.push(k);
     }
     Ok(Some((preset, keys)))
