@@ -124,6 +124,33 @@ pub fn resolved_table(
         "density_bounds",
         floats(&[cfg.density_bounds.0, cfg.density_bounds.1]),
     );
+    numerics(cfg, &mut put);
+    walls_plate_ramp(cfg, motion_file, &mut put);
+    instruments_and_run(case, cfg, &mut put);
+    put(
+        "provenance",
+        table(
+            vec![
+                ("version", Value::String(VERSION.into())),
+                ("commit", Value::String(COMMIT.into())),
+                ("numerics", Value::Integer(sph_kernel::NUMERICS.into())),
+                ("compiler", Value::String(COMPILER.into())),
+                ("precision", Value::String(precision.into())),
+                ("vector_path", Value::String(vector_path.into())),
+                ("source", Value::String(case.source.clone())),
+            ]
+            .into_iter()
+            // The preset that filled some of the values above: a record, not a key to apply again
+            // (the values are all written out).
+            .chain(case.method.map(|m| ("method", Value::String(m.into()))))
+            .collect(),
+        ),
+    );
+    t
+}
+
+/// The numerics' tables: integrator, viscosity, XSPH, the density filter, density diffusion.
+fn numerics(cfg: &SceneConfig<'_>, put: &mut impl FnMut(&str, Value)) {
     let integrator = match cfg.integrator {
         Integrator::Euler => table(vec![("scheme", Value::String("euler".into()))]),
         Integrator::Verlet { euler_every } => table(vec![
@@ -184,6 +211,10 @@ pub fn resolved_table(
             ]),
         );
     }
+}
+
+/// The solid boundaries' tables: walls, the plate and the ramp.
+fn walls_plate_ramp(cfg: &SceneConfig<'_>, motion_file: &str, put: &mut impl FnMut(&str, Value)) {
     let method = match cfg.walls {
         WallMethod::Ghost => "ghost",
         WallMethod::Dummy => "dummy",
@@ -230,6 +261,10 @@ pub fn resolved_table(
             ]),
         );
     }
+}
+
+/// What the run records and how long it runs: gauges, the initial wave, probes, run.
+fn instruments_and_run(case: &Case, cfg: &SceneConfig<'_>, put: &mut impl FnMut(&str, Value)) {
     let mut gauges = vec![
         ("x", floats(cfg.gauges)),
         ("interval", Value::Float(cfg.gauge_interval)),
@@ -275,26 +310,6 @@ pub fn resolved_table(
         run.push(("max_steps", Value::Integer(m.min(i64::MAX as u64) as i64)));
     }
     put("run", table(run));
-    put(
-        "provenance",
-        table(
-            vec![
-                ("version", Value::String(VERSION.into())),
-                ("commit", Value::String(COMMIT.into())),
-                ("numerics", Value::Integer(sph_kernel::NUMERICS.into())),
-                ("compiler", Value::String(COMPILER.into())),
-                ("precision", Value::String(precision.into())),
-                ("vector_path", Value::String(vector_path.into())),
-                ("source", Value::String(case.source.clone())),
-            ]
-            .into_iter()
-            // The preset that filled some of the values above: a record, not a key to apply again
-            // (the values are all written out).
-            .chain(case.method.map(|m| ("method", Value::String(m.into()))))
-            .collect(),
-        ),
-    );
-    t
 }
 
 /// The text of `case.resolved.toml`: a comment header, then [`resolved_table`].
