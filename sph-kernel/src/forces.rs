@@ -1,15 +1,19 @@
 //! The neighbour loops: rates (continuity, momentum, XSPH), the Shepard filter, interpolation.
 //!
-//! The rates ([`rates_on`]) compute each fluid pair once for both particles: a particle `a`
-//! lists the fluid ahead of it in the 3x3 cell stencil (the rest of its cell and the cell to
-//! the right, then the row above) and all its boundary neighbours; each pair's terms go to
-//! `a`'s lanes and, for a fluid pair, b's share (the same continuity term, the opposite
-//! force) straight to b's slot. The fluid runs by strips of one cell row, even rows then odd
-//! ones: a strip writes only its row and the row above, so the strips of one phase never share
-//! a slot, and every slot receives its sums in one order fixed by the data, whatever the
-//! executor does (no atomics). `a`'s lanes use the lane-blocked order of [`crate::simd`]: its
-//! k-th neighbour from each source goes to lane `k % 8`, the lanes combined by one fixed tree,
-//! on every path.
+//! The rates ([`rates_on`]) compute each fluid pair once for both particles, by clusters: up
+//! to [`CLUSTER`] = 4 consecutive particles of one cell, from the cell's first, one register
+//! (or four lanes of the scalar reference). A cluster takes its candidates one at a time, each
+//! loaded once and broadcast against its members: the fluid ahead of its first member in the
+//! 3x3 cell stencil (the rest of its cell and the cell to the right, then the row above), each
+//! candidate a neighbour of the members before it within 2h, then the boundary points of the
+//! whole stencil. Each member sums its own terms in candidate order; a fluid candidate's
+//! shares (the same continuity term, the opposite force), combined over the members by the
+//! fixed tree `(l0 + l1) + (l2 + l3)` ([`crate::simd::tree4`]), go straight to its slot; when
+//! the cluster is done each member's sums go to its slot. No gathers and no lane-at-a-time
+//! writes: the members' fields are contiguous loads, a candidate's fields one load each.
+//! The fluid runs by strips of one cell row, even rows then odd ones: a strip writes only its
+//! row and the row above, so the strips of one phase never share a slot, and every slot
+//! receives its sums in one order fixed by the data, whatever the executor does (no atomics).
 //!
 //! The Shepard filter and the point interpolations gather instead: each particle sums over the
 //! whole stencil (the fluid runs of the three rows, then the boundary runs, each in cell order)
@@ -30,7 +34,7 @@ use crate::parallel::{Executor, Ranges, Sequential};
 use crate::particles::Deriv;
 use crate::real::{Arith, Real};
 use crate::scene::{DiffusionModel, ViscosityModel};
-use crate::simd::{filter, Checked, Lanes, List, OnLanes, Query, Source, BLOCK, CAP, PIECE};
+use crate::simd::{tree4, Checked, Lanes, OnLanes, BLOCK, CLUSTER};
 use crate::terms::{
     continuity, pressure, ArtificialViscosity, DiffusionTerm, MorrisViscosity, Neighbour,
     NoDiffusion, NoViscosity, NoXsph, Own, Pair, ViscosityTerm, Xsph, XsphTerm,
@@ -93,20 +97,6 @@ impl<R: Real> Points<'_, R> {
     #[inline(always)]
     pub fn mass(&self, j: usize, m0: R) -> R {
         self.m.get(j).copied().unwrap_or(m0)
-    }
-
-    /// The masses of the points `idx[at..at + L::WIDTH]` on lanes (an index past the end reads
-    /// the last point, as [`Lanes::gather`] does), `m0` in every lane when they carry none.
-    #[inline(always)]
-    fn masses<L: Lanes<R = R>>(&self, m0: R, idx: &[u32], at: usize) -> L {
-        let Some(last) = self.m.len().checked_sub(1) else {
-            return L::splat(m0);
-        };
-        let mut lanes = [m0; crate::simd::BLOCK];
-        for (l, v) in lanes.iter_mut().enumerate().take(L::WIDTH) {
-            *v = self.m[(idx[at + l] as usize).min(last)];
-        }
-        L::load_exact(&lanes[..L::WIDTH])
     }
 }
 
@@ -377,7 +367,19 @@ struct RatesOp<'g, 'n, 's, R: Real, V, X, D> {
     xs_out: (&'g mut [R], &'g mut [R]),
 }
 
-/// A particle's lane partial sums (one value of `L` covers `L::WIDTH` lanes).
+/// One register of a cluster's particles: their positions and what the pair terms read of
+/// them, and the support each lane sees (`4 h^2`, 0 in the lanes past the cluster, which hold
+/// a copy of its first particle: finite values that are never a neighbour).
+#[derive(Clone, Copy)]
+struct Members<L> {
+    x: L,
+    y: L,
+    own: Own<L>,
+    s2: L,
+}
+
+/// A register of a cluster's partial sums, one particle a lane, each summed in the order of
+/// its candidates.
 #[derive(Clone, Copy)]
 struct Sums<L> {
     drho: L,
@@ -395,162 +397,359 @@ impl<L: Lanes> Sums<L> {
             xs: (z, z),
         }
     }
-
-    /// Quantity `k`: 0 drho, 1 and 2 the acceleration, 3 and 4 the XSPH sum.
-    #[inline(always)]
-    fn part(&self, k: usize) -> L {
-        match k {
-            0 => self.drho,
-            1 => self.acc.0,
-            2 => self.acc.1,
-            3 => self.xs.0,
-            _ => self.xs.1,
-        }
-    }
 }
 
-/// The eight lane partials of quantity `k` ([`Sums::part`]) of a particle's sums, combined by
-/// the fixed tree. (An index, not a closure: a closure would be compiled apart, without the
-/// vector path's target features.)
-#[inline(always)]
-fn combine<L: Lanes>(sums: &L::Block<Sums<L>>, k: usize) -> L::R {
-    let mut regs = L::block(L::splat(L::R::ZERO));
-    for (r, s) in regs.as_mut().iter_mut().zip(sums.as_ref()) {
-        *r = s.part(k);
-    }
-    L::tree(&regs)
-}
-
-/// What one register of pairs gives b: its density rate, the pair's force (b gains it) and the
-/// XSPH value (b's sum gains it).
+/// What one register of pairs gives the candidate b: its density rate, the pairs' force (b
+/// gains it) and the XSPH value (b's sum gains it), one cluster member a lane (0 in the lanes
+/// that are not b's neighbours).
+#[derive(Clone, Copy)]
 struct Back<L> {
     drho: L,
     force: (L, L),
     xs: (L, L),
 }
 
+/// The first `n` (`1..=BLOCK`) values of `field` from `s` as one register per
+/// `L::WIDTH`, lanes past `n` holding `field[s]`.
+#[inline(always)]
+fn cluster_lanes<L: Lanes>(field: &[L::R], s: usize, n: usize, r: usize) -> L {
+    let w = L::WIDTH;
+    if let Some(run) = field.get(s + r * w..s + r * w + w) {
+        if r * w + w <= n {
+            return L::load_exact(run);
+        }
+    }
+    let first = field.get(s).copied().unwrap_or(L::R::ZERO);
+    let mut t = [first; BLOCK];
+    for (l, v) in t.iter_mut().enumerate().take(w) {
+        if r * w + l < n {
+            *v = field.get(s + r * w + l).copied().unwrap_or(first);
+        }
+    }
+    L::load_exact(&t[..w])
+}
+
 impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
     RatesOp<'_, '_, '_, R, V, X, D>
 {
-    /// Adds the neighbours of `list` (from source `pts`) to `sums` a block at a time: all of
-    /// them if `all`, else the whole blocks, keeping the rest in the list. With `BACK` (the
-    /// fluid's forward neighbours) each pair's share of b is added to b's slot, lane by lane in
-    /// list order.
+    /// The pairs of the cluster's members (`c`, each lane seeing the support `s2`) with
+    /// candidate `j` of `run`: each member with `|r_ab|^2` below its `s2` adds the pair's
+    /// terms to its lane of `sums`; with `BACK` (a fluid candidate, slot `run.first + j`) the
+    /// pairs' shares of b, combined over the members by the fixed tree, go to b's slot.
     #[inline(always)]
-    fn sum_blocks<L: Lanes<R = R>, const BACK: bool>(
+    fn candidate<L: Lanes<R = R>, const U: usize, const BACK: bool>(
         &mut self,
-        list: &mut List,
-        pts: &Points<'_, R>,
-        (a, (xa, ya)): (&Own<L>, (L, L)),
-        sums: &mut L::Block<Sums<L>>,
-        all: bool,
+        (c, s2): (&[Members<L>; U], &[L; U]),
+        run: &Run<'_, R>,
+        j: usize,
+        sums: &mut [Sums<L>; U],
     ) {
-        let end = if all { list.n } else { list.n / BLOCK * BLOCK };
+        let (xj, yj) = (run.x[j], run.y[j]);
+        let (xb, yb) = (L::splat(xj), L::splat(yj));
+        let zero = L::splat(R::ZERO);
+        let mut near = [Seen {
+            rx: zero,
+            ry: zero,
+            r2: zero,
+            hit: L::first(1),
+            bits: 0,
+        }; U];
+        let mut any = 0;
+        for ((n, m), s2) in near.iter_mut().zip(c).zip(s2) {
+            let (rx, ry) = (m.x - xb, m.y - yb);
+            let r2 = rx * rx + ry * ry;
+            let hit = r2.lt(*s2);
+            let bits = L::bits(hit);
+            *n = Seen {
+                rx,
+                ry,
+                r2,
+                hit,
+                bits,
+            };
+            any |= bits;
+        }
+        if any == 0 {
+            return;
+        }
         let k = self.nb.kernel;
-        let m0 = self.nb.m;
-        let src = Source::new((pts.x, pts.y), pts.rho, pts.p, (pts.vx, pts.vy));
-        let mut b0 = 0;
-        while b0 < end {
-            let valid = end - b0;
-            for (sb, sum) in sums.as_mut().iter_mut().enumerate() {
-                let lo = sb * L::WIDTH;
-                if lo >= valid {
-                    break;
-                }
-                let at = b0 + lo;
-                let lanes = valid - lo;
-                let g = L::gather(&src, &list.idx, at);
-                let m = pts.masses::<L>(m0, &list.idx, at);
-                // The lanes past the list get mass 0, so every term they give is +-0 (each
-                // term is a multiple of m_b, of finite fields: the gather reads real points),
-                // and adding +-0 leaves a lane sum as it is (a sum that starts at +0 is never
-                // -0 under rounding to nearest): the bits of the reference, which has no such
-                // lanes.
-                let m = if lanes >= L::WIDTH {
-                    m
-                } else {
-                    L::select(L::first(lanes), m, L::splat(R::ZERO))
+        let mb = L::splat(run.m.get(j).copied().unwrap_or(self.nb.m));
+        let (rho, p) = (L::splat(run.rho[j]), L::splat(run.p[j]));
+        let (vx, vy) = (L::splat(run.vx[j]), L::splat(run.vy[j]));
+        let mut back = [Back {
+            drho: zero,
+            force: (zero, zero),
+            xs: (zero, zero),
+        }; U];
+        for (((n, m), sum), bk) in near.iter().zip(c).zip(sums.iter_mut()).zip(&mut back) {
+            if n.bits == 0 {
+                continue;
+            }
+            // The lanes that are not b's neighbours get mass 0, so every term they give is
+            // +-0 (each term is a multiple of m_b, of finite fields), and adding +-0 leaves a
+            // sum as it is (a sum that starts at +0 is never -0 under rounding to nearest):
+            // the bits of the reference, which adds only the neighbours.
+            let b = Neighbour {
+                rx: n.rx,
+                ry: n.ry,
+                r2: n.r2,
+                m: L::select(n.hit, mb, zero),
+                rho,
+                p,
+                vx,
+                vy,
+            };
+            let a = &m.own;
+            let pr = Pair::new(&k, a, &b);
+            let cont = continuity(&pr);
+            let mut drho = cont;
+            self.diff.add(a, &pr, &mut drho);
+            let mut force = pressure(a, &pr);
+            self.visc.add(&pr, &mut force);
+            let xs = self.xsph.value(&k, &pr);
+            sum.drho = sum.drho + drho;
+            sum.acc = (sum.acc.0 - force.0, sum.acc.1 - force.1);
+            if X::ON {
+                sum.xs = (sum.xs.0 - xs.0, sum.xs.1 - xs.1);
+            }
+            if BACK {
+                let mut drho_b = cont;
+                self.diff.add_back(a, &pr, &mut drho_b);
+                *bk = Back {
+                    drho: drho_b,
+                    force,
+                    xs,
                 };
-                // As the filter computed them (`simd::filter`): the same bits.
-                let (rx, ry) = (xa - g.x, ya - g.y);
-                let b = Neighbour {
-                    rx,
-                    ry,
-                    r2: rx * rx + ry * ry,
-                    m,
-                    rho: g.rho,
-                    p: g.p,
-                    vx: g.vx,
-                    vy: g.vy,
-                };
-                let pr = Pair::new(&k, a, &b);
-                let c = continuity(&pr);
-                let mut drho = c;
-                self.diff.add(a, &pr, &mut drho);
-                let mut force = pressure(a, &pr);
-                self.visc.add(&pr, &mut force);
-                let xs = self.xsph.value(&k, &pr);
-                sum.drho = sum.drho + drho;
-                sum.acc = (sum.acc.0 - force.0, sum.acc.1 - force.1);
-                if X::ON {
-                    sum.xs = (sum.xs.0 - xs.0, sum.xs.1 - xs.1);
-                }
-                if BACK {
-                    let mut drho_b = c;
-                    self.diff.add_back(a, &pr, &mut drho_b);
-                    let back = Back {
-                        drho: drho_b,
-                        force,
-                        xs,
-                    };
-                    self.scatter::<L>(&list.idx[at..], lanes.min(L::WIDTH), &back);
+            }
+        }
+        if BACK {
+            let i = (run.first + j).wrapping_sub(self.w0);
+            if let Some(o) = self.out.get_mut(i) {
+                L::add_shares(o, (&part(&back, 0), &part(&back, 1), &part(&back, 2)));
+            }
+            if X::ON {
+                if let (Some(x), Some(y)) = (self.xs_out.0.get_mut(i), self.xs_out.1.get_mut(i)) {
+                    *x += tree4(&part(&back, 3));
+                    *y += tree4(&part(&back, 4));
                 }
             }
-            b0 += BLOCK;
         }
-        list.keep_from(end);
     }
+}
 
-    /// Adds the first `n` lanes of `back` to the slots of the neighbours `idx[..n]`, in lane
-    /// order.
+/// A candidate as each register of a cluster sees it: `r_ab`, `|r_ab|^2`, and which members
+/// have it as a neighbour (as a mask and as bits).
+#[derive(Clone, Copy)]
+struct Seen<L: Lanes> {
+    rx: L,
+    ry: L,
+    r2: L,
+    hit: L::Mask,
+    bits: u32,
+}
+
+/// A run of candidates of one source, every field cut to the run's length.
+struct Run<'r, R> {
+    /// The slot of the run's first point in its source.
+    first: usize,
+    x: &'r [R],
+    y: &'r [R],
+    rho: &'r [R],
+    p: &'r [R],
+    vx: &'r [R],
+    vy: &'r [R],
+    /// Masses, or empty when every point has the scene's.
+    m: &'r [R],
+}
+
+impl<'r, R> Run<'r, R> {
+    /// The points `lo..hi` of `pts` (none if the run leaves the source).
     #[inline(always)]
-    fn scatter<L: Lanes<R = R>>(&mut self, idx: &[u32], n: usize, back: &Back<L>) {
-        let shares = (back.drho, back.force.0, back.force.1);
-        let xs = if X::ON {
-            Some((&mut *self.xs_out.0, &mut *self.xs_out.1, back.xs))
-        } else {
-            None
+    fn of(pts: &Points<'r, R>, (lo, hi): (usize, usize)) -> Self {
+        let cut = |f: &'r [R]| f.get(lo..hi).unwrap_or(&[]);
+        let x = cut(pts.x);
+        let n = x.len();
+        let part = |f: &'r [R]| cut(f).get(..n).unwrap_or(&[]);
+        let (y, rho, p) = (part(pts.y), part(pts.rho), part(pts.p));
+        let (vx, vy) = (part(pts.vx), part(pts.vy));
+        let n = [y.len(), rho.len(), p.len(), vx.len()]
+            .into_iter()
+            .fold(vy.len(), usize::min);
+        Run {
+            first: lo,
+            x: &x[..n],
+            y: &y[..n],
+            rho: &rho[..n],
+            p: &p[..n],
+            vx: &vx[..n],
+            vy: &vy[..n],
+            m: pts.m.get(lo..hi).unwrap_or(&[]),
+        }
+    }
+}
+
+/// Quantity `k` of b's share (0 drho, 1 and 2 the force, 3 and 4 the XSPH value), a member a
+/// lane. (An index, not a closure: a closure would be compiled apart, without the vector path's
+/// target features.)
+#[inline(always)]
+fn part<L: Lanes, const U: usize>(back: &[Back<L>; U], k: usize) -> [L; U] {
+    let mut regs = [L::splat(L::R::ZERO); U];
+    for (r, b) in regs.iter_mut().zip(back) {
+        *r = match k {
+            0 => b.drho,
+            1 => b.force.0,
+            2 => b.force.1,
+            3 => b.xs.0,
+            _ => b.xs.1,
         };
-        L::add_to_slots((self.out, xs), idx, self.w0, n, shares);
     }
+    regs
+}
 
-    /// Lists the neighbours of `q` in the runs of one source and adds them to `sums` (with
-    /// `BACK`, b's share to b's slot): the source's neighbours are dealt from lane 0.
+impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
+    RatesOp<'_, '_, '_, R, V, X, D>
+{
+    /// The rates of one cluster, the `len` (`1..=BLOCK`) fluid particles from slot `s` of one
+    /// cell: its members' pairs with the fluid ahead of them (the members after them, the
+    /// rest of the cell and the cell to the right, the row above; b's shares to b's slot) and
+    /// with the boundary points of the stencil, then each member's sums added to its slot.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn source<L: Lanes<R = R>, const BACK: bool>(
+    fn cluster<L: Lanes<R = R>, const U: usize>(
         &mut self,
-        list: &mut List,
-        pts: &Points<'_, R>,
-        runs: &[(usize, usize)],
-        tags: Option<&[u8]>,
-        (q, a, pos): (&Query<R>, &Own<L>, (L, L)),
-        sums: &mut L::Block<Sums<L>>,
+        s: usize,
+        len: usize,
+        rows: &StencilRows,
     ) {
-        list.n = 0;
-        for &(lo, hi) in runs {
-            let mut j = lo;
-            while j < hi {
-                let e = hi.min(j + PIECE);
-                if list.n > CAP - PIECE {
-                    self.sum_blocks::<L, BACK>(list, pts, (a, pos), sums, false);
-                }
-                filter::<L>(q, pts.x, pts.y, tags, (j, e), list);
-                j = e;
+        let nb = self.nb;
+        let f = &nb.fluid;
+        let w = L::WIDTH;
+        let zero = L::splat(R::ZERO);
+        let support = L::splat(nb.kernel.support2);
+        let mut c = [Members {
+            x: zero,
+            y: zero,
+            own: Own {
+                rho: zero,
+                p: zero,
+                vx: zero,
+                vy: zero,
+            },
+            s2: zero,
+        }; U];
+        let mut s2 = [zero; U];
+        for (r, (m, s2)) in c.iter_mut().zip(&mut s2).enumerate() {
+            *m = Members {
+                x: cluster_lanes::<L>(f.x, s, len, r),
+                y: cluster_lanes::<L>(f.y, s, len, r),
+                own: Own {
+                    rho: cluster_lanes::<L>(f.rho, s, len, r),
+                    p: cluster_lanes::<L>(f.p, s, len, r),
+                    vx: cluster_lanes::<L>(f.vx, s, len, r),
+                    vy: cluster_lanes::<L>(f.vy, s, len, r),
+                },
+                s2: first_lanes::<L>(len.saturating_sub(r * w), support),
+            };
+            *s2 = m.s2;
+        }
+        let mut sums = [Sums::<L>::zero(); U];
+        // The members ahead of each other: member d is a neighbour candidate of the members
+        // before it.
+        let members = Run::of(f, (s, s + len));
+        for d in 1..members.x.len() {
+            let mut before = [zero; U];
+            for (r, (v, m)) in before.iter_mut().zip(&c).enumerate() {
+                *v = first_lanes::<L>(d.saturating_sub(r * w), m.s2);
+            }
+            self.candidate::<L, U, true>((&c, &before), &members, d, &mut sums);
+        }
+        // The rest of the cell and the cell to the right (one run), then the row above.
+        let own_row = rows.fluid[1].1.max(s + len);
+        for span in [(s + len, own_row), rows.fluid[2]] {
+            let run = Run::of(f, span);
+            for j in 0..run.x.len() {
+                self.candidate::<L, U, true>((&c, &s2), &run, j, &mut sums);
             }
         }
-        self.sum_blocks::<L, BACK>(list, pts, (a, pos), sums, true);
+        // The boundary points of the whole stencil; a tagged one only for its region's members.
+        let mut region = [0u8; BLOCK];
+        for (l, g) in region.iter_mut().enumerate().take(len) {
+            *g = nb.region.get(s + l).copied().unwrap_or(0);
+        }
+        for &span in &rows.bnd {
+            let run = Run::of(&nb.bnd, span);
+            let tags = nb.bnd_tag.get(span.0..span.1).unwrap_or(&[]);
+            for j in 0..run.x.len() {
+                match tags.get(j).copied().unwrap_or(0) {
+                    0 => self.candidate::<L, U, false>((&c, &s2), &run, j, &mut sums),
+                    t => {
+                        let seen = region_lanes::<L, U>(&region[..len], t, nb.kernel.support2);
+                        self.candidate::<L, U, false>((&c, &seen), &run, j, &mut sums);
+                    }
+                }
+            }
+        }
+        // Each member's sums to its slot.
+        for (r, sum) in sums.iter().enumerate() {
+            let mut t = [[R::ZERO; BLOCK]; 5];
+            sum.drho.store(&mut t[0]);
+            sum.acc.0.store(&mut t[1]);
+            sum.acc.1.store(&mut t[2]);
+            if X::ON {
+                sum.xs.0.store(&mut t[3]);
+                sum.xs.1.store(&mut t[4]);
+            }
+            let [d, ax, ay, xx, xy] = t;
+            let lanes = d.into_iter().zip(ax).zip(ay).zip(xx).zip(xy);
+            for (l, ((((d, ax), ay), xx), xy)) in
+                lanes.enumerate().take(w.min(len.saturating_sub(r * w)))
+            {
+                let i = (s + r * w + l).wrapping_sub(self.w0);
+                if let Some(o) = self.out.get_mut(i) {
+                    o.drho += d;
+                    o.ax += ax;
+                    o.ay += ay;
+                }
+                if X::ON {
+                    if let (Some(x), Some(y)) = (self.xs_out.0.get_mut(i), self.xs_out.1.get_mut(i))
+                    {
+                        *x += xx;
+                        *y += xy;
+                    }
+                }
+            }
+        }
     }
+}
+
+/// `v` in the lanes below `n`, 0 in the others (every lane when `n >= L::WIDTH`, none when
+/// `n == 0`).
+#[inline(always)]
+fn first_lanes<L: Lanes>(n: usize, v: L) -> L {
+    let zero = L::splat(L::R::ZERO);
+    if n == 0 {
+        zero
+    } else if n >= L::WIDTH {
+        v
+    } else {
+        L::select(L::first(n), v, zero)
+    }
+}
+
+/// The support `s2` in the lanes of the members of region `t` (`region` holds the cluster's
+/// members), 0 in the others, as the registers of a block.
+#[inline(always)]
+fn region_lanes<L: Lanes, const U: usize>(region: &[u8], t: u8, s2: L::R) -> [L; U] {
+    let mut lanes = [L::R::ZERO; BLOCK];
+    for (v, &g) in lanes.iter_mut().zip(region) {
+        if g == t {
+            *v = s2;
+        }
+    }
+    let mut regs = [L::splat(L::R::ZERO); U];
+    for (r, v) in regs.iter_mut().enumerate() {
+        *v = L::load_exact(&lanes[r * L::WIDTH..(r + 1) * L::WIDTH]);
+    }
+    regs
 }
 
 impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>> OnLanes<R>
@@ -561,56 +760,23 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>> OnLanes<
     #[inline(always)]
     fn go<L: Lanes<R = R>>(mut self) {
         let nb = self.nb;
-        let f = &nb.fluid;
         let (s0, s1) = self.slots;
         if s0 >= s1 {
             return;
         }
-        let mut list = List::new();
         let mut rows = StencilRows::at(nb, s0);
-        for s in s0..s1 {
+        let mut s = s0;
+        while s < s1 {
             rows.advance(nb, s);
-            let a = Own {
-                rho: L::splat(f.rho[s]),
-                p: L::splat(f.p[s]),
-                vx: L::splat(f.vx[s]),
-                vy: L::splat(f.vy[s]),
-            };
-            let pos = (L::splat(f.x[s]), L::splat(f.y[s]));
-            let q = Query {
-                x: f.x[s],
-                y: f.y[s],
-                support2: nb.kernel.support2,
-                region: nb.region[s],
-            };
-            let mut sums = L::block(Sums::<L>::zero());
-            // The fluid ahead of s in the stencil: the rest of its cell and the cell to the
-            // right (one run), then the row above; each pair once, b's share to b.
-            let own_row = rows.fluid[1].1.max(s + 1);
-            let ahead = [(s + 1, own_row), rows.fluid[2]];
-            self.source::<L, true>(&mut list, &nb.fluid, &ahead, None, (&q, &a, pos), &mut sums);
-            let bnd_runs = rows.bnd;
-            let tags = Some(nb.bnd_tag);
-            self.source::<L, false>(
-                &mut list,
-                &nb.bnd,
-                &bnd_runs,
-                tags,
-                (&q, &a, pos),
-                &mut sums,
-            );
-            let i = s - self.w0;
-            if let Some(o) = self.out.get_mut(i) {
-                o.drho += combine::<L>(&sums, 0);
-                o.ax += combine::<L>(&sums, 1);
-                o.ay += combine::<L>(&sums, 2);
+            let cell_end = nb.cell_start.get(rows.cell + 1).map_or(s1, |&e| e as usize);
+            let len = cell_end.min(s1).saturating_sub(s).clamp(1, CLUSTER);
+            // One register holds a cluster, or CLUSTER registers of one lane (the reference).
+            if L::WIDTH == 1 {
+                self.cluster::<L, CLUSTER>(s, len, &rows);
+            } else {
+                self.cluster::<L, 1>(s, len, &rows);
             }
-            if X::ON {
-                if let (Some(x), Some(y)) = (self.xs_out.0.get_mut(i), self.xs_out.1.get_mut(i)) {
-                    *x += combine::<L>(&sums, 3);
-                    *y += combine::<L>(&sums, 4);
-                }
-            }
+            s += len;
         }
     }
 }
@@ -663,16 +829,17 @@ pub struct Terms<R> {
 /// once for both particles, on `exec`'s threads; the same bits for any executor and on every
 /// vector path.
 ///
-/// The order of sums: the fluid goes by strips of one cell row, the even rows first, then the
-/// odd ones; each strip's particles in slot order. A particle `a` lists its fluid neighbours
-/// ahead of it in the stencil (the rest of its cell and the cell to the right, then the three
-/// cells of the row above, in slot order), then its boundary neighbours (the whole stencil);
-/// their terms go to `a`'s lanes (the k-th neighbour of each source to lane `k % 8`), and each
-/// fluid pair's share of `b` is added to `b`'s slot at once. When `a` is done its lanes,
-/// combined by the fixed tree, are added to its slot. A slot therefore receives its sums in
-/// one order fixed by the data: the pairs of the particles before it in its strip, its own,
-/// and those of the strip below, in the order the two phases run them. A strip writes only its
-/// row and the row above, so the strips of one phase never share a slot: no atomics.
+/// The order of sums (numerics 3): the fluid goes by strips of one cell row, the even rows
+/// first, then the odd ones; each strip's particles in slot order by clusters of up to
+/// [`CLUSTER`] consecutive particles of one cell. A cluster takes the fluid ahead of its first
+/// member (the rest of its cell and the cell to the right, then the three cells of the row
+/// above, in slot order), each candidate a neighbour of the members before it within 2h, then
+/// the boundary points of the whole stencil (a tagged one only for the members of its region).
+/// Each member sums its terms in that order; a fluid candidate's shares from the members,
+/// combined by `(l0 + l1) + (l2 + l3)` (0 in the lanes of members it is not a neighbour of),
+/// are added to its slot at once; when the cluster is done each member's sums are added to its
+/// slot. A slot therefore receives its sums in one order fixed by the data. A strip writes
+/// only its row and the row above, so the strips of one phase never share a slot: no atomics.
 pub fn rates_on<R: Real, E: Executor>(
     exec: &E,
     nb: &Neighbourhood<'_, R>,
@@ -767,7 +934,7 @@ fn with_diffusion<R: Real, D: DiffusionTerm<R>>(
             out,
             xs_out,
         };
-        R::on_lanes(path, op)
+        R::on_lanes(path.for_clusters(), op)
     }
     let (s, w, o, x) = (slots, w0, out, xs_out);
     match (terms.visc, terms.xsph) {

@@ -72,7 +72,7 @@ pub mod wendland;
 /// pair loop, other arithmetic) bumps it, re-blesses the golden files in the same commit and says
 /// in its message why and by how much the results moved. Results, checkpoints and sweep points
 /// record it; a checkpoint or a sweep point of another version is not reused.
-pub const NUMERICS: u32 = 2;
+pub const NUMERICS: u32 = 3;
 
 pub use error::{CheckpointError, Error, Quantity, SceneError};
 pub use fixed_point::Fx;

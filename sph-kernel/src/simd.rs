@@ -1,15 +1,16 @@
-//! Vector paths of the pair loop: the lane-blocked order of sums, the arithmetic on lanes, and
+//! Vector paths of the pair loop: the clusters' order of sums, the arithmetic on lanes, and
 //! the instruction set chosen once per run.
 //!
 //! # The order of sums
-//! A particle's listed neighbours come in one fixed order (the fluid ahead of it in the
-//! stencil, then its boundary runs; [`crate::forces`]). They are dealt into [`BLOCK`] = 8
-//! lanes: the k-th fluid neighbour goes to lane `k % 8`, and so does the k-th boundary
-//! neighbour. Each lane keeps its own partial sums, and the eight partials are combined by one
-//! fixed tree, `((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))` ([`tree`]). `BLOCK` is a
-//! constant of the code, not the CPU's vector width, so the order is a function of the data
-//! alone. A fluid pair's share of the neighbour is added to the neighbour's slot lane by lane,
-//! in list order (the lanes of one register are distinct neighbours), on every path alike.
+//! The pair loop ([`crate::forces`]) takes the fluid by clusters of up to [`CLUSTER`] = 4
+//! consecutive particles of one cell, each against its candidates one at a time: each member
+//! sums its own terms in candidate order, and a candidate's shares from the members are
+//! combined by one fixed tree, `(l0 + l1) + (l2 + l3)` ([`tree4`]). `CLUSTER` is a constant
+//! of the code, not the CPU's vector width, so the order is a function of the data alone: a
+//! cluster is one register of AVX2 f64 (AVX-512 runs the AVX2 lanes for it), the first four
+//! lanes of an AVX2 f32 register, or four lanes of one on the scalar reference. A member that
+//! is not a candidate's neighbour gets mass 0 in that lane, so its terms are +-0 and leave
+//! every sum as the reference, which adds only the neighbours, has it.
 //!
 //! # Same bits on every path
 //! Every path computes the same partial sums with the same `+ - * /` and square roots, lane
@@ -26,13 +27,6 @@
 //! - [`VectorPath::Avx512`]: eight f64 lanes, one register a block; f32 as on AVX2 (a block
 //!   of eight f32 is one AVX register).
 //!
-//! A path has two stages per particle and source: the candidates of each stencil run are
-//! tested (`r^2 < 4 h^2` and visibility) a register at a time and the neighbours' indices
-//! compacted into a [`List`] (a compress instruction, or a permutation table on AVX2), then the
-//! list is taken a block at a time: the neighbours' fields gathered, `r_ab` and `|r_ab|^2`
-//! computed again by the filter's own operations (the same bits), the terms computed and added
-//! to the lane sums (the last block's missing lanes are masked, never added).
-//!
 //! # Safety
 //! This module holds the pair loop's audited `unsafe`, in `mod x86`. Its intrinsics need AVX2
 //! or AVX-512F; their lane types have private fields, are named nowhere outside this module,
@@ -40,23 +34,22 @@
 //! with a [`Checked`] path, made only by [`VectorPath::check`] after the CPU itself said it has
 //! every feature those functions enable or imply and the OS saves their registers
 //! ([`CpuWords::allow`]), or when the build itself enables every one of them. Memory is
-//! touched only through bounds-checked slices of exactly one register's length, by gathers
-//! whose indices are first clamped to the slice, or through one bounds-checked `&mut Deriv`
-//! (b's share of a pair, `repr(C)`: its three fields at known offsets).
+//! touched only through bounds-checked slices of exactly one register's length, or through one
+//! bounds-checked `&mut Deriv` (a candidate's shares, `repr(C)`: its three fields at known
+//! offsets).
 
 use crate::arith::Arith;
 use crate::particles::Deriv;
 use core::ops::{Add, Div, Mul, Sub};
 
-/// Lanes of the lane-blocked order of sums (see the module documentation).
+/// Lanes of the widest register (eight f64 of AVX-512, eight f32 of AVX2): the size of the
+/// scratch arrays a register is stored to.
 pub const BLOCK: usize = 8;
 
-/// Candidates one [`filter`] call may test (the caller empties the list first when it
-/// has less room than that).
-pub const PIECE: usize = 64;
-
-/// Neighbours a [`List`] holds before it is emptied (plus one register of slack for stores).
-pub const CAP: usize = 128;
+/// Members of a cluster: the pair loop takes up to this many consecutive fluid particles of one
+/// cell together ([`crate::forces`]); a candidate's shares from them are combined by
+/// [`tree4`]. A constant of the code, not the CPU's vector width.
+pub const CLUSTER: usize = 4;
 
 /// An instruction set for the pair loop (all give the same bits; see the module documentation).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -116,92 +109,28 @@ impl Checked {
     pub const fn path(self) -> VectorPath {
         self.0
     }
+
+    /// The path the pair loop's clusters run on: AVX-512's is AVX2's (a cluster fills one
+    /// register of four f64 lanes; the AVX-512 check covers every feature of AVX2).
+    pub const fn for_clusters(self) -> Checked {
+        match self.0 {
+            VectorPath::Avx512 => Checked(VectorPath::Avx2),
+            p => Checked(p),
+        }
+    }
 }
 
-/// Combines the eight lane partials of a sum in the one fixed order.
+/// The first [`CLUSTER`] lanes of `regs` (one register of four or more lanes, or four of one)
+/// combined by the fixed tree `(l0 + l1) + (l2 + l3)`.
 #[inline(always)]
-pub fn tree<R: Arith>(s: [R; BLOCK]) -> R {
-    ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]))
-}
-
-/// One particle's view of its candidates: where it is, how far it sees, its region.
-#[derive(Clone, Copy, Debug)]
-pub struct Query<R> {
-    /// Position \[m\].
-    pub x: R,
-    /// Position \[m\].
-    pub y: R,
-    /// The support radius squared, `4 h^2` \[m^2\].
-    pub support2: R,
-    /// The particle's region (a boundary point tagged `k != 0` is seen only by region `k`).
-    pub region: u8,
-}
-
-/// A particle's neighbours from one source, compacted: each neighbour's index in the source.
-/// (Only the index: the block gathers the position again and recomputes `r_ab` and `|r_ab|^2`
-/// with the filter's own operations, which is cheaper than compacting three more registers.)
-pub struct List {
-    /// Neighbours held.
-    pub n: usize,
-    /// Index of b in its source.
-    pub idx: [u32; CAP + BLOCK],
-}
-
-impl List {
-    /// An empty list.
-    pub fn new() -> Self {
-        List {
-            n: 0,
-            idx: [0; CAP + BLOCK],
+pub fn tree4<L: Lanes>(regs: &[L]) -> L::R {
+    let mut t = [L::R::ZERO; BLOCK];
+    for (r, v) in regs.iter().enumerate().take(CLUSTER) {
+        if (r + 1) * L::WIDTH <= BLOCK {
+            v.store(&mut t[r * L::WIDTH..]);
         }
     }
-
-    /// Moves the entries from `from` on to the front (after the blocks before it were summed).
-    #[inline(always)]
-    pub fn keep_from(&mut self, from: usize) {
-        let n = self.n;
-        if from >= n {
-            self.n = 0;
-            return;
-        }
-        self.idx.copy_within(from..n, 0);
-        self.n = n - from;
-    }
-}
-
-impl Default for List {
-    fn default() -> Self {
-        Self::new()
-    }
-}
-
-/// Which of the candidates `j..j + 8` of a boundary run a particle of region `region` may see
-/// (bit `l` for candidate `j + l`; candidates past `tags` count as unseen). Eight bytes at once:
-/// a byte of `v` is non-zero iff the top bit of `((v & 0x7f..) + 0x7f..) | v` is set there.
-#[inline(always)]
-fn visible(tags: &[u8], j: usize, region: u8) -> u32 {
-    let v = match tags.get(j..j + 8) {
-        Some(t) => u64::from_le_bytes(t.try_into().unwrap_or([0xff; 8])),
-        None => {
-            let mut b = [0xffu8; 8];
-            for (l, b) in b.iter_mut().enumerate() {
-                if let Some(&t) = tags.get(j + l) {
-                    *b = t;
-                }
-            }
-            u64::from_le_bytes(b)
-        }
-    };
-    const LOW7: u64 = 0x7f7f_7f7f_7f7f_7f7f;
-    const TOP: u64 = 0x8080_8080_8080_8080;
-    #[inline(always)]
-    fn nonzero(v: u64) -> u64 {
-        (((v & LOW7) + LOW7) | v) & TOP
-    }
-    let other = v ^ (region as u64 * 0x0101_0101_0101_0101);
-    // Top bit set where the tag is 0 or the region's; gather the eight top bits.
-    let seen = !(nonzero(v) & nonzero(other)) & TOP;
-    ((seen >> 7).wrapping_mul(0x0102_0408_1020_4080) >> 56) as u32
+    (t[0] + t[1]) + (t[2] + t[3])
 }
 
 /// The lanes below `k` of `w`, as bits.
@@ -213,86 +142,6 @@ fn below(k: usize, w: usize) -> u32 {
         (1 << k) - 1
     }
 }
-
-/// The six equal-length fields of one source, as the pair loop gathers them.
-#[derive(Clone, Copy)]
-pub struct Source<'s, R> {
-    x: &'s [R],
-    y: &'s [R],
-    rho: &'s [R],
-    p: &'s [R],
-    vx: &'s [R],
-    vy: &'s [R],
-}
-
-impl<'s, R> Source<'s, R> {
-    /// Position, density, pressure and velocity of a source, cut to their common length.
-    #[inline(always)]
-    pub fn new(
-        (x, y): (&'s [R], &'s [R]),
-        rho: &'s [R],
-        p: &'s [R],
-        (vx, vy): (&'s [R], &'s [R]),
-    ) -> Self {
-        let n = [x.len(), y.len(), rho.len(), p.len(), vx.len()]
-            .into_iter()
-            .fold(vy.len(), usize::min);
-        Source {
-            x: &x[..n],
-            y: &y[..n],
-            rho: &rho[..n],
-            p: &p[..n],
-            vx: &vx[..n],
-            vy: &vy[..n],
-        }
-    }
-
-    /// The common length.
-    #[inline(always)]
-    pub fn len(&self) -> usize {
-        self.rho.len()
-    }
-
-    /// Whether the source is empty.
-    pub fn is_empty(&self) -> bool {
-        self.rho.is_empty()
-    }
-}
-
-/// Position, density, pressure and velocity of a register of neighbours.
-#[derive(Clone, Copy)]
-pub struct Gathered<L> {
-    /// Position \[m\].
-    pub x: L,
-    /// Position \[m\].
-    pub y: L,
-    /// Density \[kg/m^3\].
-    pub rho: L,
-    /// Pressure \[Pa\].
-    pub p: L,
-    /// Velocity \[m/s\].
-    pub vx: L,
-    /// Velocity \[m/s\].
-    pub vy: L,
-}
-
-impl<L: Copy> Gathered<L> {
-    /// Every field `v`.
-    #[inline(always)]
-    pub fn all(v: L) -> Self {
-        Gathered {
-            x: v,
-            y: v,
-            rho: v,
-            p: v,
-            vx: v,
-            vy: v,
-        }
-    }
-}
-
-/// The XSPH sums' slots (x and y) and the register of values to add to them, when XSPH is on.
-pub type XsSlots<'o, L> = Option<(&'o mut [<L as Lanes>::R], &'o mut [<L as Lanes>::R], (L, L))>;
 
 /// `W` lanes of reals, element by element (`W` = [`Lanes::WIDTH`] divides [`BLOCK`]). The pair
 /// terms are written once over this trait; each path implements it with its own registers.
@@ -323,143 +172,15 @@ pub trait Lanes:
     fn load_exact(s: &[Self::R]) -> Self;
     /// Writes the lanes to `out[..WIDTH]`.
     fn store(self, out: &mut [Self::R]);
-    /// One `T` per register of a block (`BLOCK / WIDTH` of them).
-    type Block<T: Copy>: Copy + AsRef<[T]> + AsMut<[T]>;
-    /// A block of `v`.
-    fn block<T: Copy>(v: T) -> Self::Block<T>;
-    /// The eight lanes of a block's registers combined by the fixed tree ([`tree`]).
+    /// Adds a candidate's shares from a cluster's members (the first [`CLUSTER`] lanes of the
+    /// registers given) to its slot `o`: `o.drho += tree4(drho)`, `o.ax += tree4(ax)`,
+    /// `o.ay += tree4(ay)` ([`tree4`]), one `+` per field. This default is the scalar twin of
+    /// the register-wide versions.
     #[inline(always)]
-    fn tree(regs: &Self::Block<Self>) -> Self::R {
-        let mut lanes = [Self::R::ZERO; BLOCK];
-        for (k, r) in regs.as_ref().iter().enumerate() {
-            r.store(&mut lanes[k * Self::WIDTH..]);
-        }
-        tree(lanes)
-    }
-    /// Appends the indices `j + l` of the lanes whose bit is set in `m` to `list`, in order
-    /// (`list.n + WIDTH <= CAP + BLOCK`).
-    fn append(list: &mut List, m: u32, j: usize);
-    /// The fields of the neighbours `list.idx[at..at + WIDTH]` (an index past the source reads
-    /// its last point; an empty source reads zeros).
-    fn gather(src: &Source<'_, Self::R>, idx: &[u32], at: usize) -> Gathered<Self>;
-    /// Adds lane `l` of `drho`, `ax` and `ay` to the rates `out[idx[l] - w0]`, and with XSPH
-    /// lane `l` of its register to the XSPH sums' slots of the same index, for the lanes
-    /// `l < n` in lane order (`n <= WIDTH`); a slot outside its array is skipped. Each slot
-    /// gets one `+` per field, so every path gives the same bits. This default is the scalar
-    /// twin of the register-wide versions.
-    #[inline(always)]
-    fn add_to_slots(
-        (out, xs_out): (&mut [Deriv<Self::R>], XsSlots<'_, Self>),
-        idx: &[u32],
-        w0: usize,
-        n: usize,
-        (drho, ax, ay): (Self, Self, Self),
-    ) {
-        let mut t = [[Self::R::ZERO; BLOCK]; 5];
-        drho.store(&mut t[0]);
-        ax.store(&mut t[1]);
-        ay.store(&mut t[2]);
-        if let Some((_, _, xs)) = &xs_out {
-            xs.0.store(&mut t[3]);
-            xs.1.store(&mut t[4]);
-        }
-        let mut xs_out = xs_out;
-        for (l, &b) in idx.iter().enumerate().take(n) {
-            let j = (b as usize).wrapping_sub(w0);
-            if let Some(o) = out.get_mut(j) {
-                o.drho += t[0][l];
-                o.ax += t[1][l];
-                o.ay += t[2][l];
-            }
-            if let Some((x, y, _)) = &mut xs_out {
-                if let (Some(x), Some(y)) = (x.get_mut(j), y.get_mut(j)) {
-                    *x += t[3][l];
-                    *y += t[4][l];
-                }
-            }
-        }
-    }
-}
-
-/// Appends to `list`, in order, the candidates `b` in `run` of a source (its positions `x`,
-/// `y`, and `tags` for the boundary) with `|r_ab|^2 < support2` that `q` may see, a register of
-/// `L` at a time. At most [`PIECE`] candidates; `list.n <= CAP - PIECE` on entry.
-#[inline(always)]
-pub fn filter<L: Lanes>(
-    q: &Query<L::R>,
-    x: &[L::R],
-    y: &[L::R],
-    tags: Option<&[u8]>,
-    run: (usize, usize),
-    list: &mut List,
-) {
-    // Two copies of the loop: the fluid's (no visibility test) and the boundary's.
-    match tags {
-        None => filter_source::<L, false>(q, x, y, &[], run, list),
-        Some(t) => filter_source::<L, true>(q, x, y, t, run, list),
-    }
-}
-
-/// [`filter`] for one kind of source.
-#[inline(always)]
-fn filter_source<L: Lanes, const TAGGED: bool>(
-    q: &Query<L::R>,
-    x: &[L::R],
-    y: &[L::R],
-    tags: &[u8],
-    (lo, hi): (usize, usize),
-    list: &mut List,
-) {
-    let a = (L::splat(q.x), L::splat(q.y), L::splat(q.support2));
-    // Not a closure: a closure would be compiled apart, without the path's target features.
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn test<L: Lanes, const TAGGED: bool>(
-        (xa, ya, s2): (L, L, L),
-        (px, py): (L, L),
-        j: usize,
-        lanes: u32,
-        (tags, region): (&[u8], u8),
-        list: &mut List,
-    ) {
-        let rx = xa - px;
-        let ry = ya - py;
-        let r2 = rx * rx + ry * ry;
-        let mut m = L::bits(r2.lt(s2)) & lanes;
-        if TAGGED {
-            m &= visible(tags, j, region);
-        }
-        if m != 0 {
-            L::append(list, m, j);
-        }
-    }
-    let t = (tags, q.region);
-    let all = below(L::WIDTH, L::WIDTH);
-    // The run in whole registers (the last one reaching past the run into the source, its
-    // extra lanes masked), without bounds checks in the loop; a run at the very end of its
-    // source goes by padded registers.
-    if lo >= hi {
-        return;
-    }
-    let regs = (hi - lo).div_ceil(L::WIDTH);
-    let end = lo + regs * L::WIDTH;
-    if let (Some(xs), Some(ys)) = (x.get(lo..end), y.get(lo..end)) {
-        let last = regs - 1;
-        let (xs, ys) = (xs.chunks_exact(L::WIDTH), ys.chunks_exact(L::WIDTH));
-        for (k, (cx, cy)) in xs.zip(ys).enumerate().take(last) {
-            let p = (L::load_exact(cx), L::load_exact(cy));
-            test::<L, TAGGED>(a, p, lo + k * L::WIDTH, all, t, list);
-        }
-        let j = lo + last * L::WIDTH;
-        let p = (L::load(x, j), L::load(y, j));
-        test::<L, TAGGED>(a, p, j, below(hi - j, L::WIDTH), t, list);
-    } else {
-        let mut j = lo;
-        while j < hi {
-            let p = (L::load(x, j), L::load(y, j));
-            test::<L, TAGGED>(a, p, j, below(hi - j, L::WIDTH), t, list);
-            j += L::WIDTH;
-        }
+    fn add_shares(o: &mut Deriv<Self::R>, (drho, ax, ay): (&[Self], &[Self], &[Self])) {
+        o.drho += tree4(drho);
+        o.ax += tree4(ax);
+        o.ay += tree4(ay);
     }
 }
 
@@ -527,34 +248,6 @@ impl<R: Arith> Lanes for One<R> {
     fn store(self, out: &mut [R]) {
         out[0] = self.0;
     }
-    type Block<T: Copy> = [T; BLOCK];
-    #[inline(always)]
-    fn block<T: Copy>(v: T) -> [T; BLOCK] {
-        [v; BLOCK]
-    }
-    #[inline(always)]
-    fn append(list: &mut List, m: u32, j: usize) {
-        if m & 1 != 0 {
-            let k = list.n;
-            list.idx[k] = j as u32;
-            list.n = k + 1;
-        }
-    }
-    #[inline(always)]
-    fn gather(src: &Source<'_, R>, idx: &[u32], at: usize) -> Gathered<Self> {
-        let Some(last) = src.len().checked_sub(1) else {
-            return Gathered::all(One(R::ZERO));
-        };
-        let i = (idx[at] as usize).min(last);
-        Gathered {
-            x: One(src.x[i]),
-            y: One(src.y[i]),
-            rho: One(src.rho[i]),
-            p: One(src.p[i]),
-            vx: One(src.vx[i]),
-            vy: One(src.vy[i]),
-        }
-    }
 }
 
 /// A computation compiled for each path's lane type ([`run_f64`], [`crate::real::Real::on_lanes`]). `go` and everything it calls in
@@ -595,7 +288,7 @@ mod x86 {
     //! only on a CPU that has the feature (see `avx2_f64`), so each instruction can execute.
     //! Memory operands are slices of exactly one register, bounds-checked when sliced.
 
-    use super::{Deriv, Gathered, Lanes, List, OnLanes, Source, XsSlots, BLOCK};
+    use super::{Deriv, Lanes, OnLanes, BLOCK};
     use core::arch::x86_64::*;
     use core::ops::{Add, Div, Mul, Sub};
 
@@ -720,38 +413,6 @@ mod x86 {
         }
     }
 
-    /// The `W` slots of a list field from `at` (one register's store; bounds-checked).
-    #[inline(always)]
-    fn slot<T, const W: usize>(field: &mut [T], at: usize) -> &mut [T; W] {
-        (&mut field[at..at + W]).try_into().expect("one register")
-    }
-
-    /// For each 4-bit mask, the lane numbers of the selected lanes, in order.
-    const LANES4: [[i32; 4]; 16] = {
-        let mut t = [[0i32; 4]; 16];
-        let mut m = 0;
-        while m < 16 {
-            let mut o = 0;
-            let mut l = 0usize;
-            while l < 4 {
-                if m & (1 << l) != 0 {
-                    t[m][o] = l as i32;
-                    o += 1;
-                }
-                l += 1;
-            }
-            m += 1;
-        }
-        t
-    };
-
-    /// The largest index a gather may use in `src` as a lane value, `None` if `src` is empty.
-    #[inline(always)]
-    fn last_index<R>(src: &Source<'_, R>) -> Option<i32> {
-        let last = src.len().checked_sub(1)?;
-        Some(last.min(i32::MAX as usize) as i32)
-    }
-
     /// The methods of [`Lanes`] that are one intrinsic on a register of `$w` f64.
     macro_rules! register_ops {
         ($t:ident, $w:literal, $set1:ident, $sqrt:ident, $load:ident, $store:ident) => {
@@ -786,21 +447,11 @@ mod x86 {
         };
     }
 
-    /// [`super::tree`] of lanes `lo = [s0..s3]` and `hi = [s4..s7]` in registers, each sum with
-    /// the tree's operands in the tree's order: `[s0 + s1, s4 + s5, s2 + s3, s6 + s7]`, then
-    /// `[(s0 + s1) + (s2 + s3), (s4 + s5) + (s6 + s7)]`, then their sum.
+    /// The low and the high half of `v` added: `[v0 + v2, v1 + v3]`.
     #[inline(always)]
-    fn tree8(lo: __m256d, hi: __m256d) -> f64 {
+    fn halves(v: __m256d) -> __m128d {
         // SAFETY: called from the AVX2 and AVX-512 lanes only (register operands only).
-        unsafe {
-            let pairs = _mm256_add_pd(_mm256_unpacklo_pd(lo, hi), _mm256_unpackhi_pd(lo, hi));
-            let (a, b) = (
-                _mm256_castpd256_pd128(pairs),
-                _mm256_extractf128_pd::<1>(pairs),
-            );
-            let quads = _mm_add_pd(a, b);
-            _mm_cvtsd_f64(_mm_add_sd(quads, _mm_unpackhi_pd(quads, quads)))
-        }
+        unsafe { _mm_add_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd::<1>(v)) }
     }
 
     /// `o.drho += d`, `o.ax += a` and `o.ay += y` for `da = [d, a]` and the low lane `y` of
@@ -830,14 +481,22 @@ mod x86 {
             _mm256_loadu_pd,
             _mm256_storeu_pd
         );
-        type Block<T: Copy> = [T; 2];
         #[inline(always)]
-        fn block<T: Copy>(v: T) -> [T; 2] {
-            [v; 2]
-        }
-        #[inline(always)]
-        fn tree(regs: &[Self; 2]) -> f64 {
-            tree8(regs[0].0, regs[1].0)
+        fn add_shares(o: &mut Deriv<f64>, (d, a, y): (&[Self], &[Self], &[Self])) {
+            let (Some(d), Some(a), Some(y)) = (d.first(), a.first(), y.first()) else {
+                return;
+            };
+            // SAFETY: register operands only (AVX2, called from the AVX2 lanes); the slot is
+            // written through `add_lane`.
+            let (da, ys) = unsafe {
+                // drho and ax: [d0 + d1, a0 + a1, d2 + d3, a2 + a3], then
+                // [(d0 + d1) + (d2 + d3), (a0 + a1) + (a2 + a3)]; ay the same, beside itself.
+                (
+                    halves(_mm256_hadd_pd(d.0, a.0)),
+                    halves(_mm256_hadd_pd(y.0, y.0)),
+                )
+            };
+            add_lane(o, da, ys);
         }
         #[inline(always)]
         fn lt(self, o: Self) -> __m256d {
@@ -862,92 +521,6 @@ mod x86 {
             // SAFETY: see the module documentation (register operands only).
             unsafe { Avx2F64(_mm256_blendv_pd(b.0, a.0, m)) }
         }
-        #[inline(always)]
-        fn append(list: &mut List, m: u32, j: usize) {
-            let m = (m & 0xf) as usize;
-            let at = list.n;
-            // SAFETY: see the module documentation; the store is to a slice of exactly one
-            // register, bounds-checked when sliced.
-            unsafe {
-                let l = _mm_loadu_si128(LANES4[m].as_ptr().cast());
-                let ix = _mm_add_epi32(l, _mm_set1_epi32(j as i32));
-                let o = slot::<u32, 4>(&mut list.idx, at);
-                _mm_storeu_si128(o.as_mut_ptr().cast(), ix);
-            }
-            list.n = at + m.count_ones() as usize;
-        }
-        #[inline(always)]
-        fn gather(src: &Source<'_, f64>, idx: &[u32], at: usize) -> Gathered<Self> {
-            let i: &[u32; 4] = idx[at..at + 4].try_into().expect("four indices");
-            let Some(last) = last_index(src) else {
-                return Gathered::all(Self::splat(0.0));
-            };
-            // SAFETY: `i` is four readable u32; each index is clamped to `last`, and the six
-            // fields of a `Source` have one length `last + 1`, so every lane reads inside its
-            // slice (scale 8 = size of an f64).
-            unsafe {
-                let v = _mm_loadu_si128(i.as_ptr().cast());
-                let v = _mm_min_epu32(v, _mm_set1_epi32(last));
-                Gathered {
-                    x: Avx2F64(_mm256_i32gather_pd::<8>(src.x.as_ptr(), v)),
-                    y: Avx2F64(_mm256_i32gather_pd::<8>(src.y.as_ptr(), v)),
-                    rho: Avx2F64(_mm256_i32gather_pd::<8>(src.rho.as_ptr(), v)),
-                    p: Avx2F64(_mm256_i32gather_pd::<8>(src.p.as_ptr(), v)),
-                    vx: Avx2F64(_mm256_i32gather_pd::<8>(src.vx.as_ptr(), v)),
-                    vy: Avx2F64(_mm256_i32gather_pd::<8>(src.vy.as_ptr(), v)),
-                }
-            }
-        }
-
-        #[inline(always)]
-        fn add_to_slots(
-            (out, xs_out): (&mut [Deriv<f64>], XsSlots<'_, Self>),
-            idx: &[u32],
-            w0: usize,
-            n: usize,
-            (drho, ax, ay): (Self, Self, Self),
-        ) {
-            // SAFETY: register operands only (the memory is touched in `add_lane`).
-            let (pairs, ys) = unsafe {
-                // [d0 a0 d2 a2] and [d1 a1 d3 a3]: each lane's (drho, ax) in one half.
-                let lo = _mm256_unpacklo_pd(drho.0, ax.0);
-                let hi = _mm256_unpackhi_pd(drho.0, ax.0);
-                let y01 = _mm256_castpd256_pd128(ay.0);
-                let y23 = _mm256_extractf128_pd::<1>(ay.0);
-                (
-                    [
-                        _mm256_castpd256_pd128(lo),
-                        _mm256_castpd256_pd128(hi),
-                        _mm256_extractf128_pd::<1>(lo),
-                        _mm256_extractf128_pd::<1>(hi),
-                    ],
-                    [
-                        y01,
-                        _mm_unpackhi_pd(y01, y01),
-                        y23,
-                        _mm_unpackhi_pd(y23, y23),
-                    ],
-                )
-            };
-            let mut t = [[0.0; 4]; 2];
-            if let Some((_, _, xs)) = &xs_out {
-                xs.0.store(&mut t[0]);
-                xs.1.store(&mut t[1]);
-            }
-            let mut xs_out = xs_out;
-            for (l, &b) in idx.iter().enumerate().take(n.min(4)) {
-                let j = (b as usize).wrapping_sub(w0);
-                if let Some(o) = out.get_mut(j) {
-                    add_lane(o, pairs[l], ys[l]);
-                }
-                if let Some((x, y, _)) = &mut xs_out {
-                    if let (Some(x), Some(y)) = (x.get_mut(j), y.get_mut(j)) {
-                        *x += t[0][l];
-                        *y += t[1][l];
-                    }
-                }
-            }
-        }
     }
 
     impl Lanes for Avx512F64 {
@@ -962,19 +535,6 @@ mod x86 {
             _mm512_loadu_pd,
             _mm512_storeu_pd
         );
-        type Block<T: Copy> = [T; 1];
-        #[inline(always)]
-        fn block<T: Copy>(v: T) -> [T; 1] {
-            [v]
-        }
-        #[inline(always)]
-        fn tree(regs: &[Self; 1]) -> f64 {
-            // SAFETY: see the module documentation (register operands only).
-            unsafe {
-                let v = regs[0].0;
-                tree8(_mm512_castpd512_pd256(v), _mm512_extractf64x4_pd::<1>(v))
-            }
-        }
         #[inline(always)]
         fn lt(self, o: Self) -> __mmask8 {
             // SAFETY: see the module documentation (register operands only).
@@ -993,43 +553,6 @@ mod x86 {
             // SAFETY: see the module documentation (register operands only).
             unsafe { Avx512F64(_mm512_mask_blend_pd(m, b.0, a.0)) }
         }
-        #[inline(always)]
-        fn append(list: &mut List, m: u32, j: usize) {
-            let m = m as u8;
-            let at = list.n;
-            // SAFETY: see the module documentation; the store is to a slice of exactly one
-            // register, bounds-checked when sliced.
-            unsafe {
-                let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-                let ix = _mm256_add_epi32(lane, _mm256_set1_epi32(j as i32));
-                let ix = _mm512_maskz_compress_epi32(m as u16, _mm512_castsi256_si512(ix));
-                let o = slot::<u32, 8>(&mut list.idx, at);
-                _mm256_storeu_si256(o.as_mut_ptr().cast(), _mm512_castsi512_si256(ix));
-            }
-            list.n = at + m.count_ones() as usize;
-        }
-        #[inline(always)]
-        fn gather(src: &Source<'_, f64>, idx: &[u32], at: usize) -> Gathered<Self> {
-            let i: &[u32; 8] = idx[at..at + 8].try_into().expect("eight indices");
-            let Some(last) = last_index(src) else {
-                return Gathered::all(Self::splat(0.0));
-            };
-            // SAFETY: `i` is eight readable u32; each index is clamped to `last`, and the six
-            // fields of a `Source` have one length `last + 1`, so every lane reads inside its
-            // slice (scale 8 = size of an f64).
-            unsafe {
-                let v = _mm256_loadu_si256(i.as_ptr().cast());
-                let v = _mm256_min_epu32(v, _mm256_set1_epi32(last));
-                Gathered {
-                    x: Avx512F64(_mm512_i32gather_pd::<8>(v, src.x.as_ptr())),
-                    y: Avx512F64(_mm512_i32gather_pd::<8>(v, src.y.as_ptr())),
-                    rho: Avx512F64(_mm512_i32gather_pd::<8>(v, src.rho.as_ptr())),
-                    p: Avx512F64(_mm512_i32gather_pd::<8>(v, src.p.as_ptr())),
-                    vx: Avx512F64(_mm512_i32gather_pd::<8>(v, src.vx.as_ptr())),
-                    vy: Avx512F64(_mm512_i32gather_pd::<8>(v, src.vy.as_ptr())),
-                }
-            }
-        }
     }
 
     /// Eight f32 lanes in an AVX register (a block is one of them).
@@ -1044,35 +567,10 @@ mod x86 {
         _mm256_div_ps
     );
 
-    /// For each 8-bit mask, the `permutevar8x32` indices that move the selected lanes to the
-    /// front, in order (also the selected lanes' numbers).
-    const COMPRESS8: [[i32; 8]; 256] = {
-        let mut t = [[0i32; 8]; 256];
-        let mut m = 0;
-        while m < 256 {
-            let mut o = 0;
-            let mut l = 0usize;
-            while l < 8 {
-                if m & (1 << l) != 0 {
-                    t[m][o] = l as i32;
-                    o += 1;
-                }
-                l += 1;
-            }
-            m += 1;
-        }
-        t
-    };
-
     impl Lanes for Avx2F32 {
         type R = f32;
         type Mask = __m256;
         const WIDTH: usize = 8;
-        type Block<T: Copy> = [T; 1];
-        #[inline(always)]
-        fn block<T: Copy>(v: T) -> [T; 1] {
-            [v]
-        }
         #[inline(always)]
         fn splat(v: f32) -> Self {
             // SAFETY: see the module documentation (register operands only).
@@ -1123,42 +621,6 @@ mod x86 {
             let o: &mut [f32; 8] = (&mut out[..8]).try_into().expect("one register");
             // SAFETY: `o` is eight writable f32.
             unsafe { _mm256_storeu_ps(o.as_mut_ptr(), self.0) }
-        }
-        #[inline(always)]
-        fn append(list: &mut List, m: u32, j: usize) {
-            let m = (m & 0xff) as usize;
-            let at = list.n;
-            // SAFETY: see the module documentation; the store is to a slice of exactly one
-            // register, bounds-checked when sliced.
-            unsafe {
-                let p = _mm256_loadu_si256(COMPRESS8[m].as_ptr().cast());
-                let ix = _mm256_add_epi32(p, _mm256_set1_epi32(j as i32));
-                let o = slot::<u32, 8>(&mut list.idx, at);
-                _mm256_storeu_si256(o.as_mut_ptr().cast(), ix);
-            }
-            list.n = at + m.count_ones() as usize;
-        }
-        #[inline(always)]
-        fn gather(src: &Source<'_, f32>, idx: &[u32], at: usize) -> Gathered<Self> {
-            let i: &[u32; 8] = idx[at..at + 8].try_into().expect("eight indices");
-            let Some(last) = last_index(src) else {
-                return Gathered::all(Self::splat(0.0));
-            };
-            // SAFETY: `i` is eight readable u32; each index is clamped to `last`, and the six
-            // fields of a `Source` have one length `last + 1`, so every lane reads inside its
-            // slice (scale 4 = size of an f32).
-            unsafe {
-                let v = _mm256_loadu_si256(i.as_ptr().cast());
-                let v = _mm256_min_epu32(v, _mm256_set1_epi32(last));
-                Gathered {
-                    x: Avx2F32(_mm256_i32gather_ps::<4>(src.x.as_ptr(), v)),
-                    y: Avx2F32(_mm256_i32gather_ps::<4>(src.y.as_ptr(), v)),
-                    rho: Avx2F32(_mm256_i32gather_ps::<4>(src.rho.as_ptr(), v)),
-                    p: Avx2F32(_mm256_i32gather_ps::<4>(src.p.as_ptr(), v)),
-                    vx: Avx2F32(_mm256_i32gather_ps::<4>(src.vx.as_ptr(), v)),
-                    vy: Avx2F32(_mm256_i32gather_ps::<4>(src.vy.as_ptr(), v)),
-                }
-            }
         }
     }
 }
@@ -1527,12 +989,10 @@ mod tests {
 
     #[test]
     fn the_tree_is_the_documented_order() {
-        // Partial sums chosen so that any other order rounds differently.
-        let s = [1.0e16, 1.0, -1.0e16, 1.0, 3.0, 0.5, 0.25, 1.0e-3];
-        assert_eq!(
-            tree(s),
-            ((s[0] + s[1]) + (s[2] + s[3])) + ((s[4] + s[5]) + (s[6] + s[7]))
-        );
-        assert_ne!(tree(s), s.iter().sum::<f64>());
+        // Shares chosen so that any other order rounds differently.
+        let s = [1.0e16, 1.0, -1.0e16, 1.0];
+        let lanes = [One(s[0]), One(s[1]), One(s[2]), One(s[3])];
+        assert_eq!(tree4(&lanes), (s[0] + s[1]) + (s[2] + s[3]));
+        assert_ne!(tree4(&lanes), s.iter().sum::<f64>());
     }
 }
