@@ -363,403 +363,47 @@ fn positive(v: f64) -> bool {
 
 impl<R: Real> Scene<R> {
     /// Validates a configuration. Each error names the case-file key.
+    ///
+    /// The checks run in a fixed order and the first that fails is returned: the tank and the
+    /// water block, the speed of sound, the numerical options, the plate and its motion, the
+    /// ramp, the walls, the gauges, then the sizes of the grid and the buffers. Every value is
+    /// then converted to the run's type.
     pub fn new(c: &SceneConfig<'_>) -> Result<Self, SceneError> {
-        check(
-            positive(c.tank_length),
-            "tank.length",
-            "a finite length > 0 m",
-        )?;
-        check(
-            positive(c.tank_height),
-            "tank.height",
-            "a finite height > 0 m",
-        )?;
-        check(positive(c.dx), "dx", "a finite spacing > 0 m")?;
-        check(
-            c.h_over_dx.is_finite() && (1.0..=3.0).contains(&c.h_over_dx),
-            "h_over_dx",
-            "a value in [1, 3]",
-        )?;
-        check(positive(c.rho0), "rho0", "a finite density > 0 kg/m^3")?;
-        check(
-            c.g.is_finite() && c.g >= 0.0,
-            "gravity",
-            "a finite value >= 0 m/s^2",
-        )?;
-        check(positive(c.depth), "fluid.depth", "a finite depth > 0 m")?;
-        check(
-            c.depth < c.tank_height,
-            "fluid.depth",
-            "a depth below tank.height",
-        )?;
-        check(
-            c.fluid_x0.is_finite() && c.fluid_x0 >= 0.0 && c.fluid_x0 < c.tank_length,
-            "fluid.x0",
-            "a value in [0, tank.length)",
-        )?;
-        check(
-            c.fluid_x1.is_finite() && c.fluid_x1 > c.fluid_x0 && c.fluid_x1 <= c.tank_length,
-            "fluid.x1",
-            "a value in (fluid.x0, tank.length]",
-        )?;
-        let h = c.h_over_dx * c.dx;
-        check(
-            c.tank_length >= 8.0 * h && c.tank_height >= 8.0 * h,
-            "dx",
-            "a spacing small enough that the tank spans at least 8 smoothing lengths",
-        )?;
-        check(
-            c.depth >= 2.0 * c.dx,
-            "fluid.depth",
-            "at least two particle layers (>= 2 dx)",
-        )?;
-        let c_s = match c.c_s {
-            Some(v) => {
-                check(positive(v), "c_s", "a finite speed of sound > 0 m/s")?;
-                v
-            }
-            None => {
-                check(c.g > 0.0, "c_s", "a value (required when gravity is 0)")?;
-                10.0 * libm::sqrt(c.g * c.depth)
-            }
-        };
-        let viscosity = match c.viscosity {
-            Viscosity::None => ViscosityModel::None,
-            Viscosity::Laminar { nu } => {
-                check(positive(nu), "viscosity.nu", "a finite value > 0 m^2/s")?;
-                ViscosityModel::Laminar {
-                    nu: R::from_f64(nu),
-                }
-            }
-            Viscosity::Artificial { alpha } => {
-                check(
-                    positive(alpha) && alpha <= 1.0,
-                    "viscosity.alpha",
-                    "a value in (0, 1]",
-                )?;
-                ViscosityModel::Artificial {
-                    alpha_c_h: R::from_f64(alpha * c_s * h),
-                }
-            }
-        };
-        if let Some(eps) = c.xsph_eps {
-            check(
-                eps.is_finite() && eps > 0.0 && eps <= 1.0,
-                "xsph.eps",
-                "a value in (0, 1]",
-            )?;
-        }
-        if let Some(n) = c.shepard_period {
-            check(n >= 1, "shepard.period", "a period >= 1 step")?;
-        }
-        let density_diffusion = match c.density_diffusion {
-            DensityDiffusion::None => DiffusionModel::None,
-            DensityDiffusion::Molteni { delta } | DensityDiffusion::Fourtakas { delta } => {
-                check(
-                    delta.is_finite() && delta > 0.0 && delta <= 1.0,
-                    "density_diffusion.delta",
-                    "a value in (0, 1]",
-                )?;
-                let coef = R::from_f64(2.0 * delta * h * c_s);
-                if let DensityDiffusion::Molteni { .. } = c.density_diffusion {
-                    DiffusionModel::Molteni(crate::terms::MolteniDiffusion { coef })
-                } else {
-                    let b = c_s * c_s * c.rho0 / crate::eos::GAMMA as f64;
-                    DiffusionModel::Fourtakas(crate::terms::FourtakasDiffusion {
-                        coef,
-                        x_per_m: R::from_f64(c.rho0 * c.g / b),
-                        k1: R::from_f64(c.rho0 / 7.0),
-                        k2: R::from_f64(3.0 * c.rho0 / 49.0),
-                    })
-                }
-            }
-        };
-        check(
-            c.cfl.is_finite() && c.cfl > 0.0 && c.cfl <= 1.0,
-            "cfl",
-            "a value in (0, 1]",
-        )?;
-        if let Integrator::Verlet { euler_every } = c.integrator {
-            check(
-                euler_every >= 2,
-                "integrator.euler_every",
-                "a period >= 2 steps",
-            )?;
-        }
+        let h = check_tank_and_fluid(c)?;
+        let c_s = sound_speed(c)?;
+        let viscosity = viscosity_model(c, h, c_s)?;
+        check_xsph_and_filter(c)?;
+        let density_diffusion = diffusion_model(c, h, c_s)?;
+        check_step_and_bounds(c)?;
+        let (plate, start) = resolve_plate(c, h)?;
+        check_ramp(c, h)?;
+        check_walls(c, h)?;
+        let gauges = resolve_gauges(c)?;
+        check_counts(c, h)?;
+        check_precision::<R>(c, h, c_s)?;
+        let (grid, sizes) = grid_and_sizes(c, h, &start)?;
+        Ok(Self::resolve(
+            c,
+            Parts {
+                h,
+                c_s,
+                viscosity,
+                density_diffusion,
+                plate,
+                start,
+                gauges,
+                grid,
+                sizes,
+            },
+        ))
+    }
+
+    /// Puts the validated parts together, every value in the run's type.
+    fn resolve(c: &SceneConfig<'_>, p: Parts<R>) -> Self {
+        let (h, c_s) = (p.h, p.c_s);
         let (lo, hi) = c.density_bounds;
-        check(
-            lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < 1.0 && hi > 1.0,
-            "density_bounds",
-            "bounds relative to rho0 with 0 < min < 1 < max",
-        )?;
-
-        let mut plate_top0 = 0.0;
-        let (mut px0, mut px1) = (0.0, 0.0);
-        let plate = match &c.plate {
-            None => None,
-            Some(p) => {
-                check(
-                    p.x0.is_finite() && p.x0 >= 0.0 && p.x0 < c.tank_length,
-                    "plate.x0",
-                    "a value in [0, tank.length)",
-                )?;
-                check(
-                    p.x1.is_finite() && p.x1 > p.x0 && p.x1 <= c.tank_length,
-                    "plate.x1",
-                    "a value in (plate.x0, tank.length]",
-                )?;
-                check(
-                    p.x1 - p.x0 >= 4.0 * h,
-                    "plate.x1",
-                    "a plate at least 4 h long",
-                )?;
-                // A gap narrower than 2h between a wall and the plate is a slot no particle
-                // row fits in; the wall safety net cannot reflect out of it (found by fuzzing).
-                check(
-                    p.x0 == 0.0 || p.x0 >= 2.0 * h,
-                    "plate.x0",
-                    "0, or at least 2h from the left wall",
-                )?;
-                check(
-                    p.x1 == c.tank_length || c.tank_length - p.x1 >= 2.0 * h,
-                    "plate.x1",
-                    "tank.length, or at least 2h from the right wall",
-                )?;
-                let motion: PlateMotion<R> = if p.motion.is_empty() {
-                    PlateMotion::at_rest()
-                } else {
-                    PlateMotion::new(p.motion)?
-                };
-                let (dmin, dmax) = (motion.min_displacement(), motion.max_displacement());
-                // A negative displacement sinks the plate into a pit in the bed (SPEC 2.2
-                // mirrored: the pit's rims are convex corners of the bed, its floor's corners
-                // concave; `boundary`).
-                check(
-                    dmin.to_f64() > -c.depth,
-                    "plate.motion",
-                    "displacements > -fluid.depth (a pit floor less than the still-water depth below the bed)",
-                )?;
-                check(
-                    dmin.to_f64() >= 0.0 || c.ramp.is_none(),
-                    "plate.motion",
-                    "displacements >= 0 m with a ramp (a subsiding plate beside a ramp is not modelled)",
-                )?;
-                check(
-                    dmax.to_f64() < c.depth - 2.0 * c.dx,
-                    "plate.motion",
-                    "a top that stays at least 2 dx below the still-water depth",
-                )?;
-                plate_top0 = motion.state(R::ZERO).top.to_f64();
-                px0 = p.x0;
-                px1 = p.x1;
-                Some(Plate {
-                    x0: R::from_f64(p.x0),
-                    x1: R::from_f64(p.x1),
-                    motion,
-                })
-            }
-        };
-        if let Some(r) = &c.ramp {
-            check(
-                positive(r.height) && r.height < c.depth,
-                "ramp.height",
-                "a height > 0 m below fluid.depth",
-            )?;
-            check(positive(r.length), "ramp.length", "a length > 0 m")?;
-            check(
-                r.length >= 4.0 * h,
-                "ramp.length",
-                "a slope at least 4 h long",
-            )?;
-            check(
-                r.x0 >= 2.0 * h || r.x0 == 0.0,
-                "ramp.x0",
-                "0, or at least 2h from the left wall",
-            )?;
-            check(
-                r.x0.is_finite() && r.x0 >= 0.0 && r.x0 + r.length <= c.tank_length,
-                "ramp.x0",
-                "a ramp inside the tank (0 <= x0, x0 + length <= tank.length)",
-            )?;
-        }
-        check(
-            !c.edge_bed_regions || c.walls == WallMethod::Ghost,
-            "walls.edge_bed_regions",
-            "false with walls.method = \"dummy\" (the edge regions are those of the ghost walls)",
-        )?;
-        check(
-            c.edge_image == EdgeImage::Point || c.walls == WallMethod::Ghost,
-            "walls.edge_image",
-            "\"point\" with walls.method = \"dummy\" (the edge's images are ghosts)",
-        )?;
-        if let Some(r) = &c.ramp {
-            match (c.walls, c.ramp_walls) {
-                (WallMethod::Dummy, RampWalls::Dummy) => {}
-                (WallMethod::Ghost, RampWalls::Dummy) => check(
-                    false,
-                    "ramp.walls",
-                    "walls.method = \"dummy\" with a dummy ramp (mixed with ghost walls the fluid sinks into the corner at the ramp's face, measured); ramp.walls = \"mirror\" is refused too (see its message)",
-                )?,
-                (WallMethod::Dummy, RampWalls::Mirror) => check(
-                    false,
-                    "ramp.walls",
-                    "\"dummy\" with walls.method = \"dummy\" (the mirrored ramp joins ghost walls: walls.method = \"ghost\")",
-                )?,
-                (WallMethod::Ghost, RampWalls::Mirror) => {
-                    check(
-                        r.x0 >= 2.0 * h,
-                        "ramp.x0",
-                        "at least 2h from the left wall with ramp.walls = \"mirror\"",
-                    )?;
-                    check(
-                        c.tank_length - (r.x0 + r.length) >= 2.0 * h,
-                        "ramp.length",
-                        "a foot at least 2h from the right wall with ramp.walls = \"mirror\"",
-                    )?;
-                    if let Some(p) = &c.plate {
-                        let dmax = p.motion.iter().fold(0.0_f64, |a, &(_, d)| a.max(d));
-                        let abuts = p.x1 == r.x0;
-                        let clear = p.x1 + 2.0 * h <= r.x0 || p.x0 >= r.x0 + r.length + 2.0 * h;
-                        check(
-                            abuts || clear,
-                            "ramp.x0",
-                            "plate.x1 (the ramp against the plate's edge), or a ramp at least 2h clear of the plate, with ramp.walls = \"mirror\"",
-                        )?;
-                        check(
-                            !abuts || dmax <= r.height,
-                            "plate.motion",
-                            "a plate top that stays at or below ramp.height when the mirrored ramp stands against its edge",
-                        )?;
-                    }
-                    // Allowed, though it reproduces the paper's unstable case (SPEC 3.3;
-                    // README, Boundary treatment; tests/tests/suite/ramp_mirror.rs): the free surface
-                    // matches the dummy ramp's, the pressure along the slope is noisier, and
-                    // still water is not at rest at the slope's foot. `sph run` warns.
-                }
-            }
-        }
-        check(c.gauges.len() <= MAX_GAUGES, "gauges", "at most 16 gauges")?;
-        let mut gauges = Vec::new();
-        for &x in c.gauges {
-            check(
-                x.is_finite() && x >= 0.0 && x <= c.tank_length,
-                "gauges",
-                "positions inside the tank (0 <= x <= tank.length)",
-            )?;
-            let _ = gauges.push(R::from_f64(x));
-        }
-
-        check(
-            c.gauge_interval.is_finite() && c.gauge_interval >= 1e-6,
-            "gauges.interval",
-            "a finite interval >= 1e-6 s",
-        )?;
-        // Counts in f64 first: a tiny dx must not overflow the integer conversions below.
-        let cells_f = (c.tank_length / (2.0 * h) + 8.0) * (c.tank_height / (2.0 * h) + 8.0);
-        let fluid_f = ((c.fluid_x1 - c.fluid_x0) / c.dx + 1.0) * (c.depth / c.dx + 1.0);
-        check(
-            cells_f <= 5.0e7,
-            "dx",
-            "a spacing giving a grid of at most 5e7 cells",
-        )?;
-        check(
-            fluid_f <= 1.0e8,
-            "dx",
-            "a spacing giving at most 1e8 particles",
-        )?;
-        // The numeric backend must hold the scene's constants (a fixed-point type has a
-        // limited range and resolution): each within 0.1 % after conversion.
-        let a_d = 7.0 / (4.0 * core::f64::consts::PI * h * h);
-        let b = c_s * c_s * c.rho0 / 7.0;
-        let nu = match c.viscosity {
-            Viscosity::Laminar { nu } => nu,
-            _ => 1.0,
-        };
-        for v in [
-            5.0 * a_d / (h * h),
-            a_d,
-            b,
-            1.0 / b,
-            c.rho0 * c.dx * c.dx,
-            0.01 * h * h,
-            nu,
-            c.dx / 10.0,
-        ] {
-            let back = R::from_f64(v).to_f64();
-            check(
-                (back - v).abs() <= 1e-3 * v.abs(),
-                "precision",
-                "a numeric backend that holds the scene's constants to 0.1 % (fixed point: dx >= ~5 mm; see sph_kernel::fixed_point)",
-            )?;
-        }
-        let grid = GridGeometry::with_floor(c.tank_length, c.tank_height, pit_depth(c), h, c.dx);
-        check(
-            grid.cells() <= 50_000_000,
-            "dx",
-            "a grid of at most 5e7 cells",
-        )?;
-        let (nx, ny) = lattice_counts(c.fluid_x1 - c.fluid_x0, c.depth, c.dx);
-        let fluid = nx * ny + pit_particles(c, plate_top0, px0, px1);
-        check(fluid >= 1, "dx", "at least one fluid particle")?;
-        check(fluid <= 100_000_000, "dx", "at most 1e8 particles")?;
-        let boundary = match c.walls {
-            WallMethod::Ghost => boundary_capacity(c, h, fluid),
-            WallMethod::Dummy => 0,
-        } + dummy_capacity(
-            c.tank_length,
-            c.tank_height,
-            c.dx,
-            c.walls == WallMethod::Dummy,
-            c.plate.map(|p| {
-                (
-                    p.x0,
-                    p.x1,
-                    p.motion.iter().fold(0.0_f64, |a, &(_, d)| a.max(d.abs())),
-                )
-            }),
-            c.ramp
-                .filter(|_| c.ramp_walls == RampWalls::Dummy)
-                .map(|r| (r.height, r.length)),
-        );
-        let mirror_ramp =
-            c.walls == WallMethod::Ghost && c.ramp.is_some() && c.ramp_walls == RampWalls::Mirror;
-        let sizes = Sizes {
-            fluid,
-            boundary,
-            weighted: if mirror_ramp { boundary } else { 0 },
-            cells: grid.cells(),
-            saved_positions: match c.integrator {
-                Integrator::Symplectic => fluid,
-                Integrator::Euler | Integrator::Verlet { .. } => 0,
-            },
-            saved_velocities: match c.integrator {
-                Integrator::Symplectic | Integrator::Verlet { .. } => fluid,
-                Integrator::Euler => 0,
-            },
-            // Verlet keeps it in its previous density, dead on a filtered (Euler) step.
-            unfiltered: match (c.shepard_period, c.integrator) {
-                (None, _) | (Some(_), Integrator::Verlet { .. }) => 0,
-                (Some(_), Integrator::Euler | Integrator::Symplectic) => fluid,
-            },
-            xsph: if c.xsph_eps.is_some() { fluid } else { 0 },
-            spare: if c.xsph_eps.is_some() { 0 } else { fluid },
-        };
-        let ramp_f64 = c.ramp.map(|r| Ramp {
-            x0: r.x0,
-            height: r.height,
-            length: r.length,
-            foot: match c.ramp_walls {
-                RampWalls::Mirror => mirrored_foot(c, &r, h),
-                RampWalls::Dummy => 0.0,
-            },
-        });
-        let ramp = ramp_f64.map(|r| Ramp {
-            x0: R::from_f64(r.x0),
-            height: R::from_f64(r.height),
-            length: R::from_f64(r.length),
-            foot: R::from_f64(r.foot),
-        });
-        Ok(Scene {
+        let (ramp_f64, ramp) = resolve_ramp::<R>(c, h);
+        Scene {
             length: R::from_f64(c.tank_length),
             height: R::from_f64(c.tank_height),
             dx: R::from_f64(c.dx),
@@ -770,11 +414,11 @@ impl<R: Real> Scene<R> {
             } else {
                 None
             },
-            viscosity,
+            viscosity: p.viscosity,
             xsph_eps: c.xsph_eps.map(R::from_f64),
             shepard_period: c.shepard_period,
             density_filter: c.density_filter,
-            density_diffusion,
+            density_diffusion: p.density_diffusion,
             cfl: R::from_f64(c.cfl),
             integrator: c.integrator,
             hydrostatic_ghosts: c.hydrostatic_ghosts,
@@ -790,15 +434,15 @@ impl<R: Real> Scene<R> {
                 depth: R::from_f64(2.0 * h + 0.5 * c.dx),
                 ramp: ramp.filter(|_| c.ramp_walls == RampWalls::Dummy),
             },
-            plate,
+            plate: p.plate,
             ramp,
             ramp_walls: c.ramp_walls,
-            gauges,
+            gauges: p.gauges,
             gauge_interval: R::from_f64(c.gauge_interval),
             rho_min: R::from_f64(lo * c.rho0),
             rho_max: R::from_f64(hi * c.rho0),
-            grid,
-            sizes,
+            grid: p.grid,
+            sizes: p.sizes,
             init: InitBlock {
                 x0: c.fluid_x0,
                 x1: c.fluid_x1,
@@ -807,12 +451,12 @@ impl<R: Real> Scene<R> {
                 rho0: c.rho0,
                 g: c.g,
                 c_s,
-                plate_top0,
-                plate_x0: px0,
-                plate_x1: px1,
+                plate_top0: p.start.top0,
+                plate_x0: p.start.x0,
+                plate_x1: p.start.x1,
                 ramp: ramp_f64,
             },
-        })
+        }
     }
 
     /// Particle mass m = rho0 dx_x dy \[kg/m\] (2D: per metre of width), with the lattice
@@ -822,6 +466,520 @@ impl<R: Real> Scene<R> {
         let (nx, ny) = lattice_counts(ib.x1 - ib.x0, ib.depth, ib.dx);
         R::from_f64(ib.rho0 * ((ib.x1 - ib.x0) / nx as f64) * (ib.depth / ny as f64))
     }
+}
+
+/// What [`Scene::new`] has checked and resolved, before [`Scene::resolve`] puts it together.
+struct Parts<R> {
+    /// Smoothing length h \[m\].
+    h: f64,
+    /// Speed of sound \[m/s\].
+    c_s: f64,
+    viscosity: ViscosityModel<R>,
+    density_diffusion: DiffusionModel<R>,
+    plate: Option<Plate<R>>,
+    start: PlateStart,
+    gauges: Vec<R, MAX_GAUGES>,
+    grid: GridGeometry<R>,
+    sizes: Sizes,
+}
+
+/// The plate at the start, in f64 for the initial state (all 0 without a plate).
+#[derive(Clone, Copy, Debug, Default)]
+struct PlateStart {
+    /// Height of the plate's top at t = 0 \[m\] (negative in a pit).
+    top0: f64,
+    /// Left end \[m\].
+    x0: f64,
+    /// Right end \[m\].
+    x1: f64,
+}
+
+/// Checks the tank, the spacing, the fluid's constants and the initial water block; returns
+/// the smoothing length h = `h_over_dx` dx \[m\].
+fn check_tank_and_fluid(c: &SceneConfig<'_>) -> Result<f64, SceneError> {
+    check(
+        positive(c.tank_length),
+        "tank.length",
+        "a finite length > 0 m",
+    )?;
+    check(
+        positive(c.tank_height),
+        "tank.height",
+        "a finite height > 0 m",
+    )?;
+    check(positive(c.dx), "dx", "a finite spacing > 0 m")?;
+    check(
+        c.h_over_dx.is_finite() && (1.0..=3.0).contains(&c.h_over_dx),
+        "h_over_dx",
+        "a value in [1, 3]",
+    )?;
+    check(positive(c.rho0), "rho0", "a finite density > 0 kg/m^3")?;
+    check(
+        c.g.is_finite() && c.g >= 0.0,
+        "gravity",
+        "a finite value >= 0 m/s^2",
+    )?;
+    check(positive(c.depth), "fluid.depth", "a finite depth > 0 m")?;
+    check(
+        c.depth < c.tank_height,
+        "fluid.depth",
+        "a depth below tank.height",
+    )?;
+    check(
+        c.fluid_x0.is_finite() && c.fluid_x0 >= 0.0 && c.fluid_x0 < c.tank_length,
+        "fluid.x0",
+        "a value in [0, tank.length)",
+    )?;
+    check(
+        c.fluid_x1.is_finite() && c.fluid_x1 > c.fluid_x0 && c.fluid_x1 <= c.tank_length,
+        "fluid.x1",
+        "a value in (fluid.x0, tank.length]",
+    )?;
+    let h = c.h_over_dx * c.dx;
+    check(
+        c.tank_length >= 8.0 * h && c.tank_height >= 8.0 * h,
+        "dx",
+        "a spacing small enough that the tank spans at least 8 smoothing lengths",
+    )?;
+    check(
+        c.depth >= 2.0 * c.dx,
+        "fluid.depth",
+        "at least two particle layers (>= 2 dx)",
+    )?;
+    Ok(h)
+}
+
+/// The speed of sound \[m/s\]: the case's, or 10 sqrt(g depth) (SPEC 1.4), which needs gravity.
+fn sound_speed(c: &SceneConfig<'_>) -> Result<f64, SceneError> {
+    Ok(match c.c_s {
+        Some(v) => {
+            check(positive(v), "c_s", "a finite speed of sound > 0 m/s")?;
+            v
+        }
+        None => {
+            check(c.g > 0.0, "c_s", "a value (required when gravity is 0)")?;
+            10.0 * libm::sqrt(c.g * c.depth)
+        }
+    })
+}
+
+/// Checks the viscosity's coefficient and resolves the model, with the smoothing length h
+/// \[m\] and the speed of sound `c_s` \[m/s\] in the artificial one.
+fn viscosity_model<R: Real>(
+    c: &SceneConfig<'_>,
+    h: f64,
+    c_s: f64,
+) -> Result<ViscosityModel<R>, SceneError> {
+    Ok(match c.viscosity {
+        Viscosity::None => ViscosityModel::None,
+        Viscosity::Laminar { nu } => {
+            check(positive(nu), "viscosity.nu", "a finite value > 0 m^2/s")?;
+            ViscosityModel::Laminar {
+                nu: R::from_f64(nu),
+            }
+        }
+        Viscosity::Artificial { alpha } => {
+            check(
+                positive(alpha) && alpha <= 1.0,
+                "viscosity.alpha",
+                "a value in (0, 1]",
+            )?;
+            ViscosityModel::Artificial {
+                alpha_c_h: R::from_f64(alpha * c_s * h),
+            }
+        }
+    })
+}
+
+/// Checks the XSPH coefficient and the density filter's period.
+fn check_xsph_and_filter(c: &SceneConfig<'_>) -> Result<(), SceneError> {
+    if let Some(eps) = c.xsph_eps {
+        check(
+            eps.is_finite() && eps > 0.0 && eps <= 1.0,
+            "xsph.eps",
+            "a value in (0, 1]",
+        )?;
+    }
+    if let Some(n) = c.shepard_period {
+        check(n >= 1, "shepard.period", "a period >= 1 step")?;
+    }
+    Ok(())
+}
+
+/// Checks the density diffusion's coefficient and resolves the term's constants (smoothing
+/// length h \[m\], speed of sound `c_s` \[m/s\]).
+fn diffusion_model<R: Real>(
+    c: &SceneConfig<'_>,
+    h: f64,
+    c_s: f64,
+) -> Result<DiffusionModel<R>, SceneError> {
+    Ok(match c.density_diffusion {
+        DensityDiffusion::None => DiffusionModel::None,
+        DensityDiffusion::Molteni { delta } | DensityDiffusion::Fourtakas { delta } => {
+            check(
+                delta.is_finite() && delta > 0.0 && delta <= 1.0,
+                "density_diffusion.delta",
+                "a value in (0, 1]",
+            )?;
+            let coef = R::from_f64(2.0 * delta * h * c_s);
+            if let DensityDiffusion::Molteni { .. } = c.density_diffusion {
+                DiffusionModel::Molteni(crate::terms::MolteniDiffusion { coef })
+            } else {
+                let b = c_s * c_s * c.rho0 / crate::eos::GAMMA as f64;
+                DiffusionModel::Fourtakas(crate::terms::FourtakasDiffusion {
+                    coef,
+                    x_per_m: R::from_f64(c.rho0 * c.g / b),
+                    k1: R::from_f64(c.rho0 / 7.0),
+                    k2: R::from_f64(3.0 * c.rho0 / 49.0),
+                })
+            }
+        }
+    })
+}
+
+/// Checks the Courant number, the Verlet integrator's Euler period and the density bounds
+/// that stop a run.
+fn check_step_and_bounds(c: &SceneConfig<'_>) -> Result<(), SceneError> {
+    check(
+        c.cfl.is_finite() && c.cfl > 0.0 && c.cfl <= 1.0,
+        "cfl",
+        "a value in (0, 1]",
+    )?;
+    if let Integrator::Verlet { euler_every } = c.integrator {
+        check(
+            euler_every >= 2,
+            "integrator.euler_every",
+            "a period >= 2 steps",
+        )?;
+    }
+    let (lo, hi) = c.density_bounds;
+    check(
+        lo.is_finite() && hi.is_finite() && lo > 0.0 && lo < 1.0 && hi > 1.0,
+        "density_bounds",
+        "bounds relative to rho0 with 0 < min < 1 < max",
+    )
+}
+
+/// Checks the plate's extent (h: the smoothing length \[m\]) and its motion against the water
+/// depth and the ramp; resolves the plate and where it starts.
+fn resolve_plate<R: Real>(
+    c: &SceneConfig<'_>,
+    h: f64,
+) -> Result<(Option<Plate<R>>, PlateStart), SceneError> {
+    let Some(p) = &c.plate else {
+        return Ok((None, PlateStart::default()));
+    };
+    check(
+        p.x0.is_finite() && p.x0 >= 0.0 && p.x0 < c.tank_length,
+        "plate.x0",
+        "a value in [0, tank.length)",
+    )?;
+    check(
+        p.x1.is_finite() && p.x1 > p.x0 && p.x1 <= c.tank_length,
+        "plate.x1",
+        "a value in (plate.x0, tank.length]",
+    )?;
+    check(
+        p.x1 - p.x0 >= 4.0 * h,
+        "plate.x1",
+        "a plate at least 4 h long",
+    )?;
+    // A gap narrower than 2h between a wall and the plate is a slot no particle
+    // row fits in; the wall safety net cannot reflect out of it (found by fuzzing).
+    check(
+        p.x0 == 0.0 || p.x0 >= 2.0 * h,
+        "plate.x0",
+        "0, or at least 2h from the left wall",
+    )?;
+    check(
+        p.x1 == c.tank_length || c.tank_length - p.x1 >= 2.0 * h,
+        "plate.x1",
+        "tank.length, or at least 2h from the right wall",
+    )?;
+    let motion: PlateMotion<R> = if p.motion.is_empty() {
+        PlateMotion::at_rest()
+    } else {
+        PlateMotion::new(p.motion)?
+    };
+    let (dmin, dmax) = (motion.min_displacement(), motion.max_displacement());
+    // A negative displacement sinks the plate into a pit in the bed (SPEC 2.2
+    // mirrored: the pit's rims are convex corners of the bed, its floor's corners
+    // concave; `boundary`).
+    check(
+        dmin.to_f64() > -c.depth,
+        "plate.motion",
+        "displacements > -fluid.depth (a pit floor less than the still-water depth below the bed)",
+    )?;
+    check(
+        dmin.to_f64() >= 0.0 || c.ramp.is_none(),
+        "plate.motion",
+        "displacements >= 0 m with a ramp (a subsiding plate beside a ramp is not modelled)",
+    )?;
+    check(
+        dmax.to_f64() < c.depth - 2.0 * c.dx,
+        "plate.motion",
+        "a top that stays at least 2 dx below the still-water depth",
+    )?;
+    let start = PlateStart {
+        top0: motion.state(R::ZERO).top.to_f64(),
+        x0: p.x0,
+        x1: p.x1,
+    };
+    let plate = Plate {
+        x0: R::from_f64(p.x0),
+        x1: R::from_f64(p.x1),
+        motion,
+    };
+    Ok((Some(plate), start))
+}
+
+/// Checks the ramp's height, length and place in the tank (h: the smoothing length \[m\]).
+fn check_ramp(c: &SceneConfig<'_>, h: f64) -> Result<(), SceneError> {
+    let Some(r) = &c.ramp else {
+        return Ok(());
+    };
+    check(
+        positive(r.height) && r.height < c.depth,
+        "ramp.height",
+        "a height > 0 m below fluid.depth",
+    )?;
+    check(positive(r.length), "ramp.length", "a length > 0 m")?;
+    check(
+        r.length >= 4.0 * h,
+        "ramp.length",
+        "a slope at least 4 h long",
+    )?;
+    check(
+        r.x0 >= 2.0 * h || r.x0 == 0.0,
+        "ramp.x0",
+        "0, or at least 2h from the left wall",
+    )?;
+    check(
+        r.x0.is_finite() && r.x0 >= 0.0 && r.x0 + r.length <= c.tank_length,
+        "ramp.x0",
+        "a ramp inside the tank (0 <= x0, x0 + length <= tank.length)",
+    )
+}
+
+/// Checks that the plate's edge rules and the ramp's walls go with the wall method
+/// (h: the smoothing length \[m\]).
+fn check_walls(c: &SceneConfig<'_>, h: f64) -> Result<(), SceneError> {
+    check(
+        !c.edge_bed_regions || c.walls == WallMethod::Ghost,
+        "walls.edge_bed_regions",
+        "false with walls.method = \"dummy\" (the edge regions are those of the ghost walls)",
+    )?;
+    check(
+        c.edge_image == EdgeImage::Point || c.walls == WallMethod::Ghost,
+        "walls.edge_image",
+        "\"point\" with walls.method = \"dummy\" (the edge's images are ghosts)",
+    )?;
+    match &c.ramp {
+        Some(r) => check_ramp_walls(c, r, h),
+        None => Ok(()),
+    }
+}
+
+/// Checks the ramp's walls against the wall method, and the mirrored ramp's room beside the
+/// walls and the plate (h: the smoothing length \[m\]).
+fn check_ramp_walls(c: &SceneConfig<'_>, r: &RampConfig, h: f64) -> Result<(), SceneError> {
+    match (c.walls, c.ramp_walls) {
+        (WallMethod::Dummy, RampWalls::Dummy) => {}
+        (WallMethod::Ghost, RampWalls::Dummy) => check(
+            false,
+            "ramp.walls",
+            "walls.method = \"dummy\" with a dummy ramp (mixed with ghost walls the fluid sinks into the corner at the ramp's face, measured); ramp.walls = \"mirror\" is refused too (see its message)",
+        )?,
+        (WallMethod::Dummy, RampWalls::Mirror) => check(
+            false,
+            "ramp.walls",
+            "\"dummy\" with walls.method = \"dummy\" (the mirrored ramp joins ghost walls: walls.method = \"ghost\")",
+        )?,
+        (WallMethod::Ghost, RampWalls::Mirror) => {
+            check(
+                r.x0 >= 2.0 * h,
+                "ramp.x0",
+                "at least 2h from the left wall with ramp.walls = \"mirror\"",
+            )?;
+            check(
+                c.tank_length - (r.x0 + r.length) >= 2.0 * h,
+                "ramp.length",
+                "a foot at least 2h from the right wall with ramp.walls = \"mirror\"",
+            )?;
+            if let Some(p) = &c.plate {
+                let dmax = p.motion.iter().fold(0.0_f64, |a, &(_, d)| a.max(d));
+                let abuts = p.x1 == r.x0;
+                let clear = p.x1 + 2.0 * h <= r.x0 || p.x0 >= r.x0 + r.length + 2.0 * h;
+                check(
+                    abuts || clear,
+                    "ramp.x0",
+                    "plate.x1 (the ramp against the plate's edge), or a ramp at least 2h clear of the plate, with ramp.walls = \"mirror\"",
+                )?;
+                check(
+                    !abuts || dmax <= r.height,
+                    "plate.motion",
+                    "a plate top that stays at or below ramp.height when the mirrored ramp stands against its edge",
+                )?;
+            }
+            // Allowed, though it reproduces the paper's unstable case (SPEC 3.3;
+            // README, Boundary treatment; tests/tests/suite/ramp_mirror.rs): the free surface
+            // matches the dummy ramp's, the pressure along the slope is noisier, and
+            // still water is not at rest at the slope's foot. `sph run` warns.
+        }
+    }
+    Ok(())
+}
+
+/// Checks the gauges' number and positions \[m\] and the sampling interval \[s\]; returns the
+/// positions in the run's type.
+fn resolve_gauges<R: Real>(c: &SceneConfig<'_>) -> Result<Vec<R, MAX_GAUGES>, SceneError> {
+    check(c.gauges.len() <= MAX_GAUGES, "gauges", "at most 16 gauges")?;
+    let mut gauges = Vec::new();
+    for &x in c.gauges {
+        check(
+            x.is_finite() && x >= 0.0 && x <= c.tank_length,
+            "gauges",
+            "positions inside the tank (0 <= x <= tank.length)",
+        )?;
+        let _ = gauges.push(R::from_f64(x));
+    }
+    check(
+        c.gauge_interval.is_finite() && c.gauge_interval >= 1e-6,
+        "gauges.interval",
+        "a finite interval >= 1e-6 s",
+    )?;
+    Ok(gauges)
+}
+
+/// Checks the grid's cells and the particles in f64 first (h: the smoothing length \[m\]), so
+/// that a tiny dx cannot overflow the integer conversions of [`grid_and_sizes`].
+fn check_counts(c: &SceneConfig<'_>, h: f64) -> Result<(), SceneError> {
+    let cells_f = (c.tank_length / (2.0 * h) + 8.0) * (c.tank_height / (2.0 * h) + 8.0);
+    let fluid_f = ((c.fluid_x1 - c.fluid_x0) / c.dx + 1.0) * (c.depth / c.dx + 1.0);
+    check(
+        cells_f <= 5.0e7,
+        "dx",
+        "a spacing giving a grid of at most 5e7 cells",
+    )?;
+    check(
+        fluid_f <= 1.0e8,
+        "dx",
+        "a spacing giving at most 1e8 particles",
+    )
+}
+
+/// Checks that the numeric backend holds the scene's constants (a fixed-point type has a
+/// limited range and resolution): each within 0.1 % after conversion (h: the smoothing length
+/// \[m\], `c_s`: the speed of sound \[m/s\]).
+fn check_precision<R: Real>(c: &SceneConfig<'_>, h: f64, c_s: f64) -> Result<(), SceneError> {
+    let a_d = 7.0 / (4.0 * core::f64::consts::PI * h * h);
+    let b = c_s * c_s * c.rho0 / 7.0;
+    let nu = match c.viscosity {
+        Viscosity::Laminar { nu } => nu,
+        _ => 1.0,
+    };
+    for v in [
+        5.0 * a_d / (h * h),
+        a_d,
+        b,
+        1.0 / b,
+        c.rho0 * c.dx * c.dx,
+        0.01 * h * h,
+        nu,
+        c.dx / 10.0,
+    ] {
+        let back = R::from_f64(v).to_f64();
+        check(
+            (back - v).abs() <= 1e-3 * v.abs(),
+            "precision",
+            "a numeric backend that holds the scene's constants to 0.1 % (fixed point: dx >= ~5 mm; see sph_kernel::fixed_point)",
+        )?;
+    }
+    Ok(())
+}
+
+/// The grid (reaching down into the plate's pit) and the buffer sizes: the fluid particles,
+/// the ghost or dummy particles and what each integrator and option keeps (h: the smoothing
+/// length \[m\]).
+fn grid_and_sizes<R: Real>(
+    c: &SceneConfig<'_>,
+    h: f64,
+    start: &PlateStart,
+) -> Result<(GridGeometry<R>, Sizes), SceneError> {
+    let grid = GridGeometry::with_floor(c.tank_length, c.tank_height, pit_depth(c), h, c.dx);
+    check(
+        grid.cells() <= 50_000_000,
+        "dx",
+        "a grid of at most 5e7 cells",
+    )?;
+    let (nx, ny) = lattice_counts(c.fluid_x1 - c.fluid_x0, c.depth, c.dx);
+    let fluid = nx * ny + pit_particles(c, start.top0, start.x0, start.x1);
+    check(fluid >= 1, "dx", "at least one fluid particle")?;
+    check(fluid <= 100_000_000, "dx", "at most 1e8 particles")?;
+    let boundary = match c.walls {
+        WallMethod::Ghost => boundary_capacity(c, h, fluid),
+        WallMethod::Dummy => 0,
+    } + dummy_capacity(
+        c.tank_length,
+        c.tank_height,
+        c.dx,
+        c.walls == WallMethod::Dummy,
+        c.plate.map(|p| {
+            (
+                p.x0,
+                p.x1,
+                p.motion.iter().fold(0.0_f64, |a, &(_, d)| a.max(d.abs())),
+            )
+        }),
+        c.ramp
+            .filter(|_| c.ramp_walls == RampWalls::Dummy)
+            .map(|r| (r.height, r.length)),
+    );
+    let mirror_ramp =
+        c.walls == WallMethod::Ghost && c.ramp.is_some() && c.ramp_walls == RampWalls::Mirror;
+    let sizes = Sizes {
+        fluid,
+        boundary,
+        weighted: if mirror_ramp { boundary } else { 0 },
+        cells: grid.cells(),
+        saved_positions: match c.integrator {
+            Integrator::Symplectic => fluid,
+            Integrator::Euler | Integrator::Verlet { .. } => 0,
+        },
+        saved_velocities: match c.integrator {
+            Integrator::Symplectic | Integrator::Verlet { .. } => fluid,
+            Integrator::Euler => 0,
+        },
+        // Verlet keeps it in its previous density, dead on a filtered (Euler) step.
+        unfiltered: match (c.shepard_period, c.integrator) {
+            (None, _) | (Some(_), Integrator::Verlet { .. }) => 0,
+            (Some(_), Integrator::Euler | Integrator::Symplectic) => fluid,
+        },
+        xsph: if c.xsph_eps.is_some() { fluid } else { 0 },
+        spare: if c.xsph_eps.is_some() { 0 } else { fluid },
+    };
+    Ok((grid, sizes))
+}
+
+/// The ramp, if any, in f64 (for the initial state) and in the run's type, with the mirrored
+/// ramp's rounded foot (h: the smoothing length \[m\]).
+fn resolve_ramp<R: Real>(c: &SceneConfig<'_>, h: f64) -> (Option<Ramp<f64>>, Option<Ramp<R>>) {
+    let ramp_f64 = c.ramp.map(|r| Ramp {
+        x0: r.x0,
+        height: r.height,
+        length: r.length,
+        foot: match c.ramp_walls {
+            RampWalls::Mirror => mirrored_foot(c, &r, h),
+            RampWalls::Dummy => 0.0,
+        },
+    });
+    let ramp = ramp_f64.map(|r| Ramp {
+        x0: R::from_f64(r.x0),
+        height: R::from_f64(r.height),
+        length: R::from_f64(r.length),
+        foot: R::from_f64(r.foot),
+    });
+    (ramp_f64, ramp)
 }
 
 /// Particles along x and y of the initial block: the nearest whole numbers of spacings, so the
