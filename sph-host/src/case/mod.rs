@@ -507,221 +507,29 @@ pub fn parse_case(
         .map_err(|e| crate::case::origin::Origins::new(source, text, overrides).locate(e))
 }
 
+/// [`parse_case`] before the error is placed in the text: the table with its overrides and
+/// method preset, the case's own checks in a fixed order (the first that fails is returned),
+/// then the resolved [`Case`].
 fn parse_case_here(
     source: &str,
     text: &str,
     base: Option<&Path>,
     overrides: &[String],
 ) -> Result<Case, InputError> {
-    let mut table: toml::Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| toml_syntax_error(source, text, &e))?;
-    for o in overrides {
-        let (k, v) = o
-            .split_once('=')
-            .ok_or_else(|| input_err("--set", o, "expected KEY=VALUE"))?;
-        if k.trim().is_empty() {
-            return Err(input_err("--set", o, "expected KEY=VALUE with a key"));
-        }
-        apply_override(&mut table, k.trim(), parse_value(v.trim()))?;
-    }
-    let src = if overrides.is_empty() {
-        source.to_string()
-    } else {
-        format!("{source} (with --set)")
-    };
-    // A method preset fills the keys the case and the overrides leave out. A resolved case
-    // has every value written and keeps the preset as a record in [provenance], which passes
-    // on unapplied (so its own resolved case is the same file).
-    let recorded = table
-        .get("provenance")
-        .and_then(|p| p.get("method"))
-        .and_then(|m| m.as_str())
-        .and_then(method::find)
-        .map(|p| p.name);
-    let method = method::apply(&src, &mut table)?
-        .map(|(p, _)| p.name)
-        .or(recorded);
-    let cfg: CaseToml =
-        serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
-            let path = e.path().to_string();
-            input_err(
-                &src,
-                if path == "." { "" } else { &path },
-                e.inner().to_string(),
-            )
-        })?;
-    // The name is the default output folder (out/NAME/) and a cell of summary.csv.
-    let n = cfg.name.as_str();
-    if n.is_empty()
-        || n == "."
-        || n == ".."
-        || n.contains(['/', '\\', ','])
-        || n.chars().any(char::is_control)
-    {
-        return Err(input_err(
-            &src,
-            "name",
-            "expected a non-empty folder name without /, \\, commas or control characters (not . or ..)",
-        ));
-    }
-    let kind = match cfg.kind.as_deref() {
-        Some("still_water") => CaseKind::StillWater,
-        Some("fault_rupture") => CaseKind::FaultRupture,
-        Some("dam_break") => CaseKind::DamBreak,
-        None | Some("generic") => CaseKind::Generic,
-        Some(_) => {
-            return Err(input_err(
-                &src,
-                "kind",
-                "expected still_water, fault_rupture, dam_break or generic",
-            ))
-        }
-    };
-    if kind == CaseKind::DamBreak && cfg.fluid.x0.unwrap_or(0.0) != 0.0 {
-        return Err(input_err(
-            &src,
-            "fluid.x0",
-            "expected 0 for kind = \"dam_break\" (the column stands against the left wall)",
-        ));
-    }
-    let t_end = cfg.run.t_end;
-    if !(t_end.is_finite() && t_end > 0.0) {
-        return Err(input_err(
-            &src,
-            "run.t_end",
-            "expected a finite end time > 0 s",
-        ));
-    }
-    for &t in &cfg.run.snapshots {
-        if !(t.is_finite() && t >= 0.0) {
-            return Err(input_err(
-                &src,
-                "run.snapshots",
-                "expected finite times >= 0 s",
-            ));
-        }
-    }
-    // Each snapshot is a file named by its time to the millisecond: two times with one name
-    // would overwrite each other.
-    let mut names: Vec<(String, f64)> = cfg
-        .run
-        .snapshots
-        .iter()
-        .map(|&t| (snapshot_stem(t), t))
-        .collect();
-    names.sort_by(|a, b| a.1.total_cmp(&b.1));
-    if let Some(w) = names.windows(2).find(|w| w[0].0 == w[1].0) {
-        return Err(input_err(
-            &src,
-            "run.snapshots",
-            format!(
-                "times {} s and {} s would both be written as {}.csv: expected times at least \
-                 a millisecond apart",
-                w[0].1, w[1].1, w[0].0
-            ),
-        ));
-    }
-    if let Some(every) = cfg.run.snapshot_every {
-        if !(every.is_finite() && every >= 1e-3) {
-            return Err(input_err(
-                &src,
-                "run.snapshot_every",
-                format!(
-                    "{every}: expected a finite interval >= 0.001 s (snapshot files are named \
-                     by their time to the millisecond)"
-                ),
-            ));
-        }
-        let count = (t_end / every).floor() + 1.0;
-        if count > MAX_SNAPSHOTS as f64 {
-            return Err(input_err(
-                &src,
-                "run.snapshot_every",
-                format!(
-                    "{every} s gives {count:.0} snapshots up to t_end = {t_end} s: expected at \
-                     most {MAX_SNAPSHOTS} (an interval >= {:.3e} s)",
-                    t_end / (MAX_SNAPSHOTS - 1) as f64
-                ),
-            ));
-        }
-    }
-    let m = cfg.run.max_estimated_steps;
-    if !(m.is_finite() && m >= 1.0) {
-        return Err(input_err(
-            &src,
-            "run.max_estimated_steps",
-            "expected a finite number of steps >= 1",
-        ));
-    }
-    let motion = match &cfg.plate {
-        Some(PlateToml {
-            enabled: true,
-            motion: Some(file),
-            ..
-        }) => {
-            let path = match base {
-                Some(b) => b.join(file),
-                None => PathBuf::from(file),
-            };
-            // A shipped case read without a folder (built in) uses the shipped record.
-            if let Some(text) = crate::case::catalog::motion(file).filter(|_| base.is_none()) {
-                read_motion_csv(&format!("cases/{file} (built in)"), text)?
-            } else {
-                let name = path.display().to_string();
-                let text = read_text(&path).map_err(|m| input_err(&src, "plate.motion", m))?;
-                read_motion_csv(&name, &text)?
-            }
-        }
-        _ => Vec::new(),
-    };
+    let (mut table, src) = table_with_overrides(source, text, overrides)?;
+    let method = apply_method(&src, &mut table)?;
+    let cfg = deserialize_case(&src, table)?;
+    check_name(&src, &cfg)?;
+    let kind = case_kind(&src, &cfg)?;
+    let t_end = check_run(&src, &cfg)?;
+    let motion = plate_motion(&src, &cfg, base)?;
     let gauges = cfg.gauges.as_ref().map(|g| g.x.clone()).unwrap_or_default();
     let probes = match &cfg.probes {
         None => None,
         Some(p) => Some(probe_spec(&src, &cfg, p)?),
     };
-    let gauge_level = match cfg.gauges.as_ref().and_then(|g| g.level.as_deref()) {
-        None | Some("initial") => GaugeLevel::Initial,
-        Some("depth") => GaugeLevel::Depth,
-        Some(_) => return Err(input_err(&src, "gauges.level", "expected initial or depth")),
-    };
-    let gauge_detector = match cfg.gauges.as_ref().and_then(|g| g.detector.as_deref()) {
-        None | Some("density") => GaugeDetector::Density,
-        Some("particles") => GaugeDetector::Particles,
-        Some(_) => {
-            return Err(input_err(
-                &src,
-                "gauges.detector",
-                "expected density or particles",
-            ))
-        }
-    };
-    let initial = match &cfg.initial {
-        None => None,
-        Some(i) => match i.wave.as_str() {
-            "none" => None,
-            "solitary" => {
-                let need = |v: Option<f64>, key: &str| {
-                    v.ok_or_else(|| {
-                        input_err(&src, key, "required with initial.wave = \"solitary\"")
-                    })
-                };
-                if cfg.gauges.is_some() && gauge_level != GaugeLevel::Depth {
-                    return Err(input_err(
-                        &src,
-                        "gauges.level",
-                        "expected \"depth\" with initial.wave = \"solitary\" (the surface at \
-                         t = 0 is the wave's, not the still level)",
-                    ));
-                }
-                Some(crate::case::initial::Solitary {
-                    amplitude: need(i.amplitude, "initial.amplitude")?,
-                    x0: need(i.x0, "initial.x0")?,
-                })
-            }
-            _ => return Err(input_err(&src, "initial.wave", "expected none or solitary")),
-        },
-    };
+    let (gauge_level, gauge_detector) = gauge_options(&src, &cfg)?;
+    let initial = initial_wave(&src, &cfg, gauge_level)?;
     Ok(Case {
         source: src,
         name: cfg.name.clone(),
@@ -742,6 +550,269 @@ fn parse_case_here(
         origins: crate::case::origin::Origins::new(source, text, overrides),
         method,
         cfg,
+    })
+}
+
+/// The case's TOML table with the overrides (`KEY=VALUE`) applied, and the name its errors
+/// give the case (`SOURCE (with --set)` when overridden).
+fn table_with_overrides(
+    source: &str,
+    text: &str,
+    overrides: &[String],
+) -> Result<(toml::Table, String), InputError> {
+    let mut table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| toml_syntax_error(source, text, &e))?;
+    for o in overrides {
+        let (k, v) = o
+            .split_once('=')
+            .ok_or_else(|| input_err("--set", o, "expected KEY=VALUE"))?;
+        if k.trim().is_empty() {
+            return Err(input_err("--set", o, "expected KEY=VALUE with a key"));
+        }
+        apply_override(&mut table, k.trim(), parse_value(v.trim()))?;
+    }
+    let src = if overrides.is_empty() {
+        source.to_string()
+    } else {
+        format!("{source} (with --set)")
+    };
+    Ok((table, src))
+}
+
+/// Applies the case's method preset, which fills the keys the case and the overrides leave
+/// out; returns the preset's name. A resolved case has every value written and keeps the
+/// preset as a record in \[provenance\], which passes on unapplied (so its own resolved case is
+/// the same file).
+fn apply_method(src: &str, table: &mut toml::Table) -> Result<Option<&'static str>, InputError> {
+    let recorded = table
+        .get("provenance")
+        .and_then(|p| p.get("method"))
+        .and_then(|m| m.as_str())
+        .and_then(method::find)
+        .map(|p| p.name);
+    Ok(method::apply(src, table)?.map(|(p, _)| p.name).or(recorded))
+}
+
+/// The table read into the case's types; an error names the key's dotted path.
+fn deserialize_case(src: &str, table: toml::Table) -> Result<CaseToml, InputError> {
+    serde_path_to_error::deserialize(toml::Value::Table(table)).map_err(|e| {
+        let path = e.path().to_string();
+        input_err(
+            src,
+            if path == "." { "" } else { &path },
+            e.inner().to_string(),
+        )
+    })
+}
+
+/// Checks the case's name: it is the default output folder (out/NAME/) and a cell of
+/// summary.csv.
+fn check_name(src: &str, cfg: &CaseToml) -> Result<(), InputError> {
+    let n = cfg.name.as_str();
+    if n.is_empty()
+        || n == "."
+        || n == ".."
+        || n.contains(['/', '\\', ','])
+        || n.chars().any(char::is_control)
+    {
+        return Err(input_err(
+            src,
+            "name",
+            "expected a non-empty folder name without /, \\, commas or control characters (not . or ..)",
+        ));
+    }
+    Ok(())
+}
+
+/// The case's kind, with the dam break's column against the left wall.
+fn case_kind(src: &str, cfg: &CaseToml) -> Result<CaseKind, InputError> {
+    let kind = match cfg.kind.as_deref() {
+        Some("still_water") => CaseKind::StillWater,
+        Some("fault_rupture") => CaseKind::FaultRupture,
+        Some("dam_break") => CaseKind::DamBreak,
+        None | Some("generic") => CaseKind::Generic,
+        Some(_) => {
+            return Err(input_err(
+                src,
+                "kind",
+                "expected still_water, fault_rupture, dam_break or generic",
+            ))
+        }
+    };
+    if kind == CaseKind::DamBreak && cfg.fluid.x0.unwrap_or(0.0) != 0.0 {
+        return Err(input_err(
+            src,
+            "fluid.x0",
+            "expected 0 for kind = \"dam_break\" (the column stands against the left wall)",
+        ));
+    }
+    Ok(kind)
+}
+
+/// Checks \[run\]: the end time \[s\], the snapshots' times and interval, the step estimate's
+/// limit; returns the end time.
+fn check_run(src: &str, cfg: &CaseToml) -> Result<f64, InputError> {
+    let t_end = cfg.run.t_end;
+    if !(t_end.is_finite() && t_end > 0.0) {
+        return Err(input_err(
+            src,
+            "run.t_end",
+            "expected a finite end time > 0 s",
+        ));
+    }
+    check_snapshots(src, cfg)?;
+    if let Some(every) = cfg.run.snapshot_every {
+        if !(every.is_finite() && every >= 1e-3) {
+            return Err(input_err(
+                src,
+                "run.snapshot_every",
+                format!(
+                    "{every}: expected a finite interval >= 0.001 s (snapshot files are named \
+                     by their time to the millisecond)"
+                ),
+            ));
+        }
+        let count = (t_end / every).floor() + 1.0;
+        if count > MAX_SNAPSHOTS as f64 {
+            return Err(input_err(
+                src,
+                "run.snapshot_every",
+                format!(
+                    "{every} s gives {count:.0} snapshots up to t_end = {t_end} s: expected at \
+                     most {MAX_SNAPSHOTS} (an interval >= {:.3e} s)",
+                    t_end / (MAX_SNAPSHOTS - 1) as f64
+                ),
+            ));
+        }
+    }
+    let m = cfg.run.max_estimated_steps;
+    if !(m.is_finite() && m >= 1.0) {
+        return Err(input_err(
+            src,
+            "run.max_estimated_steps",
+            "expected a finite number of steps >= 1",
+        ));
+    }
+    Ok(t_end)
+}
+
+/// Checks the listed snapshot times \[s\]: each is a file named by its time to the
+/// millisecond, so two times with one name would overwrite each other.
+fn check_snapshots(src: &str, cfg: &CaseToml) -> Result<(), InputError> {
+    for &t in &cfg.run.snapshots {
+        if !(t.is_finite() && t >= 0.0) {
+            return Err(input_err(
+                src,
+                "run.snapshots",
+                "expected finite times >= 0 s",
+            ));
+        }
+    }
+    let mut names: Vec<(String, f64)> = cfg
+        .run
+        .snapshots
+        .iter()
+        .map(|&t| (snapshot_stem(t), t))
+        .collect();
+    names.sort_by(|a, b| a.1.total_cmp(&b.1));
+    if let Some(w) = names.windows(2).find(|w| w[0].0 == w[1].0) {
+        return Err(input_err(
+            src,
+            "run.snapshots",
+            format!(
+                "times {} s and {} s would both be written as {}.csv: expected times at least \
+                 a millisecond apart",
+                w[0].1, w[1].1, w[0].0
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The enabled plate's motion record `(t [s], d [m])`, read from its CSV (found relative to
+/// `base`), or the shipped record for a shipped case read without a folder; empty without one.
+fn plate_motion(
+    src: &str,
+    cfg: &CaseToml,
+    base: Option<&Path>,
+) -> Result<Vec<(f64, f64)>, InputError> {
+    Ok(match &cfg.plate {
+        Some(PlateToml {
+            enabled: true,
+            motion: Some(file),
+            ..
+        }) => {
+            let path = match base {
+                Some(b) => b.join(file),
+                None => PathBuf::from(file),
+            };
+            // A shipped case read without a folder (built in) uses the shipped record.
+            if let Some(text) = crate::case::catalog::motion(file).filter(|_| base.is_none()) {
+                read_motion_csv(&format!("cases/{file} (built in)"), text)?
+            } else {
+                let name = path.display().to_string();
+                let text = read_text(&path).map_err(|m| input_err(src, "plate.motion", m))?;
+                read_motion_csv(&name, &text)?
+            }
+        }
+        _ => Vec::new(),
+    })
+}
+
+/// The gauges' still level and how they detect the surface.
+fn gauge_options(src: &str, cfg: &CaseToml) -> Result<(GaugeLevel, GaugeDetector), InputError> {
+    let gauge_level = match cfg.gauges.as_ref().and_then(|g| g.level.as_deref()) {
+        None | Some("initial") => GaugeLevel::Initial,
+        Some("depth") => GaugeLevel::Depth,
+        Some(_) => return Err(input_err(src, "gauges.level", "expected initial or depth")),
+    };
+    let gauge_detector = match cfg.gauges.as_ref().and_then(|g| g.detector.as_deref()) {
+        None | Some("density") => GaugeDetector::Density,
+        Some("particles") => GaugeDetector::Particles,
+        Some(_) => {
+            return Err(input_err(
+                src,
+                "gauges.detector",
+                "expected density or particles",
+            ))
+        }
+    };
+    Ok((gauge_level, gauge_detector))
+}
+
+/// The initial wave, if any: a solitary wave needs its amplitude and crest \[m\], and gauges
+/// measured from the still-water depth.
+fn initial_wave(
+    src: &str,
+    cfg: &CaseToml,
+    gauge_level: GaugeLevel,
+) -> Result<Option<crate::case::initial::Solitary>, InputError> {
+    Ok(match &cfg.initial {
+        None => None,
+        Some(i) => match i.wave.as_str() {
+            "none" => None,
+            "solitary" => {
+                let need = |v: Option<f64>, key: &str| {
+                    v.ok_or_else(|| {
+                        input_err(src, key, "required with initial.wave = \"solitary\"")
+                    })
+                };
+                if cfg.gauges.is_some() && gauge_level != GaugeLevel::Depth {
+                    return Err(input_err(
+                        src,
+                        "gauges.level",
+                        "expected \"depth\" with initial.wave = \"solitary\" (the surface at \
+                         t = 0 is the wave's, not the still level)",
+                    ));
+                }
+                Some(crate::case::initial::Solitary {
+                    amplitude: need(i.amplitude, "initial.amplitude")?,
+                    x0: need(i.x0, "initial.x0")?,
+                })
+            }
+            _ => return Err(input_err(src, "initial.wave", "expected none or solitary")),
+        },
     })
 }
 
@@ -1058,31 +1129,7 @@ impl Case {
     pub fn scene_config(&self) -> Result<SceneConfig<'_>, InputError> {
         let c = &self.cfg;
         let src = &self.source;
-        let viscosity = match &c.viscosity {
-            None => Viscosity::None,
-            Some(v) => match v.model.as_str() {
-                "none" => Viscosity::None,
-                "laminar" => Viscosity::Laminar {
-                    nu: v.nu.unwrap_or(1.0e-6),
-                },
-                "artificial" => Viscosity::Artificial {
-                    alpha: v.alpha.ok_or_else(|| {
-                        input_err(
-                            src,
-                            "viscosity.alpha",
-                            "required with model = \"artificial\"",
-                        )
-                    })?,
-                },
-                _ => {
-                    return Err(input_err(
-                        src,
-                        "viscosity.model",
-                        "expected none, laminar or artificial",
-                    ))
-                }
-            },
-        };
+        let viscosity = viscosity_of(src, c)?;
         let (walls, hydrostatic_ghosts) = match &c.walls {
             None => (WallMethod::Ghost, true),
             Some(w) => match w.method.as_str() {
@@ -1099,45 +1146,8 @@ impl Case {
             }),
             _ => None,
         };
-        let integrator = match &c.integrator {
-            None => Integrator::Verlet { euler_every: 40 },
-            Some(i) => match i.scheme.as_str() {
-                "euler" => Integrator::Euler,
-                "verlet" => Integrator::Verlet {
-                    euler_every: i.euler_every.unwrap_or(40),
-                },
-                "symplectic" => Integrator::Symplectic,
-                _ => {
-                    return Err(input_err(
-                        src,
-                        "integrator.scheme",
-                        "expected euler, verlet or symplectic",
-                    ))
-                }
-            },
-        };
-        let ramp = match &c.ramp {
-            Some(r) if r.enabled => Some(RampConfig {
-                x0: match (r.x0, &c.plate) {
-                    (Some(x), _) => x,
-                    (None, Some(p)) => p.x1,
-                    (None, None) => {
-                        return Err(input_err(src, "ramp.x0", "required when there is no plate"))
-                    }
-                },
-                height: r.height,
-                length: r.length,
-            }),
-            _ => None,
-        };
-        let ramp_walls = match &c.ramp {
-            Some(r) => match r.walls.as_str() {
-                "dummy" => RampWalls::Dummy,
-                "mirror" => RampWalls::Mirror,
-                _ => return Err(input_err(src, "ramp.walls", "expected dummy or mirror")),
-            },
-            None => RampWalls::Dummy,
-        };
+        let integrator = integrator_of(src, c)?;
+        let (ramp, ramp_walls) = ramp_of(src, c)?;
         let edge_image = match c.walls.as_ref().map(|w| w.edge_image.as_str()) {
             None | Some("point") => EdgeImage::Point,
             Some("chamfer") => EdgeImage::Chamfer,
@@ -1154,21 +1164,7 @@ impl Case {
             Some("mls") => DensityFilter::Mls,
             Some(_) => return Err(input_err(src, "shepard.method", "expected shepard or mls")),
         };
-        let density_diffusion = match &c.density_diffusion {
-            None => DensityDiffusion::None,
-            Some(d) => match d.model.as_str() {
-                "none" => DensityDiffusion::None,
-                "molteni" => DensityDiffusion::Molteni { delta: d.delta },
-                "fourtakas" => DensityDiffusion::Fourtakas { delta: d.delta },
-                _ => {
-                    return Err(input_err(
-                        src,
-                        "density_diffusion.model",
-                        "expected none, molteni or fourtakas",
-                    ))
-                }
-            },
-        };
+        let density_diffusion = density_diffusion_of(src, c)?;
         let cfg = SceneConfig {
             ramp,
             ramp_walls,
@@ -1206,6 +1202,103 @@ impl Case {
         }
         Ok(cfg)
     }
+}
+
+/// The viscosity model the case names (`viscosity.model`).
+fn viscosity_of(src: &str, c: &CaseToml) -> Result<Viscosity, InputError> {
+    Ok(match &c.viscosity {
+        None => Viscosity::None,
+        Some(v) => match v.model.as_str() {
+            "none" => Viscosity::None,
+            "laminar" => Viscosity::Laminar {
+                nu: v.nu.unwrap_or(1.0e-6),
+            },
+            "artificial" => Viscosity::Artificial {
+                alpha: v.alpha.ok_or_else(|| {
+                    input_err(
+                        src,
+                        "viscosity.alpha",
+                        "required with model = \"artificial\"",
+                    )
+                })?,
+            },
+            _ => {
+                return Err(input_err(
+                    src,
+                    "viscosity.model",
+                    "expected none, laminar or artificial",
+                ))
+            }
+        },
+    })
+}
+
+/// The time integrator the case names (`integrator.scheme`).
+fn integrator_of(src: &str, c: &CaseToml) -> Result<Integrator, InputError> {
+    Ok(match &c.integrator {
+        None => Integrator::Verlet { euler_every: 40 },
+        Some(i) => match i.scheme.as_str() {
+            "euler" => Integrator::Euler,
+            "verlet" => Integrator::Verlet {
+                euler_every: i.euler_every.unwrap_or(40),
+            },
+            "symplectic" => Integrator::Symplectic,
+            _ => {
+                return Err(input_err(
+                    src,
+                    "integrator.scheme",
+                    "expected euler, verlet or symplectic",
+                ))
+            }
+        },
+    })
+}
+
+/// The enabled ramp (by default against the plate's edge) and how it is walled
+/// (`ramp.walls`).
+fn ramp_of(src: &str, c: &CaseToml) -> Result<(Option<RampConfig>, RampWalls), InputError> {
+    let ramp = match &c.ramp {
+        Some(r) if r.enabled => Some(RampConfig {
+            x0: match (r.x0, &c.plate) {
+                (Some(x), _) => x,
+                (None, Some(p)) => p.x1,
+                (None, None) => {
+                    return Err(input_err(src, "ramp.x0", "required when there is no plate"))
+                }
+            },
+            height: r.height,
+            length: r.length,
+        }),
+        _ => None,
+    };
+    let ramp_walls = match &c.ramp {
+        Some(r) => match r.walls.as_str() {
+            "dummy" => RampWalls::Dummy,
+            "mirror" => RampWalls::Mirror,
+            _ => return Err(input_err(src, "ramp.walls", "expected dummy or mirror")),
+        },
+        None => RampWalls::Dummy,
+    };
+    Ok((ramp, ramp_walls))
+}
+
+/// The density diffusion the case names (`density_diffusion.model`).
+fn density_diffusion_of(src: &str, c: &CaseToml) -> Result<DensityDiffusion, InputError> {
+    Ok(match &c.density_diffusion {
+        None => DensityDiffusion::None,
+        Some(d) => match d.model.as_str() {
+            "none" => DensityDiffusion::None,
+            "molteni" => DensityDiffusion::Molteni { delta: d.delta },
+            "fourtakas" => DensityDiffusion::Fourtakas { delta: d.delta },
+            _ => {
+                return Err(input_err(
+                    src,
+                    "density_diffusion.model",
+                    "expected none, molteni or fourtakas",
+                ))
+            }
+        },
+    })
 }
 
 #[cfg(test)]

@@ -588,157 +588,189 @@ pub fn files(
     m: &Measurement,
 ) -> Vec<(String, Vec<u8>)> {
     let mut out = Vec::new();
-    let marked = |label: String, x: &[f64], y: &[f64], dashed: bool, markers: bool| Series {
+    if !spec.gauges.is_empty() {
+        gauge_files(&mut out, case, run_dir, spec, m);
+    }
+    if !spec.probes.is_empty() {
+        probe_files(&mut out, case, spec, m);
+    }
+    if let Some(line) = &spec.profile {
+        profile_files(&mut out, case, spec, line, m);
+    }
+    out
+}
+
+/// A plotted series from its points.
+fn marked(label: String, x: &[f64], y: &[f64], dashed: bool, markers: bool) -> Series {
+    Series {
         label,
         x: x.to_vec(),
         y: y.to_vec(),
         dashed,
         markers,
         color: None,
-    };
-    if !spec.gauges.is_empty() {
-        out.push((
-            "gauges.csv".into(),
-            crate::instruments::gauges::gauges_csv(&m.t, &m.eta),
-        ));
-        let definition = case
-            .gauge_level
-            .definition(case.depth(), case.gauge_detector);
-        let run = run_gauges(run_dir);
-        let panels: Vec<Panel> = spec
-            .gauges
-            .iter()
-            .zip(&m.eta)
-            .enumerate()
-            .map(|(k, (&x, eta))| {
-                let mut series = Vec::new();
-                // The run's own record of a gauge at this x, as a line under the points.
-                let recorded = case.gauges.iter().position(|&g| g == x).and_then(|j| {
-                    let (t, cols) = run.as_ref()?;
-                    Some(marked(
-                        "run (gauges.csv)".into(),
-                        t,
-                        cols.get(j)?,
-                        false,
-                        false,
-                    ))
-                });
-                series.extend(recorded);
-                series.push(marked("measured".into(), &m.t, eta, false, true));
-                Panel {
-                    title: format!("WG{} (x = {x} m)", k + 1),
-                    x_label: "t [s]".into(),
-                    y_label: format!("{definition} [m]"),
-                    series,
-                    ..Default::default()
-                }
-            })
-            .collect();
-        let title = format!("{}: free-surface elevation at the snapshots", case.name);
-        out.push((
-            "gauges.svg".into(),
-            panels_svg(&title, &panels, 2).into_bytes(),
-        ));
     }
-    if !spec.probes.is_empty() {
-        let mut names = Vec::new();
-        let mut cols = Vec::new();
-        for (k, per_field) in m.probes.iter().enumerate() {
-            for (f, col) in spec.fields.iter().zip(per_field) {
-                names.push(format!("P{}_{}", k + 1, f.name()));
-                cols.push(col.clone());
-            }
-        }
-        out.push((
-            "probes.csv".into(),
-            crate::instruments::probes::table_csv(&m.t, &names, &cols),
-        ));
-        let panels: Vec<Panel> = spec
-            .fields
-            .iter()
-            .enumerate()
-            .map(|(j, f)| Panel {
-                title: format!("{} at the probes", f.name()),
+}
+
+/// `gauges.csv` and `gauges.svg` (one panel per gauge, over the run's own record of a gauge at
+/// the same x).
+fn gauge_files(
+    out: &mut Vec<(String, Vec<u8>)>,
+    case: &Case,
+    run_dir: &Path,
+    spec: &MeasureSpec,
+    m: &Measurement,
+) {
+    out.push((
+        "gauges.csv".into(),
+        crate::instruments::gauges::gauges_csv(&m.t, &m.eta),
+    ));
+    let definition = case
+        .gauge_level
+        .definition(case.depth(), case.gauge_detector);
+    let run = run_gauges(run_dir);
+    let panels: Vec<Panel> = spec
+        .gauges
+        .iter()
+        .zip(&m.eta)
+        .enumerate()
+        .map(|(k, (&x, eta))| {
+            let mut series = Vec::new();
+            // The run's own record of a gauge at this x, as a line under the points.
+            let recorded = case.gauges.iter().position(|&g| g == x).and_then(|j| {
+                let (t, cols) = run.as_ref()?;
+                Some(marked(
+                    "run (gauges.csv)".into(),
+                    t,
+                    cols.get(j)?,
+                    false,
+                    false,
+                ))
+            });
+            series.extend(recorded);
+            series.push(marked("measured".into(), &m.t, eta, false, true));
+            Panel {
+                title: format!("WG{} (x = {x} m)", k + 1),
                 x_label: "t [s]".into(),
-                y_label: f.label().into(),
-                series: spec
-                    .probes
-                    .iter()
-                    .zip(&m.probes)
-                    .enumerate()
-                    .map(|(k, ((x, y), p))| {
-                        marked(format!("P{} ({x}, {y})", k + 1), &m.t, &p[j], true, true)
-                    })
-                    .collect(),
+                y_label: format!("{definition} [m]"),
+                series,
                 ..Default::default()
-            })
-            .collect();
-        let title = format!("{}: probes at the snapshots", case.name);
-        out.push((
-            "probes.svg".into(),
-            panels_svg(&title, &panels, 2).into_bytes(),
-        ));
-    }
-    if let Some(line) = &spec.profile {
-        let mut w = csv::Writer::from_writer(Vec::new());
-        let header = ["t", "s", "x", "y"]
-            .into_iter()
-            .map(String::from)
-            .chain(spec.fields.iter().map(|f| f.name().to_string()));
-        w.write_record(header).expect("a CSV in memory");
-        for (t, points) in m.t.iter().zip(&m.profile) {
-            for (k, vals) in points.iter().enumerate() {
-                let (x, y, s) = line.point(k);
-                let row = [
-                    format!("{t:.6}"),
-                    format!("{s:.6}"),
-                    format!("{x:.6}"),
-                    format!("{y:.6}"),
-                ]
-                .into_iter()
-                .chain(vals.iter().map(|v| format!("{v:.6e}")));
-                w.write_record(row).expect("a CSV in memory");
             }
+        })
+        .collect();
+    let title = format!("{}: free-surface elevation at the snapshots", case.name);
+    out.push((
+        "gauges.svg".into(),
+        panels_svg(&title, &panels, 2).into_bytes(),
+    ));
+}
+
+/// `probes.csv` and `probes.svg` (one panel per field, a series per probe).
+fn probe_files(out: &mut Vec<(String, Vec<u8>)>, case: &Case, spec: &MeasureSpec, m: &Measurement) {
+    let mut names = Vec::new();
+    let mut cols = Vec::new();
+    for (k, per_field) in m.probes.iter().enumerate() {
+        for (f, col) in spec.fields.iter().zip(per_field) {
+            names.push(format!("P{}_{}", k + 1, f.name()));
+            cols.push(col.clone());
         }
-        out.push((
-            "profile.csv".into(),
-            w.into_inner().expect("a CSV in memory"),
-        ));
-        let s: Vec<f64> = (0..line.n).map(|k| line.point(k).2).collect();
-        let panels: Vec<Panel> = spec
-            .fields
-            .iter()
-            .enumerate()
-            .map(|(j, f)| Panel {
-                title: format!(
-                    "{} from ({}, {}) to ({}, {})",
-                    f.name(),
-                    line.a.0,
-                    line.a.1,
-                    line.b.0,
-                    line.b.1
-                ),
-                x_label: "distance along the line [m]".into(),
-                y_label: f.label().into(),
-                series: m
-                    .t
-                    .iter()
-                    .zip(&m.profile)
-                    .map(|(t, points)| {
-                        let y: Vec<f64> = points.iter().map(|v| v[j]).collect();
-                        marked(format!("t = {t:.3} s"), &s, &y, false, false)
-                    })
-                    .collect(),
-                ..Default::default()
-            })
-            .collect();
-        let title = format!("{}: profile at the snapshots", case.name);
-        out.push((
-            "profile.svg".into(),
-            panels_svg(&title, &panels, 1).into_bytes(),
-        ));
     }
-    out
+    out.push((
+        "probes.csv".into(),
+        crate::instruments::probes::table_csv(&m.t, &names, &cols),
+    ));
+    let panels: Vec<Panel> = spec
+        .fields
+        .iter()
+        .enumerate()
+        .map(|(j, f)| Panel {
+            title: format!("{} at the probes", f.name()),
+            x_label: "t [s]".into(),
+            y_label: f.label().into(),
+            series: spec
+                .probes
+                .iter()
+                .zip(&m.probes)
+                .enumerate()
+                .map(|(k, ((x, y), p))| {
+                    marked(format!("P{} ({x}, {y})", k + 1), &m.t, &p[j], true, true)
+                })
+                .collect(),
+            ..Default::default()
+        })
+        .collect();
+    let title = format!("{}: probes at the snapshots", case.name);
+    out.push((
+        "probes.svg".into(),
+        panels_svg(&title, &panels, 2).into_bytes(),
+    ));
+}
+
+/// `profile.csv` and `profile.svg` (one panel per field, a series per snapshot) along `line`.
+fn profile_files(
+    out: &mut Vec<(String, Vec<u8>)>,
+    case: &Case,
+    spec: &MeasureSpec,
+    line: &Line,
+    m: &Measurement,
+) {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let header = ["t", "s", "x", "y"]
+        .into_iter()
+        .map(String::from)
+        .chain(spec.fields.iter().map(|f| f.name().to_string()));
+    w.write_record(header).expect("a CSV in memory");
+    for (t, points) in m.t.iter().zip(&m.profile) {
+        for (k, vals) in points.iter().enumerate() {
+            let (x, y, s) = line.point(k);
+            let row = [
+                format!("{t:.6}"),
+                format!("{s:.6}"),
+                format!("{x:.6}"),
+                format!("{y:.6}"),
+            ]
+            .into_iter()
+            .chain(vals.iter().map(|v| format!("{v:.6e}")));
+            w.write_record(row).expect("a CSV in memory");
+        }
+    }
+    out.push((
+        "profile.csv".into(),
+        w.into_inner().expect("a CSV in memory"),
+    ));
+    let s: Vec<f64> = (0..line.n).map(|k| line.point(k).2).collect();
+    let panels: Vec<Panel> = spec
+        .fields
+        .iter()
+        .enumerate()
+        .map(|(j, f)| Panel {
+            title: format!(
+                "{} from ({}, {}) to ({}, {})",
+                f.name(),
+                line.a.0,
+                line.a.1,
+                line.b.0,
+                line.b.1
+            ),
+            x_label: "distance along the line [m]".into(),
+            y_label: f.label().into(),
+            series: m
+                .t
+                .iter()
+                .zip(&m.profile)
+                .map(|(t, points)| {
+                    let y: Vec<f64> = points.iter().map(|v| v[j]).collect();
+                    marked(format!("t = {t:.3} s"), &s, &y, false, false)
+                })
+                .collect(),
+            ..Default::default()
+        })
+        .collect();
+    let title = format!("{}: profile at the snapshots", case.name);
+    out.push((
+        "profile.svg".into(),
+        panels_svg(&title, &panels, 1).into_bytes(),
+    ));
 }
 
 /// The run's `gauges.csv` (`t` and one column per gauge), if it has one that reads.
