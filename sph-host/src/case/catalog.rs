@@ -6,7 +6,7 @@
 
 use crate::case::{load_case, parse_case, Case};
 
-use crate::error::InputError;
+use crate::error::{InputError, IoContext};
 use crate::output::io::write_atomic;
 use std::path::{Path, PathBuf};
 
@@ -176,13 +176,11 @@ pub fn new_case(dir: &Path, from: &str) -> Result<Vec<PathBuf>, crate::error::Ru
             .into());
         }
     }
-    let io =
-        |p: &Path, e: std::io::Error| crate::error::RunError::Io(format!("{}: {e}", p.display()));
-    std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+    std::fs::create_dir_all(dir).at(dir)?;
     let mut written = Vec::new();
     let case = dir.join(format!("{}.toml", b.name));
     let text = as_accurate(b.text);
-    write_atomic(&case, text.as_bytes()).map_err(|e| io(&case, e))?;
+    write_atomic(&case, text.as_bytes()).at(&case)?;
     written.push(case);
     let table: toml::Table = b.text.parse().expect("a shipped case parses");
     let file = table
@@ -191,7 +189,7 @@ pub fn new_case(dir: &Path, from: &str) -> Result<Vec<PathBuf>, crate::error::Ru
         .and_then(|m| m.as_str());
     if let Some((name, text)) = file.and_then(|f| motion(f).map(|t| (f, t))) {
         let p = dir.join(name);
-        write_atomic(&p, text.as_bytes()).map_err(|e| io(&p, e))?;
+        write_atomic(&p, text.as_bytes()).at(&p)?;
         written.push(p);
     }
     Ok(written)

@@ -13,7 +13,7 @@
 //! `[plate]` or `[ramp]` table), so that `summary.csv`'s `effects` reads the same.
 
 use crate::case::{Case, CaseKind, Precision};
-use crate::error::RunError;
+use crate::error::{IoContext, RunError};
 use crate::output::io::write_atomic;
 use sph_kernel::{
     DensityDiffusion, DensityFilter, EdgeImage, Integrator, RampWalls, SceneConfig, Viscosity,
@@ -331,10 +331,6 @@ pub fn write(
     out: &Path,
     vector_path: &str,
 ) -> Result<(), RunError> {
-    let io = |p: &Path| {
-        let p = p.to_path_buf();
-        move |e: std::io::Error| RunError::Io(format!("{}: {e}", p.display()))
-    };
     if let Some(p) = cfg.plate {
         if !p.motion.is_empty() {
             let mut w = csv::Writer::from_writer(Vec::new());
@@ -349,9 +345,9 @@ pub fn write(
             }
             let bytes = w.into_inner().map_err(|e| RunError::Io(e.to_string()))?;
             let path = out.join(MOTION_FILE);
-            write_atomic(&path, &bytes).map_err(io(&path))?;
+            write_atomic(&path, &bytes).at(&path)?;
         }
     }
     let path = out.join(FILE);
-    write_atomic(&path, resolved_text(case, cfg, vector_path).as_bytes()).map_err(io(&path))
+    write_atomic(&path, resolved_text(case, cfg, vector_path).as_bytes()).at(&path)
 }
