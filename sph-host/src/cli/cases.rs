@@ -1,6 +1,6 @@
 //! `sph cases`, `sph new` and `sph config show`: the shipped cases, and a case as it would run.
 
-use super::{resolve_case, Outcome};
+use super::{CaseOverrides, Outcome};
 use crate::output::io::out_line;
 use clap::{Args, Subcommand};
 use std::io::Write as _;
@@ -30,15 +30,9 @@ enum ConfigSub {
     Show {
         /// Case file, or the name of a shipped case; without it, the default run's case.
         case: Option<PathBuf>,
-        #[arg(help = "Particle spacing [m] (overrides the case's dx)")]
-        #[arg(long, allow_negative_numbers = true)]
-        dx: Option<f64>,
-        #[arg(help = "End time [s] (overrides run.t_end)")]
-        #[arg(long = "t-end", allow_negative_numbers = true)]
-        t_end: Option<f64>,
-        /// Override a case key: --set KEY=VALUE (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
+        /// --dx, --t-end and --set.
+        #[command(flatten)]
+        overrides: CaseOverrides,
     },
 }
 
@@ -60,13 +54,8 @@ pub fn new(a: NewArgs) -> Outcome {
 
 /// `sph config show`: the resolved case on stdout (exit 2 for a case that does not validate).
 pub fn config(a: ConfigArgs) -> Outcome {
-    let ConfigSub::Show {
-        case,
-        dx,
-        t_end,
-        set,
-    } = a.what;
-    let c = resolve_case(case.as_deref(), &set, dx, t_end)?;
+    let ConfigSub::Show { case, overrides } = a.what;
+    let c = overrides.resolve(case.as_deref())?;
     let cfg = c.scene_config().map_err(|e| c.locate(e))?;
     crate::run::validate(&c, &cfg).map_err(|e| c.locate(e))?;
     let path = sph_kernel::VectorPath::best().path().name();

@@ -21,7 +21,7 @@ mod run;
 mod sweep;
 
 use crate::error::{InputError, RunError};
-use clap::{Parser, Subcommand};
+use clap::{Args, Parser, Subcommand};
 use std::path::{Path, PathBuf};
 
 /// How a subcommand ended: an exit status (0, or 4 and 128 + a signal for sweeps and runs),
@@ -101,24 +101,35 @@ impl Command {
     }
 }
 
-/// The case of `sph run` and `sph config show`: the file or shipped case (or the default run),
-/// with `--set`, `--dx` and `--t-end` applied.
-fn resolve_case(
-    case: Option<&Path>,
-    set: &[String],
+/// The options that change a case before it runs, shared by `sph run` and `sph config show`.
+#[derive(Args)]
+struct CaseOverrides {
+    #[arg(help = "Particle spacing [m] (overrides the case's dx)")]
+    #[arg(long, allow_negative_numbers = true)]
     dx: Option<f64>,
+    #[arg(help = "End time [s] (overrides run.t_end)")]
+    #[arg(long = "t-end", allow_negative_numbers = true)]
     t_end: Option<f64>,
-) -> Result<crate::case::Case, InputError> {
-    positive(dx, "--dx")?;
-    positive(t_end, "--t-end")?;
-    let mut c = crate::case::catalog::load(case, set)?;
-    if let Some(dx) = dx {
-        c.set_dx(dx);
+    /// Override a case key: --set KEY=VALUE (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+impl CaseOverrides {
+    /// The case (the file or shipped case, or the default run) with `--set`, `--dx` and
+    /// `--t-end` applied.
+    fn resolve(&self, case: Option<&Path>) -> Result<crate::case::Case, InputError> {
+        positive(self.dx, "--dx")?;
+        positive(self.t_end, "--t-end")?;
+        let mut c = crate::case::catalog::load(case, &self.set)?;
+        if let Some(dx) = self.dx {
+            c.set_dx(dx);
+        }
+        if let Some(t) = self.t_end {
+            c.set_t_end(t);
+        }
+        Ok(c)
     }
-    if let Some(t) = t_end {
-        c.set_t_end(t);
-    }
-    Ok(c)
 }
 
 /// A bad value of a command-line option (exit status 2).

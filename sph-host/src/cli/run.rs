@@ -1,6 +1,6 @@
 //! `sph run`: one case run into its output folder, with its run.log.
 
-use super::{bad_option, positive, resolve_case, Outcome};
+use super::{bad_option, positive, CaseOverrides, Outcome};
 use crate::error::{InputError, RunError};
 use crate::output::io::{err_line, out_line};
 use crate::run::{run_case_with, RunExtra, RunOptions};
@@ -17,15 +17,9 @@ pub struct RunArgs {
     /// Output folder (default out/CASE_NAME/, the case's `name`).
     #[arg(long)]
     out: Option<PathBuf>,
-    #[arg(help = "Particle spacing [m] (overrides the case's dx)")]
-    #[arg(long, allow_negative_numbers = true)]
-    dx: Option<f64>,
-    #[arg(help = "End time [s] (overrides run.t_end)")]
-    #[arg(long = "t-end", allow_negative_numbers = true)]
-    t_end: Option<f64>,
-    /// Override a case key: --set KEY=VALUE (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    /// --dx, --t-end and --set.
+    #[command(flatten)]
+    overrides: CaseOverrides,
     /// Worker threads (default: all cores). Results are bit-identical for any count.
     #[arg(long, allow_negative_numbers = true)]
     threads: Option<usize>,
@@ -112,7 +106,7 @@ pub fn run(a: RunArgs) -> Outcome {
 fn run_in_folder(a: &RunArgs, log_dir: &mut Option<PathBuf>) -> Result<Option<i32>, RunError> {
     positive(a.checkpoint_every_t, "--checkpoint-every-t")?;
     positive(a.checkpoint_every_wall, "--checkpoint-every-wall")?;
-    let c = resolve_case(a.case.as_deref(), &a.set, a.dx, a.t_end)?;
+    let c = a.overrides.resolve(a.case.as_deref())?;
     if a.case.is_none() && !a.quiet {
         // The effective spacing and end time (after --dx and --t-end).
         err_line(&format!(
