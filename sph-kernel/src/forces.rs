@@ -409,21 +409,21 @@ struct Back<L> {
     xs: (L, L),
 }
 
-/// The first `n` (`1..=BLOCK`) values of `field` from `s` as one register per
-/// `L::WIDTH`, lanes past `n` holding `field[s]`.
+/// Register `r` of a cluster of `n` (`1..=CLUSTER`) members from slot `s`: `field[s + r W..]`
+/// (`W` = `L::WIDTH`). Its lanes past the cluster hold the particles that follow it, or where
+/// the field ends its first member: finite values, never a neighbour (their support is 0).
 #[inline(always)]
 fn cluster_lanes<L: Lanes>(field: &[L::R], s: usize, n: usize, r: usize) -> L {
     let w = L::WIDTH;
-    if let Some(run) = field.get(s + r * w..s + r * w + w) {
-        if r * w + w <= n {
-            return L::load_exact(run);
-        }
+    let at = s + r * w;
+    if let Some(run) = field.get(at..at + w) {
+        return L::load_exact(run);
     }
     let first = field.get(s).copied().unwrap_or(L::R::ZERO);
     let mut t = [first; BLOCK];
     for (l, v) in t.iter_mut().enumerate().take(w) {
         if r * w + l < n {
-            *v = field.get(s + r * w + l).copied().unwrap_or(first);
+            *v = field.get(at + l).copied().unwrap_or(first);
         }
     }
     L::load_exact(&t[..w])
@@ -671,10 +671,6 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
             }
         }
         // The boundary points of the whole stencil; a tagged one only for its region's members.
-        let mut region = [0u8; BLOCK];
-        for (l, g) in region.iter_mut().enumerate().take(len) {
-            *g = nb.region.get(s + l).copied().unwrap_or(0);
-        }
         for &span in &rows.bnd {
             let run = Run::of(&nb.bnd, span);
             let tags = nb.bnd_tag.get(span.0..span.1).unwrap_or(&[]);
@@ -682,7 +678,8 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
                 match tags.get(j).copied().unwrap_or(0) {
                     0 => self.candidate::<L, U, false>((&c, &s2), &run, j, &mut sums),
                     t => {
-                        let seen = region_lanes::<L, U>(&region[..len], t, nb.kernel.support2);
+                        let region = nb.region.get(s..s + len).unwrap_or(&[]);
+                        let seen = region_lanes::<L, U>(region, t, nb.kernel.support2);
                         self.candidate::<L, U, false>((&c, &seen), &run, j, &mut sums);
                     }
                 }
