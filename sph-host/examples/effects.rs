@@ -100,10 +100,10 @@ impl Store {
 }
 
 /// The pair loop written by hand: continuity and the pressure gradient (SPEC 1.2, 1.3), the
-/// same arithmetic in the same order as the kernel's `continuity` and `pressure` terms, one
-/// neighbour at a time in the kernel's lane-blocked order (the fluid runs of the three stencil
-/// rows, then the boundary runs, each source's k-th neighbour into lane k % 8, the lanes
-/// combined by the fixed tree), and nothing else: no term types, no lanes, no dispatch.
+/// same arithmetic as the kernel's `continuity` and `pressure` terms, one neighbour at a time
+/// in eight partial sums (the fluid runs of the three stencil rows, then the boundary runs,
+/// each source's k-th neighbour into sum k % 8, combined by a fixed tree), and nothing else: no
+/// term types, no lanes, no dispatch.
 #[inline(never)]
 pub fn baseline_rates(nb: &Neighbourhood<'_, f64>, out: &mut [Deriv<f64>]) {
     let k = &nb.kernel;
