@@ -8,22 +8,25 @@
 //! order; a tagged point only for the members of its region). Each member sums its own terms
 //! in candidate order; a fluid candidate's shares (the same continuity term, the opposite
 //! force) from the members, as lanes 0-3 with 0 where it is not a neighbour, combined as
-//! `(l0 + l1) + (l2 + l3)`, are added to its slot; when the
-//! cluster is done, each member's sums are added to its slot. Checked against that order
+//! `(l0 + l1) + (l2 + l3)`, are added to its slot; when the cluster is done, each member's sums
+//! are added to its slot. Checked against that order
 //! written out here, one pair at a time with the kernel's own pair terms, on a plate scene
 //! (tagged ghosts at the plate's edge) while the plate rises, at every step and on every vector
-//! path this CPU has.
+//! path this CPU has, in f64 and in f32.
 
 use sph_kernel::forces::{rates, Neighbourhood};
 use sph_kernel::scene::ViscosityModel;
 use sph_kernel::simd::One;
 use sph_kernel::terms::{continuity, pressure, Neighbour, Own, Pair};
-use sph_kernel::{Deriv, PlateConfig, Scene, SceneConfig, Sequential};
+use sph_kernel::{Deriv, PlateConfig, Real, Scene, SceneConfig, Sequential};
+
+/// Members of a cluster, in every precision.
+const CLUSTER: usize = 4;
 use sph_tests::{still_water, Heap};
 
 /// Continuity and the pressure gradient (SPEC 1.2, 1.3) of every fluid particle in the order
 /// of the contract, one pair at a time. Also returns each cluster's size.
-fn each_pair_once(nb: &Neighbourhood<'_, f64>) -> (Vec<Deriv<f64>>, Vec<usize>) {
+fn each_pair_once<R: Real>(nb: &Neighbourhood<'_, R>) -> (Vec<Deriv<R>>, Vec<usize>) {
     let (k, f) = (&nb.kernel, &nb.fluid);
     let n = f.x.len();
     let mut out = vec![Deriv::ZERO; n];
@@ -33,7 +36,7 @@ fn each_pair_once(nb: &Neighbourhood<'_, f64>) -> (Vec<Deriv<f64>>, Vec<usize>) 
             .cell(f.x[s], f.y[s])
             .expect("a fluid particle is in the grid")
     };
-    let tree = |l: [f64; 4]| (l[0] + l[1]) + (l[2] + l[3]);
+    let tree = |l: [R; CLUSTER]| (l[0] + l[1]) + (l[2] + l[3]);
     for parity in 0..2 {
         let mut s = 0;
         while s < n {
@@ -51,7 +54,7 @@ fn each_pair_once(nb: &Neighbourhood<'_, f64>) -> (Vec<Deriv<f64>>, Vec<usize>) 
                 continue;
             }
             sizes.push(len);
-            let a: Vec<Own<One<f64>>> = (s..s + len)
+            let a: Vec<Own<One<R>>> = (s..s + len)
                 .map(|i| Own {
                     rho: One(f.rho[i]),
                     p: One(f.p[i]),
@@ -62,7 +65,8 @@ fn each_pair_once(nb: &Neighbourhood<'_, f64>) -> (Vec<Deriv<f64>>, Vec<usize>) 
             let [_, own, above] = nb.geo.stencil(c, nb.cell_start);
             let bnd = nb.geo.stencil(c, nb.bnd_cell_start);
             let ahead = [(s + 1, own.1), above];
-            let (mut drho, mut ax, mut ay) = ([0.0; 4], [0.0; 4], [0.0; 4]);
+            let (mut drho, mut ax, mut ay) =
+                ([R::ZERO; CLUSTER], [R::ZERO; CLUSTER], [R::ZERO; CLUSTER]);
             for (pts, runs, tags) in [
                 (&nb.fluid, &ahead[..], None),
                 (&nb.bnd, &bnd[..], Some(nb.bnd_tag)),
@@ -70,7 +74,7 @@ fn each_pair_once(nb: &Neighbourhood<'_, f64>) -> (Vec<Deriv<f64>>, Vec<usize>) 
                 for &(lo, hi) in runs {
                     for b in lo..hi {
                         let t = tags.map_or(0, |t| t[b]);
-                        let mut share = [[0.0; 4]; 3];
+                        let mut share = [[R::ZERO; CLUSTER]; 3];
                         let mut any = false;
                         for l in 0..len {
                             let i = s + l;
@@ -121,8 +125,7 @@ fn each_pair_once(nb: &Neighbourhood<'_, f64>) -> (Vec<Deriv<f64>>, Vec<usize>) 
     (out, sizes)
 }
 
-#[test]
-fn the_rates_sum_each_pair_once_in_the_documented_order_on_every_path() {
+fn each_pair_once_in_the_documented_order<R: Real>() {
     // The plate starts rising at once (an edge, so tagged ghosts, from the first steps).
     let motion = [(0.0, 0.0), (0.02, 0.01), (1.0, 0.01)];
     let cfg = SceneConfig {
@@ -138,11 +141,11 @@ fn the_rates_sum_each_pair_once_in_the_documented_order_on_every_path() {
         h_over_dx: 1.3,
         ..still_water(0.01)
     };
-    let scene = Scene::<f64>::new(&cfg).unwrap();
+    let scene = Scene::<R>::new(&cfg).unwrap();
     let mut heap = Heap::for_scene(&scene);
     let mut sim = heap.simulation(scene);
     let paths = sph_tests::vector_paths("the cluster order");
-    let (mut sizes, mut tagged) = ([0usize; 5], 0usize);
+    let (mut sizes, mut tagged) = ([0usize; 9], 0usize);
     for _ in 0..60 {
         sim.step(&Sequential).unwrap();
         let nb = sim.neighbourhood();
@@ -163,7 +166,7 @@ fn the_rates_sum_each_pair_once_in_the_documented_order_on_every_path() {
                     [d.drho, d.ax, d.ay]
                         .iter()
                         .zip([r.drho, r.ax, r.ay])
-                        .all(|(a, b)| a.to_bits() == b.to_bits()),
+                        .all(|(a, b)| a.to_f64().to_bits() == b.to_f64().to_bits()),
                     "step {}: slot {s}, path {}: loop {d:?}, cluster order {r:?}",
                     sim.steps(),
                     path.path().name()
@@ -177,11 +180,28 @@ fn the_rates_sum_each_pair_once_in_the_documented_order_on_every_path() {
         }
         tagged += nb.bnd_tag.iter().filter(|&&t| t != 0).count();
     }
-    for len in 1..=4 {
+    // Clusters of every size.
+    let c = CLUSTER;
+    let every = if c == 4 { 1..=4 } else { c..=c };
+    for len in every {
         assert!(sizes[len] > 0, "no cluster of {len}: {sizes:?}");
     }
+    assert!(
+        sizes[1..c].iter().any(|&k| k > 0),
+        "no partial cluster: {sizes:?}"
+    );
     assert!(
         tagged > 0,
         "no tagged ghost: the plate never formed an edge"
     );
+}
+
+#[test]
+fn the_rates_sum_each_pair_once_in_the_documented_order_on_every_path() {
+    each_pair_once_in_the_documented_order::<f64>();
+}
+
+#[test]
+fn in_f32_the_rates_sum_in_the_documented_order_on_every_path() {
+    each_pair_once_in_the_documented_order::<f32>();
 }
