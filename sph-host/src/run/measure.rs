@@ -19,7 +19,7 @@
 //! [`InputError`] naming it, and nothing is written.
 
 use crate::case::{Case, GaugeDetector, GaugeLevel};
-use crate::error::{InputError, RunError};
+use crate::error::{InputError, IoContext as _, RunError};
 use crate::output::io::write_atomic;
 use crate::output::snapshot::{IndexRow, CSV_HEADER, INDEX};
 use sph_kernel::checkpoint::{header_len, record_len, MAGIC, VERSION};
@@ -812,13 +812,11 @@ pub fn run(args: &MeasureArgs) -> Result<Vec<PathBuf>, RunError> {
     let out = out_dir(args)?;
     let m = measure(&args.dir, &case, &index, &spec)?;
     let files = files(&case, &args.dir, &spec, &m);
-    std::fs::create_dir_all(&out)
-        .map_err(|e| RunError::Io(format!("{}: cannot create the folder: {e}", out.display())))?;
+    std::fs::create_dir_all(&out).doing(&out, "cannot create the folder")?;
     let mut written = Vec::new();
     for (name, bytes) in files {
         let path = out.join(name);
-        write_atomic(&path, &bytes)
-            .map_err(|e| RunError::Io(format!("{}: {e}", path.display())))?;
+        write_atomic(&path, &bytes).at(&path)?;
         written.push(path);
     }
     Ok(written)
