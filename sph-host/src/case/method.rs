@@ -113,21 +113,67 @@ pub fn missing(preset: &'static Preset, table: &toml::Table) -> Vec<(&'static st
         .collect()
 }
 
+/// The keys of `preset` that `table` sets to another value than the preset's, each with the
+/// table's value and the preset's (a number written as an integer equals the same float).
+pub fn kept(
+    preset: &'static Preset,
+    table: &toml::Table,
+) -> Vec<(&'static str, toml::Value, toml::Value)> {
+    preset
+        .values
+        .iter()
+        .filter_map(|&(k, v)| {
+            let have = get(table, k)?;
+            let want = parse(v);
+            (!same(have, &want)).then(|| (k, have.clone(), want))
+        })
+        .collect()
+}
+
+/// Whether two values are the same, numbers compared by value (`2` and `2.0`).
+fn same(a: &toml::Value, b: &toml::Value) -> bool {
+    let number = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
+    match (number(a), number(b)) {
+        (Some(x), Some(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// The note for a case that names `preset` and keeps its own values of some of its keys
+/// ([`kept`]); `None` when it keeps none.
+pub fn kept_note(
+    preset: &'static Preset,
+    kept: &[(&'static str, toml::Value, toml::Value)],
+) -> Option<String> {
+    if kept.is_empty() {
+        return None;
+    }
+    let keys: Vec<String> = kept
+        .iter()
+        .map(|(k, have, want)| format!("{k} = {have} (the preset's {want})"))
+        .collect();
+    Some(format!(
+        "note: method \"{}\" fills only the keys the case leaves out: the case keeps its own {}; \
+         --set them (or remove them from the case) to take the preset's",
+        preset.name,
+        keys.join(", ")
+    ))
+}
+
 /// A preset's value as TOML (the values above are valid TOML; the tests parse each).
 fn parse(v: &str) -> toml::Value {
     let t: toml::Table = format!("v = {v}").parse().unwrap_or_default();
     t.get("v").cloned().unwrap_or(toml::Value::Boolean(false))
 }
 
-/// Fills the keys of the preset `table` asks for that it leaves out; returns the preset and
-/// the keys it filled (for the origins of the values).
-pub fn apply(
-    source: &str,
-    table: &mut toml::Table,
-) -> Result<Option<(&'static Preset, Vec<&'static str>)>, InputError> {
+/// Fills the keys of the preset `table` asks for that it leaves out; returns the preset, the
+/// keys it filled (for the origins of the values) and the note on those the table keeps at
+/// another value ([`kept_note`]).
+pub fn apply(source: &str, table: &mut toml::Table) -> Result<Option<Applied>, InputError> {
     let Some(preset) = chosen(source, table)? else {
         return Ok(None);
     };
+    let note = kept_note(preset, &kept(preset, table));
     let fill = missing(preset, table);
     let mut keys = Vec::with_capacity(fill.len());
     for (k, v) in fill {
@@ -137,7 +183,22 @@ pub fn apply(
         })?;
         keys.push(k);
     }
-    Ok(Some((preset, keys)))
+    Ok(Some(Applied {
+        preset,
+        filled: keys,
+        note,
+    }))
+}
+
+/// What [`apply`] did.
+#[derive(Debug)]
+pub struct Applied {
+    /// The preset the table names.
+    pub preset: &'static Preset,
+    /// The keys it filled.
+    pub filled: Vec<&'static str>,
+    /// The note on the keys the table keeps at another value than the preset's, if any.
+    pub note: Option<String>,
 }
 
 #[cfg(test)]
@@ -166,12 +227,29 @@ mod tests {
         let mut t: toml::Table = "method = \"accurate\"\nh_over_dx = 1.7\n[shepard]\nperiod = 5\n"
             .parse()
             .unwrap();
-        let (p, keys) = apply("c.toml", &mut t).unwrap().unwrap();
+        let a = apply("c.toml", &mut t).unwrap().unwrap();
+        let (p, keys) = (a.preset, a.filled);
         assert_eq!(p.name, "accurate");
         assert_eq!(t["h_over_dx"].as_float(), Some(1.7));
         assert_eq!(t["shepard"]["period"].as_integer(), Some(5));
         assert_eq!(t["shepard"]["method"].as_str(), Some("mls"));
         assert!(keys.contains(&"shepard.method") && !keys.contains(&"h_over_dx"));
+    }
+
+    #[test]
+    fn the_note_lists_the_keys_kept_at_another_value() {
+        let mut t: toml::Table =
+            "method = \"accurate\"\nh_over_dx = 1.5\n[shepard]\nperiod = 10\nmethod = \"mls\"\n"
+                .parse()
+                .unwrap();
+        let note = apply("c.toml", &mut t).unwrap().unwrap().note.unwrap();
+        assert!(
+            note.contains("h_over_dx = 1.5 (the preset's 2.0)"),
+            "{note}"
+        );
+        assert!(!note.contains("shepard"), "{note}");
+        let mut same: toml::Table = "method = \"accurate\"\nh_over_dx = 2\n".parse().unwrap();
+        assert!(apply("c.toml", &mut same).unwrap().unwrap().note.is_none());
     }
 
     #[test]

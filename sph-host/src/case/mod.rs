@@ -436,6 +436,9 @@ pub struct Case {
     pub initial: Option<crate::case::initial::Solitary>,
     /// Where each value came from, for messages ([`crate::case::origin`]).
     pub(crate) origins: crate::case::origin::Origins,
+    /// The note on the keys of the method preset the case (or `--set`) keeps at another
+    /// value ([`method::kept_note`]), for `sph run` and `sph config show` to print.
+    pub method_note: Option<String>,
     cfg: CaseToml,
 }
 
@@ -517,7 +520,7 @@ fn parse_case_here(
     overrides: &[String],
 ) -> Result<Case, InputError> {
     let (mut table, src) = table_with_overrides(source, text, overrides)?;
-    let method = apply_method(&src, &mut table)?;
+    let (method, method_note) = apply_method(&src, &mut table)?;
     let cfg = deserialize_case(&src, table)?;
     check_name(&src, &cfg)?;
     let kind = case_kind(&src, &cfg)?;
@@ -549,6 +552,7 @@ fn parse_case_here(
         initial,
         origins: crate::case::origin::Origins::new(source, text, overrides),
         method,
+        method_note,
         cfg,
     })
 }
@@ -581,17 +585,24 @@ fn table_with_overrides(
 }
 
 /// Applies the case's method preset, which fills the keys the case and the overrides leave
-/// out; returns the preset's name. A resolved case has every value written and keeps the
+/// out; returns the preset's name and the note on the keys the table keeps at another value
+/// than the preset's ([`method::kept_note`]). A resolved case has every value written and keeps the
 /// preset as a record in \[provenance\], which passes on unapplied (so its own resolved case is
 /// the same file).
-fn apply_method(src: &str, table: &mut toml::Table) -> Result<Option<&'static str>, InputError> {
+fn apply_method(
+    src: &str,
+    table: &mut toml::Table,
+) -> Result<(Option<&'static str>, Option<String>), InputError> {
     let recorded = table
         .get("provenance")
         .and_then(|p| p.get("method"))
         .and_then(|m| m.as_str())
         .and_then(method::find)
         .map(|p| p.name);
-    Ok(method::apply(src, table)?.map(|(p, _)| p.name).or(recorded))
+    Ok(match method::apply(src, table)? {
+        Some(a) => (Some(a.preset.name), a.note),
+        None => (recorded, None),
+    })
 }
 
 /// The table read into the case's types; an error names the key's dotted path.

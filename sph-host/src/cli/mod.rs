@@ -117,7 +117,8 @@ struct CaseOverrides {
 
 impl CaseOverrides {
     /// The case (the file or shipped case, or the default run) with `--set`, `--dx` and
-    /// `--t-end` applied.
+    /// `--t-end` applied; prints the note on the method preset's keys the case keeps at other
+    /// values to stderr ([`crate::case::method::kept_note`]) when the case validates.
     fn resolve(&self, case: Option<&Path>) -> Result<crate::case::Case, InputError> {
         positive(self.dx, "--dx")?;
         positive(self.t_end, "--t-end")?;
@@ -127,6 +128,15 @@ impl CaseOverrides {
         }
         if let Some(t) = self.t_end {
             c.set_t_end(t);
+        }
+        if let Some(note) = &c.method_note {
+            // Only for a case that validates: a refused one prints its error alone.
+            let valid = c
+                .scene_config()
+                .is_ok_and(|cfg| crate::run::validate(&c, &cfg).is_ok());
+            if valid {
+                eprintln!("{note}");
+            }
         }
         Ok(c)
     }

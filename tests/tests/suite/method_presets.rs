@@ -157,3 +157,71 @@ fn sph_new_starts_on_the_accurate_preset() {
     let shown = String::from_utf8_lossy(&o.stdout);
     assert!(shown.contains("h_over_dx = 1.5"), "{shown}");
 }
+
+#[test]
+fn a_preset_named_over_keys_the_case_keeps_prints_a_note() {
+    let propagation = sph_tests::cases_dir().join("propagation.toml");
+    let p = propagation.to_str().unwrap();
+    let o = sph(&["config", "show", p, "--set", "method=\"accurate\""]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let e = String::from_utf8_lossy(&o.stderr);
+    let notes: Vec<&str> = e.lines().filter(|l| l.starts_with("note:")).collect();
+    assert_eq!(notes.len(), 1, "{e}");
+    assert!(
+        notes[0].contains("\"accurate\"")
+            && notes[0].contains("h_over_dx = 1.5 (the preset's 2.0)"),
+        "{e}"
+    );
+    // shepard.period = 10 agrees with the preset; shepard.method is left to it.
+    assert!(!notes[0].contains("shepard"), "{e}");
+    let shown = String::from_utf8_lossy(&o.stdout);
+    assert!(!shown.contains("note:"), "the note went to stdout: {shown}");
+    assert!(shown.contains("h_over_dx = 1.5"), "{shown}");
+    // The case as shipped keeps the paper's preset's values: no note; nor without a method,
+    // nor for a case that writes the preset's own value.
+    let dam_break = sph_tests::cases_dir().join("dam_break.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let agrees = dir.path().join("m.toml");
+    std::fs::write(
+        &agrees,
+        MINIMAL.replace("dx = 0.02\n", "dx = 0.02\nh_over_dx = 2\n"),
+    )
+    .unwrap();
+    for args in [
+        vec!["config", "show", p],
+        vec![
+            "config",
+            "show",
+            dam_break.to_str().unwrap(),
+            "--set",
+            "h_over_dx=2.0",
+        ],
+        vec!["config", "show", agrees.to_str().unwrap()],
+    ] {
+        let o = sph(&args);
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(!e.contains("note:"), "{args:?}: {e}");
+    }
+    // `sph run` shares the path: the note once, before the run (stopped early).
+    let out = dir.path().join("run");
+    let o = sph(&[
+        "run",
+        p,
+        "--set",
+        "method=\"accurate\"",
+        "--set",
+        "run.max_steps=1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let e = String::from_utf8_lossy(&o.stderr);
+    let notes = e
+        .lines()
+        .filter(|l| l.contains("h_over_dx = 1.5 (the preset's 2.0)"));
+    assert_eq!(notes.count(), 1, "{e}");
+}
