@@ -652,22 +652,33 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
             *s2 = m.s2;
         }
         let mut sums = [Sums::<L>::zero(); U];
-        // The members ahead of each other: member d is a neighbour candidate of the members
-        // before it.
-        let members = Run::of(f, (s, s + len));
-        for d in 1..members.x.len() {
-            let mut before = [zero; U];
-            for (r, (v, m)) in before.iter_mut().zip(&c).enumerate() {
-                *v = first_lanes::<L>(d.saturating_sub(r * w), m.s2);
+        // The fluid ahead of the first member: the members after it, the rest of the cell and
+        // the cell to the right (one run), then the row above; a member is a candidate of the
+        // members before it only.
+        let own_row = rows.fluid[1].1.max(s + 1);
+        if L::WIDTH == 1 {
+            // The reference: one call of `candidate` (most of the loop's code; on a soft-float
+            // target every copy counts), the members' support chosen per candidate.
+            for span in [(s + 1, own_row), rows.fluid[2]] {
+                let run = Run::of(f, span);
+                for j in 0..run.x.len() {
+                    let d = (span.0 + j).saturating_sub(s);
+                    let seen = if d < len { before::<L, U>(&c, d) } else { s2 };
+                    self.candidate::<L, U, true>((&c, &seen), &run, j, &mut sums);
+                }
             }
-            self.candidate::<L, U, true>((&c, &before), &members, d, &mut sums);
-        }
-        // The rest of the cell and the cell to the right (one run), then the row above.
-        let own_row = rows.fluid[1].1.max(s + len);
-        for span in [(s + len, own_row), rows.fluid[2]] {
-            let run = Run::of(f, span);
-            for j in 0..run.x.len() {
-                self.candidate::<L, U, true>((&c, &s2), &run, j, &mut sums);
+        } else {
+            // The vector paths: the members first, then the runs without a choice per candidate
+            // (the same candidates in the same order).
+            let members = Run::of(f, (s, s + len));
+            for d in 1..members.x.len() {
+                self.candidate::<L, U, true>((&c, &before::<L, U>(&c, d)), &members, d, &mut sums);
+            }
+            for span in [(s + len, own_row.max(s + len)), rows.fluid[2]] {
+                let run = Run::of(f, span);
+                for j in 0..run.x.len() {
+                    self.candidate::<L, U, true>((&c, &s2), &run, j, &mut sums);
+                }
             }
         }
         // The boundary points of the whole stencil; a tagged one only for its region's members.
@@ -675,14 +686,14 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
             let run = Run::of(&nb.bnd, span);
             let tags = nb.bnd_tag.get(span.0..span.1).unwrap_or(&[]);
             for j in 0..run.x.len() {
-                match tags.get(j).copied().unwrap_or(0) {
-                    0 => self.candidate::<L, U, false>((&c, &s2), &run, j, &mut sums),
+                let seen = match tags.get(j).copied().unwrap_or(0) {
+                    0 => s2,
                     t => {
                         let region = nb.region.get(s..s + len).unwrap_or(&[]);
-                        let seen = region_lanes::<L, U>(region, t, nb.kernel.support2);
-                        self.candidate::<L, U, false>((&c, &seen), &run, j, &mut sums);
+                        region_lanes::<L, U>(region, t, nb.kernel.support2)
                     }
-                }
+                };
+                self.candidate::<L, U, false>((&c, &seen), &run, j, &mut sums);
             }
         }
         // Each member's sums to its slot.
@@ -716,6 +727,16 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
             }
         }
     }
+}
+
+/// The support of the members before member `d` (`d >= 1`), 0 in the others' lanes.
+#[inline(always)]
+fn before<L: Lanes, const U: usize>(c: &[Members<L>; U], d: usize) -> [L; U] {
+    let mut v = [L::splat(L::R::ZERO); U];
+    for (r, (v, m)) in v.iter_mut().zip(c).enumerate() {
+        *v = first_lanes::<L>(d.saturating_sub(r * L::WIDTH), m.s2);
+    }
+    v
 }
 
 /// `v` in the lanes below `n`, 0 in the others (every lane when `n >= L::WIDTH`, none when
