@@ -368,14 +368,13 @@ struct RatesOp<'g, 'n, 's, R: Real, V, X, D> {
 }
 
 /// One register of a cluster's particles: their positions and what the pair terms read of
-/// them, and the support each lane sees (`4 h^2`, 0 in the lanes past the cluster, which hold
-/// a copy of its first particle: finite values that are never a neighbour).
+/// them (lanes past the cluster hold the particles that follow it: finite values, never a
+/// neighbour, since their support is 0).
 #[derive(Clone, Copy)]
 struct Members<L> {
     x: L,
     y: L,
     own: Own<L>,
-    s2: L,
 }
 
 /// A register of a cluster's partial sums, one particle a lane, each summed in the order of
@@ -609,7 +608,7 @@ fn part<L: Lanes, const U: usize>(back: &[Back<L>; U], k: usize) -> [L; U] {
 impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
     RatesOp<'_, '_, '_, R, V, X, D>
 {
-    /// The rates of one cluster, the `len` (`1..=BLOCK`) fluid particles from slot `s` of one
+    /// The rates of one cluster, the `len` (`1..=CLUSTER`) fluid particles from slot `s` of one
     /// cell: its members' pairs with the fluid ahead of them (the members after them, the
     /// rest of the cell and the cell to the right, the row above; b's shares to b's slot) and
     /// with the boundary points of the stencil, then each member's sums added to its slot.
@@ -634,8 +633,8 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
                 vx: zero,
                 vy: zero,
             },
-            s2: zero,
         }; U];
+        // The support each lane sees: 4 h^2, 0 in the lanes past the cluster.
         let mut s2 = [zero; U];
         for (r, (m, s2)) in c.iter_mut().zip(&mut s2).enumerate() {
             *m = Members {
@@ -647,9 +646,8 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
                     vx: cluster_lanes::<L>(f.vx, s, len, r),
                     vy: cluster_lanes::<L>(f.vy, s, len, r),
                 },
-                s2: first_lanes::<L>(len.saturating_sub(r * w), support),
             };
-            *s2 = m.s2;
+            *s2 = first_lanes::<L>(len.saturating_sub(r * w), support);
         }
         let mut sums = [Sums::<L>::zero(); U];
         // The fluid ahead of the first member: the members after it, the rest of the cell and
@@ -663,7 +661,7 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
                 let run = Run::of(f, span);
                 for j in 0..run.x.len() {
                     let d = (span.0 + j).saturating_sub(s);
-                    let seen = if d < len { before::<L, U>(&c, d) } else { s2 };
+                    let seen = if d < len { before::<L, U>(&s2, d) } else { s2 };
                     self.candidate::<L, U, true>((&c, &seen), &run, j, &mut sums);
                 }
             }
@@ -672,7 +670,7 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
             // (the same candidates in the same order).
             let members = Run::of(f, (s, s + len));
             for d in 1..members.x.len() {
-                self.candidate::<L, U, true>((&c, &before::<L, U>(&c, d)), &members, d, &mut sums);
+                self.candidate::<L, U, true>((&c, &before::<L, U>(&s2, d)), &members, d, &mut sums);
             }
             for span in [(s + len, own_row.max(s + len)), rows.fluid[2]] {
                 let run = Run::of(f, span);
@@ -729,12 +727,12 @@ impl<R: Real, V: ViscosityTerm<R>, X: XsphTerm<R>, D: DiffusionTerm<R>>
     }
 }
 
-/// The support of the members before member `d` (`d >= 1`), 0 in the others' lanes.
+/// The support `s2` of the members before member `d` (`d >= 1`), 0 in the others' lanes.
 #[inline(always)]
-fn before<L: Lanes, const U: usize>(c: &[Members<L>; U], d: usize) -> [L; U] {
+fn before<L: Lanes, const U: usize>(s2: &[L; U], d: usize) -> [L; U] {
     let mut v = [L::splat(L::R::ZERO); U];
-    for (r, (v, m)) in v.iter_mut().zip(c).enumerate() {
-        *v = first_lanes::<L>(d.saturating_sub(r * L::WIDTH), m.s2);
+    for (r, (v, &s2)) in v.iter_mut().zip(s2).enumerate() {
+        *v = first_lanes::<L>(d.saturating_sub(r * L::WIDTH), s2);
     }
     v
 }
